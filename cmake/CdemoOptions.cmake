@@ -1,0 +1,13 @@
+option(CDEMO_BUILD_TESTS "Build the test suite" ON)
+option(CDEMO_BUILD_BENCH "Build the benchmarks" ON)
+option(CDEMO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CDEMO_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+# Warnings are errors for our own code only; generated IDL code gets its own flags.
+add_library(cdemo_warnings INTERFACE)
+target_compile_options(cdemo_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+
+if(CDEMO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()

@@ -1,0 +1,6 @@
+add_subdirectory(core)
+add_subdirectory(util)
+add_subdirectory(formats)
+add_subdirectory(dds)
+add_subdirectory(sim)
+add_subdirectory(vision)

@@ -1,0 +1,43 @@
+#pragma once
+
+#include <vector>
+
+#include "cdemo/core/decision_config.hpp"
+#include "cdemo/core/result.hpp"
+#include "cdemo/core/types.hpp"
+
+namespace cdemo::core {
+
+// Geometry of the N-slot free-space fan over the 180 degrees in front of the robot.
+class SlotFan {
+ public:
+  // Throws std::invalid_argument unless 3 <= slot_count <= kMaxSlotCount.
+  explicit SlotFan(int slot_count);
+
+  [[nodiscard]] int count() const { return count_; }
+  [[nodiscard]] double width() const { return width_; }
+  // Bearing of the centre of slot i (radians, 0 straight ahead, positive left).
+  [[nodiscard]] double centre(int slot) const;
+  [[nodiscard]] double lower_edge(int slot) const;
+  // The slot whose sector holds `bearing`, or -1 when it lies behind the robot.
+  [[nodiscard]] int slot_of(double bearing) const;
+
+ private:
+  int count_;
+  double width_;
+};
+
+// True when the goal centre lies outside the 180 degrees in front (the paper's
+// goalAngle < -pi/2 or goalAngle > pi/2).
+[[nodiscard]] bool goal_behind(float goal_angle);
+
+// Checks a state against the configuration: slot count, finite non-negative
+// distances no larger than the maximum range, flags of 0/1, finite goal values.
+// The error names the field and the index.
+[[nodiscard]] Result<void> validate_state(const ObservedState& state, const DecisionConfig& config);
+
+// Builds a state with every slot clear up to max range, for tests and examples.
+[[nodiscard]] ObservedState make_open_state(const DecisionConfig& config, float goal_angle,
+                                            float goal_dist);
+
+}  // namespace cdemo::core

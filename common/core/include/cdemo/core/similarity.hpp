@@ -1,0 +1,26 @@
+#pragma once
+
+#include "cdemo/core/decision_config.hpp"
+#include "cdemo/core/free_space.hpp"
+#include "cdemo/core/types.hpp"
+
+namespace cdemo::core {
+
+// Algorithm 3, the plain reference implementation: one pair of states at a time.
+// CorrectionIndex computes the same figure for many stored states at once.
+class StateSimilarity {
+ public:
+  explicit StateSimilarity(const DecisionConfig& config);
+
+  // Mean absolute slot difference ("diff") after goal-slot alignment.
+  [[nodiscard]] double difference(const ObservedState& current, const ObservedState& demo) const;
+  // e^(-K diff^2) (or e^(-K diff) under SimilarityExponent::kLinear), in [0, 1].
+  [[nodiscard]] double similarity(const ObservedState& current, const ObservedState& demo) const;
+  [[nodiscard]] double similarity_from_difference(double diff) const;
+
+ private:
+  DecisionConfig config_;
+  SlotFan fan_;
+};
+
+}  // namespace cdemo::core

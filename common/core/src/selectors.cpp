@@ -1,0 +1,66 @@
+#include "cdemo/core/selectors.hpp"
+
+#include <cmath>
+#include <vector>
+
+namespace cdemo::core {
+namespace {
+
+DecisionConfig validated(DecisionConfig config) {
+  config.validate();
+  return config;
+}
+
+}  // namespace
+
+HandCodedSelectors::HandCodedSelectors(DecisionConfig config)
+    : config_(validated(config)), fan_(config_.slot_count) {}
+
+int goal_slot(const ObservedState& state, const SlotFan& fan, GoalSlotRule rule) {
+  if (goal_behind(state.goal_angle)) return -1;
+  if (rule == GoalSlotRule::kContainsGoalCentre) return fan.slot_of(state.goal_angle);
+  std::vector<int> flagged;
+  for (int i = 0; i < fan.count(); ++i) {
+    if (state.goal_flags[static_cast<std::size_t>(i)] != 0) flagged.push_back(i);
+  }
+  if (flagged.empty()) return -1;
+  // With an even count the lower (right) of the two middle slots is taken.
+  return flagged[(flagged.size() - 1) / 2];
+}
+
+Action HandCodedSelectors::select_action(const ObservedState& state) const {
+  if (goal_behind(state.goal_angle)) return Action::kDribble;
+  const double goal_dist = state.goal_dist;
+  for (int i = 0; i < fan_.count(); ++i) {
+    if (state.goal_flags[static_cast<std::size_t>(i)] == 0) continue;
+    // As printed, without an absolute value: only an obstacle nearer than the goal blocks.
+    const double dist_diff = goal_dist - state.slot_dist[static_cast<std::size_t>(i)];
+    if (dist_diff > config_.gamma * goal_dist) return Action::kDribble;
+  }
+  return Action::kShoot;
+}
+
+int HandCodedSelectors::select_dribble_slot(const ObservedState& state) const {
+  const int n = fan_.count();
+  if (goal_behind(state.goal_angle)) {
+    const double to_first = std::abs(fan_.centre(0) - state.goal_angle);
+    const double to_last = std::abs(fan_.centre(n - 1) - state.goal_angle);
+    return to_first < to_last ? 0 : n - 1;
+  }
+  const auto& w = config_.neighbour_weights;
+  double max_dist = 0.0;
+  // The paper leaves maxSlot unset when no slot scores above zero; we go straight ahead.
+  int max_slot = n / 2;
+  for (int i = 1; i < n - 1; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    const double distance =
+        w[0] * state.slot_dist[u - 1] + w[1] * state.slot_dist[u] + w[2] * state.slot_dist[u + 1];
+    if (distance > max_dist) {  // strict: ties keep the rightmost (lowest index) slot
+      max_dist = distance;
+      max_slot = i;
+    }
+  }
+  return max_slot;
+}
+
+}  // namespace cdemo::core

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <cdemo/msg/cdemo.h>
+
+#include <cstdint>
+
+#include "cdemo/core/decision_config.hpp"
+#include "cdemo/core/result.hpp"
+#include "cdemo/core/types.hpp"
+
+// Conversions between the DDS types and the decision core's types. Everything read
+// from the wire is validated here: a bad sample gets an Error, never a crash.
+namespace cdemo::dds {
+
+[[nodiscard]] msg::DecisionPoint to_msg(core::DecisionPoint point);
+[[nodiscard]] Result<core::DecisionPoint> from_msg(msg::DecisionPoint point);
+
+[[nodiscard]] msg::DecisionChoice to_msg(const core::Choice& choice);
+// Checks the choice against the decision point: a known action, or a slot in range.
+[[nodiscard]] Result<core::Choice> from_msg(const msg::DecisionChoice& choice,
+                                            core::DecisionPoint point,
+                                            const core::DecisionConfig& config);
+
+[[nodiscard]] msg::ObservedState to_msg(const core::ObservedState& state);
+[[nodiscard]] Result<core::ObservedState> from_msg(const msg::ObservedState& state,
+                                                   const core::DecisionConfig& config);
+
+[[nodiscard]] msg::Correction to_msg(const core::Correction& correction);
+[[nodiscard]] Result<core::Correction> from_msg(const msg::Correction& correction,
+                                                const core::DecisionConfig& config);
+
+// Upper bounds of the IDL strings, checked before anything is stored or sent.
+inline constexpr std::size_t kMaxTeacherIdLength = 64;
+inline constexpr std::size_t kMaxModeLength = 16;
+inline constexpr std::size_t kMaxReasonLength = 256;
+
+// Nanoseconds on the system clock, the time base of deadlines across hosts.
+[[nodiscard]] std::uint64_t wall_clock_ns();
+
+}  // namespace cdemo::dds

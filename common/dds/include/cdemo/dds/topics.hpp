@@ -1,0 +1,31 @@
+#pragma once
+
+// Topic names and QoS profile names (deploy/qos/cdemo_qos.xml). docs/topics.md
+// lists each topic with its type, key and QoS.
+namespace cdemo::dds {
+
+inline constexpr const char* kDecisionRequestTopic = "cdemo/decision_request";
+inline constexpr const char* kTeacherFeedbackTopic = "cdemo/teacher_feedback";
+inline constexpr const char* kCorrectionsTopic = "cdemo/corrections";
+inline constexpr const char* kCorrectionSubmitTopic = "cdemo/correction_submit";
+inline constexpr const char* kCorrectionReplyTopic = "cdemo/correction_reply";
+inline constexpr const char* kCatchUpTopic = "cdemo/catch_up";
+inline constexpr const char* kStoreStatusTopic = "cdemo/store_status";
+inline constexpr const char* kRobotStatusTopic = "cdemo/robot_status";
+inline constexpr const char* kWorldTruthTopic = "cdemo/world_truth";
+inline constexpr const char* kTrialResultTopic = "cdemo/trial_result";
+
+// Reliable, volatile, keep-last 32: requests, answers, submissions, replies.
+inline constexpr const char* kCommandWriterProfile = "cdemo_command_writer";
+inline constexpr const char* kCommandReaderProfile = "cdemo_command_reader";
+// Reliable, transient-local, newest sample of every instance.
+inline constexpr const char* kCorrectionsWriterProfile = "cdemo_corrections_writer";
+inline constexpr const char* kCorrectionsReaderProfile = "cdemo_corrections_reader";
+// Reliable, transient-local, keep-last 1, automatic liveliness with a 3 s lease.
+inline constexpr const char* kStatusWriterProfile = "cdemo_status_writer";
+inline constexpr const char* kStatusReaderProfile = "cdemo_status_reader";
+
+inline constexpr const char* kLoopbackParticipantProfile = "cdemo_loopback";
+inline constexpr const char* kLanParticipantProfile = "cdemo_lan";
+
+}  // namespace cdemo::dds

@@ -1,0 +1,47 @@
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cdemo/core/decision_config.hpp"
+#include "cdemo/core/reuse.hpp"
+#include "cdemo/core/types.hpp"
+
+// The JSON formats of docs/formats.md: observed states (one per JSON Lines line),
+// corrections files, and the replay tool's output. Every parser checks types and
+// ranges and names the offending field.
+namespace cdemo::formats {
+
+inline constexpr const char* kCorrectionsFormat = "cdemo-corrections";
+inline constexpr int kCorrectionsVersion = 1;
+
+struct CorrectionsFile {
+  std::uint64_t revision = 0;  // store revision the file was exported at, 0 if unknown
+  std::vector<core::Correction> corrections;
+};
+
+// Parses and validates (validate_state) an observed state object.
+[[nodiscard]] Result<core::ObservedState> state_from_json(const nlohmann::json& json,
+                                                          const core::DecisionConfig& config);
+[[nodiscard]] nlohmann::json state_to_json(const core::ObservedState& state);
+
+[[nodiscard]] Result<core::Correction> correction_from_json(const nlohmann::json& json,
+                                                            const core::DecisionConfig& config);
+[[nodiscard]] nlohmann::json correction_to_json(const core::Correction& correction);
+
+// Parses a whole corrections file; duplicate ids are an error.
+[[nodiscard]] Result<CorrectionsFile> parse_corrections(const std::string& text,
+                                                        const core::DecisionConfig& config);
+[[nodiscard]] Result<CorrectionsFile> read_corrections_file(const std::string& path,
+                                                            const core::DecisionConfig& config);
+[[nodiscard]] std::string corrections_to_text(const CorrectionsFile& file);
+// Writes to a temporary file and renames it, so a crash never leaves half a file.
+[[nodiscard]] Result<void> write_corrections_file(const std::string& path,
+                                                  const CorrectionsFile& file);
+
+[[nodiscard]] nlohmann::json choice_to_json(core::DecisionPoint point, const core::Choice& choice);
+[[nodiscard]] nlohmann::json decision_to_json(const core::Decision& decision);
+
+}  // namespace cdemo::formats

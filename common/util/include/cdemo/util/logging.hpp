@@ -1,0 +1,16 @@
+#pragma once
+
+#include <string>
+
+#include "cdemo/core/result.hpp"
+
+namespace cdemo::util {
+
+// Sets up the process-wide spdlog logger on stderr: "[time] [level] [name] message".
+// `level` is one of trace, debug, info, warn, error, critical, off.
+[[nodiscard]] Result<void> init_logging(const std::string& program, const std::string& level);
+
+inline constexpr const char* kLogLevelHelp =
+    "log level: trace, debug, info, warn, error, critical or off";
+
+}  // namespace cdemo::util
