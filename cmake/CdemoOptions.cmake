@@ -6,6 +6,10 @@ option(CDEMO_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 # Warnings are errors for our own code only; generated IDL code gets its own flags.
 add_library(cdemo_warnings INTERFACE)
 target_compile_options(cdemo_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports -Wrestrict inside libstdc++'s std::string at -O3 (GCC bug 105329).
+  target_compile_options(cdemo_warnings INTERFACE -Wno-restrict)
+endif()
 
 if(CDEMO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -72,6 +72,12 @@
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>100000</max_samples>
+          <max_instances>100000</max_instances>
+          <max_samples_per_instance>32</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
       </topic>
     </data_writer>
     <data_reader profile_name="cdemo_command_reader">
@@ -81,6 +87,12 @@
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>100000</max_samples>
+          <max_instances>100000</max_instances>
+          <max_samples_per_instance>32</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
       </topic>
     </data_reader>
 
@@ -94,9 +106,10 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>-1</max_samples>
-          <max_instances>-1</max_instances>
+          <max_samples>200000</max_samples>
+          <max_instances>200000</max_instances>
           <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>256</allocated_samples>
         </resourceLimitsQos>
       </topic>
     </data_writer>
@@ -108,9 +121,10 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>-1</max_samples>
-          <max_instances>-1</max_instances>
+          <max_samples>200000</max_samples>
+          <max_instances>200000</max_instances>
           <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>256</allocated_samples>
         </resourceLimitsQos>
       </topic>
     </data_reader>
@@ -128,6 +142,12 @@
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <max_instances>1024</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
       </topic>
     </data_writer>
     <data_reader profile_name="cdemo_status_reader">
@@ -141,6 +161,12 @@
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <max_instances>1024</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
       </topic>
     </data_reader>
   </profiles>

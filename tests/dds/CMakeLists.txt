@@ -1,0 +1,1 @@
+cdemo_add_test(NAME dds_adapter_test SOURCES dds_adapter_test.cpp LIBS cdemo_dds LABELS dds)
