@@ -63,7 +63,7 @@
       </rtps>
     </participant>
 
-    <!-- Decision requests and teacher answers: every sample matters, none outlives its deadline. -->
+    <!-- Requests, answers, submissions, replies: every key is a new request, so one sample per instance. -->
     <data_writer profile_name="cdemo_command_writer">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -71,11 +71,11 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>
           <max_samples>100000</max_samples>
           <max_instances>100000</max_instances>
-          <max_samples_per_instance>32</max_samples_per_instance>
+          <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -86,11 +86,11 @@
         <durability><kind>VOLATILE</kind></durability>
       </qos>
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>
           <max_samples>100000</max_samples>
           <max_instances>100000</max_instances>
-          <max_samples_per_instance>32</max_samples_per_instance>
+          <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>

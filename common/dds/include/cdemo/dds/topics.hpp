@@ -15,7 +15,7 @@ inline constexpr const char* kRobotStatusTopic = "cdemo/robot_status";
 inline constexpr const char* kWorldTruthTopic = "cdemo/world_truth";
 inline constexpr const char* kTrialResultTopic = "cdemo/trial_result";
 
-// Reliable, volatile, keep-last 32: requests, answers, submissions, replies.
+// Reliable, volatile, keep-last 1 per request key: requests, answers, submissions, replies.
 inline constexpr const char* kCommandWriterProfile = "cdemo_command_writer";
 inline constexpr const char* kCommandReaderProfile = "cdemo_command_reader";
 // Reliable, transient-local, newest sample of every instance.
