@@ -1,0 +1,59 @@
+#pragma once
+
+#include <Eigen/Core>
+
+// Plain data describing the RoboCup SPL 2010 field and the bodies on it. Origin at
+// the centre spot, x towards the opponent goal, y to the left, metres and radians.
+namespace cdemo::sim {
+
+using Vec2 = Eigen::Vector2d;
+
+struct Pose2 {
+  double x = 0.0;
+  double y = 0.0;
+  double heading = 0.0;  // radians, counter-clockwise from +x
+
+  [[nodiscard]] Vec2 position() const { return {x, y}; }
+};
+
+// SPL 2010 dimensions. Lines are measured to their centres; docs/algorithms.md
+// lists the sources.
+struct FieldGeometry {
+  double length = 6.0;                  // between the goal lines
+  double width = 4.0;                   // between the side lines
+  double line_width = 0.05;
+  double carpet_border = 0.7;           // green carpet beyond the lines
+  double goal_width = 1.4;              // inside the posts
+  double goal_depth = 0.5;
+  double goal_height = 0.8;
+  double goal_post_radius = 0.05;
+  double centre_circle_diameter = 1.25;
+  double penalty_box_depth = 0.65;      // from the goal line into the field
+  double penalty_box_width = 2.25;
+  double penalty_mark_distance = 1.8;   // from the goal line
+  double penalty_mark_size = 0.1;
+
+  [[nodiscard]] double half_length() const { return length / 2.0; }
+  [[nodiscard]] double half_width() const { return width / 2.0; }
+  [[nodiscard]] Vec2 opponent_goal_centre() const { return {half_length(), 0.0}; }
+  [[nodiscard]] Vec2 own_goal_centre() const { return {-half_length(), 0.0}; }
+  // Centre of the left (y > 0) opponent goal post, and the right one.
+  [[nodiscard]] Vec2 opponent_left_post() const { return {half_length(), goal_width / 2.0}; }
+  [[nodiscard]] Vec2 opponent_right_post() const { return {half_length(), -goal_width / 2.0}; }
+  [[nodiscard]] Vec2 opponent_penalty_mark() const {
+    return {half_length() - penalty_mark_distance, 0.0};
+  }
+};
+
+// A Nao seen from above and from the side.
+struct RobotBody {
+  double radius = 0.15;   // collision footprint
+  double height = 0.58;
+  double body_width = 0.28;
+  double waist_band_height = 0.08;   // coloured band around the waist
+  double waist_band_z = 0.30;        // bottom of the band above the ground
+};
+
+inline constexpr double kBallRadius = 0.028;
+
+}  // namespace cdemo::sim
