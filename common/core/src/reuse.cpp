@@ -20,6 +20,46 @@ std::string_view to_string(DecisionSource source) {
   return "unknown";
 }
 
+CorrectionDatabase::CorrectionDatabase(const DecisionConfig& config)
+    : action_(DecisionPoint::kAction, config), direction_(DecisionPoint::kDribbleDirection, config) {}
+
+Result<void> CorrectionDatabase::apply(const Correction& correction) {
+  CorrectionIndex& target = correction.point == DecisionPoint::kAction ? action_ : direction_;
+  CorrectionIndex& other = correction.point == DecisionPoint::kAction ? direction_ : action_;
+  if (!correction.live) {
+    target.erase(correction.id);
+    other.erase(correction.id);
+    return ok_result();
+  }
+  auto result = target.upsert(correction);
+  if (result) other.erase(correction.id);  // an id never lives in both
+  return result;
+}
+
+bool CorrectionDatabase::erase(std::uint64_t id) {
+  const bool a = action_.erase(id);
+  const bool b = direction_.erase(id);
+  return a || b;
+}
+
+void CorrectionDatabase::clear() {
+  action_.clear();
+  direction_.clear();
+}
+
+std::size_t CorrectionDatabase::size() const { return action_.size() + direction_.size(); }
+
+std::size_t CorrectionDatabase::size(DecisionPoint point) const { return index(point).size(); }
+
+const CorrectionIndex& CorrectionDatabase::index(DecisionPoint point) const {
+  return point == DecisionPoint::kAction ? action_ : direction_;
+}
+
+std::optional<Match> CorrectionDatabase::best_match(DecisionPoint point,
+                                                    const ObservedState& state) const {
+  return index(point).best_match(state);
+}
+
 CorrectiveDecider::CorrectiveDecider(const DecisionConfig& config) : selectors_(config) {}
 
 namespace {
@@ -33,7 +73,7 @@ std::string fixed3(double value) {
 }  // namespace
 
 Decision CorrectiveDecider::decide(DecisionPoint point, const ObservedState& state,
-                                   const CorrectionIndex* corrections) const {
+                                   const CorrectionLookup* corrections) const {
   Decision decision;
   decision.point = point;
   if (point == DecisionPoint::kAction) {
@@ -45,9 +85,7 @@ Decision CorrectiveDecider::decide(DecisionPoint point, const ObservedState& sta
   decision.final_choice = decision.hand_coded;
   const double tau = config().tau;
 
-  if (corrections != nullptr && corrections->point() == point) {
-    decision.best_match = corrections->best_match(state);
-  }
+  if (corrections != nullptr) decision.best_match = corrections->best_match(point, state);
   if (!decision.best_match) {
     decision.reason = "no stored correction for this decision point; hand-coded choice";
     return decision;

@@ -35,12 +35,13 @@ class CorrectionIndex {
   bool erase(std::uint64_t id);
   void clear();
 
-  [[nodiscard]] std::size_t size() const { return ids_.size(); }
-  [[nodiscard]] bool empty() const { return ids_.empty(); }
+  [[nodiscard]] std::size_t size() const { return rows_.size(); }
+  [[nodiscard]] bool empty() const { return rows_.empty(); }
   [[nodiscard]] DecisionPoint point() const { return point_; }
 
   // The stored correction most similar to `current` (validated), or nullopt when
-  // the index is empty. Ties go to the smallest correction id.
+  // the index is empty. Ties go to the smallest correction id. Not thread-safe: the
+  // scan layout is rebuilt lazily on the first lookup after a change.
   [[nodiscard]] std::optional<Match> best_match(const ObservedState& current) const;
 
  private:
@@ -49,8 +50,6 @@ class CorrectionIndex {
     std::size_t end = 0;
   };
   void rebuild() const;
-  double scan_aligned(const float* current, int current_goal, std::size_t& best_row) const;
-  double scan_plain(const float* current, std::size_t& best_row) const;
 
   DecisionPoint point_;
   DecisionConfig config_;
@@ -62,7 +61,6 @@ class CorrectionIndex {
     Choice choice;
   };
   std::unordered_map<std::uint64_t, Row> rows_;
-  std::vector<std::uint64_t> ids_;
   // Derived scan layout, rebuilt lazily after changes.
   mutable bool dirty_ = true;
   mutable std::vector<std::vector<float>> columns_;  // [slot][row]

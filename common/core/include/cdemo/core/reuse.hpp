@@ -12,6 +12,36 @@ enum class DecisionSource { kHandCoded, kCorrection, kTeacher, kDeadline };
 
 [[nodiscard]] std::string_view to_string(DecisionSource source);
 
+// Anything that can find the stored correction most similar to a state.
+class CorrectionLookup {
+ public:
+  virtual ~CorrectionLookup() = default;
+  [[nodiscard]] virtual std::optional<Match> best_match(DecisionPoint point,
+                                                        const ObservedState& state) const = 0;
+};
+
+// The correction database of one robot: one index per decision point. Retracted
+// corrections (live == false) are removed. Not thread-safe; wrap it for that.
+class CorrectionDatabase : public CorrectionLookup {
+ public:
+  explicit CorrectionDatabase(const DecisionConfig& config);
+
+  // Adds, replaces or (when !correction.live) removes; an invalid correction is
+  // refused with the reason and nothing changes.
+  [[nodiscard]] Result<void> apply(const Correction& correction);
+  bool erase(std::uint64_t id);
+  void clear();
+  [[nodiscard]] std::size_t size() const;
+  [[nodiscard]] std::size_t size(DecisionPoint point) const;
+  [[nodiscard]] std::optional<Match> best_match(DecisionPoint point,
+                                                const ObservedState& state) const override;
+  [[nodiscard]] const CorrectionIndex& index(DecisionPoint point) const;
+
+ private:
+  CorrectionIndex action_;
+  CorrectionIndex direction_;
+};
+
 struct Decision {
   DecisionPoint point = DecisionPoint::kAction;
   Choice hand_coded;
@@ -28,8 +58,9 @@ class CorrectiveDecider {
  public:
   explicit CorrectiveDecider(const DecisionConfig& config);
 
+  // `corrections` may be null (hand-coded only). The state must be validated.
   [[nodiscard]] Decision decide(DecisionPoint point, const ObservedState& state,
-                                const CorrectionIndex* corrections) const;
+                                const CorrectionLookup* corrections) const;
 
   [[nodiscard]] const HandCodedSelectors& selectors() const { return selectors_; }
   [[nodiscard]] const DecisionConfig& config() const { return selectors_.config(); }

@@ -1,0 +1,61 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cdemo/core/reuse.hpp"
+
+namespace cdemo::behavior {
+
+// What the FSM knows when it reaches a decision point.
+struct DecisionContext {
+  core::DecisionPoint point = core::DecisionPoint::kAction;
+  core::ObservedState state;       // validated
+  std::vector<int> offered_slots;  // slots the robot offers at kDribbleDirection
+  std::uint32_t robot_id = 0;
+  std::uint32_t trial = 0;
+  double sim_time_s = 0.0;
+};
+
+// The one interface both decision points go through. The hand-coded selectors, the
+// correction database and a remote teacher all answer through it, so the FSM never
+// changes with the mode. decide() may block (a teacher) but must return by the
+// implementation's own deadline.
+class DecisionMaker {
+ public:
+  virtual ~DecisionMaker() = default;
+  [[nodiscard]] virtual core::Decision decide(const DecisionContext& context) = 0;
+  // Called once per trial end, e.g. to flush logs; default does nothing.
+  virtual void on_trial_end(std::uint32_t /*trial*/) {}
+};
+
+// Mode "ha": Algorithms 1 and 2 only.
+class HandCodedDecisionMaker : public DecisionMaker {
+ public:
+  explicit HandCodedDecisionMaker(const core::DecisionConfig& config) : decider_(config) {}
+  [[nodiscard]] core::Decision decide(const DecisionContext& context) override {
+    return decider_.decide(context.point, context.state, nullptr);
+  }
+
+ private:
+  core::CorrectiveDecider decider_;
+};
+
+// Mode "ha+cd": the reuse rule over a correction lookup (local or following the store).
+class CorrectedDecisionMaker : public DecisionMaker {
+ public:
+  CorrectedDecisionMaker(const core::DecisionConfig& config,
+                         std::shared_ptr<const core::CorrectionLookup> corrections)
+      : decider_(config), corrections_(std::move(corrections)) {}
+  [[nodiscard]] core::Decision decide(const DecisionContext& context) override {
+    return decider_.decide(context.point, context.state, corrections_.get());
+  }
+
+ private:
+  core::CorrectiveDecider decider_;
+  std::shared_ptr<const core::CorrectionLookup> corrections_;
+};
+
+}  // namespace cdemo::behavior
