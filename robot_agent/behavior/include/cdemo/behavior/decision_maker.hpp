@@ -15,6 +15,10 @@ struct DecisionContext {
   core::ObservedState state;       // validated
   std::vector<int> offered_slots;  // slots the robot offers at kDribbleDirection
   std::uint32_t robot_id = 0;
+  // Unique per robot process and decision: run nonce in the high bits, a counter
+  // below. Used as the DDS request id, and as the key of the simulator's
+  // WorldTruth for this decision.
+  std::uint64_t request_id = 0;
   std::uint32_t trial = 0;
   double sim_time_s = 0.0;
 };
