@@ -1,0 +1,76 @@
+// cdemo_replay: replays observed states through the decision core and explains each
+// decision. Formats: docs/formats.md.
+#include <CLI/CLI.hpp>
+#include <fstream>
+#include <iostream>
+#include <spdlog/spdlog.h>
+
+#include "cdemo/formats/config_files.hpp"
+#include "cdemo/formats/json_formats.hpp"
+#include "cdemo/replay/replay.hpp"
+#include "cdemo/util/logging.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Replays observed states (JSON Lines) against a corrections file and prints, per line, the "
+      "hand-coded decision, the best matching correction and the final decision with its reason."};
+  std::string input = "-";
+  std::string corrections_path;
+  std::string config_path;
+  std::string log_level = "warn";
+  app.add_option("states", input, "JSON Lines file of observed states, or - for stdin")
+      ->capture_default_str();
+  app.add_option("-c,--corrections", corrections_path,
+                 "corrections file (JSON, docs/formats.md); without it the database is empty");
+  app.add_option("--config", config_path, "decision parameters (YAML); default: the paper's");
+  app.add_option("--log-level", log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  if (auto logging = cdemo::util::init_logging("replay", log_level); !logging) {
+    std::cerr << logging.error().message << "\n";
+    return 2;
+  }
+  cdemo::core::DecisionConfig config;
+  if (!config_path.empty()) {
+    auto loaded = cdemo::formats::load_decision_config(config_path);
+    if (!loaded) {
+      spdlog::error("{}", loaded.error().message);
+      return 2;
+    }
+    config = loaded.value();
+  }
+  cdemo::core::CorrectionDatabase database(config);
+  if (!corrections_path.empty()) {
+    auto file = cdemo::formats::read_corrections_file(corrections_path, config);
+    if (!file) {
+      spdlog::error("{}", file.error().message);
+      return 2;
+    }
+    for (const auto& c : file.value().corrections) {
+      if (auto applied = database.apply(c); !applied) {
+        spdlog::error("{}: {}", corrections_path, applied.error().message);
+        return 2;
+      }
+    }
+    spdlog::info("{}: {} live corrections at revision {}", corrections_path, database.size(),
+                 file.value().revision);
+  }
+  const cdemo::core::CorrectiveDecider decider(config);
+  std::ifstream file_in;
+  std::istream* in = &std::cin;
+  if (input != "-") {
+    file_in.open(input);
+    if (!file_in) {
+      spdlog::error("{}: cannot open for reading", input);
+      return 2;
+    }
+    in = &file_in;
+  }
+  const auto stats = cdemo::replay::replay_states(*in, std::cout, std::cerr, decider, database);
+  std::cout.flush();
+  if (stats.failed > 0) {
+    std::cerr << stats.failed << " of " << stats.lines << " lines failed\n";
+    return 1;
+  }
+  return 0;
+}
