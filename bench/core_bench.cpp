@@ -53,11 +53,15 @@ void BM_BestMatch100k(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * 100000);
 }
-BENCHMARK(BM_BestMatch100k)->Unit(benchmark::kMicrosecond)->Repetitions(15)->ReportAggregatesOnly(true)->ComputeStatistics("p90", [](const std::vector<double>& v) {
-  auto copy = v;
-  std::sort(copy.begin(), copy.end());
-  return copy[static_cast<std::size_t>(0.9 * (copy.size() - 1))];
-});
+BENCHMARK(BM_BestMatch100k)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(15)
+    ->ReportAggregatesOnly(true)
+    ->ComputeStatistics("p90", [](const std::vector<double>& v) {
+      auto copy = v;
+      std::sort(copy.begin(), copy.end());
+      return copy[static_cast<std::size_t>(0.9 * (copy.size() - 1))];
+    });
 
 // The plain pairwise reference, for scale (the naive scalar scan).
 void BM_NaiveScan100k(benchmark::State& state) {
@@ -67,11 +71,15 @@ void BM_NaiveScan100k(benchmark::State& state) {
   for (auto _ : state) {
     const auto& query = fixture.queries[q++ % fixture.queries.size()];
     double best = -1.0;
-    for (const auto& c : fixture.stored) best = std::max(best, similarity.similarity(query, c.state));
+    for (const auto& c : fixture.stored)
+      best = std::max(best, similarity.similarity(query, c.state));
     benchmark::DoNotOptimize(best);
   }
 }
-BENCHMARK(BM_NaiveScan100k)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_NaiveScan100k)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
 
 void BM_BestMatch1k(benchmark::State& state) {
   static Fixture fixture(1000);
@@ -81,7 +89,10 @@ void BM_BestMatch1k(benchmark::State& state) {
     benchmark::DoNotOptimize(match);
   }
 }
-BENCHMARK(BM_BestMatch1k)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_BestMatch1k)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
 
 }  // namespace
 

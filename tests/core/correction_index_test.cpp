@@ -98,10 +98,10 @@ TEST(CorrectionIndex, UpsertReplacesAndEraseRemoves) {
   DecisionConfig config;
   CorrectionIndex index(DecisionPoint::kDribbleDirection, config);
   auto state = make_open_state(config, 0.0F, 3.0F);
-  ASSERT_TRUE(index.upsert(make(1, DecisionPoint::kDribbleDirection, state, {Action::kDribble, 3}))
-                  .ok());
-  ASSERT_TRUE(index.upsert(make(1, DecisionPoint::kDribbleDirection, state, {Action::kDribble, 5}))
-                  .ok());
+  ASSERT_TRUE(
+      index.upsert(make(1, DecisionPoint::kDribbleDirection, state, {Action::kDribble, 3})).ok());
+  ASSERT_TRUE(
+      index.upsert(make(1, DecisionPoint::kDribbleDirection, state, {Action::kDribble, 5})).ok());
   EXPECT_EQ(index.size(), 1U);
   EXPECT_EQ(index.best_match(state)->choice.slot, 5);
   EXPECT_TRUE(index.erase(1));
@@ -113,18 +113,20 @@ TEST(CorrectionIndex, RefusesBadCorrectionsAndKeepsWhatItHad) {
   DecisionConfig config;
   CorrectionIndex index(DecisionPoint::kDribbleDirection, config);
   auto state = make_open_state(config, 0.0F, 3.0F);
-  ASSERT_TRUE(index.upsert(make(1, DecisionPoint::kDribbleDirection, state, {Action::kDribble, 3}))
-                  .ok());
+  ASSERT_TRUE(
+      index.upsert(make(1, DecisionPoint::kDribbleDirection, state, {Action::kDribble, 3})).ok());
   auto wrong_point = index.upsert(make(2, DecisionPoint::kAction, state, {}));
   ASSERT_FALSE(wrong_point.ok());
   EXPECT_NE(wrong_point.error().message.find("decision point"), std::string::npos);
-  auto bad_slot = index.upsert(make(1, DecisionPoint::kDribbleDirection, state, {Action::kDribble, 15}));
+  auto bad_slot =
+      index.upsert(make(1, DecisionPoint::kDribbleDirection, state, {Action::kDribble, 15}));
   ASSERT_FALSE(bad_slot.ok());
   EXPECT_NE(bad_slot.error().message.find("slot 15"), std::string::npos);
   auto bad_state = state;
   bad_state.slot_dist.pop_back();
   EXPECT_FALSE(
-      index.upsert(make(1, DecisionPoint::kDribbleDirection, bad_state, {Action::kDribble, 2})).ok());
+      index.upsert(make(1, DecisionPoint::kDribbleDirection, bad_state, {Action::kDribble, 2}))
+          .ok());
   EXPECT_EQ(index.size(), 1U);
   EXPECT_EQ(index.best_match(state)->choice.slot, 3);
 }

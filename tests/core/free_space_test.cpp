@@ -90,7 +90,9 @@ TEST(DecisionConfigValidation, EachKeyIsNamed) {
   EXPECT_EQ(key_of([](DecisionConfig& c) { c.tau = 1.1; }), "tau");
   EXPECT_EQ(key_of([](DecisionConfig& c) { c.slot_count = 2; }), "slot_count");
   EXPECT_EQ(key_of([](DecisionConfig& c) { c.max_range_m = std::nan(""); }), "max_range_m");
-  EXPECT_EQ(key_of([](DecisionConfig& c) { c.neighbour_weights = {0, 0, 0}; }),
+  EXPECT_EQ(key_of([](DecisionConfig& c) {
+              c.neighbour_weights = {0, 0, 0};
+            }),
             "neighbour_weights");
   EXPECT_EQ(key_of([](DecisionConfig&) {}), "valid");
 }

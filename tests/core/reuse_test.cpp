@@ -64,7 +64,8 @@ TEST_F(ReuseTest, SimilarityEqualToTauIsNotEnough) {
   exact.tau = 1.0;  // identical states have similarity exactly 1, not above it
   CorrectiveDecider strict(exact);
   CorrectionDatabase strict_db(exact);
-  ASSERT_TRUE(strict_db.apply(make(1, DecisionPoint::kAction, blocked(), {Action::kShoot, -1})).ok());
+  ASSERT_TRUE(
+      strict_db.apply(make(1, DecisionPoint::kAction, blocked(), {Action::kShoot, -1})).ok());
   EXPECT_EQ(strict.decide(DecisionPoint::kAction, blocked(), &strict_db).source,
             DecisionSource::kHandCoded);
 }

@@ -1,13 +1,13 @@
+#include <cdemo/msg/cdemoPubSubTypes.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <mutex>
 
+#include "cdemo/core/free_space.hpp"
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/participant.hpp"
 #include "cdemo/dds/topics.hpp"
-#include "cdemo/core/free_space.hpp"
-#include <cdemo/msg/cdemoPubSubTypes.h>
 #include "support/test_support.hpp"
 
 namespace cdemo {

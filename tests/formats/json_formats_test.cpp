@@ -12,9 +12,7 @@ using nlohmann::json;
 
 core::DecisionConfig config;
 
-json good_state() {
-  return state_to_json(core::make_open_state(config, 0.1F, 2.5F));
-}
+json good_state() { return state_to_json(core::make_open_state(config, 0.1F, 2.5F)); }
 
 std::string state_error(const json& j) {
   auto r = state_from_json(j, config);

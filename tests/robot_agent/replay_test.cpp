@@ -69,9 +69,10 @@ TEST(Replay, BadCorrectionsFileIsRefusedWithItsName) {
     std::ofstream bad(dir.file("bad.json"));
     bad << R"({"format":"cdemo-corrections","version":1,"corrections":[{"id":1}]})";
   }
-  test::ChildProcess tool(test::binary("robot_agent/replay/cdemo_replay"),
-                          {"-c", dir.file("bad.json"), test::source_path("docs/examples/states.jsonl")},
-                          dir.file("replay"));
+  test::ChildProcess tool(
+      test::binary("robot_agent/replay/cdemo_replay"),
+      {"-c", dir.file("bad.json"), test::source_path("docs/examples/states.jsonl")},
+      dir.file("replay"));
   EXPECT_EQ(tool.wait(10s), 2);
   EXPECT_NE(tool.stderr_text().find("bad.json: corrections[0]: correction 1: point: missing"),
             std::string::npos)
@@ -82,8 +83,8 @@ TEST(Replay, InProcessEmptyDatabase) {
   core::DecisionConfig config;
   core::CorrectiveDecider decider(config);
   core::CorrectionDatabase empty(config);
-  std::istringstream in(
-      formats::state_to_json(core::make_open_state(config, 0.0F, 2.0F)).dump() + "\n\n");
+  std::istringstream in(formats::state_to_json(core::make_open_state(config, 0.0F, 2.0F)).dump() +
+                        "\n\n");
   std::ostringstream out, err;
   const auto stats = replay::replay_states(in, out, err, decider, empty);
   EXPECT_EQ(stats.lines, 1U);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -12,7 +13,6 @@
 namespace cdemo::core {
 namespace {
 
-constexpr std::size_t kBlockRows = 512;
 // At most 2N column/value pairs: N aligned slots plus the doubled goal slot.
 constexpr std::size_t kMaxPairs = 2 * static_cast<std::size_t>(kMaxSlotCount);
 
@@ -21,19 +21,70 @@ DecisionConfig validated(const DecisionConfig& config) {
   return config;
 }
 
-// acc[r] = sum_p |values[p] - columns[p][r]| for r in [0, rows). The one hot loop of
-// the lookup; cloned for AVX2 so that the same binary runs on any x86-64.
-#if defined(__x86_64__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+// GCC/Clang vector extensions: 8 floats, lowered to AVX2 in the avx2 clone and to
+// pairs of SSE registers in the baseline one.
+using Floats8 = float __attribute__((vector_size(32)));
+using Ints8 = std::int32_t __attribute__((vector_size(32)));
+
+struct RowMin {
+  float acc = std::numeric_limits<float>::infinity();
+  std::size_t row = 0;
+};
+
+// The one hot loop of the lookup: for rows [0, rows) returns the smallest
+// sum_p |values[p] - columns[p][r]| and its first row. Eight rows at a time with the
+// sums kept in a register across all pairs, and a per-lane running minimum, so every
+// stored float is read exactly once. Cloned for AVX2; the same binary runs anywhere.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
 __attribute__((target_clones("avx2", "default")))
 #endif
-void accumulate_abs_diff(const float* const* columns, const float* values, std::size_t pairs,
-                         std::size_t rows, float* __restrict acc) {
-  for (std::size_t r = 0; r < rows; ++r) acc[r] = 0.0F;
-  for (std::size_t p = 0; p < pairs; ++p) {
-    const float* __restrict col = columns[p];
-    const float v = values[p];
-    for (std::size_t r = 0; r < rows; ++r) acc[r] += std::fabs(v - col[r]);
+RowMin
+min_abs_diff(const float* const* columns, const float* values, std::size_t pairs,
+             std::size_t rows) {
+  const Ints8 abs_mask = {0x7fffffff, 0x7fffffff, 0x7fffffff, 0x7fffffff,
+                          0x7fffffff, 0x7fffffff, 0x7fffffff, 0x7fffffff};
+  const float inf = std::numeric_limits<float>::infinity();
+  Floats8 best = {inf, inf, inf, inf, inf, inf, inf, inf};
+  Ints8 best_row = {0, 0, 0, 0, 0, 0, 0, 0};
+  Ints8 row = {0, 1, 2, 3, 4, 5, 6, 7};
+  const Ints8 eight = {8, 8, 8, 8, 8, 8, 8, 8};
+  std::size_t r = 0;
+  for (; r + 8 <= rows; r += 8) {
+    Floats8 acc = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (std::size_t p = 0; p < pairs; ++p) {
+      Floats8 x;
+      std::memcpy(&x, columns[p] + r, sizeof x);
+      const Floats8 d = values[p] - x;
+      Ints8 bits;
+      std::memcpy(&bits, &d, sizeof bits);
+      bits &= abs_mask;  // |d|: clear the sign bit
+      Floats8 magnitude;
+      std::memcpy(&magnitude, &bits, sizeof magnitude);
+      acc += magnitude;
+    }
+    const Ints8 better = acc < best;
+    best = better ? acc : best;
+    best_row = better ? row : best_row;
+    row += eight;
   }
+  RowMin out;
+  for (int lane = 0; lane < 8; ++lane) {
+    const auto lane_row = static_cast<std::size_t>(best_row[lane]);
+    if (best[lane] < out.acc || (best[lane] == out.acc && lane_row < out.row)) {
+      out.acc = best[lane];
+      out.row = lane_row;
+    }
+  }
+  for (; r < rows; ++r) {
+    float acc = 0.0F;
+    for (std::size_t p = 0; p < pairs; ++p) acc += std::fabs(values[p] - columns[p][r]);
+    if (acc < out.acc) {
+      out.acc = acc;
+      out.row = r;
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -110,26 +161,15 @@ struct Best {
 void scan_range(const std::vector<std::vector<float>>& columns, const std::size_t* column_of,
                 const float* values, std::size_t pairs, double divisor, std::size_t begin,
                 std::size_t end, const std::vector<std::uint64_t>& ids, Best& best) {
+  if (begin >= end) return;
   std::array<const float*, kMaxPairs> cols{};
-  alignas(64) std::array<float, kBlockRows> acc{};
-  Best local;
-  for (std::size_t block = begin; block < end; block += kBlockRows) {
-    const std::size_t rows = std::min(kBlockRows, end - block);
-    for (std::size_t p = 0; p < pairs; ++p) cols[p] = columns[column_of[p]].data() + block;
-    accumulate_abs_diff(cols.data(), values, pairs, rows, acc.data());
-    std::size_t arg = 0;
-    float min_acc = acc[0];
-    for (std::size_t r = 1; r < rows; ++r) {
-      if (acc[r] < min_acc) {
-        min_acc = acc[r];
-        arg = r;
-      }
-    }
-    const double diff = static_cast<double>(min_acc) / divisor;
-    if (diff < local.diff) local = Best{diff, block + arg, ids[block + arg]};
-  }
+  for (std::size_t p = 0; p < pairs; ++p) cols[p] = columns[column_of[p]].data() + begin;
+  const RowMin found = min_abs_diff(cols.data(), values, pairs, end - begin);
+  const double diff = static_cast<double>(found.acc) / divisor;
+  const std::uint64_t id = ids[begin + found.row];
   // Rows of a group are sorted by id, so the first minimum is the smallest id in it.
-  if (local.diff < best.diff || (local.diff == best.diff && local.id < best.id)) best = local;
+  if (diff < best.diff || (diff == best.diff && id < best.id))
+    best = Best{diff, begin + found.row, id};
 }
 
 }  // namespace

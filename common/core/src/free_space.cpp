@@ -43,8 +43,8 @@ Result<void> validate_state(const ObservedState& state, const DecisionConfig& co
                  std::to_string(n)};
   }
   if (state.goal_flags.size() != n) {
-    return Error{"goal_flags has " + std::to_string(state.goal_flags.size()) +
-                 " slots, expected " + std::to_string(n)};
+    return Error{"goal_flags has " + std::to_string(state.goal_flags.size()) + " slots, expected " +
+                 std::to_string(n)};
   }
   // A little slack so that a capped float distance is not refused for rounding.
   const double limit = config.max_range_m * (1.0 + 1e-6);

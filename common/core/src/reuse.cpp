@@ -21,7 +21,8 @@ std::string_view to_string(DecisionSource source) {
 }
 
 CorrectionDatabase::CorrectionDatabase(const DecisionConfig& config)
-    : action_(DecisionPoint::kAction, config), direction_(DecisionPoint::kDribbleDirection, config) {}
+    : action_(DecisionPoint::kAction, config),
+      direction_(DecisionPoint::kDribbleDirection, config) {}
 
 Result<void> CorrectionDatabase::apply(const Correction& correction) {
   CorrectionIndex& target = correction.point == DecisionPoint::kAction ? action_ : direction_;
@@ -92,8 +93,8 @@ Decision CorrectiveDecider::decide(DecisionPoint point, const ObservedState& sta
   }
   const Match& match = *decision.best_match;
   if (match.similarity <= tau) {
-    decision.reason = "best correction " + std::to_string(match.correction_id) + " has similarity " +
-                      fixed3(match.similarity) + " <= tau " + fixed3(tau) +
+    decision.reason = "best correction " + std::to_string(match.correction_id) +
+                      " has similarity " + fixed3(match.similarity) + " <= tau " + fixed3(tau) +
                       "; hand-coded choice";
     return decision;
   }

@@ -1,9 +1,8 @@
 #include "cdemo/dds/participant.hpp"
 
+#include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
-
-#include <cstdlib>
 #include <filesystem>
 
 namespace cdemo::dds {

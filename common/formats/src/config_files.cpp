@@ -35,11 +35,16 @@ Result<core::DecisionConfig> from_node(const YAML::Node& root) {
   core::DecisionConfig config;
   if (!root || root.IsNull()) return config;
   if (!root.IsMap()) return Error{"top level must be a mapping of keys to values"};
-  const std::set<std::string> known{"gamma",          "k",
-                                    "tau",            "slot_count",
-                                    "max_range_m",    "neighbour_weights",
-                                    "exponent",       "goal_slot_counting",
-                                    "goal_slot_rule", "slot_replay"};
+  const std::set<std::string> known{"gamma",
+                                    "k",
+                                    "tau",
+                                    "slot_count",
+                                    "max_range_m",
+                                    "neighbour_weights",
+                                    "exponent",
+                                    "goal_slot_counting",
+                                    "goal_slot_rule",
+                                    "slot_replay"};
   for (const auto& item : root) {
     const auto key = item.first.as<std::string>();
     if (known.count(key) == 0) return Error{key + ": unknown key"};
@@ -64,25 +69,28 @@ Result<core::DecisionConfig> from_node(const YAML::Node& root) {
         config.neighbour_weights[i] = w.value();
       }
     } else if (key == "exponent") {
-      auto e = choice<core::SimilarityExponent>(
-          v, key, {{"squared", core::SimilarityExponent::kSquared},
-                   {"linear", core::SimilarityExponent::kLinear}});
+      auto e = choice<core::SimilarityExponent>(v, key,
+                                                {{"squared", core::SimilarityExponent::kSquared},
+                                                 {"linear", core::SimilarityExponent::kLinear}});
       if (!e) return e.error();
       config.exponent = e.value();
     } else if (key == "goal_slot_counting") {
       auto e = choice<core::GoalSlotCounting>(
-          v, key, {{"twice", core::GoalSlotCounting::kTwice}, {"once", core::GoalSlotCounting::kOnce}});
+          v, key,
+          {{"twice", core::GoalSlotCounting::kTwice}, {"once", core::GoalSlotCounting::kOnce}});
       if (!e) return e.error();
       config.goal_slot_counting = e.value();
     } else if (key == "goal_slot_rule") {
       auto e = choice<core::GoalSlotRule>(
-          v, key, {{"contains_goal_centre", core::GoalSlotRule::kContainsGoalCentre},
-                   {"middle_flagged", core::GoalSlotRule::kMiddleFlagged}});
+          v, key,
+          {{"contains_goal_centre", core::GoalSlotRule::kContainsGoalCentre},
+           {"middle_flagged", core::GoalSlotRule::kMiddleFlagged}});
       if (!e) return e.error();
       config.goal_slot_rule = e.value();
     } else if (key == "slot_replay") {
-      auto e = choice<core::SlotReplay>(v, key, {{"absolute", core::SlotReplay::kAbsolute},
-                                                 {"goal_relative", core::SlotReplay::kGoalRelative}});
+      auto e = choice<core::SlotReplay>(v, key,
+                                        {{"absolute", core::SlotReplay::kAbsolute},
+                                         {"goal_relative", core::SlotReplay::kGoalRelative}});
       if (!e) return e.error();
       config.slot_replay = e.value();
     }
@@ -132,8 +140,7 @@ std::string decision_config_to_yaml(const core::DecisionConfig& c) {
   out << YAML::Key << "slot_count" << YAML::Value << c.slot_count;
   out << YAML::Key << "max_range_m" << YAML::Value << c.max_range_m;
   out << YAML::Key << "neighbour_weights" << YAML::Value << YAML::Flow << YAML::BeginSeq
-      << c.neighbour_weights[0] << c.neighbour_weights[1] << c.neighbour_weights[2]
-      << YAML::EndSeq;
+      << c.neighbour_weights[0] << c.neighbour_weights[1] << c.neighbour_weights[2] << YAML::EndSeq;
   out << YAML::Key << "exponent" << YAML::Value
       << (c.exponent == core::SimilarityExponent::kSquared ? "squared" : "linear");
   out << YAML::Key << "goal_slot_counting" << YAML::Value

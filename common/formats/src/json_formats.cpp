@@ -23,7 +23,8 @@ Result<double> get_number(const json& object, const char* key, bool required, do
     if (required) return field_error(key, "missing");
     return fallback;
   }
-  if (!it->is_number()) return field_error(key, "must be a number, got " + std::string(it->type_name()));
+  if (!it->is_number())
+    return field_error(key, "must be a number, got " + std::string(it->type_name()));
   return it->get<double>();
 }
 
@@ -67,10 +68,9 @@ Result<void> check_keys(const json& object, const std::set<std::string>& allowed
 
 Result<core::ObservedState> state_from_json(const json& j, const core::DecisionConfig& config) {
   if (!j.is_object()) return Error{"state must be a JSON object"};
-  if (auto keys = check_keys(j,
-                             {"robot_id", "time_ns", "slot_dist", "goal_flags", "goal_angle",
-                              "goal_dist", "point"},
-                             "state");
+  if (auto keys = check_keys(
+          j, {"robot_id", "time_ns", "slot_dist", "goal_flags", "goal_angle", "goal_dist", "point"},
+          "state");
       !keys) {
     return keys.error();
   }
@@ -81,7 +81,8 @@ Result<core::ObservedState> state_from_json(const json& j, const core::DecisionC
   for (std::size_t i = 0; i < dist->size(); ++i) {
     const auto& v = (*dist)[i];
     if (!v.is_number()) {
-      return field_error("slot_dist[" + std::to_string(i) + "]", "must be a number, got " + v.dump());
+      return field_error("slot_dist[" + std::to_string(i) + "]",
+                         "must be a number, got " + v.dump());
     }
     state.slot_dist.push_back(v.get<float>());
   }
@@ -119,12 +120,9 @@ Result<core::ObservedState> state_from_json(const json& j, const core::DecisionC
 json state_to_json(const core::ObservedState& state) {
   json flags = json::array();
   for (auto f : state.goal_flags) flags.push_back(f != 0);
-  return json{{"robot_id", state.robot_id},
-              {"time_ns", state.time_ns},
-              {"slot_dist", state.slot_dist},
-              {"goal_flags", flags},
-              {"goal_angle", state.goal_angle},
-              {"goal_dist", state.goal_dist}};
+  return json{{"robot_id", state.robot_id},     {"time_ns", state.time_ns},
+              {"slot_dist", state.slot_dist},   {"goal_flags", flags},
+              {"goal_angle", state.goal_angle}, {"goal_dist", state.goal_dist}};
 }
 
 Result<core::Correction> correction_from_json(const json& j, const core::DecisionConfig& config) {

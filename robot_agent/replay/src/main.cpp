@@ -1,9 +1,10 @@
 // cdemo_replay: replays observed states through the decision core and explains each
 // decision. Formats: docs/formats.md.
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <fstream>
 #include <iostream>
-#include <spdlog/spdlog.h>
 
 #include "cdemo/formats/config_files.hpp"
 #include "cdemo/formats/json_formats.hpp"

@@ -36,11 +36,11 @@ class ConfigError : public std::invalid_argument {
 
 // Parameters of the decision core, with the paper's defaults.
 struct DecisionConfig {
-  double gamma = 0.5;         // Algorithm 1: fraction of goal distance that must be free
-  double k = 5.0;             // Algorithm 3: similarity shaping coefficient
-  double tau = 0.9;           // reuse threshold: apply a correction if similarity > tau
-  int slot_count = 15;        // N; 180 degrees / N per slot
-  double max_range_m = 4.0;   // free-space distances are capped here
+  double gamma = 0.5;        // Algorithm 1: fraction of goal distance that must be free
+  double k = 5.0;            // Algorithm 3: similarity shaping coefficient
+  double tau = 0.9;          // reuse threshold: apply a correction if similarity > tau
+  int slot_count = 15;       // N; 180 degrees / N per slot
+  double max_range_m = 4.0;  // free-space distances are capped here
   std::array<double, 3> neighbour_weights = {0.25, 0.5, 0.25};  // Algorithm 2
   SimilarityExponent exponent = SimilarityExponent::kSquared;
   GoalSlotCounting goal_slot_counting = GoalSlotCounting::kTwice;

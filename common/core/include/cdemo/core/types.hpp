@@ -24,10 +24,10 @@ struct Choice {
 // Slot i covers bearings [-pi/2 + i*w, -pi/2 + (i+1)*w) with w = pi/N: slot 0 is the
 // rightmost, slot N-1 the leftmost. Bearings are counter-clockwise, 0 straight ahead.
 struct ObservedState {
-  std::vector<float> slot_dist;         // metres to the nearest obstacle, capped
+  std::vector<float> slot_dist;          // metres to the nearest obstacle, capped
   std::vector<std::uint8_t> goal_flags;  // 1 where the slot intersects the goal
-  float goal_angle = 0.0F;              // radians, bearing of the goal centre
-  float goal_dist = 0.0F;               // metres to the goal centre
+  float goal_angle = 0.0F;               // radians, bearing of the goal centre
+  float goal_dist = 0.0F;                // metres to the goal centre
   std::uint32_t robot_id = 0;
   std::int64_t time_ns = 0;
 };

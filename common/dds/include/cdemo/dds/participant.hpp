@@ -1,5 +1,8 @@
 #pragma once
 
+#include <fastrtps/types/TypesBase.h>
+
+#include <atomic>
 #include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
@@ -13,9 +16,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastrtps/types/TypesBase.h>
-
-#include <atomic>
 #include <functional>
 #include <map>
 #include <memory>
@@ -112,8 +112,9 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   [[nodiscard]] eprosima::fastdds::dds::DataWriter* raw() const { return writer_; }
 
  private:
-  void on_publication_matched(eprosima::fastdds::dds::DataWriter* /*writer*/,
-                              const eprosima::fastdds::dds::PublicationMatchedStatus& info) override {
+  void on_publication_matched(
+      eprosima::fastdds::dds::DataWriter* /*writer*/,
+      const eprosima::fastdds::dds::PublicationMatchedStatus& info) override {
     matched_.store(info.current_count);
   }
 
@@ -128,8 +129,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
  public:
   using Sample = typename TopicType::type;
   using OnSample = std::function<void(const Sample&, const eprosima::fastdds::dds::SampleInfo&)>;
-  using OnLiveliness =
-      std::function<void(const eprosima::fastdds::dds::LivelinessChangedStatus&)>;
+  using OnLiveliness = std::function<void(const eprosima::fastdds::dds::LivelinessChangedStatus&)>;
 
   Reader(Participant& participant, const std::string& topic_name, const std::string& profile,
          OnSample on_sample, OnLiveliness on_liveliness = {})
@@ -140,8 +140,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
     using eprosima::fastdds::dds::StatusMask;
     reader_ = participant.subscriber()->create_datareader_with_profile(
         topic, profile, this,
-        StatusMask::data_available() << StatusMask::subscription_matched()
-                                     << StatusMask::liveliness_changed());
+        StatusMask::data_available()
+            << StatusMask::subscription_matched() << StatusMask::liveliness_changed());
     if (reader_ == nullptr) {
       throw std::runtime_error("cannot create reader on " + topic_name + " with profile " +
                                profile);
@@ -172,8 +172,9 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
       const eprosima::fastdds::dds::SubscriptionMatchedStatus& info) override {
     matched_.store(info.current_count);
   }
-  void on_liveliness_changed(eprosima::fastdds::dds::DataReader* /*reader*/,
-                             const eprosima::fastdds::dds::LivelinessChangedStatus& status) override {
+  void on_liveliness_changed(
+      eprosima::fastdds::dds::DataReader* /*reader*/,
+      const eprosima::fastdds::dds::LivelinessChangedStatus& status) override {
     if (on_liveliness_) on_liveliness_(status);
   }
 

@@ -5,7 +5,6 @@
 #include "cdemo/core/decision_config.hpp"
 #include "cdemo/core/result.hpp"
 
-
 namespace cdemo::formats {
 
 // Loads a DecisionConfig from a YAML (or JSON) file. Keys left out keep the paper's

@@ -8,9 +8,9 @@
 namespace cdemo::replay {
 
 struct ReplayStats {
-  std::size_t lines = 0;     // non-empty input lines
-  std::size_t decided = 0;   // lines answered
-  std::size_t failed = 0;    // lines refused (reported on the error stream)
+  std::size_t lines = 0;    // non-empty input lines
+  std::size_t decided = 0;  // lines answered
+  std::size_t failed = 0;   // lines refused (reported on the error stream)
 };
 
 // Answers "why did the robot do that?" for every JSON Lines state on `in`: one JSON
