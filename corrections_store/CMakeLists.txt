@@ -1,1 +1,16 @@
-# filled in later
+# The corrections store: a versioned SQLite database (engine), its DDS face
+# (service) and the corrections_store program with its people's subcommands (app).
+add_library(cdemo_store_engine STATIC engine/src/store.cpp engine/src/conflict_index.cpp)
+target_include_directories(cdemo_store_engine PUBLIC engine/include)
+target_link_libraries(cdemo_store_engine PUBLIC cdemo_core PRIVATE SQLite::SQLite3 cdemo_warnings)
+
+add_library(cdemo_store_service STATIC service/src/service.cpp)
+target_include_directories(cdemo_store_service PUBLIC service/include)
+target_link_libraries(cdemo_store_service PUBLIC cdemo_store_engine cdemo_dds
+  PRIVATE spdlog::spdlog cdemo_warnings)
+
+add_executable(corrections_store app/main.cpp)
+target_link_libraries(corrections_store PRIVATE cdemo_store_service cdemo_store_client
+  cdemo_formats cdemo_util CLI11::CLI11 spdlog::spdlog cdemo_warnings)
+
+add_subdirectory(fuzz)

@@ -1,0 +1,403 @@
+// corrections_store: the team's correction database, served over DDS, plus the
+// subcommands people use on it (docs/store.md).
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+
+#include "cdemo/dds/convert.hpp"
+#include "cdemo/dds/participant.hpp"
+#include "cdemo/formats/config_files.hpp"
+#include "cdemo/formats/json_formats.hpp"
+#include "cdemo/store/store.hpp"
+#include "cdemo/store_client/store_client.hpp"
+#include "cdemo/store_service/service.hpp"
+#include "cdemo/util/logging.hpp"
+#include "cdemo/util/progress.hpp"
+#include "cdemo/util/signals.hpp"
+
+namespace {
+
+using cdemo::Error;
+using cdemo::Result;
+namespace core = cdemo::core;
+namespace store = cdemo::store;
+namespace formats = cdemo::formats;
+
+struct Options {
+  std::string db = store::kDefaultDbPath;
+  std::string config;
+  std::string log_level = "info";
+  cdemo::dds::DdsOptions dds;
+  std::size_t max_batch = 2048;
+  int timeout_ms = 5000;
+  std::string teacher = "cli";
+  std::optional<std::uint64_t> as_of;
+  bool json = false;
+  std::uint64_t id = 0;
+  std::uint64_t revision = 0;
+  std::uint64_t from = 0;
+  std::uint64_t to = 0;
+  std::string file;
+};
+
+Result<core::DecisionConfig> decision_config(const Options& o) {
+  if (o.config.empty()) return core::DecisionConfig{};
+  return formats::load_decision_config(o.config);
+}
+
+Result<std::unique_ptr<store::CorrectionStore>> open_store(const Options& o, bool create) {
+  auto config = decision_config(o);
+  if (!config) return config.error();
+  store::StoreOptions so;
+  so.db_path = o.db;
+  so.decision = config.value();
+  so.create_if_missing = create;
+  return store::CorrectionStore::open(so);
+}
+
+std::string describe(const core::Correction& c) {
+  return fmt::format("{:>6} rev {:>6} v{:<3} {:<17} {:<8} robot {:<3} teacher '{}'{}", c.id,
+                     c.revision, c.version, core::to_string(c.point),
+                     core::describe(c.point, c.choice), c.author_robot, c.teacher,
+                     c.live ? "" : " RETRACTED");
+}
+
+int fail(const std::string& message) {
+  spdlog::error("{}", message);
+  return 1;
+}
+
+int serve(const Options& o) {
+  auto lock = store::FileLock::try_acquire(o.db);
+  if (!lock) return fail(lock.error().message);
+  if (!lock.value())
+    return fail("another corrections_store is serving " + o.db + " (" + o.db + ".lock is held)");
+  auto opened = open_store(o, true);
+  if (!opened) return fail("cannot open the store: " + opened.error().message);
+  auto& db = *opened.value();
+  spdlog::info("store {} at {}: revision {}, {} live corrections, schema {}", db.store_id(), o.db,
+               db.revision(), db.live_count(), db.schema_version());
+  cdemo::dds::Participant participant(o.dds, "corrections_store");
+  cdemo::store_service::ServiceOptions service_options;
+  service_options.max_batch = o.max_batch;
+  {
+    cdemo::store_service::StoreService service(participant, db, service_options);
+    spdlog::info("serving on DDS domain {}", o.dds.domain_id);
+    auto last_log = std::chrono::steady_clock::now();
+    while (!cdemo::util::StopSignal::wait_for(std::chrono::milliseconds(200))) {
+      if (std::chrono::steady_clock::now() - last_log >= std::chrono::seconds(10)) {
+        const auto c = service.counters();
+        spdlog::info(
+            "status: revision {}, {} live, {} submissions ({} committed, {} duplicate, "
+            "{} rejected) in {} batches",
+            db.revision(), db.live_count(), c.submissions, c.committed, c.duplicates, c.rejected,
+            c.batches);
+        last_log = std::chrono::steady_clock::now();
+      }
+    }
+    spdlog::info("stopping on signal {}", cdemo::util::StopSignal::signal_number());
+    service.stop();
+  }
+  db.checkpoint();
+  spdlog::info("stopped at revision {}", db.revision());
+  return 0;
+}
+
+int list(const Options& o) {
+  auto opened = open_store(o, false);
+  if (!opened) return fail(opened.error().message);
+  auto& db = *opened.value();
+  auto live = db.live_at(o.as_of);
+  if (!live) return fail(live.error().message);
+  const std::uint64_t at = o.as_of ? std::min(*o.as_of, db.revision()) : db.revision();
+  if (o.json) {
+    formats::CorrectionsFile file{at, live.value()};
+    std::cout << formats::corrections_to_text(file);
+    return 0;
+  }
+  const auto pairs = db.conflict_pairs(live.value());
+  std::map<std::uint64_t, std::set<std::uint64_t>> conflicts;
+  for (const auto& [a, b] : pairs) {
+    conflicts[a].insert(b);
+    conflicts[b].insert(a);
+  }
+  std::cout << "revision " << at << ": " << live.value().size() << " live corrections, "
+            << pairs.size() << " conflicting pairs\n";
+  for (const auto& c : live.value()) {
+    std::cout << describe(c);
+    if (auto it = conflicts.find(c.id); it != conflicts.end()) {
+      std::cout << "  CONFLICTS with";
+      for (auto other : it->second) std::cout << ' ' << other;
+    }
+    std::cout << '\n';
+  }
+  return 0;
+}
+
+int show(const Options& o) {
+  auto opened = open_store(o, false);
+  if (!opened) return fail(opened.error().message);
+  auto history = opened.value()->history(o.id);
+  if (!history) return fail(history.error().message);
+  const auto& h = history.value();
+  std::cout << "correction " << o.id << ": " << h.size() << " versions\n";
+  std::cout << formats::state_to_json(h.back().state).dump() << '\n';
+  for (const auto& c : h) std::cout << describe(c) << '\n';
+  return 0;
+}
+
+int diff(const Options& o) {
+  auto opened = open_store(o, false);
+  if (!opened) return fail(opened.error().message);
+  auto entries = opened.value()->diff(o.from, o.to);
+  if (!entries) return fail(entries.error().message);
+  std::cout << "diff " << o.from << " -> " << o.to << ": " << entries.value().size()
+            << " changed\n";
+  for (const auto& e : entries.value()) {
+    if (!e.before) {
+      std::cout << "+ " << describe(*e.after) << '\n';
+    } else if (!e.after) {
+      std::cout << "- " << describe(*e.before) << '\n';
+    } else {
+      std::cout << "~ " << describe(*e.before) << "\n  -> " << describe(*e.after) << '\n';
+    }
+  }
+  return 0;
+}
+
+int export_file(const Options& o) {
+  auto opened = open_store(o, false);
+  if (!opened) return fail(opened.error().message);
+  auto& db = *opened.value();
+  auto live = db.live_at(o.as_of);
+  if (!live) return fail(live.error().message);
+  formats::CorrectionsFile file{o.as_of ? std::min(*o.as_of, db.revision()) : db.revision(),
+                                live.value()};
+  if (auto written = formats::write_corrections_file(o.file, file); !written) {
+    return fail(written.error().message);
+  }
+  spdlog::info("exported {} corrections at revision {} to {}", file.corrections.size(),
+               file.revision, o.file);
+  return 0;
+}
+
+int stats(const Options& o) {
+  auto opened = open_store(o, false);
+  if (!opened) return fail(opened.error().message);
+  const auto s = opened.value()->stats();
+  std::cout << "store id        " << s.store_id << "\nschema version  " << s.schema_version
+            << "\nrevision        " << s.revision << "\ncorrections     " << s.corrections
+            << "\nlive            " << s.live << " (action " << s.live_action << ", dribble "
+            << s.live_dribble << ")\nretracted       " << s.retracted << "\nrequests        "
+            << s.requests << "\nconflict pairs  " << s.conflict_pairs << "\nfile bytes      "
+            << s.file_bytes << '\n';
+  return 0;
+}
+
+int check(const Options& o) {
+  auto opened = open_store(o, false);
+  if (!opened) return fail(opened.error().message);
+  const auto problems = opened.value()->check();
+  for (const auto& p : problems) std::cout << "problem: " << p << '\n';
+  if (!problems.empty()) return fail(o.db + ": " + std::to_string(problems.size()) + " problems");
+  std::cout << o.db << ": ok, revision " << opened.value()->revision() << '\n';
+  return 0;
+}
+
+// A write: on the file when no store serves it, else through the store so that every
+// robot sees it.
+int write(const Options& o, std::vector<store::ChangeRequest> requests) {
+  auto lock = store::FileLock::try_acquire(o.db);
+  if (!lock) return fail(lock.error().message);
+  const std::uint64_t first_request = cdemo::dds::wall_clock_ns() / 1000;
+  std::vector<store::ChangeOutcome> outcomes;
+  if (lock.value()) {
+    auto opened = open_store(o, true);
+    if (!opened) return fail(opened.error().message);
+    for (std::size_t i = 0; i < requests.size(); ++i) {
+      requests[i].client_id = 1;  // the CLI on the file; ids from the clock never repeat
+      requests[i].request_id = first_request + i;
+    }
+    outcomes = opened.value()->commit(requests);
+    opened.value()->checkpoint();
+    spdlog::info("wrote {} directly (no store running)", o.db);
+  } else {
+    spdlog::info("a store is serving {}; writing through it on domain {}", o.db, o.dds.domain_id);
+    auto config = decision_config(o);
+    if (!config) return fail(config.error().message);
+    cdemo::dds::Participant participant(o.dds, "corrections_store_cli");
+    const auto client_id =
+        static_cast<std::uint32_t>(0x40000000U | static_cast<unsigned>(getpid()));
+    cdemo::store_client::StoreClient client(participant, client_id, config.value());
+    if (!client.wait_for_store(std::chrono::milliseconds(o.timeout_ms))) {
+      return fail("the store holds " + o.db + ".lock but is not reachable on DDS domain " +
+                  std::to_string(o.dds.domain_id));
+    }
+    cdemo::util::Progress progress("submitting", requests.size(), requests.size() > 100);
+    for (const auto& r : requests) {
+      cdemo::msg::CorrectionSubmit s;
+      s.op(static_cast<cdemo::msg::ChangeOp>(static_cast<int>(r.op)));
+      s.target_id(r.target_id);
+      s.target_revision(r.target_revision);
+      s.point(cdemo::dds::to_msg(r.point));
+      s.state(cdemo::dds::to_msg(r.state));
+      s.choice(cdemo::dds::to_msg(r.choice));
+      s.author_robot(r.author_robot);
+      s.teacher_id(r.teacher);
+      const auto reply = client.submit(s, std::chrono::milliseconds(o.timeout_ms));
+      store::ChangeOutcome out;
+      out.revision = reply.revision;
+      out.correction_id = reply.correction_id;
+      out.reason = reply.reason;
+      out.conflicts = reply.conflicts;
+      using S = cdemo::store_client::SubmitOutcome::Status;
+      out.status = reply.status == S::kCommitted   ? store::ChangeOutcome::Status::kCommitted
+                   : reply.status == S::kDuplicate ? store::ChangeOutcome::Status::kDuplicate
+                   : reply.status == S::kRejected  ? store::ChangeOutcome::Status::kRejected
+                                                   : store::ChangeOutcome::Status::kRetryLater;
+      outcomes.push_back(out);
+      progress.advance();
+    }
+    progress.finish();
+  }
+  int failures = 0;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    const auto& out = outcomes[i];
+    const std::string what = std::string(store::to_string(requests[i].op));
+    if (out.status == store::ChangeOutcome::Status::kCommitted ||
+        out.status == store::ChangeOutcome::Status::kDuplicate) {
+      std::cout << what << ": committed at revision " << out.revision << ", correction "
+                << out.correction_id;
+      if (!out.conflicts.empty()) {
+        std::cout << ", CONFLICTS with";
+        for (auto c : out.conflicts) std::cout << ' ' << c;
+      }
+      std::cout << '\n';
+    } else {
+      ++failures;
+      std::cout << what << " #" << i + 1 << ": "
+                << (out.status == store::ChangeOutcome::Status::kRejected ? "rejected: "
+                                                                          : "not committed: ")
+                << out.reason << '\n';
+    }
+  }
+  return failures == 0 ? 0 : 1;
+}
+
+int import_file(const Options& o) {
+  auto config = decision_config(o);
+  if (!config) return fail(config.error().message);
+  auto file = formats::read_corrections_file(o.file, config.value());
+  if (!file) return fail(o.file + ": " + file.error().message);
+  std::vector<store::ChangeRequest> requests;
+  for (const auto& c : file.value().corrections) {
+    if (!c.live) continue;
+    store::ChangeRequest r;
+    r.op = store::ChangeOp::kAdd;
+    r.point = c.point;
+    r.state = c.state;
+    r.choice = c.choice;
+    r.author_robot = c.author_robot;
+    r.teacher = c.teacher;
+    requests.push_back(std::move(r));
+  }
+  spdlog::info("importing {} live corrections from {} as new corrections", requests.size(), o.file);
+  if (requests.empty()) return 0;
+  return write(o, std::move(requests));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "corrections_store: the team's versioned correction database, served over DDS.\n"
+      "Without a subcommand it serves the database; the subcommands work on the file\n"
+      "directly, or (for writes) through the running store."};
+  Options o;
+  app.add_option("--db", o.db, "database file (created if missing when serving)")
+      ->capture_default_str();
+  app.add_option("--config", o.config,
+                 "decision config YAML (tau, slot count, ...); default: the paper's");
+  app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
+  app.add_option("--domain", o.dds.domain_id, "DDS domain id")->capture_default_str();
+  app.add_option("--qos-file", o.dds.qos_file,
+                 "Fast DDS XML profiles (default: deploy/qos/cdemo_qos.xml)");
+  app.add_option("--participant-profile", o.dds.participant_profile, "participant profile")
+      ->capture_default_str();
+  app.add_option("--max-batch", o.max_batch, "most submissions per transaction")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
+  app.add_option("--timeout-ms", o.timeout_ms, "wait this long for the store's replies (writes)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 600000));
+  app.require_subcommand(0, 1);
+  app.fallthrough();
+
+  auto* serve_cmd = app.add_subcommand("serve", "serve the database over DDS (the default)");
+  auto* list_cmd = app.add_subcommand("list", "list the live corrections and their conflicts");
+  list_cmd->add_option("--as-of", o.as_of, "as of this revision");
+  list_cmd->add_flag("--json", o.json, "print a corrections file instead");
+  auto* show_cmd = app.add_subcommand("show", "one correction with its history");
+  show_cmd->add_option("id", o.id, "correction id")->required();
+  auto* diff_cmd = app.add_subcommand("diff", "what changed between two revisions");
+  diff_cmd->add_option("from", o.from, "first revision")->required();
+  diff_cmd->add_option("to", o.to, "second revision")->required();
+  auto* export_cmd = app.add_subcommand("export", "write the live set to a corrections file");
+  export_cmd->add_option("file", o.file, "output JSON file")->required();
+  export_cmd->add_option("--as-of", o.as_of, "as of this revision");
+  auto* import_cmd =
+      app.add_subcommand("import", "add every live correction of a corrections file");
+  import_cmd->add_option("file", o.file, "input JSON file")->required()->check(CLI::ExistingFile);
+  import_cmd->add_option("--teacher", o.teacher, "teacher id for the log")->capture_default_str();
+  auto* retract_cmd = app.add_subcommand("retract", "retract one correction");
+  retract_cmd->add_option("id", o.id, "correction id")->required();
+  retract_cmd->add_option("--teacher", o.teacher, "teacher id")->capture_default_str();
+  auto* revert_cmd = app.add_subcommand(
+      "revert", "make the live set what it was at a revision (as new revisions)");
+  revert_cmd->add_option("revision", o.revision, "revision to go back to")->required();
+  revert_cmd->add_option("--teacher", o.teacher, "teacher id")->capture_default_str();
+  auto* stats_cmd = app.add_subcommand("stats", "counts and sizes");
+  auto* check_cmd = app.add_subcommand("check", "integrity check of the file and its history");
+
+  CLI11_PARSE(app, argc, argv);
+  if (auto logging = cdemo::util::init_logging("corrections_store", o.log_level); !logging) {
+    std::fprintf(stderr, "corrections_store: %s\n", logging.error().message.c_str());
+    return 2;
+  }
+  cdemo::util::StopSignal stop;
+  try {
+    if (list_cmd->parsed()) return list(o);
+    if (show_cmd->parsed()) return show(o);
+    if (diff_cmd->parsed()) return diff(o);
+    if (export_cmd->parsed()) return export_file(o);
+    if (import_cmd->parsed()) return import_file(o);
+    if (stats_cmd->parsed()) return stats(o);
+    if (check_cmd->parsed()) return check(o);
+    if (retract_cmd->parsed()) {
+      store::ChangeRequest r;
+      r.op = store::ChangeOp::kRetract;
+      r.target_id = o.id;
+      r.teacher = o.teacher;
+      return write(o, {r});
+    }
+    if (revert_cmd->parsed()) {
+      store::ChangeRequest r;
+      r.op = store::ChangeOp::kRevert;
+      r.target_revision = o.revision;
+      r.teacher = o.teacher;
+      return write(o, {r});
+    }
+    (void)serve_cmd;
+    return serve(o);
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+}

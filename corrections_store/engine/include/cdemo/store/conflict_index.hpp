@@ -1,0 +1,62 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "cdemo/core/decision_config.hpp"
+#include "cdemo/core/free_space.hpp"
+#include "cdemo/core/similarity.hpp"
+#include "cdemo/core/types.hpp"
+
+namespace cdemo::store {
+
+// Finds the stored corrections that conflict with a new one: same decision point, a
+// different choice, and Algorithm 3 similarity above tau. Rows are kept column by
+// column per (point, stored goal slot) so that one query is a vectorised scan; the
+// scan yields a float bound and every candidate is confirmed with StateSimilarity.
+class ConflictIndex {
+ public:
+  // Throws ConfigError for an invalid configuration.
+  explicit ConflictIndex(const core::DecisionConfig& config);
+
+  // Adds or replaces (same id). The correction must be validated.
+  void upsert(const core::Correction& correction);
+  bool erase(std::uint64_t id);
+  [[nodiscard]] std::size_t size() const { return where_.size(); }
+
+  // Ids (ascending) of stored corrections other than `self_id` that conflict.
+  [[nodiscard]] std::vector<std::uint64_t> conflicts(core::DecisionPoint point,
+                                                     const core::ObservedState& state,
+                                                     const core::Choice& choice,
+                                                     std::uint64_t self_id = 0) const;
+
+  // Largest mean slot difference whose similarity is still above tau.
+  [[nodiscard]] double max_difference() const { return max_difference_; }
+
+ private:
+  struct Group {
+    std::vector<std::vector<float>> columns;  // [slot][row]
+    std::vector<std::uint64_t> ids;
+    std::vector<core::Choice> choices;
+  };
+  struct Where {
+    int point = 0;
+    int group = 0;
+    std::size_t row = 0;
+  };
+  struct Stored {
+    core::ObservedState state;
+  };
+
+  core::DecisionConfig config_;
+  core::SlotFan fan_;
+  core::StateSimilarity similarity_;
+  double max_difference_;
+  std::array<std::vector<Group>, 2> groups_;  // [point][goal slot + 1]
+  std::unordered_map<std::uint64_t, Where> where_;
+  std::unordered_map<std::uint64_t, core::ObservedState> states_;
+};
+
+}  // namespace cdemo::store

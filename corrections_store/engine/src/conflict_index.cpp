@@ -1,0 +1,133 @@
+#include "cdemo/store/conflict_index.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cdemo/core/selectors.hpp"
+
+namespace cdemo::store {
+namespace {
+
+core::DecisionConfig validated(const core::DecisionConfig& config) {
+  config.validate();
+  return config;
+}
+
+double max_difference_for(const core::DecisionConfig& config) {
+  // similarity > tau  <=>  K * e < ln(1/tau), with e = diff^2 or diff.
+  if (config.tau <= 0.0) return std::numeric_limits<double>::infinity();
+  const double budget = std::log(1.0 / config.tau) / config.k;
+  return config.exponent == core::SimilarityExponent::kSquared ? std::sqrt(budget) : budget;
+}
+
+#if defined(__x86_64__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void accumulate(const float* const* columns, const float* values, std::size_t pairs,
+                std::size_t rows, float* __restrict acc) {
+  for (std::size_t r = 0; r < rows; ++r) acc[r] = 0.0F;
+  for (std::size_t p = 0; p < pairs; ++p) {
+    const float* __restrict col = columns[p];
+    const float v = values[p];
+    for (std::size_t r = 0; r < rows; ++r) acc[r] += std::fabs(v - col[r]);
+  }
+}
+
+}  // namespace
+
+ConflictIndex::ConflictIndex(const core::DecisionConfig& config)
+    : config_(validated(config)),
+      fan_(config_.slot_count),
+      similarity_(config_),
+      max_difference_(max_difference_for(config_)) {
+  for (auto& per_point : groups_) {
+    per_point.resize(static_cast<std::size_t>(config_.slot_count) + 1);
+    for (auto& group : per_point)
+      group.columns.resize(static_cast<std::size_t>(config_.slot_count));
+  }
+}
+
+void ConflictIndex::upsert(const core::Correction& correction) {
+  erase(correction.id);
+  const int point = correction.point == core::DecisionPoint::kAction ? 0 : 1;
+  const int goal = core::goal_slot(correction.state, fan_, config_.goal_slot_rule);
+  auto& group = groups_[static_cast<std::size_t>(point)][static_cast<std::size_t>(goal + 1)];
+  for (std::size_t s = 0; s < group.columns.size(); ++s) {
+    group.columns[s].push_back(correction.state.slot_dist[s]);
+  }
+  group.ids.push_back(correction.id);
+  group.choices.push_back(correction.choice);
+  where_[correction.id] = Where{point, goal + 1, group.ids.size() - 1};
+  states_[correction.id] = correction.state;
+}
+
+bool ConflictIndex::erase(std::uint64_t id) {
+  const auto it = where_.find(id);
+  if (it == where_.end()) return false;
+  const Where w = it->second;
+  auto& group = groups_[static_cast<std::size_t>(w.point)][static_cast<std::size_t>(w.group)];
+  const std::size_t last = group.ids.size() - 1;
+  if (w.row != last) {
+    for (auto& column : group.columns) column[w.row] = column[last];
+    group.ids[w.row] = group.ids[last];
+    group.choices[w.row] = group.choices[last];
+    where_[group.ids[w.row]].row = w.row;
+  }
+  for (auto& column : group.columns) column.pop_back();
+  group.ids.pop_back();
+  group.choices.pop_back();
+  where_.erase(it);
+  states_.erase(id);
+  return true;
+}
+
+std::vector<std::uint64_t> ConflictIndex::conflicts(core::DecisionPoint point,
+                                                    const core::ObservedState& state,
+                                                    const core::Choice& choice,
+                                                    std::uint64_t self_id) const {
+  std::vector<std::uint64_t> out;
+  const int n = fan_.count();
+  const int goal_now = core::goal_slot(state, fan_, config_.goal_slot_rule);
+  const auto& per_point = groups_[point == core::DecisionPoint::kAction ? 0 : 1];
+  std::vector<float> acc;
+  std::vector<const float*> columns;
+  std::vector<float> values;
+  for (int g = 0; g <= n; ++g) {
+    const Group& group = per_point[static_cast<std::size_t>(g)];
+    if (group.ids.empty()) continue;
+    const int goal_stored = g - 1;
+    columns.clear();
+    values.clear();
+    auto pair = [&](int stored_slot, int current_slot) {
+      columns.push_back(group.columns[static_cast<std::size_t>(stored_slot)].data());
+      values.push_back(state.slot_dist[static_cast<std::size_t>(current_slot)]);
+    };
+    // The same pairing as StateSimilarity::difference.
+    if (goal_now < 0 || goal_stored < 0) {
+      for (int i = 0; i < n; ++i) pair(i, i);
+    } else {
+      for (int s1 = goal_now, s2 = goal_stored; s1 < n && s2 < n; ++s1, ++s2) pair(s2, s1);
+      const int start = config_.goal_slot_counting == core::GoalSlotCounting::kOnce ? 1 : 0;
+      for (int s1 = goal_now - start, s2 = goal_stored - start; s1 >= 0 && s2 >= 0; --s1, --s2) {
+        pair(s2, s1);
+      }
+    }
+    const std::size_t rows = group.ids.size();
+    acc.resize(rows);
+    accumulate(columns.data(), values.data(), columns.size(), rows, acc.data());
+    // Float sums of at most 64 terms below 4 m: 1e-3 m per pair is far above their error.
+    const double bound =
+        (max_difference_ + 1e-3) * static_cast<double>(std::max<std::size_t>(columns.size(), 1));
+    for (std::size_t r = 0; r < rows; ++r) {
+      if (static_cast<double>(acc[r]) > bound) continue;
+      if (group.choices[r] == choice || group.ids[r] == self_id) continue;
+      const auto& stored = states_.at(group.ids[r]);
+      if (similarity_.similarity(state, stored) > config_.tau) out.push_back(group.ids[r]);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace cdemo::store

@@ -1,0 +1,116 @@
+#pragma once
+
+#include <cdemo/msg/cdemoPubSubTypes.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <variant>
+
+#include "cdemo/core/result.hpp"
+#include "cdemo/dds/participant.hpp"
+#include "cdemo/store/store.hpp"
+
+// The DDS face of the corrections store: submissions in, replies and committed
+// corrections out, catch-up on request, and a status topic (docs/store.md).
+namespace cdemo::store_service {
+
+// A generated PubSubType whose deserialize() turns every exception into "not a valid
+// sample": Fast CDR throws BadParamException for a boolean byte other than 0/1, and
+// the generated code lets it escape into the DDS thread, which would end the store.
+template <typename Base>
+class SafePubSubType : public Base {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return Base::deserialize(payload, data);
+    } catch (...) {
+      return false;
+    }
+  }
+};
+using SafeSubmitType = SafePubSubType<cdemo::msg::CorrectionSubmitPubSubType>;
+using SafeCatchUpType = SafePubSubType<cdemo::msg::CatchUpRequestPubSubType>;
+
+// Turns a wire sample into a change request. Only the enumerations are checked here
+// (an unknown op, point or action); store::validate_request checks the rest.
+[[nodiscard]] Result<store::ChangeRequest> from_msg(const cdemo::msg::CorrectionSubmit& sample);
+[[nodiscard]] cdemo::msg::CorrectionReply to_reply(std::uint32_t client_id,
+                                                   std::uint64_t request_id,
+                                                   const store::ChangeOutcome& outcome);
+
+struct ServiceOptions {
+  std::size_t max_batch = 2048;  // submissions per transaction at most
+  std::chrono::milliseconds status_period{500};
+  void validate() const;  // throws std::invalid_argument naming the field
+};
+
+struct ServiceCounters {
+  std::uint64_t submissions = 0;
+  std::uint64_t committed = 0;
+  std::uint64_t duplicates = 0;
+  std::uint64_t rejected = 0;
+  std::uint64_t batches = 0;
+  std::uint64_t catch_ups = 0;
+  std::uint64_t storage_errors = 0;
+};
+
+// Runs a commit thread that drains every queued submission into one transaction
+// (group commit), then publishes the new versions and the replies. At start it
+// publishes the newest version of every correction, since TRANSIENT_LOCAL history
+// dies with the process.
+class StoreService {
+ public:
+  StoreService(dds::Participant& participant, store::CorrectionStore& store,
+               ServiceOptions options = {});
+  ~StoreService();
+  StoreService(const StoreService&) = delete;
+  StoreService& operator=(const StoreService&) = delete;
+
+  [[nodiscard]] ServiceCounters counters() const;
+  // Publishes a final STORE_STOPPING status and stops the commit thread.
+  void stop();
+
+ private:
+  struct Submission {
+    std::uint32_t client_id = 0;
+    std::uint64_t request_id = 0;
+    Result<store::ChangeRequest> request;
+  };
+  struct CatchUp {
+    std::uint32_t client_id = 0;
+    std::uint64_t request_id = 0;
+    std::uint64_t from_revision = 0;
+  };
+  using Item = std::variant<Submission, CatchUp>;
+
+  void enqueue(Item item);
+  void run();
+  void publish_status(cdemo::msg::StoreHealth health);
+  void publish(const core::Correction& correction);
+
+  store::CorrectionStore& store_;
+  ServiceOptions options_;
+  std::chrono::steady_clock::time_point started_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Item> queue_;
+  bool stopping_ = false;
+  ServiceCounters counters_;
+  bool degraded_ = false;
+
+  dds::Writer<cdemo::msg::CorrectionPubSubType> corrections_;
+  dds::Writer<cdemo::msg::CorrectionReplyPubSubType> replies_;
+  dds::Writer<cdemo::msg::StoreStatusPubSubType> status_;
+  dds::Reader<SafeSubmitType> submissions_;
+  dds::Reader<SafeCatchUpType> catch_ups_;
+  std::thread thread_;
+};
+
+}  // namespace cdemo::store_service
