@@ -1,0 +1,100 @@
+#pragma once
+
+#include <cdemo/msg/cdemoPubSubTypes.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include "cdemo/core/decision_config.hpp"
+#include "cdemo/core/result.hpp"
+#include "cdemo/dds/participant.hpp"
+#include "cdemo/station/views.hpp"
+#include "cdemo/store_client/store_client.hpp"
+
+namespace cdemo::station_link {
+
+struct RobotAlive {
+  std::uint32_t robot_id = 0;
+  bool alive = true;
+};
+struct Notice {
+  bool warning = false;
+  std::string text;
+};
+struct UndoResult {
+  std::uint64_t correction_id = 0;
+  bool ok = false;
+  std::string detail;
+};
+using Event = std::variant<station::RequestView, station::RobotView, RobotAlive, station::TruthView,
+                           station::CorrectionView, Notice, UndoResult>;
+
+// The teacher station's side of DDS. Samples arrive on DDS threads, are validated
+// and queued as events; the UI (or the headless loop) drains them when it likes,
+// so it never waits on the network. Answers go out on the feedback topic; undo
+// retracts in the store on a worker thread.
+class StationLink {
+ public:
+  // Throws std::invalid_argument for an empty or too long teacher id or client id 0,
+  // std::runtime_error when DDS entities cannot be made.
+  StationLink(dds::Participant& participant, const core::DecisionConfig& config,
+              std::string teacher_id, std::uint32_t client_id);
+  ~StationLink();
+  StationLink(const StationLink&) = delete;
+  StationLink& operator=(const StationLink&) = delete;
+
+  // Every event queued since the last call, oldest first.
+  [[nodiscard]] std::vector<Event> drain();
+  // Waits until an event is queued or `timeout` passes; true if one is.
+  bool wait(std::chrono::milliseconds timeout);
+
+  // Writes the answer from the calling thread.
+  [[nodiscard]] Result<void> send(const station::Answer& answer);
+  // Hands the answer to the sender thread; failures come back as a Notice.
+  void send_async(const station::Answer& answer);
+  // Retracts the correction in the store on the worker thread; an UndoResult follows.
+  void undo_async(std::uint64_t correction_id);
+
+  [[nodiscard]] station::StoreView store() const;
+  // Robots whose feedback readers are matched.
+  [[nodiscard]] int feedback_readers() const { return feedback_writer_->matched(); }
+  [[nodiscard]] const std::string& teacher_id() const { return teacher_id_; }
+
+ private:
+  void push(Event event);
+  void on_status_liveliness(const eprosima::fastdds::dds::LivelinessChangedStatus& status);
+  void worker_loop();
+
+  core::DecisionConfig config_;
+  std::string teacher_id_;
+
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<Event> events_;
+  // Which robot each status writer speaks for, to name the one whose liveliness lapsed.
+  std::vector<std::pair<eprosima::fastrtps::rtps::InstanceHandle_t, std::uint32_t>> writers_;
+
+  std::mutex work_mutex_;
+  std::condition_variable work_changed_;
+  std::deque<std::variant<station::Answer, std::uint64_t>> work_;
+  bool stopping_ = false;
+
+  std::unique_ptr<store_client::StoreClient> store_client_;
+  std::unique_ptr<store_client::StoreStatusMonitor> store_status_;
+  std::unique_ptr<dds::Writer<msg::TeacherFeedbackPubSubType>> feedback_writer_;
+  std::unique_ptr<dds::Reader<msg::DecisionRequestPubSubType>> request_reader_;
+  std::unique_ptr<dds::Reader<msg::RobotStatusPubSubType>> status_reader_;
+  std::unique_ptr<dds::Reader<msg::WorldTruthPubSubType>> truth_reader_;
+  std::unique_ptr<dds::Reader<msg::CorrectionPubSubType>> corrections_reader_;
+  std::thread worker_;
+};
+
+}  // namespace cdemo::station_link

@@ -1,0 +1,196 @@
+#include "cdemo/station_link/station_link.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <stdexcept>
+
+#include "cdemo/dds/convert.hpp"
+#include "cdemo/dds/topics.hpp"
+#include "cdemo/station_link/views_from_msg.hpp"
+
+namespace cdemo::station_link {
+
+StationLink::StationLink(dds::Participant& participant, const core::DecisionConfig& config,
+                         std::string teacher_id, std::uint32_t client_id)
+    : config_(config), teacher_id_(std::move(teacher_id)) {
+  if (teacher_id_.empty()) throw std::invalid_argument("teacher id is empty");
+  if (teacher_id_.size() > dds::kMaxTeacherIdLength) {
+    throw std::invalid_argument("teacher id longer than " +
+                                std::to_string(dds::kMaxTeacherIdLength));
+  }
+  store_client_ = std::make_unique<store_client::StoreClient>(participant, client_id, config);
+  store_status_ = std::make_unique<store_client::StoreStatusMonitor>(participant);
+  feedback_writer_ = std::make_unique<dds::Writer<msg::TeacherFeedbackPubSubType>>(
+      participant, dds::kTeacherFeedbackTopic, dds::kCommandWriterProfile);
+  request_reader_ = std::make_unique<dds::Reader<msg::DecisionRequestPubSubType>>(
+      participant, dds::kDecisionRequestTopic, dds::kCommandReaderProfile,
+      [this](const msg::DecisionRequest& sample, const auto&) {
+        auto request = request_from_msg(sample, config_);
+        if (!request) {
+          spdlog::warn("ignored {}", request.error().message);
+          push(Notice{true, "ignored " + request.error().message});
+          return;
+        }
+        push(std::move(request).value());
+      });
+  status_reader_ = std::make_unique<dds::Reader<msg::RobotStatusPubSubType>>(
+      participant, dds::kRobotStatusTopic, dds::kStatusReaderProfile,
+      [this](const msg::RobotStatus& sample, const eprosima::fastdds::dds::SampleInfo& info) {
+        {
+          std::lock_guard lock(mutex_);
+          bool known = false;
+          for (auto& [handle, robot] : writers_) {
+            if (handle == info.publication_handle) {
+              robot = sample.robot_id();
+              known = true;
+            }
+          }
+          if (!known) writers_.emplace_back(info.publication_handle, sample.robot_id());
+        }
+        push(robot_from_msg(sample));
+      },
+      [this](const eprosima::fastdds::dds::LivelinessChangedStatus& status) {
+        on_status_liveliness(status);
+      });
+  truth_reader_ = std::make_unique<dds::Reader<msg::WorldTruthPubSubType>>(
+      participant, dds::kWorldTruthTopic, dds::kCommandReaderProfile,
+      [this](const msg::WorldTruth& sample, const auto&) {
+        auto truth = truth_from_msg(sample);
+        if (!truth) {
+          spdlog::warn("ignored {}", truth.error().message);
+          push(Notice{true, "ignored " + truth.error().message});
+          return;
+        }
+        push(std::move(truth).value());
+      });
+  corrections_reader_ = std::make_unique<dds::Reader<msg::CorrectionPubSubType>>(
+      participant, dds::kCorrectionsTopic, dds::kCorrectionsReaderProfile,
+      [this](const msg::Correction& sample, const auto&) {
+        if (sample.teacher_id().to_string() != teacher_id_) return;
+        auto correction = dds::from_msg(sample, config_);
+        if (!correction) {
+          spdlog::warn("ignored a correction from the store: {}", correction.error().message);
+          return;
+        }
+        const auto& c = correction.value();
+        push(station::CorrectionView{c.id, c.revision, c.point, c.choice, c.author_robot, c.live});
+      });
+  worker_ = std::thread([this] { worker_loop(); });
+}
+
+StationLink::~StationLink() {
+  {
+    std::lock_guard lock(work_mutex_);
+    stopping_ = true;
+  }
+  work_changed_.notify_all();
+  if (worker_.joinable()) worker_.join();
+  // Readers first: their callbacks push into the queues above.
+  corrections_reader_.reset();
+  truth_reader_.reset();
+  status_reader_.reset();
+  request_reader_.reset();
+  feedback_writer_.reset();
+  store_status_.reset();
+  store_client_.reset();
+}
+
+void StationLink::push(Event event) {
+  {
+    std::lock_guard lock(mutex_);
+    events_.push_back(std::move(event));
+  }
+  changed_.notify_all();
+}
+
+void StationLink::on_status_liveliness(
+    const eprosima::fastdds::dds::LivelinessChangedStatus& status) {
+  std::uint32_t robot = 0;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [handle, id] : writers_) {
+      if (handle == status.last_publication_handle) robot = id;
+    }
+  }
+  if (robot == 0) return;  // a writer that never sent a status names no robot
+  if (status.alive_count_change < 0 || status.not_alive_count_change > 0) {
+    push(RobotAlive{robot, false});
+  } else if (status.alive_count_change > 0) {
+    push(RobotAlive{robot, true});
+  }
+}
+
+std::vector<Event> StationLink::drain() {
+  std::lock_guard lock(mutex_);
+  std::vector<Event> out;
+  out.swap(events_);
+  return out;
+}
+
+bool StationLink::wait(std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  return changed_.wait_for(lock, timeout, [&] { return !events_.empty(); });
+}
+
+Result<void> StationLink::send(const station::Answer& answer) {
+  if (!feedback_writer_->write(feedback_to_msg(answer, teacher_id_))) {
+    return Error{"could not write the answer for R" + std::to_string(answer.robot_id) + " #" +
+                 std::to_string(answer.request_id)};
+  }
+  return ok_result();
+}
+
+void StationLink::send_async(const station::Answer& answer) {
+  {
+    std::lock_guard lock(work_mutex_);
+    work_.emplace_back(answer);
+  }
+  work_changed_.notify_all();
+}
+
+void StationLink::undo_async(std::uint64_t correction_id) {
+  {
+    std::lock_guard lock(work_mutex_);
+    work_.emplace_back(correction_id);
+  }
+  work_changed_.notify_all();
+}
+
+station::StoreView StationLink::store() const {
+  station::StoreView out;
+  out.reachable = store_status_->reachable();
+  out.seen = out.reachable || store_status_->incarnations() > 0;
+  out.revision = store_status_->revision();
+  out.live_count = store_status_->live_count();
+  out.health = store_status_->health();
+  return out;
+}
+
+void StationLink::worker_loop() {
+  for (;;) {
+    std::variant<station::Answer, std::uint64_t> job;
+    {
+      std::unique_lock lock(work_mutex_);
+      work_changed_.wait(lock, [&] { return stopping_ || !work_.empty(); });
+      if (stopping_) return;
+      job = work_.front();
+      work_.pop_front();
+    }
+    if (const auto* answer = std::get_if<station::Answer>(&job)) {
+      if (auto sent = send(*answer); !sent) push(Notice{true, sent.error().message});
+      continue;
+    }
+    const std::uint64_t id = std::get<std::uint64_t>(job);
+    const auto outcome = store_client_->retract(id, teacher_id_, std::chrono::seconds(3));
+    UndoResult result{id, outcome.accepted(), {}};
+    if (outcome.accepted()) {
+      result.detail = "at revision " + std::to_string(outcome.revision);
+    } else {
+      result.detail = std::string(store_client::to_string(outcome.status)) +
+                      (outcome.reason.empty() ? "" : ": " + outcome.reason);
+    }
+    push(result);
+  }
+}
+
+}  // namespace cdemo::station_link

@@ -1,0 +1,205 @@
+#include "curses_ui.hpp"
+
+#include <curses.h>
+
+#include <csignal>
+#include <type_traits>
+
+#include "cdemo/dds/convert.hpp"
+#include "cdemo/station/screen.hpp"
+#include "cdemo/util/signals.hpp"
+#include "event_apply.hpp"
+
+namespace cdemo::station_app {
+namespace {
+
+volatile std::sig_atomic_t g_curses_active = 0;
+
+// A crash must not leave the terminal raw and invisible: restore it, then let the
+// signal do what it would have done.
+extern "C" void on_crash_signal(int signal) {
+  if (g_curses_active != 0) {
+    g_curses_active = 0;
+    endwin();
+  }
+  std::signal(signal, SIG_DFL);
+  std::raise(signal);
+}
+
+void install_crash_handlers() {
+  for (int signal : {SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL}) {
+    struct sigaction action {};
+    action.sa_handler = on_crash_signal;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESETHAND;
+    sigaction(signal, &action, nullptr);
+  }
+}
+
+enum Pair : short {
+  kPairTitle = 1,
+  kPairHeader,
+  kPairWarning,
+  kPairGoal,
+  kPairCursor,
+  kPairObstacle,
+};
+
+chtype attribute(station::Style style, bool colour) {
+  using station::Style;
+  auto pair = [&](short p, chtype fallback) { return colour ? COLOR_PAIR(p) : fallback; };
+  switch (style) {
+    case Style::kNormal:
+      return A_NORMAL;
+    case Style::kTitle:
+      return pair(kPairTitle, A_REVERSE);
+    case Style::kHeader:
+      return pair(kPairHeader, A_BOLD);
+    case Style::kSelected:
+      return A_REVERSE;
+    case Style::kWarning:
+      return pair(kPairWarning, A_BOLD) | A_BOLD;
+    case Style::kGoal:
+      return pair(kPairGoal, A_BOLD);
+    case Style::kCursor:
+      return pair(kPairCursor, A_REVERSE) | A_REVERSE;
+    case Style::kProposal:
+      return A_BOLD;
+    case Style::kObstacle:
+      return pair(kPairObstacle, A_BOLD);
+    case Style::kDim:
+      return A_DIM;
+  }
+  return A_NORMAL;
+}
+
+std::optional<station::Key> map_key(int ch) {
+  using station::Key;
+  switch (ch) {
+    case 'a':
+    case 'A':
+      return Key::kApprove;
+    case 's':
+    case 'S':
+      return Key::kReviseShoot;
+    case 'd':
+    case 'D':
+      return Key::kReviseDribble;
+    case KEY_LEFT:
+    case 'h':
+      return Key::kSlotLeft;
+    case KEY_RIGHT:
+    case 'l':
+      return Key::kSlotRight;
+    case '\n':
+    case '\r':
+    case KEY_ENTER:
+    case 'r':
+      return Key::kReviseSlot;
+    case '\t':
+    case KEY_DOWN:
+    case 'j':
+      return Key::kNextRequest;
+    case KEY_UP:
+    case KEY_BTAB:
+    case 'k':
+      return Key::kPrevRequest;
+    case 'u':
+    case 'U':
+      return Key::kUndo;
+    case 'q':
+    case 'Q':
+      return Key::kQuit;
+    default:
+      return std::nullopt;
+  }
+}
+
+class Terminal {
+ public:
+  Terminal() {
+    install_crash_handlers();
+    initscr();
+    g_curses_active = 1;
+    cbreak();  // Ctrl-C stays a signal, caught by StopSignal
+    noecho();
+    nonl();
+    keypad(stdscr, TRUE);
+    curs_set(0);
+    timeout(50);  // getch returns within 50 ms: the loop never sits on input
+    colour_ = has_colors();
+    if (colour_) {
+      start_color();
+      use_default_colors();
+      init_pair(kPairTitle, COLOR_BLACK, COLOR_CYAN);
+      init_pair(kPairHeader, COLOR_CYAN, -1);
+      init_pair(kPairWarning, COLOR_RED, -1);
+      init_pair(kPairGoal, COLOR_YELLOW, -1);
+      init_pair(kPairCursor, COLOR_BLACK, COLOR_GREEN);
+      init_pair(kPairObstacle, COLOR_RED, -1);
+    }
+  }
+  ~Terminal() {
+    if (g_curses_active != 0) {
+      g_curses_active = 0;
+      endwin();
+    }
+  }
+  Terminal(const Terminal&) = delete;
+  Terminal& operator=(const Terminal&) = delete;
+
+  void draw(const station::Canvas& canvas) {
+    erase();
+    for (int row = 0; row < canvas.height(); ++row) {
+      for (int col = 0; col < canvas.width(); ++col) {
+        // The bottom-right cell would scroll some terminals; leave it blank.
+        if (row == canvas.height() - 1 && col == canvas.width() - 1) continue;
+        mvaddch(row, col,
+                static_cast<chtype>(static_cast<unsigned char>(canvas.at(row, col))) |
+                    attribute(canvas.style_at(row, col), colour_));
+      }
+    }
+    refresh();
+  }
+
+ private:
+  bool colour_ = false;
+};
+
+}  // namespace
+
+int run_curses(station_link::StationLink& link, station::StationModel& model, double max_range_m) {
+  Terminal terminal;
+  bool quit = false;
+  while (!quit && !util::StopSignal::requested()) {
+    const std::uint64_t now = dds::wall_clock_ns();
+    for (const auto& event : link.drain()) apply_event(model, event, now);
+    model.update_store(link.store());
+    model.expire(now);
+    int height = 0;
+    int width = 0;
+    getmaxyx(stdscr, height, width);
+    terminal.draw(station::render(model, width, height, now, max_range_m));
+    const int ch = getch();
+    if (ch == ERR || ch == KEY_RESIZE) continue;  // a resize is redrawn on the next pass
+    auto key = map_key(ch);
+    if (!key) continue;
+    auto command = model.handle_key(*key, dds::wall_clock_ns());
+    if (!command) continue;
+    std::visit(
+        [&](const auto& c) {
+          using T = std::decay_t<decltype(c)>;
+          if constexpr (std::is_same_v<T, station::Answer>) {
+            link.send_async(c);
+          } else if constexpr (std::is_same_v<T, station::UndoCommand>) {
+            link.undo_async(c.correction_id);
+          } else {
+            quit = true;
+          }
+        },
+        *command);
+  }
+  return 0;
+}
+
+}  // namespace cdemo::station_app

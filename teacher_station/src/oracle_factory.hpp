@@ -1,0 +1,23 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "cdemo/core/decision_config.hpp"
+#include "cdemo/core/result.hpp"
+#include "cdemo/station/policy.hpp"
+
+namespace cdemo::station_app {
+
+struct OracleOptions {
+  int rollouts = 8;
+  std::uint64_t seed = 1;
+  std::string sim_config_path;  // empty: the simulator's defaults
+};
+
+// The oracle policy, or why it cannot be made.
+[[nodiscard]] Result<std::unique_ptr<station::Policy>> make_oracle(
+    const core::DecisionConfig& config, const OracleOptions& options);
+
+}  // namespace cdemo::station_app
