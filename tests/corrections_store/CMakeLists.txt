@@ -1,0 +1,20 @@
+# Corrections store: real store processes over DDS on loopback, real SQLite files.
+add_executable(store_test_client store_test_client.cpp)
+target_link_libraries(store_test_client PRIVATE cdemo_store_client CLI11::CLI11 cdemo_warnings)
+
+cdemo_add_test(NAME store_engine_test SOURCES store_engine_test.cpp
+  LIBS cdemo_store_engine cdemo_store_client cdemo_formats LABELS store TIMEOUT 60)
+cdemo_add_test(NAME store_dds_test SOURCES store_dds_test.cpp
+  LIBS cdemo_store_client cdemo_store_engine cdemo_formats LABELS store TIMEOUT 120)
+cdemo_add_test(NAME store_cli_test SOURCES store_cli_test.cpp
+  LIBS cdemo_store_client cdemo_store_engine cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 120)
+cdemo_add_test(NAME store_crash_test SOURCES store_crash_test.cpp
+  LIBS cdemo_store_engine cdemo_store_client LABELS store TIMEOUT 180)
+cdemo_add_test(NAME store_fuzz_replay_test SOURCES store_fuzz_replay_test.cpp
+  LIBS cdemo_store_fuzz_targets LABELS store TIMEOUT 120)
+target_compile_definitions(store_fuzz_replay_test PRIVATE
+  STORE_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus")
+# The programs the tests start.
+foreach(t store_dds_test store_cli_test store_crash_test)
+  add_dependencies(${t} corrections_store store_test_client)
+endforeach()
