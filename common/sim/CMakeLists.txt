@@ -1,4 +1,11 @@
-# Simulated world: plain C++ (Eigen, yaml-cpp for scenarios, OpenCV for pictures).
-add_library(cdemo_sim INTERFACE)
-target_include_directories(cdemo_sim INTERFACE include)
-target_link_libraries(cdemo_sim INTERFACE Eigen3::Eigen)
+# Simulated world: plain C++ (Eigen, yaml-cpp for scenarios); no middleware, no images.
+add_library(cdemo_sim STATIC
+  src/scenario.cpp
+  src/sim_config.cpp
+  src/simulator.cpp
+  src/ground_truth.cpp
+  src/policy.cpp
+  src/rollout.cpp)
+target_include_directories(cdemo_sim PUBLIC include)
+target_link_libraries(cdemo_sim PUBLIC Eigen3::Eigen cdemo_core PRIVATE yaml-cpp cdemo_warnings)
+set_target_properties(cdemo_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)

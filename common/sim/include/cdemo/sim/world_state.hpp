@@ -26,6 +26,9 @@ struct WorldState {
   Vec2 ball_velocity = Vec2::Zero();
   std::vector<Defender> defenders;
   double time_s = 0.0;  // simulated seconds since the trial started
+  // Where a referee puts the ball after a foul: the trial's initial ball position
+  // (the paper's "replacement of the ball to the initial position").
+  Vec2 ball_replacement = Vec2::Zero();
 };
 
 }  // namespace cdemo::sim

@@ -1,0 +1,74 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "cdemo/core/decision_config.hpp"
+#include "cdemo/core/selectors.hpp"
+#include "cdemo/core/types.hpp"
+#include "cdemo/sim/ground_truth.hpp"
+#include "cdemo/sim/sim_config.hpp"
+#include "cdemo/sim/world_state.hpp"
+
+namespace cdemo::sim {
+
+struct EvaluatorConfig {
+  int action_rollouts = 20;     // per candidate at kAction
+  int direction_rollouts = 10;  // per candidate at kDribbleDirection
+  double horizon_s = 240.0;     // a rollout without a goal by then failed
+  // Cost of a failed rollout (out, missed, own goal, horizon): horizon_s plus this,
+  // so that any goal beats any failure.
+  double failure_penalty_s = 120.0;
+  double ray_step = kDefaultRayStep;  // of observe_truth inside rollouts
+  SimConfig sim;                      // record_trajectory is turned off inside
+  core::DecisionConfig decision;
+
+  // Throws core::ConfigError naming the first invalid key.
+  void validate() const;
+};
+
+struct Evaluation {
+  core::Choice choice;
+  double mean_cost_s = 0.0;  // mean time to a goal, failures counted as failure_cost_s()
+  double success_rate = 0.0;
+  double mean_goal_time_s = 0.0;  // over successful rollouts only (0 if none)
+  int n = 0;
+};
+
+struct BestChoice {
+  core::Choice choice;
+  std::vector<Evaluation> evaluations;  // one per candidate, in order
+};
+
+// The oracle teacher's judge: simulates a first choice from the true situation,
+// then the hand-coded policy, and reports the expected time to a goal.
+class ActionEvaluator {
+ public:
+  explicit ActionEvaluator(EvaluatorConfig config);
+
+  // `truth` is the world at the decision: the robot lined up behind the ball. Rollout
+  // r uses trial_seed(seed, r), the same for every candidate (common random numbers).
+  // Throws std::invalid_argument for a slot outside the fan at kDribbleDirection.
+  [[nodiscard]] Evaluation evaluate(const WorldState& truth, core::DecisionPoint point,
+                                    core::Choice first, std::uint64_t seed) const;
+  [[nodiscard]] Evaluation evaluate(const WorldState& truth, core::DecisionPoint point,
+                                    core::Choice first, std::uint64_t seed, int rollouts) const;
+  // The candidate with the least mean cost (ties: the first listed). Throws
+  // std::invalid_argument for an empty list.
+  [[nodiscard]] BestChoice best_choice(const WorldState& truth, core::DecisionPoint point,
+                                       const std::vector<core::Choice>& candidates,
+                                       std::uint64_t seed) const;
+  // Shoot and dribble, or every slot of the fan.
+  [[nodiscard]] std::vector<core::Choice> all_candidates(core::DecisionPoint point) const;
+
+  [[nodiscard]] double failure_cost_s() const {
+    return config_.horizon_s + config_.failure_penalty_s;
+  }
+  [[nodiscard]] const EvaluatorConfig& config() const { return config_; }
+
+ private:
+  EvaluatorConfig config_;
+  core::HandCodedSelectors selectors_;
+};
+
+}  // namespace cdemo::sim

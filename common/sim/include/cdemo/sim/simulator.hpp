@@ -1,0 +1,139 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <string_view>
+#include <vector>
+
+#include "cdemo/sim/field.hpp"
+#include "cdemo/sim/sim_config.hpp"
+#include "cdemo/sim/world_state.hpp"
+
+namespace cdemo::sim {
+
+// How a trial ended (Table I of the paper); kNone while it runs.
+enum class Outcome : std::uint8_t { kNone, kGoal, kOwnGoal, kOut, kMissed, kTimeout };
+[[nodiscard]] std::string_view to_string(Outcome outcome);
+[[nodiscard]] bool is_terminal(Outcome outcome);
+
+enum class KickStrength : std::uint8_t { kStrong, kWeak };  // shoot, dribble
+enum class KickVariant : std::uint8_t { kForward, kSideLeft, kSideRight };
+[[nodiscard]] std::string_view to_string(KickStrength strength);
+[[nodiscard]] std::string_view to_string(KickVariant variant);
+
+// Pieces of a trial for trajectory pictures: the paper draws dribbles dashed,
+// shots solid and foul replacements thin.
+enum class SegmentKind : std::uint8_t { kShot, kDribble, kReplacement, kWalk };
+struct TrajectorySegment {
+  SegmentKind kind = SegmentKind::kWalk;
+  std::vector<Vec2> points;  // first is the start, last the end
+  double start_s = 0.0;
+  double end_s = 0.0;
+};
+
+enum class EventKind : std::uint8_t { kFoul, kPostHit, kGoal, kOwnGoal, kOut, kMissed, kTimeout };
+struct SimEvent {
+  EventKind kind = EventKind::kFoul;
+  double time_s = 0.0;
+  Vec2 where = Vec2::Zero();
+};
+
+// What one primitive did.
+struct StepReport {
+  double duration_s = 0.0;           // simulated seconds it took
+  int fouls = 0;                     // defenders touched during it
+  Outcome outcome = Outcome::kNone;  // the trial's outcome after it
+};
+
+struct KickReport : StepReport {
+  KickVariant variant = KickVariant::kForward;
+  Vec2 start = Vec2::Zero();      // ball before the kick
+  Vec2 end = Vec2::Zero();        // ball at rest (or where the trial ended)
+  double aimed_bearing = 0.0;     // world bearing the robot aimed at
+  double actual_bearing = 0.0;    // world bearing the ball left in
+  double nominal_distance = 0.0;  // m it would roll on an empty carpet
+};
+
+// The simulated world of one trial: ground truth, a seeded random source and the
+// robot's skills as primitives that advance simulated time. Not thread-safe; one
+// simulator per thread.
+class Simulator {
+ public:
+  // Throws core::ConfigError for an invalid config, std::invalid_argument for a
+  // non-positive time limit or a world whose bodies are not finite.
+  Simulator(WorldState world, const SimConfig& config, std::uint64_t seed, double time_limit_s);
+
+  [[nodiscard]] const WorldState& world() const { return world_; }
+  [[nodiscard]] const SimConfig& config() const { return config_; }
+  [[nodiscard]] double time_limit_s() const { return time_limit_s_; }
+  [[nodiscard]] Outcome outcome() const { return outcome_; }
+  [[nodiscard]] bool finished() const { return is_terminal(outcome_); }
+  [[nodiscard]] int fouls() const { return fouls_; }
+  [[nodiscard]] int kicks() const { return kicks_; }
+  [[nodiscard]] const std::vector<TrajectorySegment>& trajectory() const { return trajectory_; }
+  [[nodiscard]] const std::vector<SimEvent>& events() const { return events_; }
+  [[nodiscard]] std::mt19937_64& rng() { return rng_; }
+
+  // Walks to `target` with the omnidirectional walk, detouring around defenders
+  // (footprints inflated by walk.avoid_margin). Touching a defender is a foul: the
+  // robot stops there, steps clear, and the ball is put back.
+  StepReport walk_to(const Pose2& target);
+  // Walks to behind_distance behind the ball on the line from the robot to the ball,
+  // ending facing the ball.
+  StepReport approach_ball();
+  // Fine alignment: the robot ends exactly behind the ball along its heading.
+  StepReport line_up();
+  // Moves the head; time is the pan travel at head.pan_speed.
+  StepReport pan_head(double pan, double tilt);
+  // The free-space scan before a decision: head.scan_steps images from +pan_limit
+  // to -pan_limit, then back to centre. `on_image` (optional) sees the world at
+  // each image, e.g. to render the camera view.
+  StepReport scan_free_space(const std::function<void(const WorldState&)>& on_image = {});
+  // True when the ball could be seen by panning the head from where the robot stands.
+  [[nodiscard]] bool ball_findable() const;
+  // "Search for the ball": a head sweep; if the ball is still out of sight, turning
+  // in place towards it and looking again. Ends with the head on the ball.
+  StepReport search_ball();
+  // Kicks towards `target_bearing` (world frame): a forward kick within
+  // kick.forward_max_bearing of the heading, a side kick up to kick.side_max_bearing,
+  // otherwise the robot first turns around the ball. The ball then rolls with
+  // friction, bounces off posts, and the outcome is decided on the way.
+  KickReport kick(KickStrength strength, double target_bearing);
+
+  // Advances the clock by `seconds` (e.g. a teacher's answer time); false and
+  // kTimeout when the limit is reached.
+  bool wait(double seconds);
+
+ private:
+  struct Circle {
+    Vec2 centre;
+    double radius;
+  };
+  bool advance(double seconds);
+  void set_outcome(Outcome outcome, const Vec2& where);
+  void foul(const Vec2& where);
+  double gauss(double sd);
+  [[nodiscard]] std::vector<Vec2> plan_path(const Vec2& from, const Vec2& to) const;
+  void detour(const Vec2& from, const Vec2& to, int depth, std::vector<Vec2>& out) const;
+  [[nodiscard]] double walk_duration(const std::vector<Vec2>& path, double start_heading,
+                                     double end_heading) const;
+  // Index of the first defender the robot's footprint touches on a -> b, and the
+  // fraction along the segment; -1 if none.
+  [[nodiscard]] int first_touch(const Vec2& a, const Vec2& b, double& fraction) const;
+  void push_clear_of(int defender);
+  void roll_ball(const Vec2& velocity, SegmentKind kind, KickReport& report);
+
+  WorldState world_;
+  SimConfig config_;
+  double time_limit_s_;
+  std::mt19937_64 rng_;
+  std::vector<Circle> walk_obstacles_;  // inflated, overlapping ones merged
+  Outcome outcome_ = Outcome::kNone;
+  int fouls_ = 0;
+  int kicks_ = 0;
+  std::vector<TrajectorySegment> trajectory_;
+  std::vector<SimEvent> events_;
+};
+
+}  // namespace cdemo::sim

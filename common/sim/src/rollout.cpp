@@ -1,0 +1,125 @@
+#include "cdemo/sim/rollout.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "cdemo/sim/policy.hpp"
+#include "cdemo/sim/scenario.hpp"
+#include "cdemo/sim/simulator.hpp"
+
+namespace cdemo::sim {
+namespace {
+
+EvaluatorConfig validated(EvaluatorConfig config) {
+  config.validate();
+  config.sim.record_trajectory = false;  // rollouts only need the outcome
+  return config;
+}
+
+}  // namespace
+
+void EvaluatorConfig::validate() const {
+  if (action_rollouts < 1 || action_rollouts > 10000) {
+    throw core::ConfigError("action_rollouts",
+                            "must be in [1, 10000], got " + std::to_string(action_rollouts));
+  }
+  if (direction_rollouts < 1 || direction_rollouts > 10000) {
+    throw core::ConfigError("direction_rollouts",
+                            "must be in [1, 10000], got " + std::to_string(direction_rollouts));
+  }
+  if (!std::isfinite(horizon_s) || horizon_s <= 0.0) {
+    throw core::ConfigError("horizon_s",
+                            "must be positive seconds, got " + std::to_string(horizon_s));
+  }
+  if (!std::isfinite(failure_penalty_s) || failure_penalty_s < 0.0) {
+    throw core::ConfigError("failure_penalty_s", "must be non-negative seconds, got " +
+                                                     std::to_string(failure_penalty_s));
+  }
+  if (!(ray_step > 0.0) || ray_step > 0.4) {
+    throw core::ConfigError("ray_step", "must be in (0, 0.4] rad, got " + std::to_string(ray_step));
+  }
+  sim.validate();
+  decision.validate();
+}
+
+ActionEvaluator::ActionEvaluator(EvaluatorConfig config)
+    : config_(validated(std::move(config))), selectors_(config_.decision) {}
+
+Evaluation ActionEvaluator::evaluate(const WorldState& truth, core::DecisionPoint point,
+                                     core::Choice first, std::uint64_t seed) const {
+  return evaluate(
+      truth, point, first, seed,
+      point == core::DecisionPoint::kAction ? config_.action_rollouts : config_.direction_rollouts);
+}
+
+Evaluation ActionEvaluator::evaluate(const WorldState& truth, core::DecisionPoint point,
+                                     core::Choice first, std::uint64_t seed, int rollouts) const {
+  if (rollouts < 1) throw std::invalid_argument("evaluate: rollouts must be >= 1");
+  if (point == core::DecisionPoint::kDribbleDirection &&
+      (first.slot < 0 || first.slot >= selectors_.fan().count())) {
+    throw std::invalid_argument("evaluate: dribble slot " + std::to_string(first.slot) +
+                                " is outside the fan of " +
+                                std::to_string(selectors_.fan().count()) + " slots");
+  }
+  Evaluation result;
+  result.choice = first;
+  result.n = rollouts;
+  int goals = 0;
+  double cost_sum = 0.0;
+  double goal_time_sum = 0.0;
+  for (int r = 0; r < rollouts; ++r) {
+    Simulator sim(truth, config_.sim, trial_seed(seed, static_cast<std::uint32_t>(r)),
+                  truth.time_s + config_.horizon_s);
+    if (point == core::DecisionPoint::kDribbleDirection) {
+      (void)dribble(sim, selectors_.fan(), first.slot);
+    } else if (first.action == core::Action::kShoot) {
+      (void)shoot(sim);
+    } else {
+      // Dribble: the direction the hand-coded Algorithm 2 would pick here.
+      const core::ObservedState state =
+          observe_truth(sim.world(), config_.decision, sim.world().attacker, config_.ray_step);
+      (void)dribble(sim, selectors_.fan(), selectors_.select_dribble_slot(state));
+    }
+    play_hand_coded(sim, selectors_, config_.ray_step);
+    if (sim.outcome() == Outcome::kGoal) {
+      const double elapsed = sim.world().time_s - truth.time_s;
+      ++goals;
+      cost_sum += elapsed;
+      goal_time_sum += elapsed;
+    } else {
+      cost_sum += failure_cost_s();
+    }
+  }
+  result.mean_cost_s = cost_sum / rollouts;
+  result.success_rate = static_cast<double>(goals) / rollouts;
+  result.mean_goal_time_s = goals > 0 ? goal_time_sum / goals : 0.0;
+  return result;
+}
+
+BestChoice ActionEvaluator::best_choice(const WorldState& truth, core::DecisionPoint point,
+                                        const std::vector<core::Choice>& candidates,
+                                        std::uint64_t seed) const {
+  if (candidates.empty()) throw std::invalid_argument("best_choice: no candidates");
+  BestChoice best;
+  std::size_t best_index = 0;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    best.evaluations.push_back(evaluate(truth, point, candidates[i], seed));
+    if (best.evaluations[i].mean_cost_s < best.evaluations[best_index].mean_cost_s) best_index = i;
+  }
+  best.choice = candidates[best_index];
+  return best;
+}
+
+std::vector<core::Choice> ActionEvaluator::all_candidates(core::DecisionPoint point) const {
+  std::vector<core::Choice> out;
+  if (point == core::DecisionPoint::kAction) {
+    out.push_back({core::Action::kShoot, -1});
+    out.push_back({core::Action::kDribble, -1});
+  } else {
+    for (int i = 0; i < selectors_.fan().count(); ++i) out.push_back({core::Action::kDribble, i});
+  }
+  return out;
+}
+
+}  // namespace cdemo::sim
