@@ -1,5 +1,9 @@
-# The robot: decision interface and FSM (behavior), the replay tool, the robot side of
-# the teacher protocol (teacher_link, a DDS adapter), and the robot_agent program.
+# The robot: hardware interfaces, the simulated backend, the behaviour (decision
+# interface and FSM), the replay tool, the robot side of the teacher protocol
+# (teacher_link, a DDS adapter), and the robot_agent program.
+add_subdirectory(hardware)
+add_subdirectory(sim_backend)
 add_subdirectory(behavior)
 add_subdirectory(replay)
 add_subdirectory(teacher_link)
+add_subdirectory(app)

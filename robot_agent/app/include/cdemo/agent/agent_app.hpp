@@ -1,0 +1,43 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "cdemo/dds/participant.hpp"
+
+namespace cdemo::agent {
+
+// Everything robot_agent can be told. Defaults run the hand-coded selectors on one
+// scenario with no DDS.
+struct AgentOptions {
+  std::string scenario_path;
+  std::uint32_t trials = 5;
+  std::uint32_t first_trial = 0;  // trial index of the first trial (seeds follow it)
+  std::string mode = "ha";        // ha, ha+cd, demo, ask
+  std::uint32_t robot_id = 1;
+  dds::DdsOptions dds;
+  std::string decision_config_path;  // YAML, docs/formats.md
+  std::string corrections_path;      // ha+cd offline: a corrections file instead of the store
+  std::string cache_path;            // local cache of the live set ("" = none)
+  int deadline_ms = 3000;            // demo/ask: how long to wait for the teacher
+  std::string demo_fallback = "hand-coded";
+  std::string ask_fallback = "corrected";
+  double ask_band = 0.05;
+  int wait_store_ms = 5000;    // ha+cd/ask: wait this long for the live set to catch up
+  int wait_teacher_ms = 5000;  // demo/ask: wait this long for a teacher to appear
+  bool json = false;
+  std::string plot_path;     // "" = results/<scenario>_<mode>_robot<id>.png
+  std::string results_path;  // also write the JSON results here
+  bool no_plot = false;
+  bool progress = true;
+  std::string log_level = "info";
+
+  // Throws std::invalid_argument naming the option.
+  void validate() const;
+  [[nodiscard]] bool needs_dds() const;
+};
+
+// Runs the trials and prints the results; returns the process exit status.
+[[nodiscard]] int run_agent(const AgentOptions& options);
+
+}  // namespace cdemo::agent

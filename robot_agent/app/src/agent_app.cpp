@@ -1,0 +1,313 @@
+#include "cdemo/agent/agent_app.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <random>
+
+#include "cdemo/agent/report.hpp"
+#include "cdemo/agent/trial_runner.hpp"
+#include "cdemo/formats/config_files.hpp"
+#include "cdemo/formats/json_formats.hpp"
+#include "cdemo/plot/trajectory_plot.hpp"
+#include "cdemo/store_client/store_client.hpp"
+#include "cdemo/teacher_link/robot_status_publisher.hpp"
+#include "cdemo/teacher_link/teacher_decision_maker.hpp"
+#include "cdemo/teacher_link/world_truth_publisher.hpp"
+#include "cdemo/util/progress.hpp"
+#include "cdemo/util/signals.hpp"
+
+namespace cdemo::agent {
+namespace {
+
+using namespace std::chrono_literals;
+
+// Publishes the simulator's ground truth for the oracle teacher just before each
+// decision, then asks the real decision maker.
+class TruthPublishingDecisionMaker : public behavior::DecisionMaker {
+ public:
+  TruthPublishingDecisionMaker(behavior::DecisionMaker& inner,
+                               teacher_link::WorldTruthPublisher& publisher,
+                               const TrialRunner*& runner)
+      : inner_(inner), publisher_(publisher), runner_(runner) {}
+
+  core::Decision decide(const behavior::DecisionContext& context) override {
+    if (runner_ != nullptr && runner_->current_world() != nullptr) {
+      if (auto sent = publisher_.publish(context.robot_id, context.request_id,
+                                         *runner_->current_world(), runner_->scenario().name,
+                                         runner_->scenario().time_limit_s, runner_->current_seed());
+          !sent) {
+        spdlog::warn("world truth not published: {}", sent.error().message);
+      }
+    }
+    return inner_.decide(context);
+  }
+  void on_trial_end(std::uint32_t trial) override { inner_.on_trial_end(trial); }
+
+ private:
+  behavior::DecisionMaker& inner_;
+  teacher_link::WorldTruthPublisher& publisher_;
+  const TrialRunner*& runner_;
+};
+
+std::string default_plot_path(const AgentOptions& o, const std::string& scenario) {
+  std::string mode = o.mode;
+  for (auto& c : mode) {
+    if (c == '+') c = '_';
+  }
+  return "results/" + scenario + "_" + mode + "_robot" + std::to_string(o.robot_id) + ".png";
+}
+
+std::uint64_t make_nonce() {
+  // High 32 bits of a request id: differ between two runs of one robot id.
+  std::random_device device;
+  const std::uint64_t high = (static_cast<std::uint64_t>(device()) & 0x7FFFFFFFULL) | 1ULL;
+  return high << 32;
+}
+
+}  // namespace
+
+void AgentOptions::validate() const {
+  if (scenario_path.empty()) throw std::invalid_argument("--scenario is required");
+  if (trials == 0) throw std::invalid_argument("--trials must be at least 1");
+  if (mode != "ha" && mode != "ha+cd" && mode != "demo" && mode != "ask") {
+    throw std::invalid_argument("--mode must be ha, ha+cd, demo or ask, got '" + mode + "'");
+  }
+  if (robot_id == 0) throw std::invalid_argument("--robot-id must be positive");
+  if (deadline_ms <= 0) throw std::invalid_argument("--deadline-ms must be positive");
+  if (wait_store_ms < 0 || wait_teacher_ms < 0) {
+    throw std::invalid_argument("--wait-store-ms and --wait-teacher-ms must not be negative");
+  }
+  if (mode != "ha+cd" && !corrections_path.empty()) {
+    throw std::invalid_argument("--corrections is for --mode ha+cd only");
+  }
+  dds::validate(dds);
+}
+
+bool AgentOptions::needs_dds() const {
+  return mode == "demo" || mode == "ask" || (mode == "ha+cd" && corrections_path.empty());
+}
+
+int run_agent(const AgentOptions& options) {
+  auto scenario = sim::load_scenario(options.scenario_path);
+  if (!scenario) {
+    spdlog::error("{}", scenario.error().message);
+    return 2;
+  }
+  core::DecisionConfig decision;
+  if (!options.decision_config_path.empty()) {
+    auto loaded = formats::load_decision_config(options.decision_config_path);
+    if (!loaded) {
+      spdlog::error("{}", loaded.error().message);
+      return 2;
+    }
+    decision = loaded.value();
+  }
+
+  // DDS entities are declared before everything that uses them, so they go last.
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<store_client::StoreStatusMonitor> store_status;
+  std::unique_ptr<store_client::LiveCorrectionSet> live_set;
+  std::unique_ptr<store_client::StoreClient> store;
+  std::unique_ptr<teacher_link::RobotStatusPublisher> status_publisher;
+  std::unique_ptr<teacher_link::WorldTruthPublisher> truth_publisher;
+  std::shared_ptr<const core::CorrectionLookup> lookup;
+  std::shared_ptr<core::CorrectionDatabase> offline;
+  std::unique_ptr<behavior::DecisionMaker> decisions;
+  std::unique_ptr<behavior::DecisionMaker> truth_wrapper;
+  teacher_link::TeacherDecisionMaker* teacher = nullptr;
+
+  if (options.needs_dds()) {
+    participant = std::make_unique<dds::Participant>(
+        options.dds, "robot_agent_" + std::to_string(options.robot_id));
+    store_status = std::make_unique<store_client::StoreStatusMonitor>(*participant);
+    // The live set's own client id must differ from the submitting client's.
+    live_set = std::make_unique<store_client::LiveCorrectionSet>(
+        *participant, 0x40000000U + options.robot_id, decision, options.cache_path);
+    lookup = std::shared_ptr<const core::CorrectionLookup>(live_set.get(), [](auto*) {});
+    status_publisher = std::make_unique<teacher_link::RobotStatusPublisher>(*participant);
+    if (options.wait_store_ms > 0) {
+      if (store_status->wait_reachable(std::chrono::milliseconds(options.wait_store_ms))) {
+        const auto target = store_status->revision();
+        if (!live_set->wait_for_revision(target,
+                                         std::chrono::milliseconds(options.wait_store_ms))) {
+          spdlog::warn("live set at revision {} after {} ms, store is at {}", live_set->revision(),
+                       options.wait_store_ms, target);
+        }
+      } else {
+        spdlog::warn(
+            "no corrections store reachable after {} ms; working from the cache "
+            "(revision {}, {} corrections)",
+            options.wait_store_ms, live_set->revision(), live_set->size());
+      }
+    }
+    spdlog::info("correction set at revision {}: {} action, {} direction corrections",
+                 live_set->revision(), live_set->size(core::DecisionPoint::kAction),
+                 live_set->size(core::DecisionPoint::kDribbleDirection));
+  }
+
+  if (options.mode == "ha") {
+    decisions = std::make_unique<behavior::HandCodedDecisionMaker>(decision);
+  } else if (options.mode == "ha+cd") {
+    if (!options.corrections_path.empty()) {
+      auto file = formats::read_corrections_file(options.corrections_path, decision);
+      if (!file) {
+        spdlog::error("{}", file.error().message);
+        return 2;
+      }
+      offline = std::make_shared<core::CorrectionDatabase>(decision);
+      for (const auto& c : file.value().corrections) {
+        if (auto applied = offline->apply(c); !applied) {
+          spdlog::error("{}: {}", options.corrections_path, applied.error().message);
+          return 2;
+        }
+      }
+      lookup = offline;
+      spdlog::info("{}: {} live corrections", options.corrections_path, offline->size());
+    }
+    decisions = std::make_unique<behavior::CorrectedDecisionMaker>(decision, lookup);
+  } else {
+    auto mode = teacher_link::parse_teacher_mode(options.mode);
+    auto demo_fallback = teacher_link::parse_deadline_fallback(options.demo_fallback);
+    auto ask_fallback = teacher_link::parse_deadline_fallback(options.ask_fallback);
+    if (!demo_fallback || !ask_fallback) {
+      spdlog::error("--demo-fallback/--ask-fallback: {}",
+                    (!demo_fallback ? demo_fallback.error() : ask_fallback.error()).message);
+      return 2;
+    }
+    teacher_link::TeacherLinkConfig link;
+    link.deadline = std::chrono::milliseconds(options.deadline_ms);
+    link.demo_fallback = demo_fallback.value();
+    link.ask_fallback = ask_fallback.value();
+    link.ask_band = options.ask_band;
+    store = std::make_unique<store_client::StoreClient>(*participant, options.robot_id, decision);
+    auto* store_ptr = store.get();
+    const auto robot_id = options.robot_id;
+    auto maker = std::make_unique<teacher_link::TeacherDecisionMaker>(
+        *participant, options.robot_id, mode.value(), decision, link, lookup,
+        [store_ptr, robot_id](const core::Correction& c) {
+          store_ptr->add_async(c.point, c.state, c.choice, robot_id, c.teacher);
+        });
+    teacher = maker.get();
+    decisions = std::move(maker);
+    if (options.wait_teacher_ms > 0) {
+      const auto deadline =
+          std::chrono::steady_clock::now() + std::chrono::milliseconds(options.wait_teacher_ms);
+      while (teacher->teachers_matched() == 0 && std::chrono::steady_clock::now() < deadline &&
+             !util::StopSignal::requested()) {
+        std::this_thread::sleep_for(10ms);
+      }
+      if (teacher->teachers_matched() == 0) {
+        spdlog::warn("no teacher station after {} ms; decisions will fall back at each deadline",
+                     options.wait_teacher_ms);
+      }
+    }
+  }
+
+  const TrialRunner* runner_ref = nullptr;
+  behavior::DecisionMaker* active = decisions.get();
+  if (participant && teacher != nullptr) {
+    truth_publisher = std::make_unique<teacher_link::WorldTruthPublisher>(*participant);
+    truth_wrapper =
+        std::make_unique<TruthPublishingDecisionMaker>(*decisions, *truth_publisher, runner_ref);
+    active = truth_wrapper.get();
+  }
+
+  RunnerConfig runner_config;
+  runner_config.robot_id = options.robot_id;
+  runner_config.decision = decision;
+  runner_config.request_nonce = make_nonce();
+  TrialRunner runner(scenario.value(), runner_config, *active);
+  runner_ref = &runner;
+
+  teacher_link::RobotStatusInfo status;
+  status.robot_id = options.robot_id;
+  status.mode = options.mode;
+  auto publish_status = [&](const behavior::DribblingFsm& fsm, const sim::WorldState&) {
+    if (!status_publisher) return;
+    status.fsm_state = std::string(behavior::to_string(fsm.state()));
+    status.trial = fsm.trial();
+    if (!fsm.decisions().empty())
+      teacher_link::record_decision(status, fsm.decisions().back().decision);
+    if (live_set) {
+      status.corrections_revision = live_set->revision();
+      status.live_corrections = static_cast<std::uint32_t>(live_set->size());
+    }
+    if (teacher != nullptr) {
+      status.deadline_misses = static_cast<std::uint32_t>(teacher->stats().deadline_misses);
+    }
+    if (auto sent = status_publisher->publish(status); !sent) {
+      spdlog::debug("status not published: {}", sent.error().message);
+    }
+  };
+
+  const std::string& name = scenario.value().name;
+  spdlog::info("robot {}: {} trials of {} in mode {}", options.robot_id, options.trials, name,
+               options.mode);
+  std::vector<TrialRecord> records;
+  util::Progress progress(name + " " + options.mode, options.trials, options.progress);
+  for (std::uint32_t i = 0; i < options.trials && !util::StopSignal::requested(); ++i) {
+    auto record = runner.run_trial(options.first_trial + i, publish_status,
+                                   [] { return util::StopSignal::requested(); });
+    spdlog::debug("trial {}: {} in {} ({} decisions, {:.2f} s wall)", record.trial + 1,
+                  sim::to_string(record.outcome), util::format_minutes(record.time_s),
+                  record.decisions, record.wall_s);
+    if (util::StopSignal::requested() && record.outcome == sim::Outcome::kNone) break;
+    records.push_back(std::move(record));
+    progress.advance();
+  }
+  progress.finish();
+  const bool interrupted = util::StopSignal::requested();
+
+  if (options.json) {
+    std::cout << results_to_json(name, options.mode, options.robot_id, records).dump(2) << "\n";
+  } else {
+    std::cout << format_results(name, options.mode, records);
+  }
+  std::cout.flush();
+  if (!options.results_path.empty()) {
+    std::ofstream out(options.results_path);
+    out << results_to_json(name, options.mode, options.robot_id, records).dump(2) << "\n";
+    if (!out) spdlog::error("{}: cannot write results", options.results_path);
+  }
+  if (!options.no_plot && !records.empty()) {
+    const std::string path =
+        options.plot_path.empty() ? default_plot_path(options, name) : options.plot_path;
+    const auto parent = std::filesystem::path(path).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    plot::PlotInput plot_input;
+    plot_input.title =
+        name + "  " + options.mode + "  (robot " + std::to_string(options.robot_id) + ")";
+    plot_input.defenders = scenario.value().defenders;
+    plot_input.ball_start = scenario.value().ball;
+    plot_input.attacker_start = scenario.value().attacker;
+    for (const auto& r : records) {
+      plot_input.trials.push_back(
+          {r.trajectory, "trial " + std::to_string(r.trial + 1) + ": " + table_cell(r)});
+    }
+    if (auto written = plot::write_trajectory_png(path, plot_input); !written) {
+      spdlog::error("{}", written.error().message);
+    } else {
+      spdlog::info("trajectories written to {}", path);
+    }
+  }
+  if (store) {
+    // Corrections given in demo mode must reach the store before we go.
+    if (!store->wait_idle(10s)) {
+      spdlog::error("{} corrections not yet acknowledged by the store at exit", store->pending());
+    }
+  }
+  if (teacher != nullptr) teacher->shutdown();
+  if (live_set) (void)live_set->flush_cache();
+  if (interrupted) {
+    spdlog::warn("stopped by signal {} after {} trials", util::StopSignal::signal_number(),
+                 records.size());
+    return 130;
+  }
+  return 0;
+}
+
+}  // namespace cdemo::agent

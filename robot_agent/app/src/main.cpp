@@ -1,0 +1,75 @@
+// robot_agent: the dribbling robot. Parses options, builds, runs, stops.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "cdemo/agent/agent_app.hpp"
+#include "cdemo/util/logging.hpp"
+#include "cdemo/util/signals.hpp"
+
+int main(int argc, char** argv) {
+  cdemo::agent::AgentOptions o;
+  CLI::App app{
+      "robot_agent: runs the dribbling behaviour (vision, FSM, selectors) against the simulated "
+      "field, camera and motion, and prints Table I style results."};
+  app.set_config("--settings", "", "read these options from a TOML/INI file");
+  app.add_option("--scenario", o.scenario_path, "scenario file (scenarios/*.yaml)")->required();
+  app.add_option("--trials", o.trials, "number of trials")->capture_default_str();
+  app.add_option("--first-trial", o.first_trial, "index of the first trial (seeds follow it)")
+      ->capture_default_str();
+  app.add_option("--mode", o.mode, "ha | ha+cd | demo | ask")->capture_default_str();
+  app.add_option("--robot-id", o.robot_id, "this robot's id")->capture_default_str();
+  app.add_option("--config", o.decision_config_path, "decision parameters (YAML)");
+  app.add_option("--corrections", o.corrections_path,
+                 "ha+cd without a store: a corrections file (JSON)");
+  app.add_option("--cache", o.cache_path, "local cache of the live correction set (JSON)");
+  app.add_option("--deadline-ms", o.deadline_ms, "demo/ask: time the teacher has to answer")
+      ->capture_default_str();
+  app.add_option("--demo-fallback", o.demo_fallback,
+                 "demo: on a missed deadline use hand-coded | corrected")
+      ->capture_default_str();
+  app.add_option("--ask-fallback", o.ask_fallback,
+                 "ask: on a missed deadline use hand-coded | corrected")
+      ->capture_default_str();
+  app.add_option("--ask-band", o.ask_band, "ask: also ask when |similarity - tau| < band")
+      ->capture_default_str();
+  app.add_option("--wait-store-ms", o.wait_store_ms,
+                 "wait this long at start for the correction set to catch up with the store")
+      ->capture_default_str();
+  app.add_option("--wait-teacher-ms", o.wait_teacher_ms,
+                 "demo/ask: wait this long at start for a teacher station")
+      ->capture_default_str();
+  app.add_flag("--json", o.json, "print the results as JSON");
+  app.add_option("--plot", o.plot_path,
+                 "trajectory PNG (default results/<scenario>_<mode>_robot<id>.png)");
+  app.add_flag("--no-plot", o.no_plot, "do not write the trajectory PNG");
+  app.add_option("--results", o.results_path, "also write the JSON results to this file");
+  app.add_flag("!--no-progress", o.progress, "no progress display on stderr");
+  app.add_option("--domain", o.dds.domain_id, "DDS domain id")->capture_default_str();
+  app.add_option("--qos-file", o.dds.qos_file, "Fast DDS XML profiles (default: deploy/qos)");
+  app.add_option("--participant-profile", o.dds.participant_profile,
+                 "participant profile: cdemo_loopback (one host) or cdemo_lan")
+      ->capture_default_str();
+  app.add_option("--partition", o.dds.partition, "DDS partition (keeps teams apart)");
+  app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  if (auto logging = cdemo::util::init_logging("robot_agent", o.log_level); !logging) {
+    std::cerr << logging.error().message << "\n";
+    return 2;
+  }
+  try {
+    o.validate();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  cdemo::util::StopSignal stop;
+  try {
+    return cdemo::agent::run_agent(o);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,116 @@
+#include "cdemo/agent/trial_runner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "cdemo/sim_backend/simulated_robot.hpp"
+#include "cdemo/vision/renderer.hpp"
+
+namespace cdemo::agent {
+
+TrialSummary summarize(const std::vector<TrialRecord>& records) {
+  TrialSummary s;
+  s.trials = static_cast<int>(records.size());
+  double sum = 0.0;
+  for (const auto& r : records) {
+    if (r.outcome != sim::Outcome::kGoal) continue;
+    ++s.goals;
+    sum += r.time_s;
+  }
+  if (s.goals == 0) return s;
+  s.mean_s = sum / s.goals;
+  if (s.goals > 1) {
+    double squares = 0.0;
+    for (const auto& r : records) {
+      if (r.outcome == sim::Outcome::kGoal)
+        squares += (r.time_s - s.mean_s) * (r.time_s - s.mean_s);
+    }
+    s.std_s = std::sqrt(squares / (s.goals - 1));
+  }
+  return s;
+}
+
+struct TrialRunner::Impl {
+  vision::CameraModel camera;
+  vision::Renderer renderer;
+  behavior::FreeSpacePerception perception;
+  std::unique_ptr<sim::Simulator> simulator;
+
+  explicit Impl(const RunnerConfig& config)
+      : renderer(camera), perception(camera, config.decision) {}
+};
+
+TrialRunner::TrialRunner(sim::Scenario scenario, RunnerConfig config,
+                         behavior::DecisionMaker& decisions)
+    : scenario_(std::move(scenario)),
+      config_(std::move(config)),
+      decisions_(decisions),
+      impl_(std::make_unique<Impl>(config_)) {
+  config_.decision.validate();
+  config_.sim.validate();
+  config_.pose_noise.validate();
+}
+
+TrialRunner::~TrialRunner() = default;
+
+const sim::WorldState* TrialRunner::current_world() const {
+  return impl_->simulator ? &impl_->simulator->world() : nullptr;
+}
+
+TrialRecord TrialRunner::run_trial(std::uint32_t trial, const StepHook& on_step,
+                                   const StopCheck& should_stop) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  TrialRecord record;
+  record.trial = trial;
+  record.seed = sim::trial_seed(scenario_.seed, trial);
+  current_seed_ = record.seed;
+  impl_->simulator = std::make_unique<sim::Simulator>(sim::initial_world(scenario_), config_.sim,
+                                                      record.seed, scenario_.time_limit_s);
+  // The pose estimate's noise has its own stream, so it does not shift the world's draws.
+  vision::PoseEstimator estimator(config_.pose_noise, record.seed ^ 0x9E3779B97F4A7C15ULL);
+  sim_backend::SimulatedRobot robot(*impl_->simulator, impl_->renderer, estimator);
+
+  behavior::FsmConfig fsm_config;
+  fsm_config.robot_id = config_.robot_id;
+  fsm_config.slot_count = config_.decision.slot_count;
+  fsm_config.request_nonce = config_.request_nonce;
+  behavior::DribblingFsm fsm(robot.hardware(), decisions_, impl_->perception, fsm_config);
+  fsm.reset(trial);
+  while (fsm.state() != behavior::FsmState::kFinished) {
+    if (should_stop && should_stop()) break;
+    fsm.step();
+    if (on_step) on_step(fsm, impl_->simulator->world());
+  }
+
+  const auto& sim = *impl_->simulator;
+  record.outcome = sim.outcome();
+  record.time_s = sim.world().time_s;
+  record.fouls = sim.fouls();
+  record.kicks = sim.kicks();
+  record.frames = robot.frames_rendered();
+  record.trajectory = sim.trajectory();
+  record.decision_log = fsm.decisions();
+  for (const auto& d : fsm.decisions()) {
+    ++record.decisions;
+    switch (d.decision.source) {
+      case core::DecisionSource::kCorrection:
+        ++record.corrections_used;
+        break;
+      case core::DecisionSource::kTeacher:
+        ++record.teacher_answers;
+        break;
+      case core::DecisionSource::kDeadline:
+        ++record.deadline_fallbacks;
+        break;
+      case core::DecisionSource::kHandCoded:
+        break;
+    }
+  }
+  decisions_.on_trial_end(trial);
+  record.wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return record;
+}
+
+}  // namespace cdemo::agent

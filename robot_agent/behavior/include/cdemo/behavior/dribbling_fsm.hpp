@@ -1,0 +1,111 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "cdemo/behavior/decision_maker.hpp"
+#include "cdemo/behavior/perception.hpp"
+#include "cdemo/hardware/robot_hardware.hpp"
+
+namespace cdemo::behavior {
+
+// The ball dribbling behaviour of Fig. 5 as named states.
+enum class FsmState {
+  kSearchBall,
+  kApproachBall,
+  kLineUp,
+  kScanFreeSpace,
+  kSelectAction,
+  kSelectDribbleDirection,
+  kKick,
+  kFinished,
+};
+[[nodiscard]] std::string_view to_string(FsmState state);
+
+// What a state's action reports. Transitions look at nothing else.
+struct StepOutcome {
+  bool trial_over = false;
+  bool ball_lost = false;
+  bool ball_found = true;                      // kSearchBall
+  core::Action action = core::Action::kShoot;  // kSelectAction
+};
+
+// The transition function, kept apart from the actions: pure, and tested edge by edge.
+[[nodiscard]] FsmState next_state(FsmState current, const StepOutcome& outcome);
+
+struct FsmConfig {
+  std::uint32_t robot_id = 1;
+  int slot_count = 15;  // N of the decision core
+  // High bits of every request id, so that ids from two runs of one robot differ.
+  std::uint64_t request_nonce = 0;
+  // A safety bound on steps per trial; the referee's time limit ends trials first.
+  int max_steps = 5000;
+
+  void validate() const;  // throws std::invalid_argument naming the field
+};
+
+struct DecisionRecord {
+  std::uint64_t request_id = 0;
+  double sim_time_s = 0.0;
+  core::Decision decision;
+};
+
+// Runs the behaviour on a robot. Inputs: the hardware, a decision maker, perception.
+// Outputs: the decisions taken and the state/time-in-state for status displays.
+class DribblingFsm {
+ public:
+  // Called after every step, e.g. to publish the robot's status.
+  using StepObserver = std::function<void(const DribblingFsm&)>;
+
+  DribblingFsm(hardware::RobotHardware hardware, DecisionMaker& decisions,
+               FreeSpacePerception& perception, FsmConfig config);
+
+  // Starts trial `trial` in kSearchBall.
+  void reset(std::uint32_t trial);
+  // Runs the current state's action, then the transition; returns the new state.
+  FsmState step();
+  // Steps until kFinished (or max_steps).
+  void run(const StepObserver& observer = {});
+
+  [[nodiscard]] FsmState state() const { return state_; }
+  [[nodiscard]] double time_in_state_s() const;
+  [[nodiscard]] const std::vector<DecisionRecord>& decisions() const { return decisions_; }
+  [[nodiscard]] const std::optional<core::ObservedState>& last_observation() const {
+    return observation_;
+  }
+  [[nodiscard]] std::uint32_t trial() const { return trial_; }
+  [[nodiscard]] int steps() const { return steps_; }
+
+ private:
+  StepOutcome act(FsmState state);
+  StepOutcome search_ball();
+  StepOutcome approach_ball();
+  StepOutcome line_up();
+  StepOutcome scan_free_space();
+  StepOutcome select_action();
+  StepOutcome select_dribble_direction();
+  StepOutcome kick();
+  core::Decision decide(core::DecisionPoint point);
+  static StepOutcome from_skill(const hardware::SkillResult& result);
+
+  hardware::RobotHardware hw_;
+  DecisionMaker& decisions_maker_;
+  FreeSpacePerception& perception_;
+  FsmConfig config_;
+  core::SlotFan fan_;
+
+  FsmState state_ = FsmState::kSearchBall;
+  double state_entered_s_ = 0.0;
+  std::uint32_t trial_ = 0;
+  int steps_ = 0;
+  std::uint64_t next_request_ = 1;
+  std::optional<core::ObservedState> observation_;
+  core::Action chosen_action_ = core::Action::kShoot;
+  int chosen_slot_ = -1;
+  std::vector<DecisionRecord> decisions_;
+};
+
+}  // namespace cdemo::behavior
