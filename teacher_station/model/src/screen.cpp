@@ -18,8 +18,9 @@ std::string fixed(double value, int decimals) {
   return buffer;
 }
 
+// Left-aligned in `width` columns, always leaving one blank column after the text.
 std::string pad(std::string text, std::size_t width) {
-  if (text.size() > width) return text.substr(0, width);
+  if (text.size() >= width) text = text.substr(0, width - 1);
   text.resize(width, ' ');
   return text;
 }

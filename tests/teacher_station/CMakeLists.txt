@@ -1,0 +1,5 @@
+cdemo_add_test(NAME station_model_test SOURCES station_model_test.cpp
+  LIBS cdemo_station_model LABELS teacher_station TIMEOUT 60)
+cdemo_add_test(NAME teacher_link_test SOURCES teacher_link_test.cpp
+  LIBS cdemo_teacher_link spdlog::spdlog LABELS teacher_station TIMEOUT 120)
+add_dependencies(teacher_link_test teacher_station)

@@ -1,0 +1,236 @@
+#include "cdemo/station/station_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include "cdemo/core/free_space.hpp"
+#include "cdemo/station/policy.hpp"
+#include "cdemo/station/screen.hpp"
+
+namespace cdemo::station {
+namespace {
+
+constexpr std::uint64_t kSecond = 1'000'000'000ULL;
+constexpr std::uint64_t kNow = 1'000 * kSecond;
+
+RequestView action_request(std::uint32_t robot, std::uint64_t id, std::uint64_t deadline_ns) {
+  core::DecisionConfig config;
+  RequestView r;
+  r.robot_id = robot;
+  r.request_id = id;
+  r.point = core::DecisionPoint::kAction;
+  r.state = core::make_open_state(config, 0.2F, 2.5F);
+  r.proposal = core::Choice{core::Action::kShoot, -1};
+  r.deadline_ns = deadline_ns;
+  r.mode = "demo";
+  return r;
+}
+
+RequestView direction_request(std::uint32_t robot, std::uint64_t id, std::vector<int> offered,
+                              int proposal) {
+  RequestView r = action_request(robot, id, kNow + 5 * kSecond);
+  r.point = core::DecisionPoint::kDribbleDirection;
+  r.proposal = core::Choice{core::Action::kDribble, proposal};
+  r.offered_slots = std::move(offered);
+  return r;
+}
+
+TEST(StationModel, QueueIsOldestFirstAndIgnoresRepeats) {
+  StationModel model("alice", 15);
+  EXPECT_TRUE(model.add_request(action_request(1, 10, kNow + kSecond), kNow));
+  EXPECT_TRUE(model.add_request(action_request(2, 11, kNow + kSecond), kNow));
+  EXPECT_TRUE(model.add_request(action_request(1, 10, kNow + kSecond), kNow));
+  ASSERT_EQ(model.queue().size(), 2U);
+  EXPECT_EQ(model.queue()[0].robot_id, 1U);
+  EXPECT_EQ(model.selected()->request_id, 10U);
+}
+
+TEST(StationModel, RefusesRequestsPastTheirDeadlineAndExpiresOthers) {
+  StationModel model("alice", 15);
+  EXPECT_FALSE(model.add_request(action_request(1, 1, kNow - 1), kNow));
+  EXPECT_TRUE(model.add_request(action_request(1, 2, kNow + kSecond), kNow));
+  EXPECT_TRUE(model.add_request(action_request(2, 3, kNow + 3 * kSecond), kNow));
+  model.handle_key(Key::kNextRequest, kNow).reset();
+  EXPECT_EQ(model.selected()->request_id, 3U);
+  EXPECT_EQ(model.expire(kNow + 2 * kSecond), 1U);
+  ASSERT_EQ(model.queue().size(), 1U);
+  // The teacher stays on the request they were looking at.
+  EXPECT_EQ(model.selected()->request_id, 3U);
+  EXPECT_TRUE(model.log_lines().back().warning);
+}
+
+TEST(StationModel, ApproveAnswersTheSelectedRequestAndRemovesIt) {
+  StationModel model("alice", 15);
+  ASSERT_TRUE(model.add_request(action_request(4, 7, kNow + kSecond), kNow));
+  auto command = model.handle_key(Key::kApprove, kNow);
+  ASSERT_TRUE(command.has_value());
+  const auto* answer = std::get_if<Answer>(&*command);
+  ASSERT_NE(answer, nullptr);
+  EXPECT_EQ(answer->robot_id, 4U);
+  EXPECT_EQ(answer->request_id, 7U);
+  EXPECT_FALSE(answer->revise);
+  EXPECT_TRUE(model.queue().empty());
+  EXPECT_EQ(model.answers_sent(), 1U);
+}
+
+TEST(StationModel, ReviseActionGivesTheOtherAction) {
+  StationModel model("alice", 15);
+  ASSERT_TRUE(model.add_request(action_request(1, 1, kNow + kSecond), kNow));
+  auto command = model.handle_key(Key::kReviseDribble, kNow);
+  ASSERT_TRUE(command.has_value());
+  const auto& answer = std::get<Answer>(*command);
+  EXPECT_TRUE(answer.revise);
+  EXPECT_EQ(answer.revised.action, core::Action::kDribble);
+  EXPECT_EQ(answer.revised.slot, -1);
+}
+
+TEST(StationModel, SlotKeysDoNothingAtTheActionPoint) {
+  StationModel model("alice", 15);
+  ASSERT_TRUE(model.add_request(action_request(1, 1, kNow + kSecond), kNow));
+  EXPECT_FALSE(model.handle_key(Key::kSlotLeft, kNow).has_value());
+  EXPECT_FALSE(model.handle_key(Key::kReviseSlot, kNow).has_value());
+  EXPECT_EQ(model.queue().size(), 1U);
+}
+
+TEST(StationModel, CursorStartsOnTheProposalAndSkipsSlotsNotOffered) {
+  StationModel model("alice", 15);
+  ASSERT_TRUE(model.add_request(direction_request(1, 1, {2, 5, 6, 11}, 5), kNow));
+  EXPECT_EQ(model.slot_cursor(), 5);
+  model.handle_key(Key::kSlotLeft, kNow).reset();  // towards higher slots
+  EXPECT_EQ(model.slot_cursor(), 6);
+  model.handle_key(Key::kSlotLeft, kNow).reset();
+  EXPECT_EQ(model.slot_cursor(), 11);
+  model.handle_key(Key::kSlotLeft, kNow).reset();  // no further offered slot
+  EXPECT_EQ(model.slot_cursor(), 11);
+  for (int i = 0; i < 5; ++i) model.handle_key(Key::kSlotRight, kNow).reset();
+  EXPECT_EQ(model.slot_cursor(), 2);
+  // s/d do not apply to a direction request.
+  EXPECT_FALSE(model.handle_key(Key::kReviseShoot, kNow).has_value());
+  auto command = model.handle_key(Key::kReviseSlot, kNow);
+  ASSERT_TRUE(command.has_value());
+  const auto& answer = std::get<Answer>(*command);
+  EXPECT_TRUE(answer.revise);
+  EXPECT_EQ(answer.revised.slot, 2);
+}
+
+TEST(StationModel, UndoTargetsTheNewestLiveCorrectionOnce) {
+  StationModel model("alice", 15);
+  EXPECT_FALSE(model.handle_key(Key::kUndo, kNow).has_value());
+  model.update_correction(CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true});
+  model.update_correction(CorrectionView{6, 12, core::DecisionPoint::kAction, {}, 1, true});
+  auto first = model.handle_key(Key::kUndo, kNow);
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(std::get<UndoCommand>(*first).correction_id, 6U);
+  // While the first undo is in flight a second one goes to the next correction.
+  auto second = model.handle_key(Key::kUndo, kNow);
+  ASSERT_TRUE(second.has_value());
+  EXPECT_EQ(std::get<UndoCommand>(*second).correction_id, 5U);
+  model.undo_finished(5, false, "timeout", kNow);
+  model.update_correction(CorrectionView{6, 13, core::DecisionPoint::kAction, {}, 1, false});
+  ASSERT_TRUE(model.undo_target().has_value());
+  EXPECT_EQ(model.undo_target()->id, 5U);
+}
+
+TEST(StationModel, RobotsGoLostAndComeBack) {
+  StationModel model("alice", 15);
+  RobotView robot;
+  robot.robot_id = 3;
+  robot.mode = "demo";
+  model.update_robot(robot);
+  model.set_robot_alive(3, false);
+  EXPECT_FALSE(model.robots().at(3).alive);
+  model.set_robot_alive(3, true);
+  EXPECT_TRUE(model.robots().at(3).alive);
+}
+
+TEST(StationModel, RejectsBadConstructorArguments) {
+  EXPECT_THROW(StationModel("", 15), std::invalid_argument);
+  EXPECT_THROW(StationModel("a", 0), std::invalid_argument);
+}
+
+TEST(Policies, ReviseAllFlipsTheActionAndPicksAnotherOfferedSlot) {
+  auto request = action_request(1, 1, kNow + kSecond);
+  auto answer = revise_answer(request);
+  EXPECT_TRUE(answer.revise);
+  EXPECT_EQ(answer.revised.action, core::Action::kDribble);
+  auto direction = direction_request(1, 2, {3, 7, 9}, 7);
+  auto slot = revise_answer(direction);
+  EXPECT_TRUE(slot.revise);
+  EXPECT_EQ(slot.revised.slot, 3);  // farthest from 7
+  EXPECT_NE(slot.revised.slot, 7);
+}
+
+TEST(Policies, AlternateRevisesEverySecondRequest) {
+  AlternatePolicy policy(2);
+  auto request = action_request(1, 1, kNow + kSecond);
+  EXPECT_FALSE(policy.answer(request, nullptr)->revise);
+  EXPECT_TRUE(policy.answer(request, nullptr)->revise);
+  EXPECT_FALSE(policy.answer(request, nullptr)->revise);
+  EXPECT_THROW(AlternatePolicy(0), std::invalid_argument);
+}
+
+TEST(Policies, FactoryKnowsTheSimplePolicies) {
+  for (const auto& name : simple_policy_names()) {
+    auto policy = make_simple_policy(name);
+    ASSERT_NE(policy, nullptr) << name;
+    EXPECT_EQ(policy->name(), name);
+  }
+  EXPECT_EQ(make_simple_policy("nonsense"), nullptr);
+  SilentPolicy silent;
+  EXPECT_FALSE(silent.answer(action_request(1, 1, kNow), nullptr).has_value());
+}
+
+TEST(Screen, FitsEightyByTwentyFourWithEveryPane) {
+  StationModel model("alice", 15);
+  RobotView robot;
+  robot.robot_id = 1;
+  robot.mode = "demo";
+  robot.fsm_state = "select_direction";
+  model.update_robot(robot);
+  auto request = direction_request(1, 42, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14}, 7);
+  request.state.slot_dist[3] = 1.0F;
+  request.state.goal_flags[7] = 1;
+  request.state.goal_flags[8] = 1;
+  request.match = core::Match{9, 0.87, core::Choice{core::Action::kDribble, 4}, 7};
+  ASSERT_TRUE(model.add_request(request, kNow));
+  const Canvas canvas = render(model, 80, 24, kNow);
+  ASSERT_EQ(canvas.width(), 80);
+  ASSERT_EQ(canvas.height(), 24);
+  const std::string screen = canvas.to_string();
+  EXPECT_NE(screen.find("Robots (1)"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("Queue (1"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("R1 #42"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("proposal: slot 7"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("similarity 0.870"), std::string::npos) << screen;
+  EXPECT_NE(screen.find('G'), std::string::npos) << screen;  // goal slots on the fan
+  EXPECT_NE(screen.find('#'), std::string::npos) << screen;  // the obstacle in slot 3
+  EXPECT_NE(canvas.row_text(23).find("a approve"), std::string::npos);
+  EXPECT_NE(screen.find("store: not seen"), std::string::npos) << screen;
+}
+
+TEST(Screen, FanPutsSlotZeroOnTheRight) {
+  auto request = direction_request(1, 1, {0, 14}, 0);
+  Canvas canvas(44, 9);
+  draw_fan(canvas, 0, 0, 44, 9, request, 14, 4.0);
+  // Labels: '0' right of the robot, 'e' (slot 14) left of it.
+  int zero_col = -1;
+  int last_col = -1;
+  for (int row = 0; row < 9; ++row) {
+    for (int col = 0; col < 44; ++col) {
+      if (canvas.at(row, col) == '0') zero_col = col;
+      if (canvas.at(row, col) == 'e') last_col = col;
+    }
+  }
+  ASSERT_GE(zero_col, 0) << canvas.to_string();
+  ASSERT_GE(last_col, 0) << canvas.to_string();
+  EXPECT_GT(zero_col, 22);
+  EXPECT_LT(last_col, 22);
+}
+
+TEST(Screen, SaysSoWhenTheTerminalIsTooSmall) {
+  StationModel model("alice", 15);
+  const Canvas canvas = render(model, 60, 20, kNow);
+  EXPECT_NE(canvas.to_string().find("terminal too small"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cdemo::station
