@@ -1,7 +1,25 @@
 # Benchmarks: speed targets are checked here, never in timed unit tests.
 add_executable(core_bench core_bench.cpp)
 target_link_libraries(core_bench PRIVATE cdemo_core benchmark::benchmark cdemo_warnings)
+add_executable(vision_bench vision_bench.cpp)
+target_link_libraries(vision_bench PRIVATE cdemo_vision benchmark::benchmark cdemo_warnings)
+# Corrections store: durable commits/s and propagation to 10 robot processes.
+add_executable(store_bench_robot store_bench_robot.cpp)
+target_link_libraries(store_bench_robot PRIVATE cdemo_store_client cdemo_util CLI11::CLI11 cdemo_warnings)
+add_executable(store_bench store_bench.cpp)
+target_link_libraries(store_bench PRIVATE cdemo_store_client benchmark::benchmark cdemo_warnings)
+target_compile_definitions(store_bench PRIVATE
+  CDEMO_STORE_BINARY="$<TARGET_FILE:corrections_store>"
+  CDEMO_STORE_BENCH_ROBOT="$<TARGET_FILE:store_bench_robot>")
+add_dependencies(store_bench corrections_store store_bench_robot)
 # Simulator: ground-truth free space and the oracle's rollouts.
 add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE cdemo_sim benchmark::benchmark cdemo_warnings)
 target_compile_definitions(sim_bench PRIVATE CDEMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Teacher round trip: decision request to the scripted teacher's answer, p50/p99.
+add_executable(teacher_roundtrip_bench teacher_roundtrip_bench.cpp)
+target_link_libraries(teacher_roundtrip_bench PRIVATE cdemo_teacher_link benchmark::benchmark
+  cdemo_warnings)
+target_compile_definitions(teacher_roundtrip_bench PRIVATE
+  CDEMO_TEACHER_STATION="$<TARGET_FILE:teacher_station>")
+add_dependencies(teacher_roundtrip_bench teacher_station)

@@ -99,7 +99,9 @@ TEST_F(StoreCliTest, ImportExportRevertAndAsOfListRoundTripOnTheFile) {
   for (std::size_t i = 0; i < file.corrections.size(); ++i) {
     EXPECT_EQ(exported.value().corrections[i].state.slot_dist, file.corrections[i].state.slot_dist);
     EXPECT_EQ(exported.value().corrections[i].choice, file.corrections[i].choice);
-    EXPECT_EQ(exported.value().corrections[i].teacher, file.corrections[i].teacher);
+    // Each version names who made it: the retract and revert of 2 came from "cli".
+    EXPECT_EQ(exported.value().corrections[i].teacher,
+              i == 1 ? "cli" : file.corrections[i].teacher);
   }
   // An export as of a revision, imported into a new file, gives the same live set.
   r = cli({"export", dir_.file("at6.json"), "--as-of", "6"});

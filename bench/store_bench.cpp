@@ -1,0 +1,173 @@
+// Corrections store: durable commits per second (1 and 8 submitters that each wait
+// for every reply) and the delay from a submission to its arrival at 10 robot
+// processes (p50/p99). The store and the robots are real processes on loopback UDP.
+#include <benchmark/benchmark.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <thread>
+
+#include "cdemo/core/free_space.hpp"
+#include "cdemo/store_client/store_client.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+int bench_domain() { return 20 + static_cast<int>((getpid() + 101) % 200); }
+
+class Child {
+ public:
+  Child(const std::string& program, std::vector<std::string> args, const std::string& log) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      std::FILE* f = std::freopen(log.c_str(), "w", stderr);
+      (void)f;
+      std::vector<char*> argv{const_cast<char*>(program.c_str())};
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(program.c_str(), argv.data());
+      _exit(127);
+    }
+  }
+  ~Child() { stop(); }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  void stop() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGTERM);
+    for (int i = 0; i < 500; ++i) {
+      if (waitpid(pid_, nullptr, WNOHANG) == pid_) {
+        pid_ = -1;
+        return;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+struct Fixture {
+  fs::path dir;
+  std::unique_ptr<Child> store;
+  std::unique_ptr<cdemo::dds::Participant> participant;
+  std::unique_ptr<cdemo::store_client::StoreClient> client;
+
+  explicit Fixture(const std::string& name) {
+    dir = fs::temp_directory_path() / ("cdemo_store_bench_" + std::to_string(getpid()) + name);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    store = std::make_unique<Child>(
+        CDEMO_STORE_BINARY,
+        std::vector<std::string>{"--db", (dir / "bench.db").string(), "--domain",
+                                 std::to_string(bench_domain()), "--log-level", "warn"},
+        (dir / "store.log").string());
+    cdemo::dds::DdsOptions options;
+    options.domain_id = bench_domain();
+    participant = std::make_unique<cdemo::dds::Participant>(options, "store_bench");
+    client = std::make_unique<cdemo::store_client::StoreClient>(*participant, 77,
+                                                                cdemo::core::DecisionConfig{});
+    if (!client->wait_for_store(10s)) throw std::runtime_error("store not reachable");
+  }
+  ~Fixture() {
+    client.reset();
+    participant.reset();
+    store.reset();
+    fs::remove_all(dir);
+  }
+};
+
+cdemo::core::ObservedState random_state(std::mt19937_64& rng) {
+  cdemo::core::DecisionConfig config;
+  std::uniform_real_distribution<float> d(0.0F, 4.0F);
+  auto s = cdemo::core::make_open_state(config, 0.3F, 2.0F);
+  for (auto& x : s.slot_dist) x = d(rng);
+  s.time_ns = std::chrono::steady_clock::now().time_since_epoch().count();
+  return s;
+}
+
+std::unique_ptr<Fixture> g_fixture;
+
+void BM_DurableCommits(benchmark::State& state) {
+  if (state.thread_index() == 0) g_fixture = std::make_unique<Fixture>("commits");
+  // Google Benchmark's threads start together after thread 0 set up (barrier).
+  std::mt19937_64 rng(static_cast<std::uint64_t>(state.thread_index()) + 1);
+  std::int64_t failed = 0;
+  for (auto _ : state) {
+    const auto outcome = g_fixture->client->add(
+        cdemo::core::DecisionPoint::kAction, random_state(rng),
+        cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench", 10s);
+    if (!outcome.accepted()) ++failed;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["failed"] =
+      benchmark::Counter(static_cast<double>(failed), benchmark::Counter::kAvgThreads);
+  if (state.thread_index() == 0) g_fixture.reset();
+}
+BENCHMARK(BM_DurableCommits)->Threads(1)->Threads(8)->UseRealTime()->MinTime(2.0);
+
+void BM_PropagationTo10Robots(benchmark::State& state) {
+  Fixture fixture("propagation");
+  constexpr int kRobots = 10;
+  std::vector<std::unique_ptr<Child>> robots;
+  for (int r = 0; r < kRobots; ++r) {
+    robots.push_back(std::make_unique<Child>(
+        CDEMO_STORE_BENCH_ROBOT,
+        std::vector<std::string>{"--domain", std::to_string(bench_domain()), "--robot-id",
+                                 std::to_string(r + 1), "--out",
+                                 (fixture.dir / ("robot" + std::to_string(r))).string()},
+        (fixture.dir / ("robot" + std::to_string(r) + ".log")).string()));
+  }
+  for (int r = 0; r < kRobots; ++r) {
+    const auto ready = fixture.dir / ("robot" + std::to_string(r) + ".ready");
+    for (int i = 0; i < 1000 && !fs::exists(ready); ++i) std::this_thread::sleep_for(10ms);
+  }
+  std::this_thread::sleep_for(1500ms);  // discovery of every robot's reader
+  std::mt19937_64 rng(5);
+  int sent = 0;
+  for (auto _ : state) {
+    for (int i = 0; i < 400; ++i) {
+      const auto outcome = fixture.client->add(
+          cdemo::core::DecisionPoint::kAction, random_state(rng),
+          cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench", 10s);
+      if (outcome.accepted()) ++sent;
+      std::this_thread::sleep_for(5ms);  // a busy teaching session, far above human pace
+    }
+  }
+  std::this_thread::sleep_for(500ms);
+  std::vector<double> delays_ms;
+  for (int r = 0; r < kRobots; ++r) {
+    robots[static_cast<std::size_t>(r)]->stop();
+    std::ifstream in(fixture.dir / ("robot" + std::to_string(r)));
+    long long ns = 0;
+    while (in >> ns) delays_ms.push_back(static_cast<double>(ns) / 1e6);
+  }
+  std::sort(delays_ms.begin(), delays_ms.end());
+  auto pct = [&](double p) {
+    if (delays_ms.empty()) return -1.0;
+    return delays_ms[std::min(delays_ms.size() - 1,
+                              static_cast<std::size_t>(p * static_cast<double>(delays_ms.size())))];
+  };
+  state.counters["p50_ms"] = pct(0.50);
+  state.counters["p99_ms"] = pct(0.99);
+  state.counters["max_ms"] = delays_ms.empty() ? -1.0 : delays_ms.back();
+  state.counters["arrivals"] = static_cast<double>(delays_ms.size());
+  state.counters["expected"] = static_cast<double>(sent * kRobots);
+}
+BENCHMARK(BM_PropagationTo10Robots)->Iterations(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
