@@ -7,7 +7,7 @@ attacker: {x: -0.5, y: 0.0, heading: 0.0}
 ball: {x: 0.0, y: 0.0}
 defenders:
   - {x: 0.7, y: -0.05}
-  - {x: 1.0, y: -0.75}
+  - {x: 0.85, y: -0.45}
   - {x: 1.52, y: 0.65}
 time_limit: 600
 seed: 202

@@ -61,6 +61,28 @@ TEST(Rollout, OracleShootsThroughTheCase1Corridor) {
                                  << best.evaluations[1].mean_cost_s;
 }
 
+TEST(Rollout, OracleShootsAfterTheCase2DribbleLeft) {
+  // The paper's advice in case 2: dribble left once, then shoot.
+  const Result<Scenario> s = load_scenario(test::source_path("scenarios/case2.yaml"));
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  SimConfig c;
+  c.noiseless = true;
+  Simulator sim(initial_world(s.value()), c, 1, 600);
+  ASSERT_TRUE(prepare_decision(sim));
+  const ActionEvaluator evaluator{EvaluatorConfig{}};
+  const BestChoice first =
+      evaluator.best_choice(sim.world(), core::DecisionPoint::kAction, {kShoot, kDribble}, 13);
+  EXPECT_EQ(first.choice, kDribble);
+  const core::HandCodedSelectors selectors(core::DecisionConfig{});
+  const CycleResult left = decide_and_kick(sim, selectors, kDefaultRayStep);
+  ASSERT_GT(left.slot, 7);
+  ASSERT_TRUE(prepare_decision(sim));
+  const BestChoice second =
+      evaluator.best_choice(sim.world(), core::DecisionPoint::kAction, {kShoot, kDribble}, 13);
+  EXPECT_EQ(second.choice, kShoot)
+      << second.evaluations[0].mean_cost_s << " vs " << second.evaluations[1].mean_cost_s;
+}
+
 TEST(Rollout, DirectionsCoverTheFanAndRejectBadSlots) {
   EvaluatorConfig config;
   config.direction_rollouts = 3;
