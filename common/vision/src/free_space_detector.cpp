@@ -1,0 +1,321 @@
+#include "cdemo/vision/free_space_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace cdemo::vision {
+namespace {
+
+void require(bool condition, const char* key, const std::string& reason) {
+  if (!condition) throw core::ConfigError(key, reason);
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+enum ColumnState : std::uint8_t { kScanning, kPendingNoGreen, kDone };
+
+int validated_slot_count(const core::DecisionConfig& decision) {
+  decision.validate();
+  return decision.slot_count;
+}
+
+int lut_index(std::uint8_t b, std::uint8_t g, std::uint8_t r) {
+  return ((b >> 3) << 10) | ((g >> 3) << 5) | (r >> 3);
+}
+
+}  // namespace
+
+void FreeSpaceConfig::validate() const {
+  require(column_step >= 1 && column_step <= 64, "column_step",
+          "must be in [1, 64], got " + std::to_string(column_step));
+  require(row_step >= 1 && row_step <= 16, "row_step",
+          "must be in [1, 16], got " + std::to_string(row_step));
+  require(min_obstacle_samples >= 1 && min_obstacle_samples <= 64, "min_obstacle_samples",
+          "must be in [1, 64], got " + std::to_string(min_obstacle_samples));
+  require(std::isfinite(max_line_extent_m) && max_line_extent_m > 0.0 && max_line_extent_m <= 5.0,
+          "max_line_extent_m",
+          "must be in (0, 5] metres, got " + std::to_string(max_line_extent_m));
+  require(std::isfinite(max_line_width_m) && max_line_width_m > 0.0 && max_line_width_m <= 2.0,
+          "max_line_width_m", "must be in (0, 2] metres, got " + std::to_string(max_line_width_m));
+  require(max_line_probe_px >= 1 && max_line_probe_px <= 1024, "max_line_probe_px",
+          "must be in [1, 1024], got " + std::to_string(max_line_probe_px));
+  require(green_min >= 0 && green_min <= 255, "green_min", "must be in [0, 255]");
+  require(green_margin >= 1 && green_margin <= 255, "green_margin", "must be in [1, 255]");
+  require(white_min >= 0 && white_min <= 255, "white_min", "must be in [0, 255]");
+  require(white_max_spread >= 0 && white_max_spread <= 255, "white_max_spread",
+          "must be in [0, 255]");
+}
+
+FreeSpaceDetector::FreeSpaceDetector(const CameraModel& camera, FreeSpaceConfig config)
+    : camera_(camera), config_(config) {
+  config_.validate();
+  lut_.resize(1 << 15);
+  for (int b = 0; b < 32; ++b) {
+    for (int g = 0; g < 32; ++g) {
+      for (int r = 0; r < 32; ++r) {
+        // Classify the centre of each 8-level bin.
+        const Bgr c{static_cast<std::uint8_t>(b * 8 + 4), static_cast<std::uint8_t>(g * 8 + 4),
+                    static_cast<std::uint8_t>(r * 8 + 4)};
+        const int hi = std::max({c.b, c.g, c.r});
+        const int lo = std::min({c.b, c.g, c.r});
+        PixelClass cls = PixelClass::kOther;
+        if (c.g >= config_.green_min && c.g - std::max(c.b, c.r) >= config_.green_margin) {
+          cls = PixelClass::kGreen;
+        } else if (lo >= config_.white_min && hi - lo <= config_.white_max_spread) {
+          cls = PixelClass::kWhite;
+        } else if (!config_.ball_is_obstacle && c.r >= 170 && c.g >= 40 && c.g <= 170 &&
+                   c.b <= 80 && c.r - c.g >= 70) {
+          cls = PixelClass::kGreen;  // orange ball: free, see ball_is_obstacle
+        }
+        lut_[static_cast<std::size_t>((b << 10) | (g << 5) | r)] = static_cast<std::uint8_t>(cls);
+      }
+    }
+  }
+  for (int u = config_.column_step / 2; u < camera_.width(); u += config_.column_step) {
+    columns_.push_back(u);
+  }
+  for (int v = camera_.height() - 1; v >= 0; v -= config_.row_step) rows_.push_back(v);
+  depths_.resize(rows_.size());
+  across_.resize(rows_.size());
+  const std::size_t n = columns_.size();
+  run_start_.resize(n);
+  other_count_.resize(n);
+  wide_start_.resize(n);
+  state_.resize(n);
+  seen_green_.resize(n);
+  points_.resize(n);
+}
+
+PixelClass FreeSpaceDetector::classify(const Bgr& colour) const {
+  return static_cast<PixelClass>(
+      lut_[static_cast<std::size_t>(lut_index(colour.b, colour.g, colour.r))]);
+}
+
+void FreeSpaceDetector::update_depths(const CameraPose& pose) {
+  const double height = pose.position.z();
+  if (pose.pitch == depth_pitch_ && height == depth_height_) return;
+  // With no roll every pixel of a row meets the ground at the same forward distance
+  // from the camera: h / tan(pitch + atan((v - cy) / fy)), by the tangent sum formula.
+  const double tan_pitch = std::tan(pose.pitch);
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    const double tan_row = (rows_[k] + 0.5 - camera_.cy()) / camera_.fy();
+    const double num = tan_pitch + tan_row;
+    const double den = 1.0 - tan_pitch * tan_row;
+    // Below the horizon the depression angle lies in (0, pi/2]: tan > 0, or den <= 0 past vertical.
+    depths_[k] = (num > 1e-9 && den > 0.0) ? height * den / num : (num > 0.0 ? 0.0 : kInf);
+    // Along a row the ground point moves t / fx per column, t = h / (sin p + tan_row cos p).
+    const double down = std::sin(pose.pitch) + tan_row * std::cos(pose.pitch);
+    across_[k] = down > 1e-9 ? height / (camera_.fx() * down) : kInf;
+  }
+  depth_pitch_ = pose.pitch;
+  depth_height_ = height;
+}
+
+bool FreeSpaceDetector::narrow_white(const std::uint8_t* row, int column,
+                                     std::size_t sample) const {
+  const double per_px = across_[sample];
+  if (!std::isfinite(per_px)) return false;
+  const int limit =
+      std::min(config_.max_line_probe_px, static_cast<int>(config_.max_line_width_m / per_px));
+  auto white = [&](int u) {
+    const std::uint8_t* p = row + 3 * u;
+    return static_cast<PixelClass>(lut_[static_cast<std::size_t>(lut_index(p[0], p[1], p[2]))]) ==
+           PixelClass::kWhite;
+  };
+  int width = 1;
+  // A run that reaches the image border could be wider than it looks: not narrow.
+  for (int u = column - 1;; --u) {
+    if (u < 0) return false;
+    if (!white(u)) break;
+    if (++width > limit) return false;
+  }
+  for (int u = column + 1;; ++u) {
+    if (u >= camera_.width()) return false;
+    if (!white(u)) break;
+    if (++width > limit) return false;
+  }
+  return true;
+}
+
+std::span<const ScanPoint> FreeSpaceDetector::detect(const cv::Mat& image, const CameraPose& pose) {
+  if (image.empty() || image.type() != CV_8UC3 || image.cols != camera_.width() ||
+      image.rows != camera_.height()) {
+    throw std::invalid_argument(
+        "FreeSpaceDetector::detect: expected a " + std::to_string(camera_.width()) + "x" +
+        std::to_string(camera_.height()) + " CV_8UC3 image, got " + std::to_string(image.cols) +
+        "x" + std::to_string(image.rows) + " of type " + std::to_string(image.type()));
+  }
+  update_depths(pose);
+  const std::size_t n = columns_.size();
+  std::fill(run_start_.begin(), run_start_.end(), -1);
+  std::fill(other_count_.begin(), other_count_.end(), 0);
+  std::fill(wide_start_.begin(), wide_start_.end(), -1);
+  std::fill(state_.begin(), state_.end(), static_cast<std::uint8_t>(kScanning));
+  std::fill(seen_green_.begin(), seen_green_.end(), 0);
+  const std::uint8_t* lut = lut_.data();
+  const int min_other = config_.min_obstacle_samples;
+  const double max_extent = config_.max_line_extent_m;
+  std::size_t active = n;
+  // Row by row rather than column by column: each sampled row is read front to back,
+  // which is kinder to the cache than striding down 128 columns one at a time.
+  for (std::size_t k = 0; k < rows_.size() && active > 0; ++k) {
+    const std::uint8_t* row = image.ptr<std::uint8_t>(rows_[k]);
+    const int sample = static_cast<int>(k);
+    for (std::size_t c = 0; c < n; ++c) {
+      const std::uint8_t state = state_[c];
+      if (state == kDone) continue;
+      const std::uint8_t* p = row + 3 * columns_[c];
+      const auto cls = static_cast<PixelClass>(lut[lut_index(p[0], p[1], p[2])]);
+      if (state == kPendingNoGreen) {
+        // An obstacle already covers the bottom of the image; all that is left to learn
+        // is whether the scanline has any green at all.
+        if (cls == PixelClass::kGreen) {
+          state_[c] = kDone;
+          seen_green_[c] = 1;
+          --active;
+        }
+        continue;
+      }
+      if (cls == PixelClass::kGreen) {
+        seen_green_[c] = 1;
+        run_start_[c] = -1;
+        other_count_[c] = 0;
+        wide_start_[c] = -1;
+        continue;
+      }
+      if (run_start_[c] < 0) run_start_[c] = sample;
+      bool obstacle = false;
+      if (cls == PixelClass::kOther) {
+        obstacle = ++other_count_[c] >= min_other;
+      } else if (depths_[k] - depths_[static_cast<std::size_t>(run_start_[c])] > max_extent) {
+        // Too long on the ground for a line crossing the view: a line seen lengthwise
+        // (narrow across), or something white standing up (wide over a long stretch).
+        if (narrow_white(row, columns_[c], k)) {
+          wide_start_[c] = -1;
+        } else {
+          if (wide_start_[c] < 0) wide_start_[c] = sample;
+          obstacle = !std::isfinite(depths_[k]) ||
+                     depths_[k] - depths_[static_cast<std::size_t>(wide_start_[c])] > max_extent;
+        }
+      }
+      if (!obstacle) continue;
+      if (seen_green_[c] == 0) {
+        state_[c] = kPendingNoGreen;
+      } else {
+        state_[c] = kDone;
+        --active;
+      }
+    }
+  }
+
+  const sim::Pose2& robot = pose.robot;
+  const double half_step = 0.5 * config_.row_step;
+  for (std::size_t c = 0; c < n; ++c) {
+    ScanPoint& point = points_[c];
+    point.column = columns_[c];
+    const double u = columns_[c] + 0.5;
+    const bool done = state_[c] == kDone;
+    const bool pending = state_[c] == kPendingNoGreen;
+    if (pending || (state_[c] == kScanning && seen_green_[c] == 0)) {
+      point.end = ScanEnd::kNoGreen;
+      point.row = rows_.front() + 0.5;
+      point.distance = 0.0;
+    } else if (done && seen_green_[c] != 0 && run_start_[c] >= 0) {
+      const int start = run_start_[c];
+      // The edge lies between the last green sample and the first non-green one.
+      point.row = start == 0 ? rows_.front() + 0.5
+                             : std::min(rows_[static_cast<std::size_t>(start)] + 0.5 + half_step,
+                                        static_cast<double>(camera_.height()));
+      const auto ground = camera_.pixel_to_ground(pose, u, point.row);
+      if (ground) {
+        const Eigen::Vector2d local = to_robot_frame(robot, *ground);
+        point.end = ScanEnd::kObstacle;
+        point.distance = local.norm();
+        point.bearing = std::atan2(local.y(), local.x());
+        continue;
+      }
+      point.end = ScanEnd::kFreeToTop;  // the block starts at or above the horizon
+      point.distance = kInf;
+    } else {
+      point.end = ScanEnd::kFreeToTop;
+      point.row = rows_.back() + 0.5;
+      point.distance = kInf;
+    }
+    const Eigen::Vector3d ray = camera_.pixel_ray(pose, u, point.row);
+    point.bearing = wrap_angle(std::atan2(ray.y(), ray.x()) - robot.heading);
+  }
+  return {points_.data(), n};
+}
+
+FreeSpaceAccumulator::FreeSpaceAccumulator(const CameraModel& camera,
+                                           const core::DecisionConfig& decision,
+                                           FreeSpaceConfig config, UncoveredSlots uncovered)
+    : detector_(camera, config),
+      fan_(validated_slot_count(decision)),
+      max_range_(decision.max_range_m),
+      uncovered_(uncovered),
+      nearest_(static_cast<std::size_t>(decision.slot_count), kInf) {}
+
+void FreeSpaceAccumulator::begin() {
+  std::fill(nearest_.begin(), nearest_.end(), kInf);
+  frames_ = 0;
+}
+
+std::span<const ScanPoint> FreeSpaceAccumulator::add_frame(const cv::Mat& image,
+                                                           const CameraPose& pose) {
+  const auto points = detector_.detect(image, pose);
+  add_points(points);
+  return points;
+}
+
+void FreeSpaceAccumulator::add_points(std::span<const ScanPoint> points) {
+  for (const ScanPoint& p : points) {
+    const int slot = fan_.slot_of(p.bearing);
+    if (slot < 0) continue;
+    const double d = std::min(p.distance, max_range_);
+    double& nearest = nearest_[static_cast<std::size_t>(slot)];
+    nearest = std::min(nearest, d);
+  }
+  ++frames_;
+}
+
+bool FreeSpaceAccumulator::covered(int slot) const {
+  if (slot < 0 || slot >= fan_.count()) return false;
+  return std::isfinite(nearest_[static_cast<std::size_t>(slot)]);
+}
+
+void FreeSpaceAccumulator::finish(std::vector<float>& out) const {
+  const int n = fan_.count();
+  out.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    double d = nearest_[static_cast<std::size_t>(i)];
+    if (!std::isfinite(d)) {
+      d = max_range_;
+      if (uncovered_ == UncoveredSlots::kNearestCovered) {
+        for (int offset = 1; offset < n; ++offset) {
+          const double right =
+              i - offset >= 0 ? nearest_[static_cast<std::size_t>(i - offset)] : kInf;
+          const double left =
+              i + offset < n ? nearest_[static_cast<std::size_t>(i + offset)] : kInf;
+          const double best = std::min(left, right);
+          if (std::isfinite(best)) {
+            d = best;
+            break;
+          }
+        }
+      }
+    }
+    out[static_cast<std::size_t>(i)] = static_cast<float>(std::clamp(d, 0.0, max_range_));
+  }
+}
+
+std::vector<float> FreeSpaceAccumulator::finish() const {
+  std::vector<float> out;
+  finish(out);
+  return out;
+}
+
+}  // namespace cdemo::vision

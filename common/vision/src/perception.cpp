@@ -1,0 +1,109 @@
+#include "cdemo/vision/perception.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace cdemo::vision {
+namespace {
+
+void require(bool condition, const char* key, const std::string& reason) {
+  if (!condition) throw core::ConfigError(key, reason);
+}
+
+double bearing_to(const sim::Pose2& pose, const Eigen::Vector2d& world) {
+  const Eigen::Vector2d local = to_robot_frame(pose, world);
+  return std::atan2(local.y(), local.x());
+}
+
+}  // namespace
+
+void PoseNoise::validate() const {
+  require(std::isfinite(sigma_xy_m) && sigma_xy_m >= 0.0 && sigma_xy_m <= 2.0, "sigma_xy_m",
+          "must be in [0, 2] metres, got " + std::to_string(sigma_xy_m));
+  require(std::isfinite(sigma_heading_rad) && sigma_heading_rad >= 0.0 && sigma_heading_rad <= 1.0,
+          "sigma_heading_rad",
+          "must be in [0, 1] radians, got " + std::to_string(sigma_heading_rad));
+}
+
+PoseEstimator::PoseEstimator(PoseNoise noise, std::uint64_t seed) : noise_(noise), rng_(seed) {
+  noise_.validate();
+}
+
+sim::Pose2 PoseEstimator::estimate(const sim::Pose2& truth) {
+  if (!std::isfinite(truth.x) || !std::isfinite(truth.y) || !std::isfinite(truth.heading)) {
+    throw std::invalid_argument("PoseEstimator::estimate: the true pose must be finite");
+  }
+  sim::Pose2 e = truth;
+  e.x += noise_.sigma_xy_m * normal_(rng_);
+  e.y += noise_.sigma_xy_m * normal_(rng_);
+  e.heading = wrap_angle(e.heading + noise_.sigma_heading_rad * normal_(rng_));
+  return e;
+}
+
+GoalView view_opponent_goal(const sim::Pose2& pose, const sim::FieldGeometry& field) {
+  GoalView view;
+  const Eigen::Vector2d centre = field.opponent_goal_centre();
+  view.centre_bearing = bearing_to(pose, centre);
+  view.centre_distance = (centre - pose.position()).norm();
+  // Unwrapped around the centre so that the interval never straddles the +-pi seam.
+  const double left =
+      view.centre_bearing +
+      wrap_angle(bearing_to(pose, field.opponent_left_post()) - view.centre_bearing);
+  const double right =
+      view.centre_bearing +
+      wrap_angle(bearing_to(pose, field.opponent_right_post()) - view.centre_bearing);
+  view.left_post_bearing = std::max(left, right);
+  view.right_post_bearing = std::min(left, right);
+  return view;
+}
+
+void goal_flags(const GoalView& goal, const core::SlotFan& fan, std::span<std::uint8_t> flags) {
+  if (flags.size() != static_cast<std::size_t>(fan.count())) {
+    throw std::invalid_argument("goal_flags: " + std::to_string(flags.size()) +
+                                " flags for a fan of " + std::to_string(fan.count()) + " slots");
+  }
+  for (int i = 0; i < fan.count(); ++i) {
+    const double lo = fan.lower_edge(i);
+    const double hi = lo + fan.width();
+    const bool overlaps = lo <= goal.left_post_bearing && hi >= goal.right_post_bearing;
+    flags[static_cast<std::size_t>(i)] = overlaps ? 1 : 0;
+  }
+}
+
+core::ObservedState make_observed_state(std::span<const float> slot_dist,
+                                        const sim::Pose2& estimated_pose,
+                                        const sim::FieldGeometry& field,
+                                        const core::DecisionConfig& config) {
+  config.validate();
+  if (slot_dist.size() != static_cast<std::size_t>(config.slot_count)) {
+    throw std::invalid_argument(
+        "make_observed_state: " + std::to_string(slot_dist.size()) +
+        " slot distances, expected slot_count = " + std::to_string(config.slot_count));
+  }
+  if (!std::isfinite(estimated_pose.x) || !std::isfinite(estimated_pose.y) ||
+      !std::isfinite(estimated_pose.heading)) {
+    throw std::invalid_argument("make_observed_state: the estimated pose must be finite");
+  }
+  core::ObservedState state;
+  const auto max_range = static_cast<float>(config.max_range_m);
+  state.slot_dist.reserve(slot_dist.size());
+  for (float d : slot_dist)
+    state.slot_dist.push_back(std::isnan(d) ? 0.0F : std::clamp(d, 0.0F, max_range));
+  state.goal_flags.assign(slot_dist.size(), 0);
+  const GoalView goal = view_opponent_goal(estimated_pose, field);
+  goal_flags(goal, core::SlotFan(config.slot_count), state.goal_flags);
+  state.goal_angle = static_cast<float>(goal.centre_bearing);
+  state.goal_dist = static_cast<float>(goal.centre_distance);
+  return state;
+}
+
+bool ball_in_view(const CameraModel& camera, const CameraPose& pose, const Eigen::Vector2d& ball,
+                  double max_range_m) {
+  const Eigen::Vector3d centre(ball.x(), ball.y(), sim::kBallRadius);
+  if ((centre - pose.position).norm() > max_range_m) return false;
+  return camera.project(pose, centre).has_value();
+}
+
+}  // namespace cdemo::vision
