@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <map>
+#include <mutex>
 #include <type_traits>
 #include <utility>
 
@@ -34,7 +35,9 @@ int run_headless(station_link::StationLink& link, station::Policy& policy,
   std::map<Key, Waiting> waiting;
   auto last_summary = std::chrono::steady_clock::now();
 
+  std::mutex answer_mutex;  // the DDS thread answers too, when the policy needs no truth
   auto answer = [&](const station::RequestView& request, const station::TruthView* truth) {
+    std::lock_guard lock(answer_mutex);
     auto reply = policy.answer(request, truth);
     if (!reply) {
       ++counters.unanswered;
@@ -53,8 +56,18 @@ int run_headless(station_link::StationLink& link, station::Policy& policy,
                  policy.name());
   };
 
+  if (!policy.wants_truth()) {
+    link.set_request_handler([&](const station::RequestView& request) {
+      answer(request, nullptr);
+      return true;
+    });
+  }
+  auto answered = [&] {
+    std::lock_guard lock(answer_mutex);
+    return counters.answers;
+  };
   while (!util::StopSignal::requested()) {
-    if (options.max_answers > 0 && counters.answers >= options.max_answers) break;
+    if (options.max_answers > 0 && answered() >= options.max_answers) break;
     link.wait(std::chrono::milliseconds(20));
     for (auto& event : link.drain()) {
       if (auto* request = std::get_if<station::RequestView>(&event)) {
@@ -102,11 +115,14 @@ int run_headless(station_link::StationLink& link, station::Policy& policy,
     }
     if (now - last_summary >= options.summary_interval) {
       last_summary = now;
+      std::lock_guard lock(answer_mutex);
       spdlog::info("{}: {} answers ({} revisions), {} left unanswered, {} without truth",
                    policy.name(), counters.answers, counters.revisions, counters.unanswered,
                    counters.without_truth);
     }
   }
+  link.set_request_handler({});
+  std::lock_guard lock(answer_mutex);
   spdlog::info("{} done: {} answers ({} revisions)", policy.name(), counters.answers,
                counters.revisions);
   return 0;

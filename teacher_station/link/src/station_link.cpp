@@ -31,6 +31,12 @@ StationLink::StationLink(dds::Participant& participant, const core::DecisionConf
           push(Notice{true, "ignored " + request.error().message});
           return;
         }
+        RequestHandler handler;
+        {
+          std::lock_guard lock(mutex_);
+          handler = request_handler_;
+        }
+        if (handler && handler(request.value())) return;
         push(std::move(request).value());
       });
   status_reader_ = std::make_unique<dds::Reader<msg::RobotStatusPubSubType>>(
@@ -118,6 +124,11 @@ void StationLink::on_status_liveliness(
   } else if (status.alive_count_change > 0) {
     push(RobotAlive{robot, true});
   }
+}
+
+void StationLink::set_request_handler(RequestHandler handler) {
+  std::lock_guard lock(mutex_);
+  request_handler_ = std::move(handler);
 }
 
 std::vector<Event> StationLink::drain() {

@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -63,6 +64,12 @@ class StationLink {
   // Retracts the correction in the store on the worker thread; an UndoResult follows.
   void undo_async(std::uint64_t correction_id);
 
+  // Handles requests on the DDS thread as they arrive, before any queue: for
+  // headless policies that answer at once, it saves a thread hand-off per request.
+  // Returning false queues the request as usual. Set it before requests flow.
+  using RequestHandler = std::function<bool(const station::RequestView&)>;
+  void set_request_handler(RequestHandler handler);
+
   [[nodiscard]] station::StoreView store() const;
   // Robots whose feedback readers are matched.
   [[nodiscard]] int feedback_readers() const { return feedback_writer_->matched(); }
@@ -79,6 +86,7 @@ class StationLink {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::vector<Event> events_;
+  RequestHandler request_handler_;
   // Which robot each status writer speaks for, to name the one whose liveliness lapsed.
   std::vector<std::pair<eprosima::fastrtps::rtps::InstanceHandle_t, std::uint32_t>> writers_;
 
