@@ -49,7 +49,7 @@ class StoreDdsTest : public ::testing::Test {
 
 TEST_F(StoreDdsTest, CommitsAValidSubmissionAndRejectsBadOnesWithAReason) {
   const auto ok = add(random_state(rng_, config_), core::Action::kDribble);
-  ASSERT_EQ(ok.status, Status::kCommitted) << ok.reason;
+  ASSERT_TRUE(ok.accepted()) << ok.reason;
   EXPECT_EQ(ok.revision, 1U);
   EXPECT_EQ(ok.correction_id, 1U);
 
@@ -84,7 +84,7 @@ TEST_F(StoreDdsTest, CommitsAValidSubmissionAndRejectsBadOnesWithAReason) {
 
   // Nothing of the rejected ones was stored; the store is still there.
   const auto next = add(random_state(rng_, config_), core::Action::kShoot);
-  EXPECT_EQ(next.status, Status::kCommitted);
+  EXPECT_TRUE(next.accepted());
   EXPECT_EQ(next.revision, 2U);
 }
 
@@ -96,7 +96,7 @@ TEST_F(StoreDdsTest, ARepeatedRequestIdIsAnsweredWithTheOriginalRevision) {
   s.state(dds::to_msg(random_state(rng_, config_)));
   s.choice(dds::to_msg(core::Choice{core::Action::kShoot, -1}));
   const auto first = client_->submit(s, 5s);
-  ASSERT_EQ(first.status, Status::kCommitted);
+  ASSERT_TRUE(first.accepted());
   ASSERT_TRUE(add(random_state(rng_, config_), core::Action::kShoot).accepted());
   // As if the first reply had been lost: the same request again.
   const auto again = client_->submit(s, 5s);
@@ -112,9 +112,9 @@ TEST_F(StoreDdsTest, ARepeatedRequestIdIsAnsweredWithTheOriginalRevision) {
 TEST_F(StoreDdsTest, AConflictIsCommittedAndReportedInTheReplyAndInList) {
   const auto state = random_state(rng_, config_);
   const auto first = add(state, core::Action::kShoot);
-  ASSERT_EQ(first.status, Status::kCommitted);
+  ASSERT_TRUE(first.accepted());
   const auto second = add(state, core::Action::kDribble);
-  ASSERT_EQ(second.status, Status::kCommitted);
+  ASSERT_TRUE(second.accepted());
   EXPECT_EQ(second.conflicts, (std::vector<std::uint64_t>{first.correction_id}));
   const auto listed = run_store_command(dir_, {"list", "--db", db_}, "list");
   ASSERT_EQ(listed.exit_code, 0) << listed.err;
@@ -125,7 +125,7 @@ TEST_F(StoreDdsTest, AConflictIsCommittedAndReportedInTheReplyAndInList) {
   LiveCorrectionSet live(*participant_, 12, config_, "");
   ASSERT_TRUE(live.wait_for_revision(2, 5s));
   const auto retracted = client_->retract(first.correction_id, "teacher", 5s);
-  ASSERT_EQ(retracted.status, Status::kCommitted);
+  ASSERT_TRUE(retracted.accepted());
   ASSERT_TRUE(live.wait_for_revision(3, 5s));
   EXPECT_EQ(live.size(), 1U);
   const auto match = live.best_match(core::DecisionPoint::kAction, state);
@@ -136,9 +136,8 @@ TEST_F(StoreDdsTest, AConflictIsCommittedAndReportedInTheReplyAndInList) {
 TEST_F(StoreDdsTest, ALateJoinerReceivesTheWholeLiveSetAndThenEveryChange) {
   for (int i = 0; i < 40; ++i)
     ASSERT_TRUE(add(random_state(rng_, config_), core::Action::kShoot).accepted());
-  ASSERT_EQ(client_->retract(5, "t", 5s).status, Status::kCommitted);
-  ASSERT_EQ(client_->supersede(6, core::Choice{core::Action::kDribble, -1}, "t", 5s).status,
-            Status::kCommitted);
+  ASSERT_TRUE(client_->retract(5, "t", 5s).accepted());
+  ASSERT_TRUE(client_->supersede(6, core::Choice{core::Action::kDribble, -1}, "t", 5s).accepted());
   LiveCorrectionSet live(*participant_, 12, config_, "");
   ASSERT_TRUE(live.wait_for_revision(42, 5s)) << live.revision();
   EXPECT_EQ(live.size(), 39U);
@@ -171,7 +170,7 @@ TEST_F(StoreDdsTest, ARestartedRobotLoadsItsCacheAndCatchesUp) {
   // While the robot is away: two more, one retracted.
   ASSERT_TRUE(add(random_state(rng_, config_), core::Action::kShoot).accepted());
   ASSERT_TRUE(add(random_state(rng_, config_), core::Action::kShoot).accepted());
-  ASSERT_EQ(client_->retract(2, "t", 5s).status, Status::kCommitted);
+  ASSERT_TRUE(client_->retract(2, "t", 5s).accepted());
 
   // No store: the robot works from its cache alone.
   EXPECT_EQ(store_->process().stop(SIGTERM, 5s), 0);

@@ -36,7 +36,8 @@ struct SubmitOutcome {
   std::string reason;                    // why it was rejected; empty otherwise
   std::vector<std::uint64_t> conflicts;  // live corrections this one conflicts with
 
-  // Committed now or earlier: the change is durable in the store.
+  // Committed now or earlier: the change is durable in the store. kDuplicate can
+  // answer a first call too, when a retry of it overtook the original reply.
   [[nodiscard]] bool accepted() const {
     return status == Status::kCommitted || status == Status::kDuplicate;
   }
@@ -47,7 +48,7 @@ struct SubmitOutcome {
 struct ClientOptions {
   // An unanswered submission is sent again (same request id) after this, doubling up
   // to max_retry_interval: a reply lost, or the store not matched yet, costs one retry.
-  std::chrono::milliseconds retry_interval{50};
+  std::chrono::milliseconds retry_interval{200};
   std::chrono::milliseconds max_retry_interval{1000};
   // Request ids count up from here. 0: from the wall clock in microseconds, so that
   // a restarted client with the same client id never reuses an id of its past life.
