@@ -39,7 +39,7 @@ void Progress::finish() {
   if (finished_) return;
   finished_ = true;
   if (!enabled_) return;
-  draw(true);
+  if (tty_ || drawn_ != done_) draw(true);
   if (tty_) std::fputc('\n', stderr);
 }
 
@@ -50,6 +50,7 @@ void Progress::draw(bool force) {
   const auto min_gap = tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(5000);
   if (!force && since_draw < min_gap && done_ < total_) return;
   last_draw_ = now;
+  drawn_ = done_;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double fraction = total_ == 0 ? 1.0 : static_cast<double>(done_) / total_;
   const double left = done_ == 0 ? NAN : elapsed * (1.0 - fraction) / fraction;

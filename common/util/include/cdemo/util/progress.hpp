@@ -26,6 +26,7 @@ class Progress {
   std::string stage_;
   std::size_t total_;
   std::size_t done_ = 0;
+  std::size_t drawn_ = static_cast<std::size_t>(-1);
   bool enabled_;
   bool tty_;
   bool finished_ = false;
