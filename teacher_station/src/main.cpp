@@ -62,7 +62,6 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
   app.add_option("--seed", oracle.seed, "oracle: seed of its simulations")->capture_default_str();
-  app.add_option("--sim-config", oracle.sim_config_path, "oracle: simulator configuration (YAML)");
   app.add_option("--log-level", log_level, util::kLogLevelHelp)->capture_default_str();
   app.add_option("--log-file", log_file,
                  "interactive mode: write logs here (the screen has its own log pane)");

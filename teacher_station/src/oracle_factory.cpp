@@ -1,10 +1,20 @@
 #include "oracle_factory.hpp"
 
+#include "cdemo/station/oracle_policy.hpp"
+
 namespace cdemo::station_app {
 
-Result<std::unique_ptr<station::Policy>> make_oracle(const core::DecisionConfig& /*config*/,
-                                                     const OracleOptions& /*options*/) {
-  return Error{"the oracle needs the simulator's rollout API, not built in yet"};
+Result<std::unique_ptr<station::Policy>> make_oracle(const core::DecisionConfig& config,
+                                                     const OracleOptions& options) {
+  station::OracleConfig oracle;
+  oracle.rollouts = options.rollouts;
+  oracle.seed = options.seed;
+  oracle.evaluator.decision = config;
+  try {
+    return std::unique_ptr<station::Policy>(std::make_unique<station::OraclePolicy>(oracle));
+  } catch (const std::exception& error) {
+    return Error{error.what()};
+  }
 }
 
 }  // namespace cdemo::station_app

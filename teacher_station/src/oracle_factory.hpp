@@ -13,7 +13,6 @@ namespace cdemo::station_app {
 struct OracleOptions {
   int rollouts = 8;
   std::uint64_t seed = 1;
-  std::string sim_config_path;  // empty: the simulator's defaults
 };
 
 // The oracle policy, or why it cannot be made.

@@ -3,3 +3,5 @@ cdemo_add_test(NAME station_model_test SOURCES station_model_test.cpp
 cdemo_add_test(NAME teacher_link_test SOURCES teacher_link_test.cpp
   LIBS cdemo_teacher_link spdlog::spdlog LABELS teacher_station TIMEOUT 120)
 add_dependencies(teacher_link_test teacher_station)
+cdemo_add_test(NAME oracle_policy_test SOURCES oracle_policy_test.cpp
+  LIBS cdemo_station_model LABELS teacher_station TIMEOUT 60)

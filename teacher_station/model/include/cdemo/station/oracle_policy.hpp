@@ -1,0 +1,42 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "cdemo/sim/rollout.hpp"
+#include "cdemo/sim/world_state.hpp"
+#include "cdemo/station/policy.hpp"
+
+namespace cdemo::station {
+
+struct OracleConfig {
+  int rollouts = 8;        // simulations per candidate
+  std::uint64_t seed = 1;  // of the simulations; mixed with the request's identity
+  sim::EvaluatorConfig evaluator;
+
+  // Throws core::ConfigError naming the first invalid key.
+  void validate() const;
+};
+
+// Stands in for the paper's human expert in simulated experiments: from the
+// simulator's ground truth (WorldTruth, as from a motion-capture system, never from
+// the robot's process) it simulates each possible first choice a number of times
+// and picks the one with the least expected time to a goal. The robot's proposal is
+// listed first, so a tie approves it. Without the truth it approves.
+class OraclePolicy : public Policy {
+ public:
+  explicit OraclePolicy(OracleConfig config);
+  [[nodiscard]] std::optional<Answer> answer(const RequestView& request,
+                                             const TruthView* truth) override;
+  [[nodiscard]] bool wants_truth() const override { return true; }
+  [[nodiscard]] std::string name() const override { return "oracle"; }
+
+ private:
+  OracleConfig config_;
+  std::unique_ptr<sim::ActionEvaluator> evaluator_;
+};
+
+// The simulator's world rebuilt from a WorldTruth (default field and bodies).
+[[nodiscard]] sim::WorldState world_from_truth(const TruthView& truth);
+
+}  // namespace cdemo::station

@@ -1,0 +1,62 @@
+#include "cdemo/station/oracle_policy.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "cdemo/core/decision_config.hpp"
+
+namespace cdemo::station {
+
+void OracleConfig::validate() const {
+  if (rollouts < 1 || rollouts > 10000)
+    throw core::ConfigError("rollouts", "must be in [1, 10000]");
+  evaluator.validate();
+}
+
+OraclePolicy::OraclePolicy(OracleConfig config) : config_(std::move(config)) {
+  config_.evaluator.action_rollouts = config_.rollouts;
+  config_.evaluator.direction_rollouts = config_.rollouts;
+  config_.validate();
+  evaluator_ = std::make_unique<sim::ActionEvaluator>(config_.evaluator);
+}
+
+sim::WorldState world_from_truth(const TruthView& truth) {
+  sim::WorldState world;
+  world.attacker = sim::Pose2{truth.attacker_x, truth.attacker_y, truth.attacker_heading};
+  world.ball = sim::Vec2(truth.ball_x, truth.ball_y);
+  for (std::size_t i = 0; i < truth.defender_x.size() && i < truth.defender_y.size(); ++i) {
+    sim::Defender defender;
+    defender.position = sim::Vec2(truth.defender_x[i], truth.defender_y[i]);
+    // Facing the attacker, as the scenarios place them.
+    defender.heading =
+        std::atan2(truth.attacker_y - truth.defender_y[i], truth.attacker_x - truth.defender_x[i]);
+    world.defenders.push_back(defender);
+  }
+  world.time_s = truth.elapsed_s;
+  return world;
+}
+
+std::optional<Answer> OraclePolicy::answer(const RequestView& request, const TruthView* truth) {
+  Answer approve{request.robot_id, request.request_id, false, {}};
+  if (truth == nullptr) return approve;
+  std::vector<core::Choice> candidates{request.proposal};
+  if (request.point == core::DecisionPoint::kAction) {
+    candidates.push_back(core::Choice{request.proposal.action == core::Action::kShoot
+                                          ? core::Action::kDribble
+                                          : core::Action::kShoot,
+                                      -1});
+  } else {
+    for (int slot : request.offered_slots) {
+      if (slot != request.proposal.slot) candidates.push_back({core::Action::kDribble, slot});
+    }
+  }
+  // Same seed for every candidate (common random numbers), different per request.
+  const std::uint64_t seed =
+      config_.seed ^ (truth->seed * 0x9E3779B97F4A7C15ULL) ^ (request.request_id << 1U);
+  const auto best =
+      evaluator_->best_choice(world_from_truth(*truth), request.point, candidates, seed);
+  if (best.choice == request.proposal) return approve;
+  return Answer{request.robot_id, request.request_id, true, best.choice};
+}
+
+}  // namespace cdemo::station
