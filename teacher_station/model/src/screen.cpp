@@ -124,7 +124,7 @@ void draw_queue(Canvas& canvas, const StationModel& model, int top, int rows,
         std::string(selected ? "> " : "  ") +
         pad("R" + std::to_string(request.robot_id) + " " + short_id(request.request_id), 14) +
         pad(point_name(request.point), 10) + pad(request.mode, 5) +
-        pad("proposes " + core::describe(request.point, request.proposal), 18) + pad(match, 20) +
+        pad(core::describe(request.point, request.proposal), 10) + pad(match, 20) +
         seconds_left(request.deadline_ns, now_ns) + " left";
     canvas.text(top + 1 + static_cast<int>(i - first), 0, pad(line, 80),
                 selected ? Style::kSelected : Style::kNormal);
