@@ -15,7 +15,8 @@ void require(bool condition, const char* key, const std::string& reason) {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-enum ColumnState : std::uint8_t { kScanning, kPendingNoGreen, kDone };
+constexpr int kFreeToTopSample = -1;
+constexpr int kNoGreenSample = -2;
 
 int validated_slot_count(const core::DecisionConfig& decision) {
   decision.validate();
@@ -81,11 +82,6 @@ FreeSpaceDetector::FreeSpaceDetector(const CameraModel& camera, FreeSpaceConfig 
   depths_.resize(rows_.size());
   across_.resize(rows_.size());
   const std::size_t n = columns_.size();
-  run_start_.resize(n);
-  other_count_.resize(n);
-  wide_start_.resize(n);
-  state_.resize(n);
-  seen_green_.resize(n);
   points_.resize(n);
 }
 
@@ -140,6 +136,68 @@ bool FreeSpaceDetector::narrow_white(const std::uint8_t* row, int column,
   return true;
 }
 
+int FreeSpaceDetector::scan_column(const cv::Mat& image, std::size_t column) const {
+  const int samples = static_cast<int>(rows_.size());
+  const int u = columns_[column];
+  const std::uint8_t* bottom = image.ptr<std::uint8_t>(rows_.front()) + 3 * u;
+  const std::ptrdiff_t step = -static_cast<std::ptrdiff_t>(image.step[0]) * config_.row_step;
+  const std::uint8_t* lut = lut_.data();
+  auto class_at = [&](int k) {
+    const std::uint8_t* p = bottom + step * k;
+    return static_cast<PixelClass>(lut[lut_index(p[0], p[1], p[2])]);
+  };
+  auto row_at = [&](int k) { return bottom + step * k - 3 * u; };
+  const double max_extent = config_.max_line_extent_m;
+  bool seen_green = false;
+  int k = 0;
+  while (true) {
+    // Most samples are carpet: skip them in a tight loop.
+    const int green_from = k;
+    while (k < samples && class_at(k) == PixelClass::kGreen) ++k;
+    seen_green = seen_green || k > green_from;
+    if (k == samples) return seen_green ? kFreeToTopSample : kNoGreenSample;
+    const int run_start = k;
+    int wide_start = -1;
+    int other = 0;
+    bool obstacle = false;
+    for (; k < samples; ++k) {
+      const PixelClass cls = class_at(k);
+      if (cls == PixelClass::kGreen) break;
+      if (cls == PixelClass::kOther) {
+        if (++other >= config_.min_obstacle_samples) {
+          obstacle = true;
+          break;
+        }
+        continue;
+      }
+      const double depth = depths_[static_cast<std::size_t>(k)];
+      if (!(depth - depths_[static_cast<std::size_t>(run_start)] > max_extent)) continue;
+      // Too long on the ground for a line crossing the view: a line seen lengthwise
+      // (narrow across), or something white standing up (wide over a long stretch).
+      if (narrow_white(row_at(k), u, static_cast<std::size_t>(k))) {
+        wide_start = -1;
+        continue;
+      }
+      if (wide_start < 0) wide_start = k;
+      if (!std::isfinite(depth) ||
+          depth - depths_[static_cast<std::size_t>(wide_start)] > max_extent) {
+        obstacle = true;
+        break;
+      }
+    }
+    if (obstacle) {
+      if (seen_green) return run_start;
+      // An obstacle covers the bottom of the image: the scanline is fully occupied
+      // unless it has green somewhere above.
+      for (++k; k < samples; ++k) {
+        if (class_at(k) == PixelClass::kGreen) return 0;
+      }
+      return kNoGreenSample;
+    }
+    if (k == samples) return seen_green ? kFreeToTopSample : kNoGreenSample;
+  }
+}
+
 std::span<const ScanPoint> FreeSpaceDetector::detect(const cv::Mat& image, const CameraPose& pose) {
   if (image.empty() || image.type() != CV_8UC3 || image.cols != camera_.width() ||
       image.rows != camera_.height()) {
@@ -150,102 +208,44 @@ std::span<const ScanPoint> FreeSpaceDetector::detect(const cv::Mat& image, const
   }
   update_depths(pose);
   const std::size_t n = columns_.size();
-  std::fill(run_start_.begin(), run_start_.end(), -1);
-  std::fill(other_count_.begin(), other_count_.end(), 0);
-  std::fill(wide_start_.begin(), wide_start_.end(), -1);
-  std::fill(state_.begin(), state_.end(), static_cast<std::uint8_t>(kScanning));
-  std::fill(seen_green_.begin(), seen_green_.end(), 0);
-  const std::uint8_t* lut = lut_.data();
-  const int min_other = config_.min_obstacle_samples;
-  const double max_extent = config_.max_line_extent_m;
-  std::size_t active = n;
-  // Row by row rather than column by column: each sampled row is read front to back,
-  // which is kinder to the cache than striding down 128 columns one at a time.
-  for (std::size_t k = 0; k < rows_.size() && active > 0; ++k) {
-    const std::uint8_t* row = image.ptr<std::uint8_t>(rows_[k]);
-    const int sample = static_cast<int>(k);
-    for (std::size_t c = 0; c < n; ++c) {
-      const std::uint8_t state = state_[c];
-      if (state == kDone) continue;
-      const std::uint8_t* p = row + 3 * columns_[c];
-      const auto cls = static_cast<PixelClass>(lut[lut_index(p[0], p[1], p[2])]);
-      if (state == kPendingNoGreen) {
-        // An obstacle already covers the bottom of the image; all that is left to learn
-        // is whether the scanline has any green at all.
-        if (cls == PixelClass::kGreen) {
-          state_[c] = kDone;
-          seen_green_[c] = 1;
-          --active;
-        }
-        continue;
-      }
-      if (cls == PixelClass::kGreen) {
-        seen_green_[c] = 1;
-        run_start_[c] = -1;
-        other_count_[c] = 0;
-        wide_start_[c] = -1;
-        continue;
-      }
-      if (run_start_[c] < 0) run_start_[c] = sample;
-      bool obstacle = false;
-      if (cls == PixelClass::kOther) {
-        obstacle = ++other_count_[c] >= min_other;
-      } else if (depths_[k] - depths_[static_cast<std::size_t>(run_start_[c])] > max_extent) {
-        // Too long on the ground for a line crossing the view: a line seen lengthwise
-        // (narrow across), or something white standing up (wide over a long stretch).
-        if (narrow_white(row, columns_[c], k)) {
-          wide_start_[c] = -1;
-        } else {
-          if (wide_start_[c] < 0) wide_start_[c] = sample;
-          obstacle = !std::isfinite(depths_[k]) ||
-                     depths_[k] - depths_[static_cast<std::size_t>(wide_start_[c])] > max_extent;
-        }
-      }
-      if (!obstacle) continue;
-      if (seen_green_[c] == 0) {
-        state_[c] = kPendingNoGreen;
-      } else {
-        state_[c] = kDone;
-        --active;
-      }
-    }
-  }
-
   const sim::Pose2& robot = pose.robot;
+  const double cos_h = std::cos(robot.heading);
+  const double sin_h = std::sin(robot.heading);
+  const Eigen::Matrix3d& r = pose.world_from_optical;
   const double half_step = 0.5 * config_.row_step;
   for (std::size_t c = 0; c < n; ++c) {
+    const int start = scan_column(image, c);
     ScanPoint& point = points_[c];
     point.column = columns_[c];
     const double u = columns_[c] + 0.5;
-    const bool done = state_[c] == kDone;
-    const bool pending = state_[c] == kPendingNoGreen;
-    if (pending || (state_[c] == kScanning && seen_green_[c] == 0)) {
+    point.distance = kInf;
+    point.end = ScanEnd::kFreeToTop;  // also when an obstacle starts above the horizon
+    if (start == kNoGreenSample) {
       point.end = ScanEnd::kNoGreen;
       point.row = rows_.front() + 0.5;
       point.distance = 0.0;
-    } else if (done && seen_green_[c] != 0 && run_start_[c] >= 0) {
-      const int start = run_start_[c];
+    } else if (start == kFreeToTopSample) {
+      point.row = rows_.back() + 0.5;
+    } else {
       // The edge lies between the last green sample and the first non-green one.
       point.row = start == 0 ? rows_.front() + 0.5
                              : std::min(rows_[static_cast<std::size_t>(start)] + 0.5 + half_step,
                                         static_cast<double>(camera_.height()));
-      const auto ground = camera_.pixel_to_ground(pose, u, point.row);
-      if (ground) {
-        const Eigen::Vector2d local = to_robot_frame(robot, *ground);
-        point.end = ScanEnd::kObstacle;
-        point.distance = local.norm();
-        point.bearing = std::atan2(local.y(), local.x());
-        continue;
-      }
-      point.end = ScanEnd::kFreeToTop;  // the block starts at or above the horizon
-      point.distance = kInf;
-    } else {
-      point.end = ScanEnd::kFreeToTop;
-      point.row = rows_.back() + 0.5;
-      point.distance = kInf;
     }
-    const Eigen::Vector3d ray = camera_.pixel_ray(pose, u, point.row);
-    point.bearing = wrap_angle(std::atan2(ray.y(), ray.x()) - robot.heading);
+    // The ray through the end point, without normalising: only its direction matters.
+    const Eigen::Vector3d ray = r * Eigen::Vector3d((u - camera_.cx()) / camera_.fx(),
+                                                    (point.row - camera_.cy()) / camera_.fy(), 1.0);
+    double wx = ray.x();
+    double wy = ray.y();
+    if (start >= 0 && ray.z() < -1e-3 * ray.norm()) {
+      const double t = -pose.position.z() / ray.z();
+      wx = pose.position.x() + t * ray.x() - robot.x;
+      wy = pose.position.y() + t * ray.y() - robot.y;
+      point.end = ScanEnd::kObstacle;
+      point.distance = std::sqrt(wx * wx + wy * wy);
+    }
+    // Into the robot frame.
+    point.bearing = std::atan2(-sin_h * wx + cos_h * wy, cos_h * wx + sin_h * wy);
   }
   return {points_.data(), n};
 }

@@ -89,11 +89,9 @@ class FreeSpaceDetector {
   std::vector<double> across_;     // ground metres per column on each sampled row
   double depth_pitch_ = 1e9;       // pose the depth table was built for
   double depth_height_ = -1.0;
-  std::vector<int> run_start_;  // per column: sample index where the non-green run began
-  std::vector<int> other_count_;
-  std::vector<int> wide_start_;  // per column: where the current streak of wide white began
-  std::vector<std::uint8_t> state_;
-  std::vector<std::uint8_t> seen_green_;
+  // Scans one column; returns the sample index where the obstacle's non-green run
+  // starts, kFreeToTopSample, or kNoGreenSample.
+  [[nodiscard]] int scan_column(const cv::Mat& image, std::size_t column) const;
   std::vector<ScanPoint> points_;
 };
 
