@@ -38,6 +38,13 @@ int run_headless(station_link::StationLink& link, station::Policy& policy,
   std::mutex answer_mutex;  // the DDS thread answers too, when the policy needs no truth
   auto answer = [&](const station::RequestView& request, const station::TruthView* truth) {
     std::lock_guard lock(answer_mutex);
+    if (options.silent_after > 0 && counters.answers >= options.silent_after) {
+      ++counters.unanswered;
+      if (counters.unanswered == 1) {
+        spdlog::warn("went silent after {} answers (--silent-after)", counters.answers);
+      }
+      return;
+    }
     auto reply = policy.answer(request, truth);
     if (!reply) {
       ++counters.unanswered;

@@ -13,6 +13,9 @@ struct HeadlessOptions {
   std::chrono::milliseconds truth_wait{500};
   // Stop after this many answers (0: run until SIGINT/SIGTERM).
   std::uint64_t max_answers = 0;
+  // Stop answering (but keep running) after this many answers (0: never), to test
+  // robots whose teacher disappears in the middle of a session.
+  std::uint64_t silent_after = 0;
   // A summary line this often.
   std::chrono::seconds summary_interval{10};
 };

@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_path, "decision configuration (YAML)");
   app.add_option("--max-answers", headless.max_answers,
                  "headless: stop after N answers (0: never)");
+  app.add_option("--silent-after", headless.silent_after,
+                 "headless: stop answering after N answers, keep running (0: never)");
   app.add_option("--truth-wait-ms", truth_wait_ms,
                  "headless: how long the oracle waits for the world truth")
       ->check(CLI::Range(0L, 60000L))

@@ -137,11 +137,14 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
   if (shut_down_) {
     return fallback_decision(corrected, "shutting down, teacher not asked");
   }
-  if (past_.count(context.request_id) != 0) {
-    // A reused id would let an old answer pass as a new one.
-    spdlog::error("decision request id {} was used before; not asking the teacher",
-                  context.request_id);
-    return fallback_decision(corrected, "request id reused");
+  if (past_.erase(context.request_id) != 0) {
+    // The id must be unique per process (DecisionContext); a reuse means an old
+    // answer could pass for the new one, so say so loudly but still ask.
+    ++stats_.reused_ids;
+    spdlog::warn(
+        "robot {}: decision request id {} was used before (ids must be unique per "
+        "process); asking anyway",
+        robot_id_, context.request_id);
   }
   pending_ = Pending{context.request_id, context.point, offered, false, false, {}, {}};
   ++stats_.requests;

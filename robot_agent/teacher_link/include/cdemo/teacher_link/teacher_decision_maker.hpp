@@ -34,6 +34,7 @@ struct TeacherLinkStats {
   std::uint64_t late_answers = 0;      // answers for requests already decided
   std::uint64_t rejected_answers = 0;  // answers for this robot that failed validation
   std::uint64_t foreign_answers = 0;   // answers addressed to other robot ids
+  std::uint64_t reused_ids = 0;        // requests whose id was used before (a caller bug)
 };
 
 // Modes demo and ask (Section IV-A, and a Confidence-Based-Autonomy-like variant):

@@ -1,0 +1,162 @@
+// Demonstration sessions as separate processes on loopback: robot_agent (demo mode),
+// teacher_station --auto, corrections_store.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cdemo/formats/json_formats.hpp"
+#include "cdemo/store_client/store_client.hpp"
+#include "support/test_support.hpp"
+
+namespace cdemo {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string domain() { return std::to_string(test::unique_domain_id()); }
+
+std::unique_ptr<test::ChildProcess> start_store(const test::TempDir& dir, const std::string& tag) {
+  return std::make_unique<test::ChildProcess>(
+      test::binary("corrections_store/corrections_store"),
+      std::vector<std::string>{"--db", dir.file("store.db"), "--domain", domain()},
+      dir.file("store-" + tag));
+}
+
+std::unique_ptr<test::ChildProcess> start_station(const test::TempDir& dir,
+                                                  const std::string& policy,
+                                                  std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{"--auto", policy, "--domain", domain(), "--teacher-id", "scripted"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return std::make_unique<test::ChildProcess>(test::binary("teacher_station/teacher_station"), args,
+                                              dir.file("station-" + policy));
+}
+
+std::unique_ptr<test::ChildProcess> start_robot(const test::TempDir& dir, int robot,
+                                                const std::string& mode, int trials,
+                                                std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{"--scenario",   test::source_path("scenarios/case1.yaml"),
+                                "--trials",     std::to_string(trials),
+                                "--mode",       mode,
+                                "--robot-id",   std::to_string(robot),
+                                "--domain",     domain(),
+                                "--cache",      dir.file("cache" + std::to_string(robot) + ".json"),
+                                "--json",       "--no-plot",
+                                "--no-progress"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return std::make_unique<test::ChildProcess>(test::binary("robot_agent/app/robot_agent"), args,
+                                              dir.file("robot" + std::to_string(robot)));
+}
+
+struct Totals {
+  int trials = 0;
+  int teacher_answers = 0;
+  int deadline_fallbacks = 0;
+  int decisions = 0;
+};
+
+Totals totals(const test::ChildProcess& robot) {
+  Totals t;
+  const auto json = nlohmann::json::parse(robot.stdout_text());
+  for (const auto& trial : json.at("trials")) {
+    ++t.trials;
+    t.teacher_answers += trial.at("teacher_answers").get<int>();
+    t.deadline_fallbacks += trial.at("deadline_fallbacks").get<int>();
+    t.decisions += trial.at("decisions").get<int>();
+  }
+  return t;
+}
+
+// The store's live count, as any client sees it.
+std::uint32_t live_count_when_settled(std::uint32_t expected) {
+  dds::DdsOptions options;
+  options.domain_id = test::unique_domain_id();
+  dds::Participant participant(options, "observer");
+  store_client::StoreStatusMonitor monitor(participant);
+  (void)test::wait_until([&] { return monitor.reachable() && monitor.live_count() >= expected; },
+                         10s);
+  return monitor.live_count();
+}
+
+TEST(DemoSession, ApprovalsStoreNothing) {
+  test::TempDir dir;
+  auto store = start_store(dir, "1");
+  auto station = start_station(dir, "approve-all");
+  auto robot = start_robot(dir, 1, "demo", 2);
+  ASSERT_EQ(robot->wait(60s), 0) << robot->stderr_text();
+  const auto t = totals(*robot);
+  EXPECT_EQ(t.trials, 2);
+  EXPECT_GT(t.teacher_answers, 0);
+  EXPECT_EQ(t.deadline_fallbacks, 0) << robot->stderr_text();
+  EXPECT_EQ(live_count_when_settled(0), 0U);
+}
+
+TEST(DemoSession, TwoRobotsOneTeacherRevisionsReachTheStoreAndEveryRobot) {
+  test::TempDir dir;
+  auto store = start_store(dir, "1");
+  auto station = start_station(dir, "revise-all");
+  auto robot1 = start_robot(dir, 1, "demo", 2);
+  auto robot2 = start_robot(dir, 2, "demo", 2);
+  ASSERT_EQ(robot1->wait(60s), 0) << robot1->stderr_text();
+  ASSERT_EQ(robot2->wait(60s), 0) << robot2->stderr_text();
+  const auto t1 = totals(*robot1);
+  const auto t2 = totals(*robot2);
+  EXPECT_EQ(t1.trials, 2);
+  EXPECT_EQ(t2.trials, 2);
+  EXPECT_EQ(t1.deadline_fallbacks + t2.deadline_fallbacks, 0);
+  const int revisions = t1.teacher_answers + t2.teacher_answers;  // revise-all: every answer
+  ASSERT_GT(revisions, 0);
+  EXPECT_EQ(live_count_when_settled(static_cast<std::uint32_t>(revisions)),
+            static_cast<std::uint32_t>(revisions));
+  // A third robot joining later gets them all, in its cache.
+  auto robot3 = start_robot(dir, 3, "ha+cd", 1);
+  ASSERT_EQ(robot3->wait(60s), 0) << robot3->stderr_text();
+  core::DecisionConfig config;
+  auto cache = formats::read_corrections_file(dir.file("cache3.json"), config);
+  ASSERT_TRUE(cache.ok()) << cache.error().message;
+  EXPECT_EQ(cache.value().corrections.size(), static_cast<std::size_t>(revisions));
+}
+
+TEST(DemoSession, TeacherKilledMidSessionRobotsGoOnAfterTheDeadline) {
+  test::TempDir dir;
+  auto store = start_store(dir, "1");
+  auto station = start_station(dir, "approve-all", {"--silent-after", "1"});
+  auto robot = start_robot(dir, 1, "demo", 3, {"--deadline-ms", "400"});
+  ASSERT_TRUE(test::wait_until(
+      [&] { return station->stderr_text().find("went silent") != std::string::npos; }, 30s))
+      << station->stderr_text();
+  EXPECT_EQ(station->stop(SIGKILL, 5s), 128 + SIGKILL);
+  ASSERT_EQ(robot->wait(90s), 0) << robot->stderr_text();
+  const auto t = totals(*robot);
+  EXPECT_EQ(t.trials, 3);
+  EXPECT_EQ(t.teacher_answers, 1);
+  EXPECT_GT(t.deadline_fallbacks, 0);
+  EXPECT_EQ(t.teacher_answers + t.deadline_fallbacks, t.decisions);
+  EXPECT_NE(robot->stderr_text().find("no teacher answer within 400 ms"), std::string::npos);
+}
+
+TEST(DemoSession, StoreDownRobotsGoOnFromTheirCacheAndCatchUpWhenItIsBack) {
+  test::TempDir dir;
+  auto store = start_store(dir, "1");
+  ASSERT_EQ(live_count_when_settled(0), 0U);
+  EXPECT_GE(store->stop(SIGKILL, 5s), 0);
+  auto station = start_station(dir, "revise-all");
+  auto robot = start_robot(dir, 1, "demo", 2, {"--wait-store-ms", "500"});
+  // The robot works without a store; its revisions wait in its client.
+  ASSERT_TRUE(test::wait_until(
+      [&] { return robot->stderr_text().find("working from the cache") != std::string::npos; },
+      30s))
+      << robot->stderr_text();
+  std::this_thread::sleep_for(500ms);
+  auto store_again = start_store(dir, "2");
+  ASSERT_EQ(robot->wait(60s), 0) << robot->stderr_text();
+  const auto t = totals(*robot);
+  EXPECT_EQ(t.trials, 2);
+  ASSERT_GT(t.teacher_answers, 0);
+  EXPECT_EQ(live_count_when_settled(static_cast<std::uint32_t>(t.teacher_answers)),
+            static_cast<std::uint32_t>(t.teacher_answers));
+}
+
+}  // namespace
+}  // namespace cdemo
