@@ -3,7 +3,7 @@ include(GoogleTest)
 # Shared helpers for tests: temporary folders, child processes, DDS domain ids.
 add_library(cdemo_test_support STATIC support/test_support.cpp)
 target_include_directories(cdemo_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cdemo_test_support PUBLIC cdemo_core GTest::gtest PRIVATE cdemo_warnings)
+target_link_libraries(cdemo_test_support PUBLIC cdemo_core cdemo_util GTest::gtest PRIVATE cdemo_warnings)
 target_compile_definitions(cdemo_test_support PUBLIC
   CDEMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CDEMO_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "cdemo/agent/report.hpp"
 #include "support/test_support.hpp"
 
@@ -31,6 +33,11 @@ TEST(TrialRunner, ATrialIsDeterministicForItsSeed) {
     EXPECT_EQ(ra.decision_log[i].decision.final_choice, rb.decision_log[i].decision.final_choice);
     EXPECT_EQ(ra.decision_log[i].decision.hand_coded, rb.decision_log[i].decision.hand_coded);
   }
+  // Request ids never repeat within one runner, across trials.
+  std::set<std::uint64_t> ids;
+  for (const auto& d : ra.decision_log) ids.insert(d.request_id);
+  const auto next = a.run_trial(3);
+  for (const auto& d : next.decision_log) EXPECT_TRUE(ids.insert(d.request_id).second);
   // Another trial index is another seed, and another run.
   const auto other = a.run_trial(4);
   EXPECT_NE(other.seed, ra.seed);

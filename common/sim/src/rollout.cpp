@@ -32,6 +32,10 @@ void EvaluatorConfig::validate() const {
     throw core::ConfigError("horizon_s",
                             "must be positive seconds, got " + std::to_string(horizon_s));
   }
+  if (!std::isfinite(foul_penalty_s) || foul_penalty_s < 0.0) {
+    throw core::ConfigError("foul_penalty_s",
+                            "must be non-negative seconds, got " + std::to_string(foul_penalty_s));
+  }
   if (!std::isfinite(failure_penalty_s) || failure_penalty_s < 0.0) {
     throw core::ConfigError("failure_penalty_s", "must be non-negative seconds, got " +
                                                      std::to_string(failure_penalty_s));
@@ -82,6 +86,7 @@ Evaluation ActionEvaluator::evaluate(const WorldState& truth, core::DecisionPoin
       (void)dribble(sim, selectors_.fan(), selectors_.select_dribble_slot(state));
     }
     play_hand_coded(sim, selectors_, config_.ray_step);
+    cost_sum += config_.foul_penalty_s * sim.fouls();
     if (sim.outcome() == Outcome::kGoal) {
       const double elapsed = sim.world().time_s - truth.time_s;
       ++goals;

@@ -19,6 +19,7 @@
 #include "cdemo/teacher_link/world_truth_publisher.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
+#include "trial_result_publisher.hpp"
 
 namespace cdemo::agent {
 namespace {
@@ -120,15 +121,21 @@ int run_agent(const AgentOptions& options) {
   std::unique_ptr<behavior::DecisionMaker> truth_wrapper;
   teacher_link::TeacherDecisionMaker* teacher = nullptr;
 
-  if (options.needs_dds()) {
+  std::unique_ptr<TrialResultPublisher> result_publisher;
+  if (options.needs_dds() || options.publish_results) {
     participant = std::make_unique<dds::Participant>(
         options.dds, "robot_agent_" + std::to_string(options.robot_id));
+    status_publisher = std::make_unique<teacher_link::RobotStatusPublisher>(*participant);
+    if (options.publish_results) {
+      result_publisher = std::make_unique<TrialResultPublisher>(*participant);
+    }
+  }
+  if (options.needs_dds()) {
     store_status = std::make_unique<store_client::StoreStatusMonitor>(*participant);
     // The live set's own client id must differ from the submitting client's.
     live_set = std::make_unique<store_client::LiveCorrectionSet>(
         *participant, 0x40000000U + options.robot_id, decision, options.cache_path);
     lookup = std::shared_ptr<const core::CorrectionLookup>(live_set.get(), [](auto*) {});
-    status_publisher = std::make_unique<teacher_link::RobotStatusPublisher>(*participant);
     if (options.wait_store_ms > 0) {
       if (store_status->wait_reachable(std::chrono::milliseconds(options.wait_store_ms))) {
         const auto target = store_status->revision();
@@ -247,6 +254,14 @@ int run_agent(const AgentOptions& options) {
   const std::string& name = scenario.value().name;
   spdlog::info("robot {}: {} trials of {} in mode {}", options.robot_id, options.trials, name,
                options.mode);
+  std::ofstream decisions_out;
+  if (!options.decisions_path.empty()) {
+    decisions_out.open(options.decisions_path, std::ios::trunc);
+    if (!decisions_out) {
+      spdlog::error("{}: cannot open for writing", options.decisions_path);
+      return 2;
+    }
+  }
   std::vector<TrialRecord> records;
   util::Progress progress(name + " " + options.mode, options.trials, options.progress);
   for (std::uint32_t i = 0; i < options.trials && !util::StopSignal::requested(); ++i) {
@@ -256,6 +271,22 @@ int run_agent(const AgentOptions& options) {
                   sim::to_string(record.outcome), util::format_minutes(record.time_s),
                   record.decisions, record.wall_s);
     if (util::StopSignal::requested() && record.outcome == sim::Outcome::kNone) break;
+    if (decisions_out.is_open()) {
+      for (const auto& d : record.decision_log) {
+        auto line = formats::state_to_json(d.state);
+        line["point"] = std::string(core::to_string(d.decision.point));
+        line["context"] = {{"trial", record.trial},
+                           {"request_id", d.request_id},
+                           {"sim_time_s", d.sim_time_s},
+                           {"decision", formats::decision_to_json(d.decision)}};
+        decisions_out << line.dump() << "\n";
+      }
+      decisions_out.flush();
+    }
+    if (result_publisher &&
+        !result_publisher->publish(options.robot_id, options.mode, name, record)) {
+      spdlog::warn("trial {} result not published", record.trial + 1);
+    }
     records.push_back(std::move(record));
     progress.advance();
   }
@@ -285,6 +316,7 @@ int run_agent(const AgentOptions& options) {
     plot_input.ball_start = scenario.value().ball;
     plot_input.attacker_start = scenario.value().attacker;
     for (const auto& r : records) {
+      if (plot_input.trials.size() >= options.plot_trials) break;
       plot_input.trials.push_back(
           {r.trajectory, "trial " + std::to_string(r.trial + 1) + ": " + table_cell(r)});
     }

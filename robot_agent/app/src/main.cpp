@@ -44,7 +44,13 @@ int main(int argc, char** argv) {
   app.add_option("--plot", o.plot_path,
                  "trajectory PNG (default results/<scenario>_<mode>_robot<id>.png)");
   app.add_flag("--no-plot", o.no_plot, "do not write the trajectory PNG");
+  app.add_option("--plot-trials", o.plot_trials, "how many trials the picture draws")
+      ->capture_default_str();
+  app.add_flag("--publish-results", o.publish_results,
+               "publish each trial on the DDS topic cdemo/trial_result");
   app.add_option("--results", o.results_path, "also write the JSON results to this file");
+  app.add_option("--decisions", o.decisions_path,
+                 "write every decision's state as JSON Lines (input of cdemo_replay)");
   app.add_flag("!--no-progress", o.progress, "no progress display on stderr");
   app.add_option("--domain", o.dds.domain_id, "DDS domain id")->capture_default_str();
   app.add_option("--qos-file", o.dds.qos_file, "Fast DDS XML profiles (default: deploy/qos)");

@@ -75,6 +75,7 @@ TrialRecord TrialRunner::run_trial(std::uint32_t trial, const StepHook& on_step,
   fsm_config.robot_id = config_.robot_id;
   fsm_config.slot_count = config_.decision.slot_count;
   fsm_config.request_nonce = config_.request_nonce;
+  fsm_config.first_request = next_request_;
   behavior::DribblingFsm fsm(robot.hardware(), decisions_, impl_->perception, fsm_config);
   fsm.reset(trial);
   while (fsm.state() != behavior::FsmState::kFinished) {
@@ -83,6 +84,7 @@ TrialRecord TrialRunner::run_trial(std::uint32_t trial, const StepHook& on_step,
     if (on_step) on_step(fsm, impl_->simulator->world());
   }
 
+  next_request_ = fsm.next_request();
   const auto& sim = *impl_->simulator;
   record.outcome = sim.outcome();
   record.time_s = sim.world().time_s;

@@ -60,6 +60,7 @@ void FsmConfig::validate() const {
   if ((request_nonce & 0xFFFFFFFFULL) != 0) {
     throw std::invalid_argument("FsmConfig.request_nonce must leave the low 32 bits zero");
   }
+  if (first_request == 0) throw std::invalid_argument("FsmConfig.first_request must be positive");
 }
 
 DribblingFsm::DribblingFsm(hardware::RobotHardware hardware, DecisionMaker& decisions,
@@ -68,7 +69,8 @@ DribblingFsm::DribblingFsm(hardware::RobotHardware hardware, DecisionMaker& deci
       decisions_maker_(decisions),
       perception_(perception),
       config_(config),
-      fan_(config.slot_count) {
+      fan_(config.slot_count),
+      next_request_(config.first_request) {
   config_.validate();
 }
 
@@ -169,7 +171,7 @@ core::Decision DribblingFsm::decide(core::DecisionPoint point) {
     for (int i = 0; i < fan_.count(); ++i) context.offered_slots.push_back(i);
   }
   auto decision = decisions_maker_.decide(context);
-  decisions_.push_back({context.request_id, context.sim_time_s, decision});
+  decisions_.push_back({context.request_id, context.sim_time_s, context.state, decision});
   return decision;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "cdemo/core/decision_config.hpp"
 
@@ -10,6 +11,13 @@ namespace cdemo::station {
 void OracleConfig::validate() const {
   if (rollouts < 1 || rollouts > 10000)
     throw core::ConfigError("rollouts", "must be in [1, 10000]");
+  if (!std::isfinite(min_gain_s) || min_gain_s < 0.0) {
+    throw core::ConfigError("min_gain_s", "must be non-negative seconds");
+  }
+  if (!std::isfinite(consistency_similarity) || consistency_similarity < 0.0 ||
+      consistency_similarity > 1.0) {
+    throw core::ConfigError("consistency_similarity", "must be in [0, 1]");
+  }
   evaluator.validate();
 }
 
@@ -50,13 +58,33 @@ std::optional<Answer> OraclePolicy::answer(const RequestView& request, const Tru
       if (slot != request.proposal.slot) candidates.push_back({core::Action::kDribble, slot});
     }
   }
+  // Earlier advice for (nearly) this state, if any, is a candidate too.
+  std::optional<core::Choice> earlier;
+  if (request.match && request.match->similarity > config_.consistency_similarity) {
+    core::Choice c = request.match->choice;
+    if (request.point == core::DecisionPoint::kAction) c.slot = -1;
+    earlier = c;
+    if (std::find(candidates.begin(), candidates.end(), c) == candidates.end()) {
+      candidates.push_back(c);
+    }
+  }
   // Same seed for every candidate (common random numbers), different per request.
   const std::uint64_t seed =
       config_.seed ^ (truth->seed * 0x9E3779B97F4A7C15ULL) ^ (request.request_id << 1U);
   const auto best =
       evaluator_->best_choice(world_from_truth(*truth), request.point, candidates, seed);
-  if (best.choice == request.proposal) return approve;
-  return Answer{request.robot_id, request.request_id, true, best.choice};
+  auto cost_of = [&](const core::Choice& c) {
+    for (const auto& e : best.evaluations) {
+      if (e.choice == c) return e.mean_cost_s;
+    }
+    return std::numeric_limits<double>::infinity();
+  };
+  // The default answer: the earlier advice if there is one, else the robot's proposal.
+  const core::Choice baseline = earlier.value_or(request.proposal);
+  core::Choice chosen = baseline;
+  if (cost_of(best.choice) < cost_of(baseline) - config_.min_gain_s) chosen = best.choice;
+  if (chosen == request.proposal) return approve;
+  return Answer{request.robot_id, request.request_id, true, chosen};
 }
 
 }  // namespace cdemo::station

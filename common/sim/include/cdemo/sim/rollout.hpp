@@ -19,6 +19,9 @@ struct EvaluatorConfig {
   // Cost of a failed rollout (out, missed, own goal, horizon): horizon_s plus this,
   // so that any goal beats any failure.
   double failure_penalty_s = 120.0;
+  // Touching a defender breaks the challenge's rule (Section III-A); a teacher would
+  // never advise it, so each foul in a rollout costs this much on top of its time.
+  double foul_penalty_s = 60.0;
   double ray_step = kDefaultRayStep;  // of observe_truth inside rollouts
   SimConfig sim;                      // record_trajectory is turned off inside
   core::DecisionConfig decision;

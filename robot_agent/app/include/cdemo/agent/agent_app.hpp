@@ -26,9 +26,12 @@ struct AgentOptions {
   int wait_store_ms = 5000;    // ha+cd/ask: wait this long for the live set to catch up
   int wait_teacher_ms = 5000;  // demo/ask: wait this long for a teacher to appear
   bool json = false;
-  std::string plot_path;     // "" = results/<scenario>_<mode>_robot<id>.png
-  std::string results_path;  // also write the JSON results here
+  std::string plot_path;       // "" = results/<scenario>_<mode>_robot<id>.png
+  std::string results_path;    // also write the JSON results here
+  std::string decisions_path;  // JSON Lines of every decision (replay tool input)
   bool no_plot = false;
+  std::size_t plot_trials = 10;  // trials drawn in the picture (Fig. 7 draws 5)
+  bool publish_results = false;  // also publish every trial on cdemo/trial_result
   bool progress = true;
   std::string log_level = "info";
 

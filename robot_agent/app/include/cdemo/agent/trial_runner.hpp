@@ -78,6 +78,7 @@ class TrialRunner {
   RunnerConfig config_;
   behavior::DecisionMaker& decisions_;
   std::uint64_t current_seed_ = 0;
+  std::uint32_t next_request_ = 1;  // request ids stay unique across trials
   std::unique_ptr<Impl> impl_;
 };
 

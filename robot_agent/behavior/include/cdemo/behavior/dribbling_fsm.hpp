@@ -41,6 +41,9 @@ struct FsmConfig {
   int slot_count = 15;  // N of the decision core
   // High bits of every request id, so that ids from two runs of one robot differ.
   std::uint64_t request_nonce = 0;
+  // Low bits of the first request id; a runner that makes one FSM per trial carries
+  // next_request() over so that ids stay unique within the process.
+  std::uint32_t first_request = 1;
   // A safety bound on steps per trial; the referee's time limit ends trials first.
   int max_steps = 5000;
 
@@ -50,6 +53,7 @@ struct FsmConfig {
 struct DecisionRecord {
   std::uint64_t request_id = 0;
   double sim_time_s = 0.0;
+  core::ObservedState state;  // what the robot saw
   core::Decision decision;
 };
 
@@ -78,6 +82,7 @@ class DribblingFsm {
   }
   [[nodiscard]] std::uint32_t trial() const { return trial_; }
   [[nodiscard]] int steps() const { return steps_; }
+  [[nodiscard]] std::uint32_t next_request() const { return next_request_; }
 
  private:
   StepOutcome act(FsmState state);
@@ -101,7 +106,7 @@ class DribblingFsm {
   double state_entered_s_ = 0.0;
   std::uint32_t trial_ = 0;
   int steps_ = 0;
-  std::uint64_t next_request_ = 1;
+  std::uint32_t next_request_ = 1;
   std::optional<core::ObservedState> observation_;
   core::Action chosen_action_ = core::Action::kShoot;
   int chosen_slot_ = -1;

@@ -12,6 +12,12 @@ namespace cdemo::station {
 struct OracleConfig {
   int rollouts = 8;        // simulations per candidate
   std::uint64_t seed = 1;  // of the simulations; mixed with the request's identity
+  // A teacher corrects clear mistakes only: revise when the best alternative is
+  // expected to save at least this many seconds over the robot's proposal.
+  double min_gain_s = 15.0;
+  // And keeps to its earlier advice: a stored correction that matches above
+  // `consistency_similarity` is preferred unless another choice beats it by min_gain_s.
+  double consistency_similarity = 0.9;
   sim::EvaluatorConfig evaluator;
 
   // Throws core::ConfigError naming the first invalid key.
@@ -21,8 +27,9 @@ struct OracleConfig {
 // Stands in for the paper's human expert in simulated experiments: from the
 // simulator's ground truth (WorldTruth, as from a motion-capture system, never from
 // the robot's process) it simulates each possible first choice a number of times
-// and picks the one with the least expected time to a goal. The robot's proposal is
-// listed first, so a tie approves it. Without the truth it approves.
+// and picks the one with the least expected time to a goal (fouls charged extra). Like
+// a person it corrects only clear mistakes (min_gain_s) and repeats its earlier advice
+// in a state it has corrected before. Without the truth it approves.
 class OraclePolicy : public Policy {
  public:
   explicit OraclePolicy(OracleConfig config);

@@ -1,0 +1,37 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cdemo::experiment {
+
+// The paper's experiment (Section V) end to end: a store, a demonstration session
+// with a teacher, then HA and HA+CD evaluations of every case, each robot its own
+// process, everything over DDS.
+struct ExperimentOptions {
+  std::vector<std::string> cases = {"scenarios/case1.yaml", "scenarios/case2.yaml",
+                                    "scenarios/case3.yaml"};
+  std::uint32_t demo_trials = 10;         // per case, in demo mode
+  std::uint32_t eval_trials = 100;        // per case and mode
+  std::uint32_t table_rows = 5;           // Table I shows this many trials per cell, as the paper
+  std::uint32_t first_eval_trial = 1000;  // evaluation seeds differ from the demo's
+  std::string teacher = "oracle";         // oracle | tui | approve-all
+  int oracle_rollouts = 24;
+  std::string data_dir = "data/experiment";
+  std::string results_dir;  // "" = results/<date-time>
+  bool reuse_db = false;
+  int jobs = 2;         // robot processes evaluated at once
+  int domain_id = -1;   // -1: chosen from the process id
+  int deadline_ms = 0;  // 0: 5000 for scripted teachers, 120000 for a person
+  std::string bin_dir;  // where the programs are; "" = the build tree this binary is in
+  std::string log_level = "info";
+  bool progress = true;
+
+  void validate() const;  // throws std::invalid_argument naming the option
+};
+
+// Returns the process exit status.
+[[nodiscard]] int run_experiment(const ExperimentOptions& options);
+
+}  // namespace cdemo::experiment

@@ -1,0 +1,73 @@
+// cdemo_experiment: the paper's experiment end to end. Parses options, runs, stops.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <iostream>
+
+#include "cdemo/experiment/experiment.hpp"
+#include "cdemo/util/logging.hpp"
+#include "cdemo/util/signals.hpp"
+
+int main(int argc, char** argv) {
+  cdemo::experiment::ExperimentOptions o;
+  CLI::App app{
+      "cdemo_experiment: starts a corrections store, runs a demonstration session on the paper's "
+      "cases with a teacher (the oracle, or you in the ncurses station), then evaluates HA and "
+      "HA+CD from the collected corrections, each robot its own process over DDS, and prints "
+      "Table I with 95% confidence intervals."};
+  app.set_config("--settings", "", "read these options from a TOML/INI file");
+  app.add_option("--cases", o.cases, "scenario files")->capture_default_str();
+  app.add_option("--demo-trials", o.demo_trials, "demonstration trials per case")
+      ->capture_default_str();
+  app.add_option("--eval-trials", o.eval_trials, "evaluation trials per case and mode")
+      ->capture_default_str();
+  app.add_option("--table-rows", o.table_rows, "trials per cell shown in Table I")
+      ->capture_default_str();
+  app.add_option("--first-eval-trial", o.first_eval_trial,
+                 "trial index (and so seed) of the first evaluation trial")
+      ->capture_default_str();
+  app.add_option("--teacher", o.teacher,
+                 "oracle (simulated expert), tui (you, in the ncurses station) or approve-all")
+      ->capture_default_str();
+  app.add_option("--rollouts", o.oracle_rollouts, "oracle: simulations per candidate")
+      ->capture_default_str();
+  app.add_option("--data-dir", o.data_dir, "where the store's database lives")
+      ->capture_default_str();
+  app.add_option("--results-dir", o.results_dir, "results folder (default results/<date-time>)");
+  app.add_flag("--reuse-db", o.reuse_db, "keep the existing database instead of starting fresh");
+  app.add_option("--jobs", o.jobs, "robot processes evaluated at once")->capture_default_str();
+  app.add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)");
+  app.add_option("--deadline-ms", o.deadline_ms,
+                 "demo: time the teacher has per decision (default 5000, 120000 for tui)");
+  app.add_option("--bin-dir", o.bin_dir, "build tree with the programs (default: this one's)");
+  app.add_flag("!--no-progress", o.progress, "no progress display");
+  app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  if (auto logging = cdemo::util::init_logging("experiment", o.log_level); !logging) {
+    std::cerr << logging.error().message << "\n";
+    return 2;
+  }
+  if (o.bin_dir.empty()) {
+    // This binary is <build>/deploy/experiment/cdemo_experiment.
+    o.bin_dir = std::filesystem::canonical("/proc/self/exe")
+                    .parent_path()
+                    .parent_path()
+                    .parent_path()
+                    .string();
+  }
+  try {
+    o.validate();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  cdemo::util::StopSignal stop;
+  try {
+    return cdemo::experiment::run_experiment(o);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}
