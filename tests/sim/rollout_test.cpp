@@ -96,7 +96,8 @@ TEST(Rollout, DirectionsCoverTheFanAndRejectBadSlots) {
   for (const Evaluation& e : best.evaluations) {
     EXPECT_EQ(e.n, 3);
     EXPECT_GE(e.success_rate, 0.0);
-    EXPECT_LE(e.mean_cost_s, evaluator.failure_cost_s());
+    // Fouls are charged on top of a failure.
+    EXPECT_LE(e.mean_cost_s, evaluator.failure_cost_s() + 20 * config.foul_penalty_s);
     EXPECT_GE(e.mean_cost_s, e.success_rate > 0.0 ? 1.0 : evaluator.failure_cost_s());
   }
   EXPECT_THROW((void)evaluator.evaluate(truth, core::DecisionPoint::kDribbleDirection,

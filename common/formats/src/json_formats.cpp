@@ -35,10 +35,12 @@ Result<std::uint64_t> get_unsigned(const json& object, const char* key, bool req
     if (required) return field_error(key, "missing");
     return fallback;
   }
-  if (!it->is_number_unsigned()) {
-    return field_error(key, "must be a non-negative integer, got " + it->dump());
+  // nlohmann keeps integers it wrote from signed types as signed; accept those >= 0.
+  if (it->is_number_unsigned()) return it->get<std::uint64_t>();
+  if (it->is_number_integer() && it->get<std::int64_t>() >= 0) {
+    return static_cast<std::uint64_t>(it->get<std::int64_t>());
   }
-  return it->get<std::uint64_t>();
+  return field_error(key, "must be a non-negative integer, got " + it->dump());
 }
 
 Result<std::string> get_string(const json& object, const char* key, bool required,

@@ -61,4 +61,26 @@ void play_hand_coded(Simulator& sim, const core::HandCodedSelectors& selectors, 
   }
 }
 
+bool clear_shot(const Simulator& sim) {
+  if (sim.finished()) return false;
+  SimConfig nominal = sim.config();
+  nominal.noiseless = true;
+  nominal.record_trajectory = false;
+  Simulator probe(sim.world(), nominal, 0, sim.time_limit_s());
+  (void)shoot(probe);
+  return probe.outcome() == Outcome::kGoal && probe.fouls() == 0;
+}
+
+void play_hand_coded_taking_clear_shots(Simulator& sim, const core::HandCodedSelectors& selectors,
+                                        double ray_step, int max_cycles) {
+  for (int cycle = 0; cycle < max_cycles && !sim.finished(); ++cycle) {
+    if (!prepare_decision(sim)) break;
+    if (clear_shot(sim)) {
+      (void)shoot(sim);
+    } else {
+      (void)decide_and_kick(sim, selectors, ray_step);
+    }
+  }
+}
+
 }  // namespace cdemo::sim

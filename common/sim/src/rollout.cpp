@@ -85,7 +85,11 @@ Evaluation ActionEvaluator::evaluate(const WorldState& truth, core::DecisionPoin
           observe_truth(sim.world(), config_.decision, sim.world().attacker, config_.ray_step);
       (void)dribble(sim, selectors_.fan(), selectors_.select_dribble_slot(state));
     }
-    play_hand_coded(sim, selectors_, config_.ray_step);
+    if (config_.continuation == Continuation::kTakingClearShots) {
+      play_hand_coded_taking_clear_shots(sim, selectors_, config_.ray_step);
+    } else {
+      play_hand_coded(sim, selectors_, config_.ray_step);
+    }
     cost_sum += config_.foul_penalty_s * sim.fouls();
     if (sim.outcome() == Outcome::kGoal) {
       const double elapsed = sim.world().time_s - truth.time_s;

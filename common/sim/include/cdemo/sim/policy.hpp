@@ -42,4 +42,13 @@ CycleResult decide_and_kick(Simulator& sim, const core::HandCodedSelectors& sele
 void play_hand_coded(Simulator& sim, const core::HandCodedSelectors& selectors, double ray_step,
                      int max_cycles = 200);
 
+// True when a strong kick at the goal centre from here would score with the kick's
+// nominal (noise-free) distance and direction: "a direct shot is possible".
+[[nodiscard]] bool clear_shot(const Simulator& sim);
+
+// Like play_hand_coded, but shoots whenever clear_shot() holds: the hand-coded policy as
+// a teacher who already corrects its missed shots would leave it.
+void play_hand_coded_taking_clear_shots(Simulator& sim, const core::HandCodedSelectors& selectors,
+                                        double ray_step, int max_cycles = 200);
+
 }  // namespace cdemo::sim

@@ -12,6 +12,12 @@
 
 namespace cdemo::sim {
 
+// What the robot does after the evaluated first choice, in a rollout.
+enum class Continuation {
+  kHandCoded,         // Algorithms 1 and 2 only: a one-step lookahead
+  kTakingClearShots,  // hand-coded, but shooting whenever a direct shot is possible
+};
+
 struct EvaluatorConfig {
   int action_rollouts = 20;     // per candidate at kAction
   int direction_rollouts = 10;  // per candidate at kDribbleDirection
@@ -22,6 +28,9 @@ struct EvaluatorConfig {
   // Touching a defender breaks the challenge's rule (Section III-A); a teacher would
   // never advise it, so each foul in a rollout costs this much on top of its time.
   double foul_penalty_s = 60.0;
+  // A teacher plans past the next kick: "dribble left, then shoot" (Section V) is
+  // worth more than "dribble left" followed by the hand-coded second dribble.
+  Continuation continuation = Continuation::kTakingClearShots;
   double ray_step = kDefaultRayStep;  // of observe_truth inside rollouts
   SimConfig sim;                      // record_trajectory is turned off inside
   core::DecisionConfig decision;

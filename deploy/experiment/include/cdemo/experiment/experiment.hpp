@@ -17,7 +17,7 @@ struct ExperimentOptions {
   std::uint32_t table_rows = 5;           // Table I shows this many trials per cell, as the paper
   std::uint32_t first_eval_trial = 1000;  // evaluation seeds differ from the demo's
   std::string teacher = "oracle";         // oracle | tui | approve-all
-  int oracle_rollouts = 24;
+  int oracle_rollouts = 40;
   std::string data_dir = "data/experiment";
   std::string results_dir;  // "" = results/<date-time>
   bool reuse_db = false;
