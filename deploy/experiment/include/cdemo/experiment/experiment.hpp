@@ -12,7 +12,7 @@ namespace cdemo::experiment {
 struct ExperimentOptions {
   std::vector<std::string> cases = {"scenarios/case1.yaml", "scenarios/case2.yaml",
                                     "scenarios/case3.yaml"};
-  std::uint32_t demo_trials = 10;         // per case, in demo mode
+  std::uint32_t demo_trials = 80;         // per case, in demo mode
   std::uint32_t eval_trials = 100;        // per case and mode
   std::uint32_t table_rows = 5;           // Table I shows this many trials per cell, as the paper
   std::uint32_t first_eval_trial = 1000;  // evaluation seeds differ from the demo's
