@@ -1,0 +1,126 @@
+// The main job, reduced: store, demonstration with the oracle, evaluation, all as
+// separate processes over DDS.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "support/test_support.hpp"
+
+namespace cdemo {
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+// Processes whose command line mentions `needle` (our own test process excluded).
+int processes_mentioning(const std::string& needle) {
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const auto name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (std::stoi(name) == getpid()) continue;
+    std::ifstream in(entry.path() / "cmdline");
+    std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (auto& c : cmdline) {
+      if (c == '\0') c = ' ';
+    }
+    if (cmdline.find(needle) != std::string::npos) ++count;
+  }
+  return count;
+}
+
+std::vector<std::string> experiment_args(const test::TempDir& dir, int domain, int demo, int eval) {
+  return {"--cases",
+          test::source_path("scenarios/case1.yaml"),
+          test::source_path("scenarios/case2.yaml"),
+          "--demo-trials",
+          std::to_string(demo),
+          "--eval-trials",
+          std::to_string(eval),
+          "--rollouts",
+          "6",
+          "--results-dir",
+          dir.file("results"),
+          "--data-dir",
+          dir.file("data"),
+          "--domain",
+          std::to_string(domain),
+          "--no-progress",
+          "--log-level",
+          "warn"};
+}
+
+TEST(Experiment, ReducedRunPrintsACompleteTableAndLeavesNothingRunning) {
+  test::TempDir dir;
+  const int domain = test::unique_domain_id();
+  test::ChildProcess run(test::binary("deploy/experiment/cdemo_experiment"),
+                         experiment_args(dir, domain, 2, 6), dir.file("experiment"));
+  ASSERT_EQ(run.wait(240s), 0) << run.stderr_text();
+  const std::string out = run.stdout_text();
+
+  // Table I: a row per shown trial, mean and std, every case and mode.
+  EXPECT_NE(out.find("TABLE I"), std::string::npos) << out;
+  for (const char* row : {"\n1 ", "\n5 ", "\nmean", "\nstd"}) {
+    EXPECT_NE(out.find(row), std::string::npos) << row << "\n" << out;
+  }
+  for (const char* line : {"case1   ha ", "case1   ha+cd", "case2   ha ", "case2   ha+cd"}) {
+    EXPECT_NE(out.find(line), std::string::npos) << line << "\n" << out;
+  }
+  EXPECT_NE(out.find("Corrections collected"), std::string::npos);
+
+  // Every trial is in the CSV and the summary.
+  std::ifstream csv(dir.file("results") + "/trials.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 2 * 2 * 6);
+  std::ifstream summary_file(dir.file("results") + "/experiment.json");
+  const auto summary = nlohmann::json::parse(summary_file);
+  ASSERT_EQ(summary["cells"].size(), 4U);
+  for (const auto& cell : summary["cells"]) EXPECT_EQ(cell["n"], 6);
+  for (const char* png : {"case1_ha.png", "case1_ha_cd.png", "case2_ha.png", "case2_ha_cd.png"}) {
+    EXPECT_TRUE(fs::exists(dir.file("results") + "/" + png)) << png;
+  }
+
+  // The corrections it reports are the ones in the store's file.
+  test::ChildProcess stats(test::binary("corrections_store/corrections_store"),
+                           {"--db", dir.file("data") + "/corrections.db", "list", "--json"},
+                           dir.file("list"));
+  ASSERT_EQ(stats.wait(30s), 0) << stats.stderr_text();
+  const auto listed = nlohmann::json::parse(stats.stdout_text());
+  std::size_t action = 0;
+  std::size_t direction = 0;
+  for (const auto& c : listed["corrections"]) {
+    if (!c["live"].get<bool>()) continue;
+    (c["point"] == "action" ? action : direction) += 1;
+  }
+  EXPECT_EQ(summary["corrections"]["action"].get<std::size_t>(), action);
+  EXPECT_EQ(summary["corrections"]["dribble_direction"].get<std::size_t>(), direction);
+  EXPECT_GT(action + direction, 0U) << "the oracle revised nothing";
+
+  // Nothing is left running.
+  EXPECT_EQ(processes_mentioning(dir.file("results")), 0);
+  EXPECT_EQ(processes_mentioning("--domain " + std::to_string(domain)), 0);
+}
+
+TEST(Experiment, CtrlCStopsEveryProcess) {
+  test::TempDir dir;
+  const int domain = test::unique_domain_id() + 1;
+  test::ChildProcess run(test::binary("deploy/experiment/cdemo_experiment"),
+                         experiment_args(dir, domain, 2, 100000), dir.file("experiment"));
+  // Wait until the evaluation robots run, then interrupt as a user would.
+  ASSERT_TRUE(test::wait_until(
+      [&] { return processes_mentioning("--first-trial") > 0 || !run.running(); }, 120s));
+  ASSERT_TRUE(run.running()) << run.stderr_text();
+  const int status = run.stop(SIGINT, 30s);
+  EXPECT_EQ(status, 130) << run.stderr_text();
+  EXPECT_TRUE(
+      test::wait_until([&] { return processes_mentioning(dir.file("results")) == 0; }, 10s));
+  EXPECT_EQ(processes_mentioning("--domain " + std::to_string(domain)), 0);
+}
+
+}  // namespace
+}  // namespace cdemo
