@@ -68,9 +68,12 @@ std::optional<Answer> OraclePolicy::answer(const RequestView& request, const Tru
       candidates.push_back(c);
     }
   }
-  // Same seed for every candidate (common random numbers), different per request.
-  const std::uint64_t seed =
-      config_.seed ^ (truth->seed * 0x9E3779B97F4A7C15ULL) ^ (request.request_id << 1U);
+  // Same seed for every candidate (common random numbers), different per decision. It
+  // comes from the trial's seed and simulated time, not the request id (which holds a
+  // per-process nonce), so that a rerun with the same seeds gets the same advice.
+  const auto time_ms = static_cast<std::uint64_t>(std::llround(truth->elapsed_s * 1000.0));
+  const std::uint64_t seed = config_.seed ^ (truth->seed * 0x9E3779B97F4A7C15ULL) ^
+                             (time_ms << 1U) ^ static_cast<std::uint64_t>(request.point);
   const auto best =
       evaluator_->best_choice(world_from_truth(*truth), request.point, candidates, seed);
   auto cost_of = [&](const core::Choice& c) {
