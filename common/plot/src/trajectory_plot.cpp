@@ -1,9 +1,12 @@
 #include "cdemo/plot/trajectory_plot.hpp"
 
+#include <png.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
+#include <cstdio>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 
 namespace cdemo::plot {
@@ -82,6 +85,38 @@ void draw_field(cv::Mat& img, const Canvas& c, const sim::FieldGeometry& f) {
   }
 }
 
+// libpng directly rather than OpenCV's imgcodecs: Debian's imgcodecs drags GDAL, GDCM
+// and poppler into the process, some 30 MB of resident libraries in every robot.
+Result<void> write_png(const std::string& path, const cv::Mat& bgr) {
+  std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "wb"), &std::fclose);
+  if (!file) return Error{path + ": cannot open for writing"};
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png != nullptr ? png_create_info_struct(png) : nullptr;
+  if (png == nullptr || info == nullptr) {
+    png_destroy_write_struct(&png, &info);
+    return Error{path + ": cannot start the PNG encoder"};
+  }
+  // libpng reports errors by longjmp; nothing with a destructor lives in this frame
+  // between here and the end of the encoding.
+  if (setjmp(png_jmpbuf(png))) {  // NOLINT(cert-err52-cpp)
+    png_destroy_write_struct(&png, &info);
+    return Error{path + ": PNG encoding failed"};
+  }
+  png_init_io(png, file.get());
+  png_set_IHDR(png, info, static_cast<png_uint_32>(bgr.cols), static_cast<png_uint_32>(bgr.rows), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_set_bgr(png);
+  png_write_info(png, info);
+  for (int row = 0; row < bgr.rows; ++row) {
+    png_write_row(png, const_cast<png_bytep>(bgr.ptr<png_byte>(row)));
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  if (std::fflush(file.get()) != 0) return Error{path + ": write failed"};
+  return ok_result();
+}
+
 }  // namespace
 
 Result<void> write_trajectory_png(const std::string& path, const PlotInput& input) {
@@ -144,12 +179,7 @@ Result<void> write_trajectory_png(const std::string& path, const PlotInput& inpu
     cv::putText(img, input.trials[static_cast<std::size_t>(t)].label, {48, y},
                 cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  try {
-    if (!cv::imwrite(path, img)) return Error{path + ": cannot write PNG"};
-  } catch (const cv::Exception& e) {
-    return Error{path + ": cannot write PNG: " + e.what()};
-  }
-  return ok_result();
+  return write_png(path, img);
 }
 
 }  // namespace cdemo::plot
