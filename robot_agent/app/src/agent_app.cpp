@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -236,6 +237,19 @@ int run_agent(const AgentOptions& options) {
   auto publish_status = [&](const behavior::DribblingFsm& fsm, const sim::WorldState&) {
     if (!status_publisher) return;
     status.fsm_state = std::string(behavior::to_string(fsm.state()));
+    if (fsm.pose_estimate()) {
+      const sim::Pose2 pose = *fsm.pose_estimate();
+      status.pose = pose;
+      // Between lining up and kicking the ball lies 0.2 m in front of the robot; the
+      // simulated robot has no ball estimate of its own elsewhere, so it reports none.
+      const auto s = fsm.state();
+      status.ball_seen =
+          s == behavior::FsmState::kLineUp || s == behavior::FsmState::kScanFreeSpace ||
+          s == behavior::FsmState::kSelectAction ||
+          s == behavior::FsmState::kSelectDribbleDirection || s == behavior::FsmState::kKick;
+      status.ball =
+          pose.position() + 0.2 * sim::Vec2(std::cos(pose.heading), std::sin(pose.heading));
+    }
     status.trial = fsm.trial();
     if (!fsm.decisions().empty())
       teacher_link::record_decision(status, fsm.decisions().back().decision);

@@ -80,6 +80,7 @@ void DribblingFsm::reset(std::uint32_t trial) {
   state_entered_s_ = hw_.referee.elapsed_s();
   steps_ = 0;
   observation_.reset();
+  pose_estimate_.reset();
   decisions_.clear();
 }
 
@@ -153,7 +154,8 @@ StepOutcome DribblingFsm::scan_free_space() {
   StepOutcome outcome = from_skill(result);
   if (!outcome.trial_over && !outcome.ball_lost) {
     const auto time_ns = static_cast<std::int64_t>(std::llround(hw_.referee.elapsed_s() * 1e9));
-    observation_ = perception_.finish(hw_.localization.estimate_pose(), config_.robot_id, time_ns);
+    pose_estimate_ = hw_.localization.estimate_pose();
+    observation_ = perception_.finish(*pose_estimate_, config_.robot_id, time_ns);
   }
   return outcome;
 }

@@ -81,6 +81,8 @@ class DribblingFsm {
     return observation_;
   }
   [[nodiscard]] std::uint32_t trial() const { return trial_; }
+  // The pose estimate of the last free-space scan (what the robot believes).
+  [[nodiscard]] const std::optional<sim::Pose2>& pose_estimate() const { return pose_estimate_; }
   [[nodiscard]] int steps() const { return steps_; }
   [[nodiscard]] std::uint32_t next_request() const { return next_request_; }
 
@@ -108,6 +110,7 @@ class DribblingFsm {
   int steps_ = 0;
   std::uint32_t next_request_ = 1;
   std::optional<core::ObservedState> observation_;
+  std::optional<sim::Pose2> pose_estimate_;
   core::Action chosen_action_ = core::Action::kShoot;
   int chosen_slot_ = -1;
   std::vector<DecisionRecord> decisions_;
