@@ -7,7 +7,7 @@
 
 #include "cdemo/experiment/experiment.hpp"
 #include "cdemo/util/logging.hpp"
-#include "cdemo/util/signals.hpp"
+#include "cdemo/util/program.hpp"
 
 int main(int argc, char** argv) {
   cdemo::experiment::ExperimentOptions o;
@@ -57,17 +57,6 @@ int main(int argc, char** argv) {
                     .parent_path()
                     .string();
   }
-  try {
-    o.validate();
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  }
-  cdemo::util::StopSignal stop;
-  try {
-    return cdemo::experiment::run_experiment(o);
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  return cdemo::util::run_program([&] { o.validate(); },
+                                  [&] { return cdemo::experiment::run_experiment(o); });
 }

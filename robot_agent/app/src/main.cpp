@@ -6,7 +6,7 @@
 
 #include "cdemo/agent/agent_app.hpp"
 #include "cdemo/util/logging.hpp"
-#include "cdemo/util/signals.hpp"
+#include "cdemo/util/program.hpp"
 
 int main(int argc, char** argv) {
   cdemo::agent::AgentOptions o;
@@ -65,17 +65,6 @@ int main(int argc, char** argv) {
     std::cerr << logging.error().message << "\n";
     return 2;
   }
-  try {
-    o.validate();
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  }
-  cdemo::util::StopSignal stop;
-  try {
-    return cdemo::agent::run_agent(o);
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  return cdemo::util::run_program([&] { o.validate(); },
+                                  [&] { return cdemo::agent::run_agent(o); });
 }
