@@ -301,6 +301,9 @@ int run_agent(const AgentOptions& options) {
         !result_publisher->publish(options.robot_id, options.mode, name, record)) {
       spdlog::warn("trial {} result not published", record.trial + 1);
     }
+    // Long runs keep only what the results need: the picture draws the first trials.
+    record.decision_log.clear();
+    if (records.size() >= options.plot_trials) record.trajectory.clear();
     records.push_back(std::move(record));
     progress.advance();
   }
