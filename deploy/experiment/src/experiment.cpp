@@ -126,9 +126,10 @@ void ExperimentOptions::validate() const {
     if (!fs::exists(c)) throw std::invalid_argument("--cases: no such file " + c);
   }
   if (eval_trials == 0) throw std::invalid_argument("--eval-trials must be at least 1");
-  if (teacher != "oracle" && teacher != "tui" && teacher != "approve-all") {
-    throw std::invalid_argument("--teacher must be oracle, tui or approve-all, got '" + teacher +
-                                "'");
+  if (teacher != "oracle" && teacher != "tui" && teacher != "external" &&
+      teacher != "approve-all") {
+    throw std::invalid_argument("--teacher must be oracle, tui, external or approve-all, got '" +
+                                teacher + "'");
   }
   if (jobs < 1 || jobs > 16) throw std::invalid_argument("--jobs must be in [1, 16]");
   if (domain_id > 232) throw std::invalid_argument("--domain must be in [0, 232]");
@@ -152,7 +153,8 @@ int run_experiment(const ExperimentOptions& o) {
       if (entry.path().extension() == ".json") fs::remove(entry.path());  // robot caches
     }
   }
-  const int deadline = o.deadline_ms > 0 ? o.deadline_ms : (o.teacher == "tui" ? 120000 : 5000);
+  const bool person = o.teacher == "tui" || o.teacher == "external";
+  const int deadline = o.deadline_ms > 0 ? o.deadline_ms : (person ? 120000 : 5000);
   const std::string dom = std::to_string(domain);
   spdlog::info("results in {}; DDS domain {}; database {}{}", results, dom, db,
                o.reuse_db ? " (reused)" : " (fresh)");
@@ -177,7 +179,12 @@ int run_experiment(const ExperimentOptions& o) {
   std::unique_ptr<ChildProcess> teacher;
   if (o.demo_trials > 0) {
     std::vector<std::string> teacher_args{"--domain", dom, "--teacher-id", o.teacher};
-    if (o.teacher == "tui") {
+    if (o.teacher == "external") {
+      std::cout << "Waiting for a teacher station. In another terminal (or over SSH) run:\n  "
+                << program(o, "teacher_station/teacher_station") << " --domain " << dom
+                << " --teacher-id <your name>\n";
+      std::cout.flush();
+    } else if (o.teacher == "tui") {
       teacher_args.push_back("--log-file");
       teacher_args.push_back(logs + "/teacher_station.log");
       std::cout << "The teacher station opens now: answer the robots' requests "
@@ -229,8 +236,10 @@ int run_experiment(const ExperimentOptions& o) {
     const bool ok =
         run_jobs(demo, static_cast<int>(demo.size()), logs, "demonstration",
                  o.demo_trials * o.cases.size(), counter, o.progress && o.teacher != "tui");
-    teacher->terminate(5s);
-    teacher.reset();
+    if (teacher) {
+      teacher->terminate(5s);
+      teacher.reset();
+    }
     if (!ok) {
       spdlog::error("the demonstration session did not finish");
       return util::StopSignal::requested() ? 130 : 1;

@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
                  "trial index (and so seed) of the first evaluation trial")
       ->capture_default_str();
   app.add_option("--teacher", o.teacher,
-                 "oracle (simulated expert), tui (you, in the ncurses station) or approve-all")
+                 "oracle (simulated expert), tui (you, the ncurses station in this terminal), "
+                 "external (you, a station you start elsewhere) or approve-all")
       ->capture_default_str();
   app.add_option("--rollouts", o.oracle_rollouts, "oracle: simulations per candidate")
       ->capture_default_str();
