@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "cdemo/util/progress.hpp"
+#include "cdemo/util/statistics.hpp"
 
 namespace cdemo::experiment {
 namespace {
@@ -58,13 +59,11 @@ CellStats cell_stats(const Cell& cell, std::size_t limit) {
   CellStats s;
   const std::size_t n = limit == 0 ? cell.trials.size() : std::min(limit, cell.trials.size());
   s.n = static_cast<int>(n);
-  double sum = 0.0;
+  std::vector<double> goal_times;
   for (std::size_t i = 0; i < n; ++i) {
-    if (cell.trials[i].outcome == "goal") {
-      ++s.goals;
-      sum += cell.trials[i].time_s;
-    }
+    if (cell.trials[i].outcome == "goal") goal_times.push_back(cell.trials[i].time_s);
   }
+  s.goals = static_cast<int>(goal_times.size());
   if (s.n > 0) {
     const double p = static_cast<double>(s.goals) / s.n;
     s.success_rate = p;
@@ -76,21 +75,12 @@ CellStats cell_stats(const Cell& cell, std::size_t limit) {
     s.success_ci_high = centre + half;
   }
   if (s.goals == 0) return s;
-  s.mean_s = sum / s.goals;
-  double squares = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (cell.trials[i].outcome == "goal") {
-      squares += (cell.trials[i].time_s - s.mean_s) * (cell.trials[i].time_s - s.mean_s);
-    }
-  }
-  if (s.goals > 1) {
-    s.std_s = std::sqrt(squares / (s.goals - 1));
-    const double half = t_quantile_95(s.goals - 1) * s.std_s / std::sqrt(s.goals);
-    s.ci_low_s = s.mean_s - half;
-    s.ci_high_s = s.mean_s + half;
-  } else {
-    s.ci_low_s = s.ci_high_s = s.mean_s;
-  }
+  const auto stats = util::mean_and_std(goal_times);
+  s.mean_s = stats.mean;
+  s.std_s = stats.std;
+  const double half = s.goals > 1 ? t_quantile_95(s.goals - 1) * s.std_s / std::sqrt(s.goals) : 0.0;
+  s.ci_low_s = s.mean_s - half;
+  s.ci_high_s = s.mean_s + half;
   return s;
 }
 

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cdemo/sim_backend/simulated_robot.hpp"
+#include "cdemo/util/statistics.hpp"
 #include "cdemo/vision/renderer.hpp"
 
 namespace cdemo::agent {
@@ -12,22 +13,14 @@ namespace cdemo::agent {
 TrialSummary summarize(const std::vector<TrialRecord>& records) {
   TrialSummary s;
   s.trials = static_cast<int>(records.size());
-  double sum = 0.0;
+  std::vector<double> goal_times;
   for (const auto& r : records) {
-    if (r.outcome != sim::Outcome::kGoal) continue;
-    ++s.goals;
-    sum += r.time_s;
+    if (r.outcome == sim::Outcome::kGoal) goal_times.push_back(r.time_s);
   }
-  if (s.goals == 0) return s;
-  s.mean_s = sum / s.goals;
-  if (s.goals > 1) {
-    double squares = 0.0;
-    for (const auto& r : records) {
-      if (r.outcome == sim::Outcome::kGoal)
-        squares += (r.time_s - s.mean_s) * (r.time_s - s.mean_s);
-    }
-    s.std_s = std::sqrt(squares / (s.goals - 1));
-  }
+  s.goals = static_cast<int>(goal_times.size());
+  const auto stats = util::mean_and_std(goal_times);
+  s.mean_s = stats.mean;
+  s.std_s = stats.std;
   return s;
 }
 
