@@ -23,3 +23,7 @@ target_link_libraries(teacher_roundtrip_bench PRIVATE cdemo_teacher_link benchma
 target_compile_definitions(teacher_roundtrip_bench PRIVATE
   CDEMO_TEACHER_STATION="$<TARGET_FILE:teacher_station>")
 add_dependencies(teacher_roundtrip_bench teacher_station)
+# Corrections store without DDS: commit cost next to the disk's floors; the conflict scan.
+add_executable(store_engine_bench store_engine_bench.cpp)
+target_link_libraries(store_engine_bench PRIVATE cdemo_store_engine SQLite::SQLite3
+  benchmark::benchmark cdemo_warnings)

@@ -1,6 +1,8 @@
 // Corrections store: durable commits per second (1 and 8 submitters that each wait
 // for every reply) and the delay from a submission to its arrival at 10 robot
 // processes (p50/p99). The store and the robots are real processes on loopback UDP.
+// BENCH_STORE_LOG=info shows the store's own figures (batch sizes, commit time);
+// KEEP_BENCH_DIR=1 keeps its files in $TMPDIR afterwards.
 #include <benchmark/benchmark.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -71,8 +73,10 @@ struct Fixture {
     fs::create_directories(dir);
     store = std::make_unique<Child>(
         CDEMO_STORE_BINARY,
-        std::vector<std::string>{"--db", (dir / "bench.db").string(), "--domain",
-                                 std::to_string(bench_domain()), "--log-level", "warn"},
+        std::vector<std::string>{
+            "--db", (dir / "bench.db").string(), "--domain", std::to_string(bench_domain()),
+            "--log-level",
+            std::getenv("BENCH_STORE_LOG") ? std::getenv("BENCH_STORE_LOG") : "warn"},
         (dir / "store.log").string());
     cdemo::dds::DdsOptions options;
     options.domain_id = bench_domain();
@@ -85,7 +89,7 @@ struct Fixture {
     client.reset();
     participant.reset();
     store.reset();
-    fs::remove_all(dir);
+    if (std::getenv("KEEP_BENCH_DIR") == nullptr) fs::remove_all(dir);
   }
 };
 

@@ -6,6 +6,7 @@ add_library(cdemo_core STATIC
   src/selectors.cpp
   src/similarity.cpp
   src/correction_index.cpp
+  src/l1_scan.cpp
   src/reuse.cpp)
 target_include_directories(cdemo_core PUBLIC include)
 target_link_libraries(cdemo_core PRIVATE cdemo_warnings)

@@ -105,6 +105,16 @@ int serve(const Options& o) {
     }
     spdlog::info("stopping on signal {}", cdemo::util::StopSignal::signal_number());
     service.stop();
+    const auto c = service.counters();
+    if (c.batches > 0) {
+      spdlog::info(
+          "served {} submissions ({} committed) in {} transactions: {:.1f} per transaction "
+          "(largest {}), {:.0f} us in each commit and {:.0f} us replying, on average",
+          c.submissions, c.committed, c.batches,
+          static_cast<double>(c.submissions) / static_cast<double>(c.batches), c.largest_batch,
+          static_cast<double>(c.commit_ns_total) / 1e3 / static_cast<double>(c.batches),
+          static_cast<double>(c.reply_ns_total) / 1e3 / static_cast<double>(c.batches));
+    }
   }
   db.checkpoint();
   spdlog::info("stopped at revision {}", db.revision());

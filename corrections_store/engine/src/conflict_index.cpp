@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "cdemo/core/l1_scan.hpp"
 #include "cdemo/core/selectors.hpp"
 
 namespace cdemo::store {
@@ -19,19 +20,6 @@ double max_difference_for(const core::DecisionConfig& config) {
   if (config.tau <= 0.0) return std::numeric_limits<double>::infinity();
   const double budget = std::log(1.0 / config.tau) / config.k;
   return config.exponent == core::SimilarityExponent::kSquared ? std::sqrt(budget) : budget;
-}
-
-#if defined(__x86_64__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("avx2", "default")))
-#endif
-void accumulate(const float* const* columns, const float* values, std::size_t pairs,
-                std::size_t rows, float* __restrict acc) {
-  for (std::size_t r = 0; r < rows; ++r) acc[r] = 0.0F;
-  for (std::size_t p = 0; p < pairs; ++p) {
-    const float* __restrict col = columns[p];
-    const float v = values[p];
-    for (std::size_t r = 0; r < rows; ++r) acc[r] += std::fabs(v - col[r]);
-  }
 }
 
 }  // namespace
@@ -90,7 +78,7 @@ std::vector<std::uint64_t> ConflictIndex::conflicts(core::DecisionPoint point,
   const int n = fan_.count();
   const int goal_now = core::goal_slot(state, fan_, config_.goal_slot_rule);
   const auto& per_point = groups_[point == core::DecisionPoint::kAction ? 0 : 1];
-  std::vector<float> acc;
+  std::vector<std::uint32_t> candidates;
   std::vector<const float*> columns;
   std::vector<float> values;
   for (int g = 0; g <= n; ++g) {
@@ -113,14 +101,13 @@ std::vector<std::uint64_t> ConflictIndex::conflicts(core::DecisionPoint point,
         pair(s2, s1);
       }
     }
-    const std::size_t rows = group.ids.size();
-    acc.resize(rows);
-    accumulate(columns.data(), values.data(), columns.size(), rows, acc.data());
     // Float sums of at most 64 terms below 4 m: 1e-3 m per pair is far above their error.
     const double bound =
         (max_difference_ + 1e-3) * static_cast<double>(std::max<std::size_t>(columns.size(), 1));
-    for (std::size_t r = 0; r < rows; ++r) {
-      if (static_cast<double>(acc[r]) > bound) continue;
+    candidates.clear();
+    core::rows_within_l1(columns.data(), values.data(), columns.size(), group.ids.size(),
+                         static_cast<float>(bound), candidates);
+    for (const auto r : candidates) {
       if (group.choices[r] == choice || group.ids[r] == self_id) continue;
       const auto& stored = states_.at(group.ids[r]);
       if (similarity_.similarity(state, stored) > config_.tau) out.push_back(group.ids[r]);

@@ -2,12 +2,22 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/topics.hpp"
 
 namespace cdemo::store_service {
+namespace {
+
+std::uint64_t elapsed_ns(std::chrono::steady_clock::time_point from,
+                         std::chrono::steady_clock::time_point to) {
+  return static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(to - from).count());
+}
+
+}  // namespace
 
 Result<store::ChangeRequest> from_msg(const msg::CorrectionSubmit& s) {
   store::ChangeRequest r;
@@ -194,7 +204,11 @@ void StoreService::run() {
     delta.submissions = requests.size() + early_replies.size();
     delta.rejected = early_replies.size();
     if (!requests.empty()) {
+      const auto commit_start = std::chrono::steady_clock::now();
       const auto outcomes = store_.commit(requests);
+      const auto commit_end = std::chrono::steady_clock::now();
+      delta.commit_ns_total += elapsed_ns(commit_start, commit_end);
+      delta.largest_batch = requests.size();
       ++delta.batches;
       for (const auto& out : outcomes) {
         for (const auto& v : out.versions) publish(v);
@@ -227,6 +241,7 @@ void StoreService::run() {
           spdlog::warn("reply to {}/{} not written", requests[i].client_id, requests[i].request_id);
         }
       }
+      delta.reply_ns_total += elapsed_ns(commit_end, std::chrono::steady_clock::now());
       if (delta.storage_errors > 0) {
         spdlog::error("{} submissions not committed: {}", delta.storage_errors,
                       outcomes.empty() ? "" : outcomes.back().reason);
@@ -270,6 +285,9 @@ void StoreService::run() {
     counters_.batches += delta.batches;
     counters_.catch_ups += delta.catch_ups;
     counters_.storage_errors += delta.storage_errors;
+    counters_.largest_batch = std::max(counters_.largest_batch, delta.largest_batch);
+    counters_.commit_ns_total += delta.commit_ns_total;
+    counters_.reply_ns_total += delta.reply_ns_total;
   }
   lock.unlock();
   publish_status(msg::STORE_STOPPING);

@@ -58,6 +58,9 @@ struct ServiceCounters {
   std::uint64_t batches = 0;
   std::uint64_t catch_ups = 0;
   std::uint64_t storage_errors = 0;
+  std::uint64_t largest_batch = 0;    // submissions in the largest transaction
+  std::uint64_t commit_ns_total = 0;  // time inside the store's transactions
+  std::uint64_t reply_ns_total = 0;   // time publishing versions and replies
 };
 
 // Runs a commit thread that drains every queued submission into one transaction

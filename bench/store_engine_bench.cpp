@@ -1,0 +1,175 @@
+// The corrections store without DDS: what one durable commit costs on this disk,
+// next to the floors under it (a device flush, a plain SQLite commit), and the
+// conflict scan that each new correction runs. Files live in $TMPDIR (default
+// /tmp); put TMPDIR on the disk the store will use.
+#include <benchmark/benchmark.h>
+#include <fcntl.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <array>
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cdemo/core/free_space.hpp"
+#include "cdemo/store/conflict_index.hpp"
+#include "cdemo/store/store.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() /
+                   ("cdemo_store_engine_bench_" + std::to_string(getpid()) + "_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+cdemo::core::ObservedState random_state(std::mt19937_64& rng) {
+  const cdemo::core::DecisionConfig config;
+  std::uniform_real_distribution<float> distance(0.0F, 4.0F);
+  auto state = cdemo::core::make_open_state(config, 0.3F, 2.0F);
+  for (auto& d : state.slot_dist) d = distance(rng);
+  return state;
+}
+
+// Two pages written and flushed, as a one-row WAL commit does: the floor of any
+// durable acknowledgement on this disk.
+void BM_DeviceFlush(benchmark::State& state) {
+  const auto dir = scratch("flush");
+  const auto path = dir / "flush.bin";
+  const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_TRUNC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot create " + path.string());
+  std::array<char, 8192> page{};
+  constexpr off_t kSpan = 256 * 8192;
+  for (off_t off = 0; off < kSpan; off += static_cast<off_t>(page.size())) {
+    if (::pwrite(fd, page.data(), page.size(), off) < 0) throw std::runtime_error("pwrite");
+  }
+  (void)::fsync(fd);
+  off_t off = 0;
+  for (auto _ : state) {
+    if (::pwrite(fd, page.data(), page.size(), off) < 0 || ::fdatasync(fd) != 0) {
+      state.SkipWithError("pwrite/fdatasync failed");
+      break;
+    }
+    off = (off + static_cast<off_t>(page.size())) % kSpan;
+  }
+  ::close(fd);
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_DeviceFlush)->Unit(benchmark::kMicrosecond)->MinTime(1.0)->Repetitions(3);
+
+// One-row transactions in WAL mode with synchronous=FULL: the "plain SQLite".
+void BM_PlainSqliteCommit(benchmark::State& state) {
+  const auto dir = scratch("sqlite");
+  sqlite3* db = nullptr;
+  if (sqlite3_open((dir / "plain.db").c_str(), &db) != SQLITE_OK) throw std::runtime_error("open");
+  sqlite3_exec(db,
+               "PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL;"
+               "CREATE TABLE t(id INTEGER PRIMARY KEY, payload BLOB NOT NULL);",
+               nullptr, nullptr, nullptr);
+  sqlite3_stmt* insert = nullptr;
+  sqlite3_prepare_v2(db, "INSERT INTO t(payload) VALUES(?1)", -1, &insert, nullptr);
+  const std::vector<char> payload(120, 'x');
+  for (auto _ : state) {
+    sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+    sqlite3_bind_blob(insert, 1, payload.data(), static_cast<int>(payload.size()), nullptr);
+    sqlite3_step(insert);
+    sqlite3_reset(insert);
+    if (sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr) != SQLITE_OK) {
+      state.SkipWithError("commit failed");
+      break;
+    }
+  }
+  sqlite3_finalize(insert);
+  sqlite3_close(db);
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_PlainSqliteCommit)->Unit(benchmark::kMicrosecond)->MinTime(1.0)->Repetitions(3);
+
+// CorrectionStore::commit of a batch of adds into a store that already holds
+// `range(1)` corrections: SQLite, validation, idempotency and the conflict scan.
+void BM_EngineCommit(benchmark::State& state) {
+  const auto batch = static_cast<std::size_t>(state.range(0));
+  const auto preloaded = static_cast<std::size_t>(state.range(1));
+  const auto dir = scratch("engine");
+  cdemo::store::StoreOptions options;
+  options.db_path = (dir / "engine.db").string();
+  auto opened = cdemo::store::CorrectionStore::open(options);
+  if (!opened) throw std::runtime_error(opened.error().message);
+  auto& store = *opened.value();
+  std::mt19937_64 rng(11);
+  std::uint64_t request_id = 1;
+  auto make_batch = [&](std::size_t n) {
+    std::vector<cdemo::store::ChangeRequest> requests(n);
+    for (auto& r : requests) {
+      r.client_id = 5;
+      r.request_id = request_id++;
+      r.point = cdemo::core::DecisionPoint::kAction;
+      r.state = random_state(rng);
+      r.choice = cdemo::core::Choice{cdemo::core::Action::kShoot, -1};
+      r.author_robot = 1;
+      r.teacher = "bench";
+    }
+    return requests;
+  };
+  for (std::size_t done = 0; done < preloaded; done += 1000) {
+    (void)store.commit(make_batch(std::min<std::size_t>(1000, preloaded - done)));
+  }
+  for (auto _ : state) {
+    state.PauseTiming();
+    const auto requests = make_batch(batch);
+    state.ResumeTiming();
+    const auto outcomes = store.commit(requests);
+    if (outcomes.back().status != cdemo::store::ChangeOutcome::Status::kCommitted) {
+      state.SkipWithError(outcomes.back().reason.c_str());
+      break;
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(batch));
+  opened.value().reset();
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_EngineCommit)
+    ->ArgNames({"batch", "stored"})
+    ->Args({1, 0})
+    ->Args({1, 20000})
+    ->Args({8, 20000})
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(1.0)
+    ->Repetitions(3);
+
+// The conflict scan alone, over `range(0)` live corrections of one decision point.
+void BM_ConflictScan(benchmark::State& state) {
+  const cdemo::core::DecisionConfig config;
+  cdemo::store::ConflictIndex index(config);
+  std::mt19937_64 rng(3);
+  for (std::int64_t i = 0; i < state.range(0); ++i) {
+    cdemo::core::Correction c;
+    c.id = static_cast<std::uint64_t>(i + 1);
+    c.point = cdemo::core::DecisionPoint::kAction;
+    c.state = random_state(rng);
+    c.choice = cdemo::core::Choice{
+        i % 2 == 0 ? cdemo::core::Action::kShoot : cdemo::core::Action::kDribble, -1};
+    c.live = true;
+    index.upsert(c);
+  }
+  std::vector<cdemo::core::ObservedState> queries;
+  for (int i = 0; i < 64; ++i) queries.push_back(random_state(rng));
+  std::size_t q = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(index.conflicts(cdemo::core::DecisionPoint::kAction, queries[q],
+                                             cdemo::core::Choice{cdemo::core::Action::kShoot, -1}));
+    q = (q + 1) % queries.size();
+  }
+}
+BENCHMARK(BM_ConflictScan)->Arg(1000)->Arg(20000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
