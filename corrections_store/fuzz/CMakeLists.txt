@@ -6,10 +6,38 @@ target_link_libraries(cdemo_store_fuzz_targets PUBLIC cdemo_store_service cdemo_
   PRIVATE cdemo_warnings)
 
 if(CDEMO_BUILD_FUZZERS)
+  # libFuzzer steers by the coverage of the code under test, so the store, the
+  # formats and the generated types must be instrumented too, not just the driver:
+  # the preset puts -fsanitize=fuzzer-no-link,address,undefined into CMAKE_<LANG>_FLAGS
+  # for every target, and only the two drivers link libFuzzer's main.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CDEMO_BUILD_FUZZERS needs clang (use `cmake --preset fuzz`)")
+  endif()
+  if(NOT CMAKE_CXX_FLAGS MATCHES "fuzzer-no-link")
+    message(FATAL_ERROR "CDEMO_BUILD_FUZZERS needs -fsanitize=fuzzer-no-link in "
+      "CMAKE_CXX_FLAGS, or libFuzzer sees no coverage of the store (use `cmake --preset fuzz`)")
+  endif()
   foreach(target submit import)
     add_executable(store_fuzz_${target} fuzz_${target}_main.cpp)
     target_link_libraries(store_fuzz_${target} PRIVATE cdemo_store_fuzz_targets cdemo_warnings)
-    target_compile_options(store_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(store_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  endforeach()
+  # Regenerates the valid seeds after a change of the IDL or the file format; not
+  # part of the preset's build, see docs/store.md.
+  add_executable(store_fuzz_make_seeds make_seeds.cpp)
+  target_link_libraries(store_fuzz_make_seeds PRIVATE cdemo_store_fuzz_targets cdemo_warnings)
+  target_link_options(store_fuzz_make_seeds PRIVATE -fsanitize=address,undefined)
+
+  # A short bounded run of each fuzzer (label `fuzz`); run_fuzzer.sh starts from a
+  # fresh copy of the seed corpus in the build tree and fails on any finding.
+  set(CDEMO_FUZZ_SECONDS 25 CACHE STRING "Seconds of each fuzzer's run under ctest")
+  set(seed_corpus ${PROJECT_SOURCE_DIR}/tests/corrections_store/fuzz_corpus)
+  foreach(target submit import)
+    add_test(NAME store_fuzz_${target}_run
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh
+        $<TARGET_FILE:store_fuzz_${target}> ${seed_corpus}/${target}
+        ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work/${target} ${CDEMO_FUZZ_SECONDS})
+    math(EXPR limit "${CDEMO_FUZZ_SECONDS} + 120")
+    set_tests_properties(store_fuzz_${target}_run PROPERTIES LABELS fuzz TIMEOUT ${limit})
   endforeach()
 endif()
