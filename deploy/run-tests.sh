@@ -20,8 +20,10 @@ fi
 fuzz_start=$SECONDS
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz
+fuzz_work=build/fuzz/corrections_store/fuzz/fuzz_work
+rm -rf "$fuzz_work"  # so only this run's figures are printed
 ctest --preset fuzz "$@"
-cat build/fuzz/corrections_store/fuzz/fuzz_work/*/summary.txt 2>/dev/null || true
+cat "$fuzz_work"/*/summary.txt 2>/dev/null || true
 echo "run-tests: fuzz step took $((SECONDS - fuzz_start)) s"
 
 ctest --preset release "$@"

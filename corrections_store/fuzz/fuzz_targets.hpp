@@ -8,8 +8,8 @@
 namespace cdemo::store_fuzz {
 
 // The bytes as a CDR-encoded CorrectionSubmit sample, through the store's
-// deserialisation, conversion and validation; a valid ADD is also committed to a
-// scratch in-memory store.
+// deserialisation, conversion and validation; a valid request is then committed to
+// a fresh in-memory store holding one correction, and the outcome checked.
 int submit_sample(const std::uint8_t* data, std::size_t size);
 // The bytes as a corrections file for `import`: whatever parses must validate.
 int import_text(const std::uint8_t* data, std::size_t size);
