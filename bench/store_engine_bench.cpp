@@ -131,7 +131,9 @@ void BM_EngineCommit(benchmark::State& state) {
       break;
     }
   }
-  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(batch));
+  state.counters["commits_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * static_cast<std::int64_t>(batch)),
+      benchmark::Counter::kIsRate);
   opened.value().reset();
   fs::remove_all(dir);
 }
@@ -141,6 +143,7 @@ BENCHMARK(BM_EngineCommit)
     ->Args({1, 20000})
     ->Args({8, 20000})
     ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime()
     ->MinTime(1.0)
     ->Repetitions(3);
 

@@ -98,6 +98,7 @@ StoreClient::~StoreClient() {
   {
     std::lock_guard lock(mutex_);
     stopping_ = true;
+    for (auto& [id, waiter] : waiting_) waiter->answered.notify_all();
   }
   changed_.notify_all();
   async_thread_.join();
@@ -122,8 +123,13 @@ void StoreClient::on_reply(const msg::CorrectionReply& reply) {
   if (reply.client_id() != client_id_) return;
   std::lock_guard lock(mutex_);
   if (auto it = waiting_.find(reply.request_id()); it != waiting_.end()) {
-    if (!it->second->outcome) it->second->outcome = outcome_from(reply);
-  } else if (auto async = async_.find(reply.request_id()); async != async_.end()) {
+    if (!it->second->outcome) {
+      it->second->outcome = outcome_from(reply);
+      it->second->answered.notify_one();
+    }
+    return;
+  }
+  if (auto async = async_.find(reply.request_id()); async != async_.end()) {
     const auto outcome = outcome_from(reply);
     if (!outcome.accepted()) {
       spdlog::warn("store client {}: asynchronous submission {} rejected: {}", client_id_,
@@ -151,7 +157,8 @@ SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::mil
     if (!writer_.write(sample)) spdlog::debug("submission {} not written; will retry", request_id);
     lock.lock();
     const auto next = std::min(deadline, Clock::now() + interval);
-    changed_.wait_until(lock, next, [&] { return waiter->outcome.has_value() || stopping_; });
+    waiter->answered.wait_until(lock, next,
+                                [&] { return waiter->outcome.has_value() || stopping_; });
     if (waiter->outcome || stopping_ || Clock::now() >= deadline) break;
     interval = std::min(interval * 2, options_.max_retry_interval);
   }
@@ -400,8 +407,9 @@ void LiveCorrectionSet::on_correction(const msg::Correction& sample) {
     apply_locked(correction);
     hook = hook_;
   }
-  changed_.notify_all();
+  // The hook first: whoever waits for this revision then sees what the hook did.
   if (hook) hook(correction);
+  changed_.notify_all();
 }
 
 void LiveCorrectionSet::on_reply(const msg::CorrectionReply& reply) {

@@ -210,9 +210,6 @@ void StoreService::run() {
       delta.commit_ns_total += elapsed_ns(commit_start, commit_end);
       delta.largest_batch = requests.size();
       ++delta.batches;
-      for (const auto& out : outcomes) {
-        for (const auto& v : out.versions) publish(v);
-      }
       for (std::size_t i = 0; i < outcomes.size(); ++i) {
         const auto& out = outcomes[i];
         switch (out.status) {
@@ -240,6 +237,10 @@ void StoreService::run() {
         if (!replies_.write(to_reply(requests[i].client_id, requests[i].request_id, out))) {
           spdlog::warn("reply to {}/{} not written", requests[i].client_id, requests[i].request_id);
         }
+      }
+      // Replies first: the submitters wait on them, the robots' copies are not awaited.
+      for (const auto& out : outcomes) {
+        for (const auto& v : out.versions) publish(v);
       }
       delta.reply_ns_total += elapsed_ns(commit_end, std::chrono::steady_clock::now());
       if (delta.storage_errors > 0) {

@@ -104,8 +104,11 @@ class StoreClient {
   bool wait_for_store(std::chrono::milliseconds timeout) const;
 
  private:
+  // One condition variable per waiting call: a reply wakes only its own caller,
+  // not every thread that waits on this client.
   struct Waiter {
     std::optional<SubmitOutcome> outcome;
+    std::condition_variable answered;
   };
   struct AsyncEntry {
     cdemo::msg::CorrectionSubmit sample;
