@@ -34,7 +34,6 @@ void require(bool condition, const char* invariant) {
 std::unique_ptr<store::CorrectionStore> scratch_store() {
   store::StoreOptions options;
   options.db_path = ":memory:";
-  options.background_checkpoint = false;
   auto opened = store::CorrectionStore::open(options);
   require(opened.ok(), "an in-memory store opens");
   auto db = std::move(opened).value();
