@@ -122,6 +122,37 @@ void BM_DurableCommits(benchmark::State& state) {
 }
 BENCHMARK(BM_DurableCommits)->Threads(1)->Threads(8)->UseRealTime()->MinTime(2.0);
 
+// The same with one DDS participant and client per submitter, as 8 robots or teacher
+// stations would have, instead of 8 threads sharing one writer and one reader.
+void BM_DurableCommitsOwnClients(benchmark::State& state) {
+  if (state.thread_index() == 0) g_fixture = std::make_unique<Fixture>("own_clients");
+  cdemo::dds::DdsOptions options;
+  options.domain_id = bench_domain();
+  auto participant = std::make_unique<cdemo::dds::Participant>(
+      options, "submitter" + std::to_string(state.thread_index()));
+  auto client = std::make_unique<cdemo::store_client::StoreClient>(
+      *participant, static_cast<std::uint32_t>(100 + state.thread_index()),
+      cdemo::core::DecisionConfig{});
+  if (!client->wait_for_store(std::chrono::seconds(10))) {
+    state.SkipWithError("store not reachable");
+  }
+  std::mt19937_64 rng(static_cast<std::uint64_t>(state.thread_index()) + 1);
+  std::int64_t failed = 0;
+  for (auto _ : state) {
+    const auto outcome =
+        client->add(cdemo::core::DecisionPoint::kAction, random_state(rng),
+                    cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench", 10s);
+    if (!outcome.accepted()) ++failed;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["failed"] =
+      benchmark::Counter(static_cast<double>(failed), benchmark::Counter::kAvgThreads);
+  client.reset();
+  participant.reset();
+  if (state.thread_index() == 0) g_fixture.reset();
+}
+BENCHMARK(BM_DurableCommitsOwnClients)->Threads(8)->UseRealTime()->MinTime(2.0);
+
 void BM_PropagationTo10Robots(benchmark::State& state) {
   Fixture fixture("propagation");
   constexpr int kRobots = 10;

@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <mutex>
+#include <thread>
 
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/dds/convert.hpp"
@@ -54,6 +55,58 @@ TEST(DdsAdapter, RequestCrossesBetweenParticipantsOnLoopback) {
   auto state = dds::from_msg(received[0].state(), config);
   ASSERT_TRUE(state.ok()) << state.error().message;
   EXPECT_EQ(state.value().slot_dist.size(), 15U);
+}
+
+TEST(DdsAdapter, AFilteredReaderGetsOnlyTheSamplesForItsClient) {
+  const auto o = options();
+  dds::Participant store(o, "store");
+  dds::Participant client_a(o, "client_a");
+  dds::Participant client_b(o, "client_b");
+  std::mutex mutex;
+  std::vector<std::uint64_t> got_a;
+  std::vector<std::uint64_t> got_b;
+  auto collect = [&](std::vector<std::uint64_t>& into) {
+    return [&mutex, &into](const msg::CorrectionReply& r, const auto&) {
+      std::lock_guard lock(mutex);
+      into.push_back(static_cast<std::uint64_t>(r.client_id()) * 1000 + r.request_id());
+    };
+  };
+  using ReplyReader = dds::Reader<msg::CorrectionReplyPubSubType>;
+  ReplyReader reader_a(client_a, dds::kCorrectionReplyTopic, dds::kCommandReaderProfile,
+                       collect(got_a), {}, 11);
+  ReplyReader reader_b(client_b, dds::kCorrectionReplyTopic, dds::kCommandReaderProfile,
+                       collect(got_b), {}, 22);
+  dds::Writer<msg::CorrectionReplyPubSubType> writer(store, dds::kCorrectionReplyTopic,
+                                                     dds::kCommandWriterProfile);
+  ASSERT_TRUE(wait_until([&] { return writer.matched() == 2; }, 5s));
+  for (const std::uint32_t client : {11U, 22U, 33U, 11U}) {
+    static std::uint64_t request = 0;
+    msg::CorrectionReply reply;
+    reply.client_id(client);
+    reply.request_id(++request);
+    ASSERT_TRUE(writer.write(reply));
+  }
+  ASSERT_TRUE(wait_until(
+      [&] {
+        std::lock_guard lock(mutex);
+        return got_a.size() >= 2 && !got_b.empty();
+      },
+      5s));
+  std::this_thread::sleep_for(100ms);  // anything wrongly delivered would be here by now
+  std::lock_guard lock(mutex);
+  EXPECT_EQ(got_a, (std::vector<std::uint64_t>{11001, 11004}));
+  EXPECT_EQ(got_b, (std::vector<std::uint64_t>{22002}));
+}
+
+TEST(DdsFirstField, ReadsTheFirstMemberInEitherByteOrderAndRefusesShortOrUnknownData) {
+  const unsigned char little[] = {0x00, 0x01, 0x00, 0x00, 0x78, 0x56, 0x34, 0x12};
+  const unsigned char big[] = {0x00, 0x00, 0x00, 0x00, 0x12, 0x34, 0x56, 0x78};
+  const unsigned char pl_cdr[] = {0x00, 0x03, 0x00, 0x00, 0x12, 0x34, 0x56, 0x78};
+  EXPECT_EQ(dds::first_uint32(little, sizeof little), 0x12345678U);
+  EXPECT_EQ(dds::first_uint32(big, sizeof big), 0x12345678U);
+  EXPECT_FALSE(dds::first_uint32(pl_cdr, sizeof pl_cdr));
+  EXPECT_FALSE(dds::first_uint32(little, 7));
+  EXPECT_FALSE(dds::first_uint32(nullptr, 8));
 }
 
 TEST(DdsAdapter, LateJoinerGetsTransientLocalCorrections) {

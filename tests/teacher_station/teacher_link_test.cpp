@@ -274,13 +274,14 @@ TEST(TeacherDecisionMaker, BadAnswersAreIgnoredWithALogLineAndStoreNothing) {
     auto bad_verdict = feedback(7, id, false, {});
     bad_verdict.verdict(static_cast<msg::FeedbackVerdict>(7));
     const std::vector<msg::TeacherFeedback> answers = {
-        feedback(7, id + 1000, true, slot99),                  // unknown request
-        feedback(999, id, true, {core::Action::kDribble, 6}),  // a robot that does not exist
-        feedback(7, id, true, slot99),                         // slot out of range
-        feedback(7, id, true, slot5),                          // slot not offered
+        feedback(7, id + 1000, true, slot99),  // unknown request
+        feedback(7, id, true, slot99),         // slot out of range
+        feedback(7, id, true, slot5),          // slot not offered
         bad_verdict,
     };
     std::this_thread::sleep_for(100ms);  // the robot is waiting by now
+    // Another robot's answer: the writer filters it out, so it never arrives.
+    (void)writer.write(feedback(999, id, true, {core::Action::kDribble, 6}));
     for (const auto& answer : answers) {
       auto judged = [&] {
         const auto s = maker.stats();
@@ -300,10 +301,10 @@ TEST(TeacherDecisionMaker, BadAnswersAreIgnoredWithALogLineAndStoreNothing) {
   EXPECT_EQ(sink.size(), 0U);
   const auto stats = maker.stats();
   EXPECT_EQ(stats.rejected_answers, 4U);
-  EXPECT_EQ(stats.foreign_answers, 1U);
+  EXPECT_EQ(stats.foreign_answers, 0U);
   EXPECT_EQ(stats.approvals, 1U);
   EXPECT_TRUE(log.contains("unknown request"));
-  EXPECT_TRUE(log.contains("addressed to robot 999"));
+  EXPECT_FALSE(log.contains("addressed to robot 999"));
   EXPECT_TRUE(log.contains("slot 99 is outside"));
   EXPECT_TRUE(log.contains("slot 5 was not offered"));
   EXPECT_TRUE(log.contains("unknown verdict 7"));

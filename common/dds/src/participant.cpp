@@ -1,8 +1,11 @@
 #include "cdemo/dds/participant.hpp"
 
 #include <cstdlib>
+#include <cstring>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/topic/IContentFilter.hpp>
+#include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <filesystem>
 
 namespace cdemo::dds {
@@ -25,6 +28,67 @@ std::string resolve_qos_file(const DdsOptions& options) {
   if (const char* env = std::getenv("CDEMO_QOS_FILE"); env != nullptr && *env != '\0') return env;
   return CDEMO_DEFAULT_QOS_FILE;
 }
+
+std::optional<std::uint32_t> first_uint32(const unsigned char* data, std::size_t length) {
+  // 2-byte representation id, 2 bytes of options, then the body: 0x0000 is
+  // big-endian CDR, 0x0001 little-endian. A @final struct has no header of its own.
+  if (data == nullptr || length < 8 || data[0] != 0) return std::nullopt;
+  const unsigned char* v = data + 4;
+  if (data[1] == 1) {
+    return static_cast<std::uint32_t>(v[0]) | static_cast<std::uint32_t>(v[1]) << 8 |
+           static_cast<std::uint32_t>(v[2]) << 16 | static_cast<std::uint32_t>(v[3]) << 24;
+  }
+  if (data[1] == 0) {
+    return static_cast<std::uint32_t>(v[3]) | static_cast<std::uint32_t>(v[2]) << 8 |
+           static_cast<std::uint32_t>(v[1]) << 16 | static_cast<std::uint32_t>(v[0]) << 24;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+class FirstFieldFilter final : public fdds::IContentFilter {
+ public:
+  explicit FirstFieldFilter(std::uint32_t wanted) : wanted_(wanted) {}
+  bool evaluate(const SerializedPayload& payload, const FilterSampleInfo& /*sample_info*/,
+                const GUID_t& /*reader_guid*/) const override {
+    const auto first = first_uint32(payload.data, payload.length);
+    return first && *first == wanted_;
+  }
+
+ private:
+  std::uint32_t wanted_;
+};
+
+}  // namespace
+
+class FirstFieldFilterFactory final : public fdds::IContentFilterFactory {
+ public:
+  ReturnCode_t create_content_filter(const char* /*filter_class_name*/, const char* /*type_name*/,
+                                     const fdds::TopicDataType* /*data_type*/,
+                                     const char* /*filter_expression*/,
+                                     const ParameterSeq& filter_parameters,
+                                     fdds::IContentFilter*& filter_instance) override {
+    // Called again with the same instance when the parameters change.
+    if (filter_parameters.length() != 1 || filter_parameters[0] == nullptr) {
+      return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    }
+    const char* text = filter_parameters[0];
+    char* end = nullptr;
+    const unsigned long value = std::strtoul(text, &end, 10);
+    if (end == text || *end != '\0' || value > UINT32_MAX) {
+      return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    }
+    delete static_cast<FirstFieldFilter*>(filter_instance);
+    filter_instance = new FirstFieldFilter(static_cast<std::uint32_t>(value));
+    return ReturnCode_t::RETCODE_OK;
+  }
+  ReturnCode_t delete_content_filter(const char* /*filter_class_name*/,
+                                     fdds::IContentFilter* filter_instance) override {
+    delete static_cast<FirstFieldFilter*>(filter_instance);
+    return ReturnCode_t::RETCODE_OK;
+  }
+};
 
 namespace {
 
@@ -69,6 +133,13 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
     pub_qos.partition().push_back(options.partition.c_str());
     sub_qos.partition().push_back(options.partition.c_str());
   }
+  filter_factory_ = std::make_unique<FirstFieldFilterFactory>();
+  if (participant_->register_content_filter_factory(
+          kFirstFieldFilterClass, filter_factory_.get()) != ReturnCode_t::RETCODE_OK) {
+    factory->delete_participant(participant_);
+    throw std::runtime_error("cannot register the content filter " +
+                             std::string(kFirstFieldFilterClass));
+  }
   publisher_ = participant_->create_publisher(pub_qos);
   subscriber_ = participant_->create_subscriber(sub_qos);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
@@ -81,7 +152,24 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
 Participant::~Participant() {
   if (participant_ == nullptr) return;
   participant_->delete_contained_entities();
+  (void)participant_->unregister_content_filter_factory(kFirstFieldFilterClass);
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::ContentFilteredTopic* Participant::make_filtered_topic(fdds::Topic* related,
+                                                             const std::string& name,
+                                                             std::uint32_t first_field) {
+  const std::string filtered_name = name + "|first=" + std::to_string(first_field);
+  std::lock_guard lock(mutex_);
+  if (auto it = filtered_topics_.find(filtered_name); it != filtered_topics_.end()) {
+    return it->second;
+  }
+  auto* filtered = participant_->create_contentfilteredtopic(
+      filtered_name, related, "first = %0", {std::to_string(first_field)}, kFirstFieldFilterClass);
+  if (filtered == nullptr)
+    throw std::runtime_error("cannot create filtered topic " + filtered_name);
+  filtered_topics_[filtered_name] = filtered;
+  return filtered;
 }
 
 fdds::Topic* Participant::make_topic(const std::string& name, fdds::TypeSupport& type) {

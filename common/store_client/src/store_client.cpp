@@ -85,9 +85,11 @@ StoreClient::StoreClient(dds::Participant& participant, std::uint32_t client_id,
       next_request_id_(options.first_request_id != 0 ? options.first_request_id
                                                      : clock_based_request_id()),
       writer_(participant, dds::kCorrectionSubmitTopic, dds::kCommandWriterProfile),
+      // Only this client's replies; the writer filters, so others' never arrive.
       reader_(
           participant, dds::kCorrectionReplyTopic, dds::kCommandReaderProfile,
-          [this](const msg::CorrectionReply& reply, const auto& /*info*/) { on_reply(reply); }) {
+          [this](const msg::CorrectionReply& reply, const auto& /*info*/) { on_reply(reply); }, {},
+          client_id) {
   if (client_id == 0) throw std::invalid_argument("client_id must not be 0");
   config_.validate();
   options_.validate();
@@ -341,7 +343,8 @@ LiveCorrectionSet::LiveCorrectionSet(dds::Participant& participant, std::uint32_
       catch_up_writer_(participant, dds::kCatchUpTopic, dds::kCommandWriterProfile),
       reply_reader_(
           participant, dds::kCorrectionReplyTopic, dds::kCommandReaderProfile,
-          [this](const msg::CorrectionReply& reply, const auto& /*info*/) { on_reply(reply); }),
+          [this](const msg::CorrectionReply& reply, const auto& /*info*/) { on_reply(reply); }, {},
+          client_id),
       reader_(
           participant, dds::kCorrectionsTopic, dds::kCorrectionsReaderProfile,
           [this](const msg::Correction& sample, const auto& /*info*/) { on_correction(sample); }) {

@@ -48,7 +48,8 @@ TeacherDecisionMaker::TeacherDecisionMaker(
       participant, dds::kDecisionRequestTopic, dds::kCommandWriterProfile);
   feedback_reader_ = std::make_unique<dds::Reader<msg::TeacherFeedbackPubSubType>>(
       participant, dds::kTeacherFeedbackTopic, dds::kCommandReaderProfile,
-      [this](const msg::TeacherFeedback& feedback, const auto&) { on_feedback(feedback); });
+      [this](const msg::TeacherFeedback& feedback, const auto&) { on_feedback(feedback); },
+      dds::Reader<msg::TeacherFeedbackPubSubType>::OnLiveliness{}, robot_id_);
 }
 
 TeacherDecisionMaker::~TeacherDecisionMaker() {

@@ -14,12 +14,14 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -39,6 +41,19 @@ struct DdsOptions {
 
 // Throws std::invalid_argument naming the bad field.
 void validate(const DdsOptions& options);
+
+// The content filter class of readers that want only the samples whose first
+// member, an unsigned long (client_id, robot_id), has one value. Every Participant
+// registers it, so the writer applies it: a reply travels only to the client it
+// answers, not to every client on the topic. Expression "first = %0", one parameter.
+inline constexpr const char* kFirstFieldFilterClass = "CDEMO_FIRST_UINT32";
+
+// The first member of a serialized @final sample, or nullopt if it is too short or
+// not plain CDR.
+[[nodiscard]] std::optional<std::uint32_t> first_uint32(const unsigned char* data,
+                                                        std::size_t length);
+
+class FirstFieldFilterFactory;
 
 // The profiles file that `options` resolves to.
 [[nodiscard]] std::string resolve_qos_file(const DdsOptions& options);
@@ -63,6 +78,15 @@ class Participant {
     return make_topic(name, type);
   }
 
+  // The topic `name` seen through the first-member filter: only samples whose first
+  // member is `first_field`.
+  template <typename TopicType>
+  eprosima::fastdds::dds::ContentFilteredTopic* filtered_topic(const std::string& name,
+                                                               std::uint32_t first_field) {
+    auto* related = topic<TopicType>(name);
+    return make_filtered_topic(related, name, first_field);
+  }
+
   [[nodiscard]] eprosima::fastdds::dds::DomainParticipant* raw() const { return participant_; }
   [[nodiscard]] eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   [[nodiscard]] eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
@@ -71,6 +95,8 @@ class Participant {
  private:
   eprosima::fastdds::dds::Topic* make_topic(const std::string& name,
                                             eprosima::fastdds::dds::TypeSupport& type);
+  eprosima::fastdds::dds::ContentFilteredTopic* make_filtered_topic(
+      eprosima::fastdds::dds::Topic* related, const std::string& name, std::uint32_t first_field);
 
   std::mutex mutex_;
   int domain_id_ = 0;
@@ -78,6 +104,8 @@ class Participant {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::map<std::string, eprosima::fastdds::dds::ContentFilteredTopic*> filtered_topics_;
+  std::unique_ptr<FirstFieldFilterFactory> filter_factory_;
 };
 
 // A typed DataWriter from a QoS profile.
@@ -131,12 +159,18 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   using OnSample = std::function<void(const Sample&, const eprosima::fastdds::dds::SampleInfo&)>;
   using OnLiveliness = std::function<void(const eprosima::fastdds::dds::LivelinessChangedStatus&)>;
 
+  // `only_first_field`: receive only the samples whose first member has this value
+  // (kFirstFieldFilterClass), filtered by the writer.
   Reader(Participant& participant, const std::string& topic_name, const std::string& profile,
-         OnSample on_sample, OnLiveliness on_liveliness = {})
+         OnSample on_sample, OnLiveliness on_liveliness = {},
+         std::optional<std::uint32_t> only_first_field = std::nullopt)
       : participant_(participant),
         on_sample_(std::move(on_sample)),
         on_liveliness_(std::move(on_liveliness)) {
-    auto* topic = participant.topic<TopicType>(topic_name);
+    eprosima::fastdds::dds::TopicDescription* topic =
+        only_first_field ? static_cast<eprosima::fastdds::dds::TopicDescription*>(
+                               participant.filtered_topic<TopicType>(topic_name, *only_first_field))
+                         : participant.topic<TopicType>(topic_name);
     using eprosima::fastdds::dds::StatusMask;
     reader_ = participant.subscriber()->create_datareader_with_profile(
         topic, profile, this,
