@@ -1,6 +1,8 @@
 // Corrections store: durable commits per second (1 and 8 submitters that each wait
 // for every reply) and the delay from a submission to its arrival at 10 robot
 // processes (p50/p99). The store and the robots are real processes on loopback UDP.
+// The *WithoutFlush runs are not durable (database on tmpfs): they show what DDS
+// and the store's own work cost, so that the disk's share can be read off.
 // BENCH_STORE_LOG=info shows the store's own figures (batch sizes, commit time);
 // KEEP_BENCH_DIR=1 keeps its files in $TMPDIR afterwards.
 #include <benchmark/benchmark.h>
@@ -67,8 +69,9 @@ struct Fixture {
   std::unique_ptr<cdemo::dds::Participant> participant;
   std::unique_ptr<cdemo::store_client::StoreClient> client;
 
-  explicit Fixture(const std::string& name) {
-    dir = fs::temp_directory_path() / ("cdemo_store_bench_" + std::to_string(getpid()) + name);
+  // `base`: where the database lives; on tmpfs a flush costs nothing.
+  explicit Fixture(const std::string& name, const fs::path& base = fs::temp_directory_path()) {
+    dir = base / ("cdemo_store_bench_" + std::to_string(getpid()) + name);
     fs::remove_all(dir);
     fs::create_directories(dir);
     store = std::make_unique<Child>(
@@ -104,28 +107,47 @@ cdemo::core::ObservedState random_state(std::mt19937_64& rng) {
 
 std::unique_ptr<Fixture> g_fixture;
 
-void BM_DurableCommits(benchmark::State& state) {
-  if (state.thread_index() == 0) g_fixture = std::make_unique<Fixture>("commits");
-  // Google Benchmark's threads start together after thread 0 set up (barrier).
+double percentile(std::vector<double> values, double p) {
+  if (values.empty()) return -1.0;
+  std::sort(values.begin(), values.end());
+  return values[std::min(values.size() - 1,
+                         static_cast<std::size_t>(p * static_cast<double>(values.size())))];
+}
+
+// Each benchmark thread is one submitter that waits for every reply. Reports the
+// rate, and each submitter's round-trip p50/p99 averaged over the submitters.
+void submit_until_done(benchmark::State& state, cdemo::store_client::StoreClient& client) {
   std::mt19937_64 rng(static_cast<std::uint64_t>(state.thread_index()) + 1);
+  std::vector<double> round_trip_us;
+  round_trip_us.reserve(1 << 16);
   std::int64_t failed = 0;
   for (auto _ : state) {
-    const auto outcome = g_fixture->client->add(
-        cdemo::core::DecisionPoint::kAction, random_state(rng),
-        cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench", 10s);
+    const auto sent = std::chrono::steady_clock::now();
+    const auto outcome =
+        client.add(cdemo::core::DecisionPoint::kAction, random_state(rng),
+                   cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench", 10s);
+    round_trip_us.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - sent).count());
     if (!outcome.accepted()) ++failed;
   }
   state.SetItemsProcessed(state.iterations());
-  state.counters["failed"] =
-      benchmark::Counter(static_cast<double>(failed), benchmark::Counter::kAvgThreads);
+  using benchmark::Counter;
+  state.counters["failed"] = Counter(static_cast<double>(failed), Counter::kAvgThreads);
+  state.counters["p50_us"] = Counter(percentile(round_trip_us, 0.50), Counter::kAvgThreads);
+  state.counters["p99_us"] = Counter(percentile(round_trip_us, 0.99), Counter::kAvgThreads);
+}
+
+// Submitters share one participant and one client (threads of one teacher tool).
+void shared_client(benchmark::State& state, const fs::path& base) {
+  // Google Benchmark's threads start the loop together, after thread 0 set up.
+  if (state.thread_index() == 0) g_fixture = std::make_unique<Fixture>("commits", base);
+  submit_until_done(state, *g_fixture->client);
   if (state.thread_index() == 0) g_fixture.reset();
 }
-BENCHMARK(BM_DurableCommits)->Threads(1)->Threads(8)->UseRealTime()->MinTime(2.0);
 
-// The same with one DDS participant and client per submitter, as 8 robots or teacher
-// stations would have, instead of 8 threads sharing one writer and one reader.
-void BM_DurableCommitsOwnClients(benchmark::State& state) {
-  if (state.thread_index() == 0) g_fixture = std::make_unique<Fixture>("own_clients");
+// One DDS participant and client per submitter, as robots or teacher stations have.
+void own_clients(benchmark::State& state, const fs::path& base) {
+  if (state.thread_index() == 0) g_fixture = std::make_unique<Fixture>("own_clients", base);
   cdemo::dds::DdsOptions options;
   options.domain_id = bench_domain();
   auto participant = std::make_unique<cdemo::dds::Participant>(
@@ -133,25 +155,28 @@ void BM_DurableCommitsOwnClients(benchmark::State& state) {
   auto client = std::make_unique<cdemo::store_client::StoreClient>(
       *participant, static_cast<std::uint32_t>(100 + state.thread_index()),
       cdemo::core::DecisionConfig{});
-  if (!client->wait_for_store(std::chrono::seconds(10))) {
-    state.SkipWithError("store not reachable");
-  }
-  std::mt19937_64 rng(static_cast<std::uint64_t>(state.thread_index()) + 1);
-  std::int64_t failed = 0;
-  for (auto _ : state) {
-    const auto outcome =
-        client->add(cdemo::core::DecisionPoint::kAction, random_state(rng),
-                    cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench", 10s);
-    if (!outcome.accepted()) ++failed;
-  }
-  state.SetItemsProcessed(state.iterations());
-  state.counters["failed"] =
-      benchmark::Counter(static_cast<double>(failed), benchmark::Counter::kAvgThreads);
+  if (!client->wait_for_store(10s)) state.SkipWithError("store not reachable");
+  submit_until_done(state, *client);
   client.reset();
   participant.reset();
   if (state.thread_index() == 0) g_fixture.reset();
 }
+
+void BM_DurableCommits(benchmark::State& state) { shared_client(state, fs::temp_directory_path()); }
+BENCHMARK(BM_DurableCommits)->Threads(1)->Threads(8)->UseRealTime()->MinTime(2.0);
+
+void BM_DurableCommitsOwnClients(benchmark::State& state) {
+  own_clients(state, fs::temp_directory_path());
+}
 BENCHMARK(BM_DurableCommitsOwnClients)->Threads(8)->UseRealTime()->MinTime(2.0);
+
+// NOT durable: the same store with its database on tmpfs, where a flush is free.
+// The ceiling that DDS and the store's CPU work leave, for comparison.
+void BM_CommitsWithoutFlush(benchmark::State& state) { shared_client(state, "/dev/shm"); }
+BENCHMARK(BM_CommitsWithoutFlush)->Threads(1)->Threads(8)->UseRealTime()->MinTime(2.0);
+
+void BM_CommitsWithoutFlushOwnClients(benchmark::State& state) { own_clients(state, "/dev/shm"); }
+BENCHMARK(BM_CommitsWithoutFlushOwnClients)->Threads(8)->UseRealTime()->MinTime(2.0);
 
 void BM_PropagationTo10Robots(benchmark::State& state) {
   Fixture fixture("propagation");
@@ -189,15 +214,9 @@ void BM_PropagationTo10Robots(benchmark::State& state) {
     long long ns = 0;
     while (in >> ns) delays_ms.push_back(static_cast<double>(ns) / 1e6);
   }
-  std::sort(delays_ms.begin(), delays_ms.end());
-  auto pct = [&](double p) {
-    if (delays_ms.empty()) return -1.0;
-    return delays_ms[std::min(delays_ms.size() - 1,
-                              static_cast<std::size_t>(p * static_cast<double>(delays_ms.size())))];
-  };
-  state.counters["p50_ms"] = pct(0.50);
-  state.counters["p99_ms"] = pct(0.99);
-  state.counters["max_ms"] = delays_ms.empty() ? -1.0 : delays_ms.back();
+  state.counters["p50_ms"] = percentile(delays_ms, 0.50);
+  state.counters["p99_ms"] = percentile(delays_ms, 0.99);
+  state.counters["max_ms"] = percentile(delays_ms, 1.0);
   state.counters["arrivals"] = static_cast<double>(delays_ms.size());
   state.counters["expected"] = static_cast<double>(sent * kRobots);
 }

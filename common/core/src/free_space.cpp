@@ -50,12 +50,13 @@ Result<void> validate_state(const ObservedState& state, const DecisionConfig& co
   const double limit = config.max_range_m * (1.0 + 1e-6);
   for (std::size_t i = 0; i < n; ++i) {
     const float d = state.slot_dist[i];
-    const std::string where = "slot_dist[" + std::to_string(i) + "]";
-    if (std::isnan(d)) return Error{where + " is NaN"};
-    if (std::isinf(d)) return Error{where + " is infinite"};
-    if (d < 0.0F) return Error{where + " is negative (" + std::to_string(d) + ")"};
+    // Built only for an error: this runs for every state a robot decides on.
+    const auto where = [i] { return "slot_dist[" + std::to_string(i) + "]"; };
+    if (std::isnan(d)) return Error{where() + " is NaN"};
+    if (std::isinf(d)) return Error{where() + " is infinite"};
+    if (d < 0.0F) return Error{where() + " is negative (" + std::to_string(d) + ")"};
     if (d > limit) {
-      return Error{where + " = " + std::to_string(d) + " exceeds max_range_m " +
+      return Error{where() + " = " + std::to_string(d) + " exceeds max_range_m " +
                    std::to_string(config.max_range_m)};
     }
     if (state.goal_flags[i] > 1) {

@@ -541,6 +541,7 @@ std::vector<ChangeOutcome> CorrectionStore::commit(const std::vector<ChangeReque
     if (auto it = newest_.find(id); it != newest_.end()) return &it->second;
     return nullptr;
   };
+  const core::StateSimilarity similarity(options_.decision);
   auto live_conflicts = [&](const core::Correction& c) {
     std::vector<std::uint64_t> out;
     for (auto id : index_.conflicts(c.point, c.state, c.choice, c.id)) {
@@ -548,7 +549,6 @@ std::vector<ChangeOutcome> CorrectionStore::commit(const std::vector<ChangeReque
       if (current != nullptr && current->live && !(current->choice == c.choice)) out.push_back(id);
     }
     // Changes earlier in this batch are not in the index yet.
-    core::StateSimilarity similarity(options_.decision);
     for (const auto& [id, other] : overlay) {
       if (id == c.id || !other.live || other.point != c.point || other.choice == c.choice) continue;
       if (newest_.count(id) != 0 && newest_.at(id).live && newest_.at(id).choice == other.choice) {
