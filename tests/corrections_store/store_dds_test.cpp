@@ -1,9 +1,11 @@
 // The store binary as a child process, its clients in this process, over DDS on loopback.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <thread>
 
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/topics.hpp"
@@ -151,6 +153,24 @@ TEST_F(StoreDdsTest, ALateJoinerReceivesTheWholeLiveSetAndThenEveryChange) {
   const auto stale = client_->supersede(6, core::Choice{core::Action::kShoot, -1}, "t", 5s, 6);
   EXPECT_EQ(stale.status, Status::kRejected);
   EXPECT_NE(stale.reason.find("target_revision"), std::string::npos) << stale.reason;
+}
+
+TEST_F(StoreDdsTest, ACatchUpGoesOnlyToTheRobotThatAskedForIt) {
+  for (int i = 0; i < 5; ++i)
+    ASSERT_TRUE(add(random_state(rng_, config_), core::Action::kShoot).accepted());
+  // A robot already up to date, reading the shared topic.
+  dds::Participant bystander(dds_options(), "bystander");
+  std::atomic<int> shared_samples{0};
+  dds::Reader<msg::CorrectionPubSubType> reader(
+      bystander, dds::kCorrectionsTopic, dds::kCorrectionsReaderProfile,
+      [&](const msg::Correction&, const auto&) { ++shared_samples; });
+  ASSERT_TRUE(test::wait_until([&] { return shared_samples.load() == 5; }, 5s));
+  // A robot with nothing asks for everything.
+  LiveCorrectionSet robot(*participant_, 31, config_, "");
+  ASSERT_TRUE(robot.wait_for_revision(5, 5s));
+  ASSERT_TRUE(test::wait_until([&] { return robot.catch_ups() >= 1; }, 5s));
+  std::this_thread::sleep_for(200ms);  // a republication would have arrived by now
+  EXPECT_EQ(shared_samples.load(), 5);
 }
 
 TEST_F(StoreDdsTest, ARestartedRobotLoadsItsCacheAndCatchesUp) {

@@ -341,6 +341,12 @@ LiveCorrectionSet::LiveCorrectionSet(dds::Participant& participant, std::uint32_
       next_request_id_(clock_based_request_id()),
       status_(participant),
       catch_up_writer_(participant, dds::kCatchUpTopic, dds::kCommandWriterProfile),
+      catch_up_reader_(
+          participant, dds::kCatchUpCorrectionsTopic, dds::kCommandReaderProfile,
+          [this](const msg::CatchUpCorrection& sample, const auto& /*info*/) {
+            on_correction(sample.version());
+          },
+          {}, client_id),
       reply_reader_(
           participant, dds::kCorrectionReplyTopic, dds::kCommandReaderProfile,
           [this](const msg::CorrectionReply& reply, const auto& /*info*/) { on_reply(reply); }, {},

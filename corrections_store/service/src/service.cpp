@@ -106,6 +106,7 @@ StoreService::StoreService(dds::Participant& participant, store::CorrectionStore
       started_(std::chrono::steady_clock::now()),
       corrections_(participant, dds::kCorrectionsTopic, dds::kCorrectionsWriterProfile),
       replies_(participant, dds::kCorrectionReplyTopic, dds::kCommandWriterProfile),
+      catch_up_corrections_(participant, dds::kCatchUpCorrectionsTopic, dds::kCommandWriterProfile),
       status_(participant, dds::kStoreStatusTopic, dds::kStatusWriterProfile),
       submissions_(participant, dds::kCorrectionSubmitTopic, dds::kCommandReaderProfile,
                    [this](const msg::CorrectionSubmit& s, const auto& /*info*/) {
@@ -252,8 +253,19 @@ void StoreService::run() {
       if (!replies_.write(reply)) spdlog::warn("reply not written");
     }
     for (const auto* c : catch_ups) {
+      // Only to the client that asked: the others already have these versions.
       const auto changes = store_.newest_after(c->from_revision);
-      for (const auto& v : changes) publish(v);
+      for (const auto& v : changes) {
+        msg::CatchUpCorrection sample;
+        sample.client_id(c->client_id);
+        sample.revision(v.revision);
+        sample.request_id(c->request_id);
+        sample.version(dds::to_msg(v));
+        if (!catch_up_corrections_.write(sample)) {
+          spdlog::error("correction {} (revision {}) not sent to client {} for its catch-up", v.id,
+                        v.revision, c->client_id);
+        }
+      }
       store::ChangeOutcome done;
       done.status = store::ChangeOutcome::Status::kCommitted;
       done.revision = store_.revision();

@@ -10,6 +10,7 @@ inline constexpr const char* kCorrectionsTopic = "cdemo/corrections";
 inline constexpr const char* kCorrectionSubmitTopic = "cdemo/correction_submit";
 inline constexpr const char* kCorrectionReplyTopic = "cdemo/correction_reply";
 inline constexpr const char* kCatchUpTopic = "cdemo/catch_up";
+inline constexpr const char* kCatchUpCorrectionsTopic = "cdemo/catch_up_corrections";
 inline constexpr const char* kStoreStatusTopic = "cdemo/store_status";
 inline constexpr const char* kRobotStatusTopic = "cdemo/robot_status";
 inline constexpr const char* kWorldTruthTopic = "cdemo/world_truth";

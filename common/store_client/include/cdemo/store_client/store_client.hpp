@@ -230,6 +230,7 @@ class LiveCorrectionSet : public core::CorrectionLookup {
 
   StoreStatusMonitor status_;
   dds::Writer<cdemo::msg::CatchUpRequestPubSubType> catch_up_writer_;
+  dds::Reader<cdemo::msg::CatchUpCorrectionPubSubType> catch_up_reader_;
   dds::Reader<cdemo::msg::CorrectionReplyPubSubType> reply_reader_;
   dds::Reader<cdemo::msg::CorrectionPubSubType> reader_;
   std::thread thread_;

@@ -110,6 +110,7 @@ class StoreService {
 
   dds::Writer<cdemo::msg::CorrectionPubSubType> corrections_;
   dds::Writer<cdemo::msg::CorrectionReplyPubSubType> replies_;
+  dds::Writer<cdemo::msg::CatchUpCorrectionPubSubType> catch_up_corrections_;
   dds::Writer<cdemo::msg::StoreStatusPubSubType> status_;
   dds::Reader<SafeSubmitType> submissions_;
   dds::Reader<SafeCatchUpType> catch_ups_;
