@@ -116,7 +116,10 @@ double percentile(std::vector<double> values, double p) {
 
 // Each benchmark thread is one submitter that waits for every reply. Reports the
 // rate, and each submitter's round-trip p50/p99 averaged over the submitters.
-void submit_until_done(benchmark::State& state, cdemo::store_client::StoreClient& client) {
+// `client` is called inside the loop: Google Benchmark's threads meet at its start,
+// and only then has thread 0 set up what they share.
+template <typename GetClient>
+void submit_until_done(benchmark::State& state, GetClient client) {
   std::mt19937_64 rng(static_cast<std::uint64_t>(state.thread_index()) + 1);
   std::vector<double> round_trip_us;
   round_trip_us.reserve(1 << 16);
@@ -124,8 +127,8 @@ void submit_until_done(benchmark::State& state, cdemo::store_client::StoreClient
   for (auto _ : state) {
     const auto sent = std::chrono::steady_clock::now();
     const auto outcome =
-        client.add(cdemo::core::DecisionPoint::kAction, random_state(rng),
-                   cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench", 10s);
+        client().add(cdemo::core::DecisionPoint::kAction, random_state(rng),
+                     cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench", 10s);
     round_trip_us.push_back(
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - sent).count());
     if (!outcome.accepted()) ++failed;
@@ -139,9 +142,9 @@ void submit_until_done(benchmark::State& state, cdemo::store_client::StoreClient
 
 // Submitters share one participant and one client (threads of one teacher tool).
 void shared_client(benchmark::State& state, const fs::path& base) {
-  // Google Benchmark's threads start the loop together, after thread 0 set up.
   if (state.thread_index() == 0) g_fixture = std::make_unique<Fixture>("commits", base);
-  submit_until_done(state, *g_fixture->client);
+  submit_until_done(state,
+                    []() -> cdemo::store_client::StoreClient& { return *g_fixture->client; });
   if (state.thread_index() == 0) g_fixture.reset();
 }
 
@@ -156,7 +159,7 @@ void own_clients(benchmark::State& state, const fs::path& base) {
       *participant, static_cast<std::uint32_t>(100 + state.thread_index()),
       cdemo::core::DecisionConfig{});
   if (!client->wait_for_store(10s)) state.SkipWithError("store not reachable");
-  submit_until_done(state, *client);
+  submit_until_done(state, [&]() -> cdemo::store_client::StoreClient& { return *client; });
   client.reset();
   participant.reset();
   if (state.thread_index() == 0) g_fixture.reset();
