@@ -7,11 +7,14 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <filesystem>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cdemo/core/free_space.hpp"
@@ -38,9 +41,19 @@ cdemo::core::ObservedState random_state(std::mt19937_64& rng) {
   return state;
 }
 
+double percentile(std::vector<double> values, double p) {
+  if (values.empty()) return -1.0;
+  std::sort(values.begin(), values.end());
+  return values[std::min(values.size() - 1,
+                         static_cast<std::size_t>(p * static_cast<double>(values.size())))];
+}
+
 // Two pages written and flushed, as a one-row WAL commit does: the floor of any
-// durable acknowledgement on this disk.
+// durable acknowledgement on this disk. range(0): idle microseconds before each
+// flush. Back to back is the store under load; 5 ms apart is a teaching session,
+// and on this VM a flush after idle time costs several times more.
 void BM_DeviceFlush(benchmark::State& state) {
+  const auto idle = std::chrono::microseconds(state.range(0));
   const auto dir = scratch("flush");
   const auto path = dir / "flush.bin";
   const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_TRUNC, 0644);
@@ -52,17 +65,35 @@ void BM_DeviceFlush(benchmark::State& state) {
   }
   (void)::fsync(fd);
   off_t off = 0;
+  std::vector<double> flush_us;
   for (auto _ : state) {
+    if (idle.count() > 0) {
+      state.PauseTiming();
+      std::this_thread::sleep_for(idle);
+      state.ResumeTiming();
+    }
+    const auto start = std::chrono::steady_clock::now();
     if (::pwrite(fd, page.data(), page.size(), off) < 0 || ::fdatasync(fd) != 0) {
       state.SkipWithError("pwrite/fdatasync failed");
       break;
     }
+    flush_us.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+            .count());
     off = (off + static_cast<off_t>(page.size())) % kSpan;
   }
+  state.counters["p50_us"] = percentile(flush_us, 0.50);
+  state.counters["p99_us"] = percentile(flush_us, 0.99);
   ::close(fd);
   fs::remove_all(dir);
 }
-BENCHMARK(BM_DeviceFlush)->Unit(benchmark::kMicrosecond)->MinTime(1.0)->Repetitions(3);
+BENCHMARK(BM_DeviceFlush)
+    ->ArgName("idle_us")
+    ->Arg(0)
+    ->Arg(5000)
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(1.0)
+    ->Repetitions(3);
 
 // One-row transactions in WAL mode with synchronous=FULL: the "plain SQLite".
 void BM_PlainSqliteCommit(benchmark::State& state) {
@@ -131,9 +162,9 @@ void BM_EngineCommit(benchmark::State& state) {
       break;
     }
   }
-  state.counters["commits_per_s"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * static_cast<std::int64_t>(batch)),
-      benchmark::Counter::kIsRate);
+  state.counters["commits_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * static_cast<std::int64_t>(batch)),
+                         benchmark::Counter::kIsRate);
   opened.value().reset();
   fs::remove_all(dir);
 }
