@@ -173,6 +173,30 @@ void BM_DurableCommitsOwnClients(benchmark::State& state) {
 }
 BENCHMARK(BM_DurableCommitsOwnClients)->Threads(8)->UseRealTime()->MinTime(2.0);
 
+// One client that does not wait: 2,000 add_async submissions in flight at once, as
+// a robot sends its corrections. Shows what group commit gives when the batches are
+// not capped by the number of waiting submitters.
+void BM_DurableCommitsPipelined(benchmark::State& state) {
+  Fixture fixture("pipelined");
+  std::mt19937_64 rng(9);
+  constexpr int kInFlight = 2000;
+  std::int64_t committed = 0;
+  for (auto _ : state) {
+    for (int i = 0; i < kInFlight; ++i) {
+      fixture.client->add_async(cdemo::core::DecisionPoint::kAction, random_state(rng),
+                                cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench");
+    }
+    if (!fixture.client->wait_idle(60s)) {
+      state.SkipWithError("submissions not acknowledged within 60 s");
+      break;
+    }
+    committed += kInFlight;
+  }
+  state.counters["commits_per_s"] =
+      benchmark::Counter(static_cast<double>(committed), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_DurableCommitsPipelined)->Iterations(3)->UseRealTime()->Unit(benchmark::kMillisecond);
+
 // NOT durable: the same store with its database on tmpfs, where a flush is free.
 // The ceiling that DDS and the store's CPU work leave, for comparison.
 void BM_CommitsWithoutFlush(benchmark::State& state) { shared_client(state, "/dev/shm"); }

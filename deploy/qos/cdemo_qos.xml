@@ -7,6 +7,11 @@
       <transport_descriptor>
         <transport_id>cdemo_udp_loopback</transport_id>
         <type>UDPv4</type>
+        <!-- A burst (a catch-up of thousands of corrections, a robot's queued submissions)
+             must not overflow the default 208 KiB socket buffer: a lost datagram waits
+             for the next heartbeat. Linux caps these at net.core.[rw]mem_max. -->
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
         <maxInitialPeersRange>48</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
@@ -16,6 +21,11 @@
       <transport_descriptor>
         <transport_id>cdemo_udp_lan</transport_id>
         <type>UDPv4</type>
+        <!-- A burst (a catch-up of thousands of corrections, a robot's queued submissions)
+             must not overflow the default 208 KiB socket buffer: a lost datagram waits
+             for the next heartbeat. Linux caps these at net.core.[rw]mem_max. -->
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
         <maxInitialPeersRange>48</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
