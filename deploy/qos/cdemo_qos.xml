@@ -8,9 +8,9 @@
         <transport_id>cdemo_udp_loopback</transport_id>
         <type>UDPv4</type>
         <!-- A burst (a catch-up of thousands of corrections, a robot's queued submissions)
-             must not overflow the default 208 KiB socket buffer: a lost datagram waits
-             for the next heartbeat. Linux caps these at net.core.[rw]mem_max. -->
-        <sendBufferSize>4194304</sendBufferSize>
+             must not overflow the default 208 KiB receive buffer: a lost datagram waits
+             for the next heartbeat. Linux caps it at net.core.rmem_max. The send buffer
+             stays at the default: a 4 MiB one halved the rate of waiting submitters. -->
         <receiveBufferSize>4194304</receiveBufferSize>
         <maxInitialPeersRange>48</maxInitialPeersRange>
         <interfaceWhiteList>
@@ -22,9 +22,9 @@
         <transport_id>cdemo_udp_lan</transport_id>
         <type>UDPv4</type>
         <!-- A burst (a catch-up of thousands of corrections, a robot's queued submissions)
-             must not overflow the default 208 KiB socket buffer: a lost datagram waits
-             for the next heartbeat. Linux caps these at net.core.[rw]mem_max. -->
-        <sendBufferSize>4194304</sendBufferSize>
+             must not overflow the default 208 KiB receive buffer: a lost datagram waits
+             for the next heartbeat. Linux caps it at net.core.rmem_max. The send buffer
+             stays at the default: a 4 MiB one halved the rate of waiting submitters. -->
         <receiveBufferSize>4194304</receiveBufferSize>
         <maxInitialPeersRange>48</maxInitialPeersRange>
       </transport_descriptor>
