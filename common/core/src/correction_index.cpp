@@ -9,6 +9,7 @@
 
 #include "cdemo/core/selectors.hpp"
 #include "cdemo/core/similarity.hpp"
+#include "lanes8.hpp"
 
 namespace cdemo::core {
 namespace {
@@ -21,10 +22,8 @@ DecisionConfig validated(const DecisionConfig& config) {
   return config;
 }
 
-// GCC/Clang vector extensions: 8 floats, lowered to AVX2 in the avx2 clone and to
-// pairs of SSE registers in the baseline one.
-using Floats8 = float __attribute__((vector_size(32)));
-using Ints8 = std::int32_t __attribute__((vector_size(32)));
+using lanes8::Floats8;
+using lanes8::Ints8;
 
 struct RowMin {
   float acc = std::numeric_limits<float>::infinity();
@@ -42,8 +41,6 @@ __attribute__((target_clones("avx2", "default")))
 RowMin
 min_abs_diff(const float* const* columns, const float* values, std::size_t pairs,
              std::size_t rows) {
-  const Ints8 abs_mask = {0x7fffffff, 0x7fffffff, 0x7fffffff, 0x7fffffff,
-                          0x7fffffff, 0x7fffffff, 0x7fffffff, 0x7fffffff};
   const float inf = std::numeric_limits<float>::infinity();
   Floats8 best = {inf, inf, inf, inf, inf, inf, inf, inf};
   Ints8 best_row = {0, 0, 0, 0, 0, 0, 0, 0};
@@ -52,17 +49,7 @@ min_abs_diff(const float* const* columns, const float* values, std::size_t pairs
   std::size_t r = 0;
   for (; r + 8 <= rows; r += 8) {
     Floats8 acc = {0, 0, 0, 0, 0, 0, 0, 0};
-    for (std::size_t p = 0; p < pairs; ++p) {
-      Floats8 x;
-      std::memcpy(&x, columns[p] + r, sizeof x);
-      const Floats8 d = values[p] - x;
-      Ints8 bits;
-      std::memcpy(&bits, &d, sizeof bits);
-      bits &= abs_mask;  // |d|: clear the sign bit
-      Floats8 magnitude;
-      std::memcpy(&magnitude, &bits, sizeof magnitude);
-      acc += magnitude;
-    }
+    for (std::size_t p = 0; p < pairs; ++p) lanes8::add_abs_diff(acc, values[p], columns[p] + r);
     const Ints8 better = acc < best;
     best = better ? acc : best;
     best_row = better ? row : best_row;

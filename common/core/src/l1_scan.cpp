@@ -3,12 +3,13 @@
 #include <cmath>
 #include <cstring>
 
+#include "lanes8.hpp"
+
 namespace cdemo::core {
 namespace {
 
-// GCC/Clang vector extensions: 8 floats, AVX2 in the avx2 clone, SSE pairs otherwise.
-using Floats8 = float __attribute__((vector_size(32)));
-using Ints8 = std::int32_t __attribute__((vector_size(32)));
+using lanes8::Floats8;
+using lanes8::Ints8;
 
 // How many columns are summed between two checks of the early exit.
 constexpr std::size_t kPairsPerCheck = 3;
@@ -28,22 +29,12 @@ __attribute__((target_clones("avx2", "default")))
 #endif
 void rows_within_l1(const float* const* columns, const float* values, std::size_t pairs,
                     std::size_t rows, float bound, std::vector<std::uint32_t>& out) {
-  const Ints8 abs_mask = {0x7fffffff, 0x7fffffff, 0x7fffffff, 0x7fffffff,
-                          0x7fffffff, 0x7fffffff, 0x7fffffff, 0x7fffffff};
   std::size_t r = 0;
   for (; r + 8 <= rows; r += 8) {
     Floats8 acc = {0, 0, 0, 0, 0, 0, 0, 0};
     bool distant = false;
     for (std::size_t p = 0; p < pairs; ++p) {
-      Floats8 x;
-      std::memcpy(&x, columns[p] + r, sizeof x);
-      const Floats8 d = values[p] - x;
-      Ints8 bits;
-      std::memcpy(&bits, &d, sizeof bits);
-      bits &= abs_mask;
-      Floats8 magnitude;
-      std::memcpy(&magnitude, &bits, sizeof magnitude);
-      acc += magnitude;
+      lanes8::add_abs_diff(acc, values[p], columns[p] + r);
       // Partial sums only grow: once every lane is above, none can come back.
       if ((p + 1) % kPairsPerCheck == 0 && all_above(acc, bound)) {
         distant = true;
