@@ -73,7 +73,9 @@
       </rtps>
     </participant>
 
-    <!-- Requests, answers, submissions, replies: every key is a new request, so one sample per instance. -->
+    <!-- Requests, answers, submissions, replies: every key is a new request. Writers keep 2
+         per instance: the sample and its unregistration (Writer::write_once), so the
+         sample is not dropped from history before every reader has acknowledged it. -->
     <data_writer profile_name="cdemo_command_writer">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -81,11 +83,11 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>100000</max_samples>
+          <max_samples>200000</max_samples>
           <max_instances>100000</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
+          <max_samples_per_instance>2</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>

@@ -156,7 +156,8 @@ SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::mil
   while (!waiter->outcome) {
     lock.unlock();
     // A write fails only when the history is full; the retry below covers that too.
-    if (!writer_.write(sample)) spdlog::debug("submission {} not written; will retry", request_id);
+    if (!writer_.write_once(sample))
+      spdlog::debug("submission {} not written; will retry", request_id);
     lock.lock();
     const auto next = std::min(deadline, Clock::now() + interval);
     waiter->answered.wait_until(lock, next,
@@ -262,7 +263,8 @@ void StoreClient::async_loop() {
     if (!due.empty()) {
       lock.unlock();
       for (const auto& sample : due) {
-        if (!writer_.write(sample)) spdlog::debug("asynchronous submission not written; retrying");
+        if (!writer_.write_once(sample))
+          spdlog::debug("asynchronous submission not written; retrying");
       }
       lock.lock();
       continue;
@@ -455,7 +457,7 @@ void LiveCorrectionSet::background_loop() {
       catch_up_request_ = request.request_id();
       catch_up_sent = now;
       lock.unlock();
-      if (!catch_up_writer_.write(request)) spdlog::debug("catch-up request not written");
+      if (!catch_up_writer_.write_once(request)) spdlog::debug("catch-up request not written");
       lock.lock();
     }
     if (dirty_ && !cache_path_.empty() && now - last_cache_write >= options_.cache_write_interval) {

@@ -235,7 +235,7 @@ void StoreService::run() {
         }
         // No reply for a storage error: the client retries with the same request id.
         if (out.status == store::ChangeOutcome::Status::kRetryLater) continue;
-        if (!replies_.write(to_reply(requests[i].client_id, requests[i].request_id, out))) {
+        if (!replies_.write_once(to_reply(requests[i].client_id, requests[i].request_id, out))) {
           spdlog::warn("reply to {}/{} not written", requests[i].client_id, requests[i].request_id);
         }
       }
@@ -250,7 +250,7 @@ void StoreService::run() {
       }
     }
     for (const auto& reply : early_replies) {
-      if (!replies_.write(reply)) spdlog::warn("reply not written");
+      if (!replies_.write_once(reply)) spdlog::warn("reply not written");
     }
     for (const auto* c : catch_ups) {
       // Only to the client that asked: the others already have these versions.
@@ -261,7 +261,7 @@ void StoreService::run() {
         sample.revision(v.revision);
         sample.request_id(c->request_id);
         sample.version(dds::to_msg(v));
-        if (!catch_up_corrections_.write(sample)) {
+        if (!catch_up_corrections_.write_once(sample)) {
           spdlog::error("correction {} (revision {}) not sent to client {} for its catch-up", v.id,
                         v.revision, c->client_id);
         }
@@ -270,7 +270,7 @@ void StoreService::run() {
       done.status = store::ChangeOutcome::Status::kCommitted;
       done.revision = store_.revision();
       done.reason = "catch-up: " + std::to_string(changes.size()) + " corrections";
-      if (!replies_.write(to_reply(c->client_id, c->request_id, done))) {
+      if (!replies_.write_once(to_reply(c->client_id, c->request_id, done))) {
         spdlog::warn("catch-up reply not written");
       }
       ++delta.catch_ups;
