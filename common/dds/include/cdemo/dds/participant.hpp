@@ -141,6 +141,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   // the profile's max_instances writes fail and readers drop samples. The sample
   // stays in the writer's history until every reader has acknowledged it (the
   // command writer profile keeps 2 per instance: the sample and the unregistration).
+  // False if either failed; every caller may safely send the sample again.
   [[nodiscard]] bool write_once(const Sample& sample) {
     auto* data = const_cast<Sample*>(&sample);
     if (writer_->write(data) != true) return false;
