@@ -79,8 +79,8 @@ TEST(DdsAdapter, AFilteredReaderGetsOnlyTheSamplesForItsClient) {
   dds::Writer<msg::CorrectionReplyPubSubType> writer(store, dds::kCorrectionReplyTopic,
                                                      dds::kCommandWriterProfile);
   ASSERT_TRUE(wait_until([&] { return writer.matched() == 2; }, 5s));
+  std::uint64_t request = 0;
   for (const std::uint32_t client : {11U, 22U, 33U, 11U}) {
-    static std::uint64_t request = 0;
     msg::CorrectionReply reply;
     reply.client_id(client);
     reply.request_id(++request);
