@@ -206,7 +206,9 @@ StepOutcome DribblingFsm::kick() {
     kind = hardware::KickKind::kWeak;
     bearing = fan_.centre(chosen_slot_);
   }
-  return from_skill(hw_.motion.kick(kind, bearing));
+  const auto result = hw_.motion.kick(kind, bearing);
+  if (result.foul) decisions_maker_.on_foul(trial_);
+  return from_skill(result);
 }
 
 }  // namespace cdemo::behavior

@@ -16,6 +16,7 @@ hardware::SkillResult SimulatedRobot::report(const sim::StepReport& step, int fo
   result.trial_over = sim_.finished();
   // A foul puts the ball back at its start: it is no longer where the robot saw it.
   result.ball_lost = sim_.fouls() > fouls_before;
+  result.foul = sim_.fouls() > fouls_before;
   return result;
 }
 

@@ -33,6 +33,9 @@ class DecisionMaker {
   [[nodiscard]] virtual core::Decision decide(const DecisionContext& context) = 0;
   // Called once per trial end, e.g. to flush logs; default does nothing.
   virtual void on_trial_end(std::uint32_t /*trial*/) {}
+  // Called when the kick that carried out this trial's latest decisions fouled (the
+  // referee put the ball back); default does nothing.
+  virtual void on_foul(std::uint32_t /*trial*/) {}
 };
 
 // Mode "ha": Algorithms 1 and 2 only.

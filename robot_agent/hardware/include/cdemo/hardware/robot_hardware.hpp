@@ -17,6 +17,10 @@ struct SkillResult {
   double duration_s = 0.0;
   bool ball_lost = false;   // the ball is no longer where the robot believed it
   bool trial_over = false;  // the referee ended the trial (goal, out, timeout, ...)
+  // The referee called a foul during this skill (the robot or the ball touched a
+  // defender) and put the ball back. The behaviour tells its decision maker, so
+  // that a choice that just fouled need not be repeated.
+  bool foul = false;
 };
 
 class Motion {
