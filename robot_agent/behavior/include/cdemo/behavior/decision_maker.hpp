@@ -50,19 +50,32 @@ class HandCodedDecisionMaker : public DecisionMaker {
   core::CorrectiveDecider decider_;
 };
 
-// Mode "ha+cd": the reuse rule over a correction lookup (local or following the store).
+// Mode "ha+cd": the reuse rule over a correction lookup (local or following the store),
+// with the config's ReuseRule (foul memory) applied within each trial.
 class CorrectedDecisionMaker : public DecisionMaker {
  public:
   CorrectedDecisionMaker(const core::DecisionConfig& config,
                          std::shared_ptr<const core::CorrectionLookup> corrections)
       : decider_(config), corrections_(std::move(corrections)) {}
   [[nodiscard]] core::Decision decide(const DecisionContext& context) override {
-    return decider_.decide(context.point, context.state, corrections_.get());
+    if (context.trial != trial_) {
+      trial_ = context.trial;
+      memory_.begin_trial();
+    }
+    const bool remember = decider_.config().reuse.foul_memory;
+    auto decision = decider_.decide(context.point, context.state, corrections_.get(),
+                                    remember ? &memory_.withheld() : nullptr);
+    if (remember) memory_.note(decision);
+    return decision;
   }
+  void on_trial_end(std::uint32_t /*trial*/) override { memory_.begin_trial(); }
+  void on_foul(std::uint32_t /*trial*/) override { memory_.on_foul(); }
 
  private:
   core::CorrectiveDecider decider_;
   std::shared_ptr<const core::CorrectionLookup> corrections_;
+  core::TrialMemory memory_;
+  std::uint32_t trial_ = 0;
 };
 
 }  // namespace cdemo::behavior
