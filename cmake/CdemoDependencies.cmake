@@ -11,6 +11,9 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(PNG REQUIRED)
+# Boost.Math (header only): exact Student t and normal quantiles for the experiment's
+# intervals and the oracle teacher's paired tests.
+find_package(Boost 1.74 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 

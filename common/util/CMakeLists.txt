@@ -2,4 +2,5 @@
 add_library(cdemo_util STATIC src/logging.cpp src/signals.cpp src/progress.cpp
   src/child_process.cpp src/program.cpp src/statistics.cpp)
 target_include_directories(cdemo_util PUBLIC include)
-target_link_libraries(cdemo_util PUBLIC cdemo_core spdlog::spdlog fmt::fmt PRIVATE cdemo_warnings)
+target_link_libraries(cdemo_util PUBLIC cdemo_core spdlog::spdlog fmt::fmt
+  PRIVATE Boost::headers cdemo_warnings)

@@ -3,4 +3,4 @@
 add_library(cdemo_station_model STATIC src/station_model.cpp src/policy.cpp src/screen.cpp
   src/oracle_policy.cpp)
 target_include_directories(cdemo_station_model PUBLIC include)
-target_link_libraries(cdemo_station_model PUBLIC cdemo_core cdemo_sim PRIVATE cdemo_warnings)
+target_link_libraries(cdemo_station_model PUBLIC cdemo_core cdemo_sim PRIVATE cdemo_util cdemo_warnings)

@@ -58,9 +58,10 @@ int run_headless(station_link::StationLink& link, station::Policy& policy,
     }
     ++counters.answers;
     if (reply->revise) ++counters.revisions;
-    spdlog::info("R{} #{} {}: {} ({})", request.robot_id, request.request_id,
+    const std::string why = policy.explain_last();
+    spdlog::info("R{} #{} {}: {} ({}{}{})", request.robot_id, request.request_id,
                  core::to_string(request.point), station::describe(*reply, request.point),
-                 policy.name());
+                 policy.name(), why.empty() ? "" : ": ", why);
   };
 
   if (!policy.wants_truth()) {

@@ -60,8 +60,21 @@ int main(int argc, char** argv) {
                  "headless: how long the oracle waits for the world truth")
       ->check(CLI::Range(0L, 60000L))
       ->capture_default_str();
-  app.add_option("--rollouts", oracle.rollouts, "oracle: simulations per candidate action")
+  app.add_option("--rollouts", oracle.rollouts,
+                 "oracle: screening simulations per candidate choice")
       ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  app.add_option("--validation-rollouts", oracle.validation_rollouts,
+                 "oracle: fresh simulations that confirm a revision against the robot's choice")
+      ->check(CLI::Range(2, 10000))
+      ->capture_default_str();
+  app.add_option("--min-gain-s", oracle.min_gain_s,
+                 "oracle: revise only for a confirmed expected gain of this many seconds")
+      ->check(CLI::Range(0.0, 600.0))
+      ->capture_default_str();
+  app.add_option("--max-revisions", oracle.max_revisions,
+                 "oracle: the session's budget of revisions, then approve (0: no limit)")
+      ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   app.add_option("--seed", oracle.seed, "oracle: seed of its simulations")->capture_default_str();
   app.add_option("--log-level", log_level, util::kLogLevelHelp)->capture_default_str();

@@ -8,6 +8,9 @@ Result<std::unique_ptr<station::Policy>> make_oracle(const core::DecisionConfig&
                                                      const OracleOptions& options) {
   station::OracleConfig oracle;
   oracle.rollouts = options.rollouts;
+  oracle.validation_rollouts = options.validation_rollouts;
+  oracle.min_gain_s = options.min_gain_s;
+  oracle.max_revisions = options.max_revisions;
   oracle.seed = options.seed;
   oracle.evaluator.decision = config;
   try {

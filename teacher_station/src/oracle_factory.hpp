@@ -10,8 +10,12 @@
 
 namespace cdemo::station_app {
 
+// The oracle teacher's command-line knobs (station::OracleConfig has the meaning).
 struct OracleOptions {
-  int rollouts = 8;
+  int rollouts = 40;
+  int validation_rollouts = 160;
+  double min_gain_s = 10.0;
+  int max_revisions = 0;
   std::uint64_t seed = 1;
 };
 

@@ -74,7 +74,8 @@ std::string fixed3(double value) {
 }  // namespace
 
 Decision CorrectiveDecider::decide(DecisionPoint point, const ObservedState& state,
-                                   const CorrectionLookup* corrections) const {
+                                   const CorrectionLookup* corrections,
+                                   const std::vector<std::uint64_t>* withheld) const {
   Decision decision;
   decision.point = point;
   if (point == DecisionPoint::kAction) {
@@ -98,6 +99,13 @@ Decision CorrectiveDecider::decide(DecisionPoint point, const ObservedState& sta
                       "; hand-coded choice";
     return decision;
   }
+  if (withheld != nullptr &&
+      std::find(withheld->begin(), withheld->end(), match.correction_id) != withheld->end()) {
+    decision.reason = "correction " + std::to_string(match.correction_id) + " has similarity " +
+                      fixed3(match.similarity) +
+                      " but its kick fouled earlier in this trial (foul memory); hand-coded choice";
+    return decision;
+  }
   Choice replay = match.choice;
   if (point == DecisionPoint::kDribbleDirection) {
     replay.action = Action::kDribble;
@@ -114,6 +122,27 @@ Decision CorrectiveDecider::decide(DecisionPoint point, const ObservedState& sta
                     fixed3(match.similarity) + " > tau " + fixed3(tau) + "; replaced " +
                     describe(point, decision.hand_coded) + " with " + describe(point, replay);
   return decision;
+}
+
+void TrialMemory::begin_trial() {
+  cycle_.clear();
+  withheld_.clear();
+}
+
+void TrialMemory::note(const Decision& decision) {
+  if (decision.point == DecisionPoint::kAction) cycle_.clear();
+  if (decision.source == DecisionSource::kCorrection && decision.best_match) {
+    cycle_.push_back(decision.best_match->correction_id);
+  }
+}
+
+void TrialMemory::on_foul() {
+  for (auto id : cycle_) {
+    if (std::find(withheld_.begin(), withheld_.end(), id) == withheld_.end()) {
+      withheld_.push_back(id);
+    }
+  }
+  cycle_.clear();
 }
 
 }  // namespace cdemo::core

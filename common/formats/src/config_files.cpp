@@ -44,7 +44,8 @@ Result<core::DecisionConfig> from_node(const YAML::Node& root) {
                                     "exponent",
                                     "goal_slot_counting",
                                     "goal_slot_rule",
-                                    "slot_replay"};
+                                    "slot_replay",
+                                    "foul_memory"};
   for (const auto& item : root) {
     const auto key = item.first.as<std::string>();
     if (known.count(key) == 0) return Error{key + ": unknown key"};
@@ -87,6 +88,10 @@ Result<core::DecisionConfig> from_node(const YAML::Node& root) {
            {"middle_flagged", core::GoalSlotRule::kMiddleFlagged}});
       if (!e) return e.error();
       config.goal_slot_rule = e.value();
+    } else if (key == "foul_memory") {
+      auto flag = scalar<bool>(v, key, "true or false");
+      if (!flag) return flag.error();
+      config.reuse.foul_memory = flag.value();
     } else if (key == "slot_replay") {
       auto e = choice<core::SlotReplay>(v, key,
                                         {{"absolute", core::SlotReplay::kAbsolute},
@@ -150,6 +155,7 @@ std::string decision_config_to_yaml(const core::DecisionConfig& c) {
                                                                       : "middle_flagged");
   out << YAML::Key << "slot_replay" << YAML::Value
       << (c.slot_replay == core::SlotReplay::kAbsolute ? "absolute" : "goal_relative");
+  out << YAML::Key << "foul_memory" << YAML::Value << c.reuse.foul_memory;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

@@ -83,4 +83,40 @@ void play_hand_coded_taking_clear_shots(Simulator& sim, const core::HandCodedSel
   }
 }
 
+CycleResult decide_corrected_and_kick(Simulator& sim, const core::CorrectiveDecider& decider,
+                                      const core::CorrectionLookup* corrections,
+                                      core::TrialMemory* memory, double ray_step) {
+  CycleResult result;
+  const WorldState& world = sim.world();
+  const core::ObservedState state =
+      observe_truth(world, decider.config(), world.attacker, ray_step);
+  const auto* withheld = memory != nullptr ? &memory->withheld() : nullptr;
+  const core::Decision action =
+      decider.decide(core::DecisionPoint::kAction, state, corrections, withheld);
+  if (memory != nullptr) memory->note(action);
+  result.action = action.final_choice.action;
+  const int fouls_before = sim.fouls();
+  if (result.action == core::Action::kShoot) {
+    result.kick = shoot(sim);
+  } else {
+    const core::Decision direction =
+        decider.decide(core::DecisionPoint::kDribbleDirection, state, corrections, withheld);
+    if (memory != nullptr) memory->note(direction);
+    result.slot = direction.final_choice.slot;
+    result.kick = dribble(sim, decider.selectors().fan(), result.slot);
+  }
+  if (memory != nullptr && sim.fouls() > fouls_before) memory->on_foul();
+  return result;
+}
+
+void play_corrected(Simulator& sim, const core::CorrectiveDecider& decider,
+                    const core::CorrectionLookup* corrections, double ray_step,
+                    core::TrialMemory memory, int max_cycles) {
+  core::TrialMemory* remember = decider.config().reuse.foul_memory ? &memory : nullptr;
+  for (int cycle = 0; cycle < max_cycles && !sim.finished(); ++cycle) {
+    if (!prepare_decision(sim)) break;
+    (void)decide_corrected_and_kick(sim, decider, corrections, remember, ray_step);
+  }
+}
+
 }  // namespace cdemo::sim

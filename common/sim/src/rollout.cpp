@@ -1,5 +1,6 @@
 #include "cdemo/sim/rollout.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -48,7 +49,9 @@ void EvaluatorConfig::validate() const {
 }
 
 ActionEvaluator::ActionEvaluator(EvaluatorConfig config)
-    : config_(validated(std::move(config))), selectors_(config_.decision) {}
+    : config_(validated(std::move(config))),
+      selectors_(config_.decision),
+      decider_(config_.decision) {}
 
 Evaluation ActionEvaluator::evaluate(const WorldState& truth, core::DecisionPoint point,
                                      core::Choice first, std::uint64_t seed) const {
@@ -59,6 +62,56 @@ Evaluation ActionEvaluator::evaluate(const WorldState& truth, core::DecisionPoin
 
 Evaluation ActionEvaluator::evaluate(const WorldState& truth, core::DecisionPoint point,
                                      core::Choice first, std::uint64_t seed, int rollouts) const {
+  return evaluate(truth, point, first, seed, rollouts, RolloutSetting{});
+}
+
+void ActionEvaluator::play_first(Simulator& sim, core::DecisionPoint point, core::Choice first,
+                                 const RolloutSetting& setting) const {
+  if (point == core::DecisionPoint::kDribbleDirection) {
+    (void)dribble(sim, selectors_.fan(), first.slot);
+  } else if (first.action == core::Action::kShoot) {
+    (void)shoot(sim);
+  } else {
+    // Dribble: the direction the robot would pick here (Algorithm 2, or a stored
+    // direction correction when the continuation is the corrected policy).
+    const core::ObservedState state =
+        observe_truth(sim.world(), config_.decision, sim.world().attacker, config_.ray_step);
+    const bool corrected = config_.continuation == Continuation::kCorrected;
+    const auto decision = decider_.decide(core::DecisionPoint::kDribbleDirection, state,
+                                          corrected ? setting.corrections : nullptr);
+    (void)dribble(sim, selectors_.fan(), decision.final_choice.slot);
+  }
+}
+
+void ActionEvaluator::play_continuation(Simulator& sim, int fouls_before_first,
+                                        const RolloutSetting& setting) const {
+  switch (config_.continuation) {
+    case Continuation::kTakingClearShots:
+      play_hand_coded_taking_clear_shots(sim, selectors_, config_.ray_step);
+      return;
+    case Continuation::kHandCoded:
+      play_hand_coded(sim, selectors_, config_.ray_step);
+      return;
+    case Continuation::kCorrected: {
+      core::TrialMemory memory;
+      if (setting.first_correction_id && sim.fouls() > fouls_before_first) {
+        // The evaluated correction's own kick fouled: foul memory withholds it.
+        core::Decision used;
+        used.point = core::DecisionPoint::kAction;
+        used.source = core::DecisionSource::kCorrection;
+        used.best_match = core::Match{*setting.first_correction_id, 1.0, {}, -1};
+        memory.note(used);
+        memory.on_foul();
+      }
+      play_corrected(sim, decider_, setting.corrections, config_.ray_step, memory);
+      return;
+    }
+  }
+}
+
+Evaluation ActionEvaluator::evaluate(const WorldState& truth, core::DecisionPoint point,
+                                     core::Choice first, std::uint64_t seed, int rollouts,
+                                     const RolloutSetting& setting) const {
   if (rollouts < 1) throw std::invalid_argument("evaluate: rollouts must be >= 1");
   if (point == core::DecisionPoint::kDribbleDirection &&
       (first.slot < 0 || first.slot >= selectors_.fan().count())) {
@@ -66,43 +119,38 @@ Evaluation ActionEvaluator::evaluate(const WorldState& truth, core::DecisionPoin
                                 " is outside the fan of " +
                                 std::to_string(selectors_.fan().count()) + " slots");
   }
+  const bool to_limit = setting.time_limit_s > 0.0;
+  const double limit = to_limit ? std::max(setting.time_limit_s, truth.time_s + 1e-3)
+                                : truth.time_s + config_.horizon_s;
   Evaluation result;
   result.choice = first;
   result.n = rollouts;
+  result.costs.reserve(static_cast<std::size_t>(rollouts));
   int goals = 0;
+  int fouls = 0;
   double cost_sum = 0.0;
   double goal_time_sum = 0.0;
   for (int r = 0; r < rollouts; ++r) {
-    Simulator sim(truth, config_.sim, trial_seed(seed, static_cast<std::uint32_t>(r)),
-                  truth.time_s + config_.horizon_s);
-    if (point == core::DecisionPoint::kDribbleDirection) {
-      (void)dribble(sim, selectors_.fan(), first.slot);
-    } else if (first.action == core::Action::kShoot) {
-      (void)shoot(sim);
-    } else {
-      // Dribble: the direction the hand-coded Algorithm 2 would pick here.
-      const core::ObservedState state =
-          observe_truth(sim.world(), config_.decision, sim.world().attacker, config_.ray_step);
-      (void)dribble(sim, selectors_.fan(), selectors_.select_dribble_slot(state));
-    }
-    if (config_.continuation == Continuation::kTakingClearShots) {
-      play_hand_coded_taking_clear_shots(sim, selectors_, config_.ray_step);
-    } else {
-      play_hand_coded(sim, selectors_, config_.ray_step);
-    }
-    cost_sum += config_.foul_penalty_s * sim.fouls();
+    Simulator sim(truth, config_.sim, trial_seed(seed, static_cast<std::uint32_t>(r)), limit);
+    play_first(sim, point, first, setting);
+    play_continuation(sim, 0, setting);
+    double cost = config_.foul_penalty_s * sim.fouls();
+    fouls += sim.fouls();
     if (sim.outcome() == Outcome::kGoal) {
       const double elapsed = sim.world().time_s - truth.time_s;
       ++goals;
-      cost_sum += elapsed;
+      cost += elapsed;
       goal_time_sum += elapsed;
     } else {
-      cost_sum += failure_cost_s();
+      cost += to_limit ? limit - truth.time_s : failure_cost_s();
     }
+    cost_sum += cost;
+    result.costs.push_back(cost);
   }
   result.mean_cost_s = cost_sum / rollouts;
   result.success_rate = static_cast<double>(goals) / rollouts;
   result.mean_goal_time_s = goals > 0 ? goal_time_sum / goals : 0.0;
+  result.fouls_per_rollout = static_cast<double>(fouls) / rollouts;
   return result;
 }
 

@@ -48,6 +48,7 @@ class TruthPublishingDecisionMaker : public behavior::DecisionMaker {
     return inner_.decide(context);
   }
   void on_trial_end(std::uint32_t trial) override { inner_.on_trial_end(trial); }
+  void on_foul(std::uint32_t trial) override { inner_.on_foul(trial); }
 
  private:
   behavior::DecisionMaker& inner_;

@@ -5,28 +5,48 @@
 #include <limits>
 
 #include "cdemo/core/decision_config.hpp"
+#include "cdemo/sim/ground_truth.hpp"
+#include "cdemo/util/statistics.hpp"
 
 namespace cdemo::station {
+namespace {
+
+OracleConfig prepared(OracleConfig config) {
+  config.evaluator.action_rollouts = config.rollouts;
+  config.evaluator.direction_rollouts = config.rollouts;
+  config.validate();
+  return config;
+}
+
+std::string fixed1(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.1f", value);
+  return buffer;
+}
+
+}  // namespace
 
 void OracleConfig::validate() const {
-  if (rollouts < 1 || rollouts > 10000)
+  if (rollouts < 1 || rollouts > 10000) {
     throw core::ConfigError("rollouts", "must be in [1, 10000]");
+  }
+  if (validation_rollouts < 2 || validation_rollouts > 10000) {
+    throw core::ConfigError("validation_rollouts", "must be in [2, 10000]");
+  }
   if (!std::isfinite(min_gain_s) || min_gain_s < 0.0) {
     throw core::ConfigError("min_gain_s", "must be non-negative seconds");
   }
-  if (!std::isfinite(consistency_similarity) || consistency_similarity < 0.0 ||
-      consistency_similarity > 1.0) {
-    throw core::ConfigError("consistency_similarity", "must be in [0, 1]");
+  if (!(confidence > 0.5 && confidence < 1.0)) {
+    throw core::ConfigError("confidence", "must be in (0.5, 1)");
   }
+  if (max_revisions < 0) throw core::ConfigError("max_revisions", "must not be negative");
   evaluator.validate();
 }
 
-OraclePolicy::OraclePolicy(OracleConfig config) : config_(std::move(config)) {
-  config_.evaluator.action_rollouts = config_.rollouts;
-  config_.evaluator.direction_rollouts = config_.rollouts;
-  config_.validate();
-  evaluator_ = std::make_unique<sim::ActionEvaluator>(config_.evaluator);
-}
+OraclePolicy::OraclePolicy(OracleConfig config)
+    : config_(prepared(std::move(config))),
+      evaluator_(std::make_unique<sim::ActionEvaluator>(config_.evaluator)),
+      model_(config_.evaluator.decision) {}
 
 sim::WorldState world_from_truth(const TruthView& truth) {
   sim::WorldState world;
@@ -44,49 +64,152 @@ sim::WorldState world_from_truth(const TruthView& truth) {
   return world;
 }
 
-std::optional<Answer> OraclePolicy::answer(const RequestView& request, const TruthView* truth) {
-  Answer approve{request.robot_id, request.request_id, false, {}};
-  if (truth == nullptr) return approve;
-  std::vector<core::Choice> candidates{request.proposal};
-  if (request.point == core::DecisionPoint::kAction) {
-    candidates.push_back(core::Choice{request.proposal.action == core::Action::kShoot
-                                          ? core::Action::kDribble
-                                          : core::Action::kShoot,
-                                      -1});
-  } else {
-    for (int slot : request.offered_slots) {
-      if (slot != request.proposal.slot) candidates.push_back({core::Action::kDribble, slot});
-    }
-  }
-  // Earlier advice for (nearly) this state, if any, is a candidate too.
-  std::optional<core::Choice> earlier;
-  if (request.match && request.match->similarity > config_.consistency_similarity) {
+PairedGain paired_gain(const std::vector<double>& a, const std::vector<double>& b,
+                       double confidence) {
+  PairedGain out;
+  const std::size_t n = std::min(a.size(), b.size());
+  if (n == 0) return out;
+  std::vector<double> differences(n);
+  for (std::size_t i = 0; i < n; ++i) differences[i] = a[i] - b[i];
+  const auto stats = util::mean_and_std(differences);
+  out.mean = out.lower = stats.mean;
+  if (n < 2) return out;
+  out.lower = stats.mean - util::student_t_quantile(confidence, static_cast<double>(n - 1)) *
+                               stats.std / std::sqrt(static_cast<double>(n));
+  return out;
+}
+
+core::Choice OraclePolicy::robot_choice(const RequestView& request) const {
+  // What the robot does without the teacher: its best stored correction above tau,
+  // else its hand-coded choice (the proposal, when that match is below tau).
+  if (request.match && request.match->similarity > config_.evaluator.decision.tau) {
     core::Choice c = request.match->choice;
     if (request.point == core::DecisionPoint::kAction) c.slot = -1;
-    earlier = c;
-    if (std::find(candidates.begin(), candidates.end(), c) == candidates.end()) {
-      candidates.push_back(c);
+    if (request.point == core::DecisionPoint::kDribbleDirection) c.action = core::Action::kDribble;
+    if (request.point == core::DecisionPoint::kAction || request.offers(c.slot)) return c;
+  }
+  return request.proposal;
+}
+
+std::vector<core::Choice> OraclePolicy::candidates(const RequestView& request) const {
+  std::vector<core::Choice> out;
+  for (const auto& c : evaluator_->all_candidates(request.point)) {
+    if (request.point == core::DecisionPoint::kAction || request.offers(c.slot)) {
+      out.push_back(c);
     }
   }
-  // Same seed for every candidate (common random numbers), different per decision. It
-  // comes from the trial's seed and simulated time, not the request id (which holds a
-  // per-process nonce), so that a rerun with the same seeds gets the same advice.
-  const auto time_ms = static_cast<std::uint64_t>(std::llround(truth->elapsed_s * 1000.0));
-  const std::uint64_t seed = config_.seed ^ (truth->seed * 0x9E3779B97F4A7C15ULL) ^
+  return out;
+}
+
+core::CorrectionDatabase OraclePolicy::with_correction(const core::ObservedState& state,
+                                                       core::DecisionPoint point,
+                                                       const core::Choice& choice) const {
+  core::CorrectionDatabase copy = model_;
+  core::Correction correction;
+  correction.id = next_model_id_;
+  correction.point = point;
+  correction.state = state;
+  correction.choice = choice;
+  (void)copy.apply(correction);
+  return copy;
+}
+
+void OraclePolicy::remember(const core::ObservedState& true_state, core::DecisionPoint point,
+                            const core::Choice& choice) {
+  core::Correction correction;
+  correction.id = next_model_id_++;
+  correction.point = point;
+  correction.state = true_state;
+  correction.choice = choice;
+  (void)model_.apply(correction);
+}
+
+OracleVerdict OraclePolicy::judge(const RequestView& request, const TruthView& truth,
+                                  const core::ObservedState& true_state) {
+  OracleVerdict verdict;
+  verdict.robot_choice = robot_choice(request);
+  const sim::WorldState world = world_from_truth(truth);
+  // Same seeds for every candidate (common random numbers), different per decision.
+  // They come from the trial's seed and simulated time, not the request id (which
+  // holds a per-process nonce), so that a rerun with the same seeds gets the same advice.
+  const auto time_ms = static_cast<std::uint64_t>(std::llround(truth.elapsed_s * 1000.0));
+  const std::uint64_t seed = config_.seed ^ (truth.seed * 0x9E3779B97F4A7C15ULL) ^
                              (time_ms << 1U) ^ static_cast<std::uint64_t>(request.point);
-  const auto best =
-      evaluator_->best_choice(world_from_truth(*truth), request.point, candidates, seed);
-  auto cost_of = [&](const core::Choice& c) {
-    for (const auto& e : best.evaluations) {
-      if (e.choice == c) return e.mean_cost_s;
+  auto setting_for = [&](const core::Choice& c, core::CorrectionDatabase& storage) {
+    sim::RolloutSetting setting;
+    setting.time_limit_s = truth.time_limit_s;
+    if (c == verdict.robot_choice) {
+      setting.corrections = &model_;
+    } else {
+      storage = with_correction(true_state, request.point, c);
+      setting.corrections = &storage;
+      setting.first_correction_id = next_model_id_;
     }
-    return std::numeric_limits<double>::infinity();
+    return setting;
   };
-  // The default answer: the earlier advice if there is one, else the robot's proposal.
-  const core::Choice baseline = earlier.value_or(request.proposal);
-  core::Choice chosen = baseline;
-  if (cost_of(best.choice) < cost_of(baseline) - config_.min_gain_s) chosen = best.choice;
-  if (chosen == request.proposal) return approve;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (const auto& c : candidates(request)) {
+    core::CorrectionDatabase storage(config_.evaluator.decision);
+    const auto e = evaluator_->evaluate(world, request.point, c, seed, config_.rollouts,
+                                        setting_for(c, storage));
+    if (e.mean_cost_s < best_cost) {
+      best_cost = e.mean_cost_s;
+      verdict.best = c;
+    }
+  }
+  if (verdict.best == verdict.robot_choice) {
+    verdict.reason = "the robot's own choice is the best candidate";
+    return verdict;
+  }
+  // Validation on fresh seeds: is the screened winner really better than what the
+  // robot does anyway?
+  const std::uint64_t fresh = seed ^ 0xD1B54A32D192ED03ULL;
+  core::CorrectionDatabase best_storage(config_.evaluator.decision);
+  core::CorrectionDatabase own_storage(config_.evaluator.decision);
+  const auto best = evaluator_->evaluate(world, request.point, verdict.best, fresh,
+                                         config_.validation_rollouts,
+                                         setting_for(verdict.best, best_storage));
+  const auto own = evaluator_->evaluate(world, request.point, verdict.robot_choice, fresh,
+                                        config_.validation_rollouts,
+                                        setting_for(verdict.robot_choice, own_storage));
+  const auto gain = paired_gain(own.costs, best.costs, config_.confidence);
+  verdict.gain_s = gain.mean;
+  verdict.gain_low_s = gain.lower;
+  verdict.revised = gain.mean >= config_.min_gain_s && gain.lower > 0.0;
+  verdict.reason = core::describe(request.point, verdict.best) + " saves " + fixed1(gain.mean) +
+                   " s (lower bound " + fixed1(gain.lower) + " s) over " +
+                   core::describe(request.point, verdict.robot_choice) +
+                   (verdict.revised ? "" : ": not a clear mistake");
+  return verdict;
+}
+
+std::optional<Answer> OraclePolicy::answer(const RequestView& request, const TruthView* truth) {
+  Answer approve{request.robot_id, request.request_id, false, {}};
+  last_ = OracleVerdict{};
+  if (truth == nullptr) {
+    last_.reason = "no world truth";
+    return approve;
+  }
+  const sim::WorldState world = world_from_truth(*truth);
+  const core::ObservedState true_state = sim::observe_truth(
+      world, config_.evaluator.decision, world.attacker, config_.evaluator.ray_step);
+  if (config_.max_revisions > 0 && revisions_ >= config_.max_revisions) {
+    last_.robot_choice = robot_choice(request);
+    last_.reason = "the session's budget of revisions is spent";
+    return approve;
+  }
+  last_ = judge(request, *truth, true_state);
+  // Unless a revision is validated the robot's own choice stands. In a demo session
+  // that proposes the hand-coded choice, a stored correction may overrule the
+  // proposal on its own; repeating it keeps the demonstration on the states the
+  // corrected robot will meet.
+  // A validated revision is sent even when it equals the proposal: then it overrules
+  // a stored correction that would misfire here (a demo robot proposes its hand-coded
+  // choice), and only a stored correction does that.
+  const core::Choice chosen = last_.revised ? last_.best : last_.robot_choice;
+  if (!last_.revised && chosen == request.proposal) return approve;
+  ++revisions_;
+  remember(true_state, request.point, chosen);
   return Answer{request.robot_id, request.request_id, true, chosen};
 }
 

@@ -34,6 +34,15 @@ class ConfigError : public std::invalid_argument {
   std::string key_;
 };
 
+// Options beyond the paper's reuse rule (docs/algorithms.md, "Beyond the paper"). The
+// defaults are the paper's rule, so a default DecisionConfig reuses as Section IV-B.
+struct ReuseRule {
+  // Within one trial, a correction whose kick fouled (the referee put the ball back)
+  // is not reused again: after a foul the ball goes back to where the same state, and
+  // so the same correction, would recur.
+  bool foul_memory = false;
+};
+
 // Parameters of the decision core, with the paper's defaults.
 struct DecisionConfig {
   double gamma = 0.5;        // Algorithm 1: fraction of goal distance that must be free
@@ -46,6 +55,7 @@ struct DecisionConfig {
   GoalSlotCounting goal_slot_counting = GoalSlotCounting::kTwice;
   GoalSlotRule goal_slot_rule = GoalSlotRule::kContainsGoalCentre;
   SlotReplay slot_replay = SlotReplay::kAbsolute;
+  ReuseRule reuse;
 
   // Throws ConfigError naming the first invalid key.
   void validate() const;

@@ -2,6 +2,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cdemo/core/correction_index.hpp"
 #include "cdemo/core/selectors.hpp"
@@ -59,14 +60,34 @@ class CorrectiveDecider {
   explicit CorrectiveDecider(const DecisionConfig& config);
 
   // `corrections` may be null (hand-coded only). The state must be validated.
+  // `withheld` (may be null) lists corrections not to reuse now (TrialMemory): when
+  // the best match is one of them the hand-coded choice stands.
   [[nodiscard]] Decision decide(DecisionPoint point, const ObservedState& state,
-                                const CorrectionLookup* corrections) const;
+                                const CorrectionLookup* corrections,
+                                const std::vector<std::uint64_t>* withheld = nullptr) const;
 
   [[nodiscard]] const HandCodedSelectors& selectors() const { return selectors_; }
   [[nodiscard]] const DecisionConfig& config() const { return selectors_.config(); }
 
  private:
   HandCodedSelectors selectors_;
+};
+
+// ReuseRule::foul_memory within one trial: which corrections carried out the current
+// kick cycle (the action decision and its dribble direction), and which of them have
+// fouled since the trial began.
+class TrialMemory {
+ public:
+  void begin_trial();
+  // Every decision of the trial, in order; an action decision starts a new cycle.
+  void note(const Decision& decision);
+  // The kick of the current cycle fouled: withhold the corrections it used.
+  void on_foul();
+  [[nodiscard]] const std::vector<std::uint64_t>& withheld() const { return withheld_; }
+
+ private:
+  std::vector<std::uint64_t> cycle_;
+  std::vector<std::uint64_t> withheld_;
 };
 
 }  // namespace cdemo::core

@@ -3,6 +3,7 @@
 #include <functional>
 
 #include "cdemo/core/free_space.hpp"
+#include "cdemo/core/reuse.hpp"
 #include "cdemo/core/selectors.hpp"
 #include "cdemo/core/types.hpp"
 #include "cdemo/sim/simulator.hpp"
@@ -50,5 +51,20 @@ void play_hand_coded(Simulator& sim, const core::HandCodedSelectors& selectors, 
 // a teacher who already corrects its missed shots would leave it.
 void play_hand_coded_taking_clear_shots(Simulator& sim, const core::HandCodedSelectors& selectors,
                                         double ray_step, int max_cycles = 200);
+
+// The policy an HA+CD robot follows: Algorithms 1 and 2 on the ground-truth free
+// space, replaced by the most similar correction of `corrections` above tau (the
+// decider's reuse rule, foul memory included when its config asks for it). With null
+// corrections it is play_hand_coded.
+// `memory` carries what the trial so far has taught foul memory (e.g. that the kick
+// just evaluated fouled); it is used only when the decider's config asks for it.
+void play_corrected(Simulator& sim, const core::CorrectiveDecider& decider,
+                    const core::CorrectionLookup* corrections, double ray_step,
+                    core::TrialMemory memory = {}, int max_cycles = 200);
+
+// One decision of that policy and its kick; `memory` (may be null) carries foul memory.
+CycleResult decide_corrected_and_kick(Simulator& sim, const core::CorrectiveDecider& decider,
+                                      const core::CorrectionLookup* corrections,
+                                      core::TrialMemory* memory, double ray_step);
 
 }  // namespace cdemo::sim

@@ -1,13 +1,16 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "cdemo/core/decision_config.hpp"
+#include "cdemo/core/reuse.hpp"
 #include "cdemo/core/selectors.hpp"
 #include "cdemo/core/types.hpp"
 #include "cdemo/sim/ground_truth.hpp"
 #include "cdemo/sim/sim_config.hpp"
+#include "cdemo/sim/simulator.hpp"
 #include "cdemo/sim/world_state.hpp"
 
 namespace cdemo::sim {
@@ -16,6 +19,24 @@ namespace cdemo::sim {
 enum class Continuation {
   kHandCoded,         // Algorithms 1 and 2 only: a one-step lookahead
   kTakingClearShots,  // hand-coded, but shooting whenever a direct shot is possible
+  // What an HA+CD robot does: the reuse rule over RolloutSetting::corrections (the
+  // database as it would be after this decision's correction), so that a teacher
+  // judges a correction by what the robot will do with it afterwards.
+  kCorrected,
+};
+
+// What the rollouts of one decision know beyond the world at the decision.
+struct RolloutSetting {
+  // The trial's time limit in simulated seconds since its start. When > 0 a rollout
+  // ends there and a failure costs the time left until it (the experiment's "time to
+  // goal, failures counted at the limit"); failure_penalty_s is then not added.
+  // 0: rollouts end after horizon_s and a failure costs failure_cost_s().
+  double time_limit_s = 0.0;
+  // Continuation::kCorrected: the corrections the robot would reuse (null: none).
+  const core::CorrectionLookup* corrections = nullptr;
+  // The id the evaluated first choice has in `corrections` when it is a correction,
+  // so that foul memory withholds it after its own kick fouls.
+  std::optional<std::uint64_t> first_correction_id;
 };
 
 struct EvaluatorConfig {
@@ -44,7 +65,9 @@ struct Evaluation {
   double mean_cost_s = 0.0;  // mean time to a goal, failures counted as failure_cost_s()
   double success_rate = 0.0;
   double mean_goal_time_s = 0.0;  // over successful rollouts only (0 if none)
+  double fouls_per_rollout = 0.0;
   int n = 0;
+  std::vector<double> costs;  // per rollout, in seed order (for paired comparisons)
 };
 
 struct BestChoice {
@@ -65,6 +88,9 @@ class ActionEvaluator {
                                     core::Choice first, std::uint64_t seed) const;
   [[nodiscard]] Evaluation evaluate(const WorldState& truth, core::DecisionPoint point,
                                     core::Choice first, std::uint64_t seed, int rollouts) const;
+  [[nodiscard]] Evaluation evaluate(const WorldState& truth, core::DecisionPoint point,
+                                    core::Choice first, std::uint64_t seed, int rollouts,
+                                    const RolloutSetting& setting) const;
   // The candidate with the least mean cost (ties: the first listed). Throws
   // std::invalid_argument for an empty list.
   [[nodiscard]] BestChoice best_choice(const WorldState& truth, core::DecisionPoint point,
@@ -79,8 +105,14 @@ class ActionEvaluator {
   [[nodiscard]] const EvaluatorConfig& config() const { return config_; }
 
  private:
+  void play_first(Simulator& sim, core::DecisionPoint point, core::Choice first,
+                  const RolloutSetting& setting) const;
+  void play_continuation(Simulator& sim, int fouls_before_first,
+                         const RolloutSetting& setting) const;
+
   EvaluatorConfig config_;
   core::HandCodedSelectors selectors_;
+  core::CorrectiveDecider decider_;
 };
 
 }  // namespace cdemo::sim

@@ -3,33 +3,69 @@
 #include <cstdint>
 #include <memory>
 
+#include "cdemo/core/reuse.hpp"
 #include "cdemo/sim/rollout.hpp"
 #include "cdemo/sim/world_state.hpp"
 #include "cdemo/station/policy.hpp"
 
 namespace cdemo::station {
 
+// The evaluator as the oracle uses it: rollouts continue with the robot's corrected
+// policy, and costs are the experiment's (RolloutSetting::time_limit_s).
+[[nodiscard]] inline sim::EvaluatorConfig oracle_evaluator_defaults() {
+  sim::EvaluatorConfig config;
+  config.continuation = sim::Continuation::kCorrected;
+  return config;
+}
+
 struct OracleConfig {
-  int rollouts = 8;        // simulations per candidate
-  std::uint64_t seed = 1;  // of the simulations; mixed with the request's identity
-  // A teacher corrects clear mistakes only: revise when the best alternative is
-  // expected to save at least this many seconds over the robot's proposal.
-  double min_gain_s = 15.0;
-  // And keeps to its earlier advice: a stored correction that matches above
-  // `consistency_similarity` is preferred unless another choice beats it by min_gain_s.
-  double consistency_similarity = 0.9;
-  sim::EvaluatorConfig evaluator;
+  // Screening: simulations per candidate to find the most promising one.
+  int rollouts = 40;
+  // Validation: fresh simulations of the most promising candidate against what the
+  // robot would do anyway, so that the best of many noisy estimates (the winner's
+  // curse) does not pass for a real gain.
+  int validation_rollouts = 160;
+  std::uint64_t seed = 1;  // of the simulations; mixed with the trial seed and time
+  // A teacher corrects clear mistakes only: revise when the validated mean gain over
+  // the robot's own choice is at least this many seconds ...
+  double min_gain_s = 10.0;
+  // ... and its one-sided lower confidence bound at this level is above zero.
+  double confidence = 0.95;
+  // The session's budget of revisions; once spent the teacher approves (0: none).
+  int max_revisions = 0;
+  // The evaluator's continuation is the robot's corrected policy (kCorrected) unless
+  // set otherwise; its decision config is the robots' (reuse rule included).
+  sim::EvaluatorConfig evaluator = oracle_evaluator_defaults();
 
   // Throws core::ConfigError naming the first invalid key.
   void validate() const;
 };
 
-// Stands in for the paper's human expert in simulated experiments: from the
-// simulator's ground truth (WorldTruth, as from a motion-capture system, never from
-// the robot's process) it simulates each possible first choice a number of times
-// and picks the one with the least expected time to a goal (fouls charged extra). Like
-// a person it corrects only clear mistakes (min_gain_s) and repeats its earlier advice
-// in a state it has corrected before. Without the truth it approves.
+// Why the oracle answered as it did, for logs and tests.
+struct OracleVerdict {
+  core::Choice robot_choice;  // what the robot would do autonomously here
+  core::Choice best;          // the screened best candidate
+  double gain_s = 0.0;        // validated mean gain of `best` over robot_choice
+  double gain_low_s = 0.0;    // its lower confidence bound
+  bool revised = false;
+  std::string reason;
+};
+
+// Stands in for the paper's human expert in simulated experiments, as an expert would
+// teach (docs/algorithms.md, "The oracle teacher"):
+//  * it sees the true situation only through the simulator's WorldTruth (as from a
+//    motion-capture system), never through the robot's process;
+//  * it judges each possible choice by simulating it and then the rest of the trial
+//    as the robot will actually play it: the reuse rule over every correction given so
+//    far plus the one this answer would add (so a correction that would misfire later
+//    in the trial, e.g. after a foul puts the ball back, is judged with that cost);
+//  * the cost is the experiment's own: time to goal, a failure counted at the trial's
+//    time limit, and a penalty per foul;
+//  * it corrects sparingly: only when a fresh, paired validation shows a gain of at
+//    least min_gain_s with confidence, and within max_revisions;
+//  * it is consistent: the robot's own choice includes its stored corrections, so an
+//    earlier correction is overturned only by a validated gain.
+// Without the truth it approves.
 class OraclePolicy : public Policy {
  public:
   explicit OraclePolicy(OracleConfig config);
@@ -37,13 +73,42 @@ class OraclePolicy : public Policy {
                                              const TruthView* truth) override;
   [[nodiscard]] bool wants_truth() const override { return true; }
   [[nodiscard]] std::string name() const override { return "oracle"; }
+  [[nodiscard]] std::string explain_last() const override { return last_.reason; }
+
+  [[nodiscard]] const OracleVerdict& last_verdict() const { return last_; }
+  [[nodiscard]] int revisions() const { return revisions_; }
+  // The oracle's model of the robots' database: its own corrections, each with the
+  // true free space where it was given.
+  [[nodiscard]] const core::CorrectionDatabase& model() const { return model_; }
 
  private:
+  [[nodiscard]] core::Choice robot_choice(const RequestView& request) const;
+  [[nodiscard]] std::vector<core::Choice> candidates(const RequestView& request) const;
+  [[nodiscard]] core::CorrectionDatabase with_correction(const core::ObservedState& state,
+                                                         core::DecisionPoint point,
+                                                         const core::Choice& choice) const;
+  [[nodiscard]] OracleVerdict judge(const RequestView& request, const TruthView& truth,
+                                    const core::ObservedState& true_state);
+  void remember(const core::ObservedState& true_state, core::DecisionPoint point,
+                const core::Choice& choice);
+
   OracleConfig config_;
   std::unique_ptr<sim::ActionEvaluator> evaluator_;
+  core::CorrectionDatabase model_;
+  std::uint64_t next_model_id_ = 1;
+  int revisions_ = 0;
+  OracleVerdict last_;
 };
 
 // The simulator's world rebuilt from a WorldTruth (default field and bodies).
 [[nodiscard]] sim::WorldState world_from_truth(const TruthView& truth);
+
+// Mean and one-sided lower confidence bound (Student t) of paired differences a - b.
+struct PairedGain {
+  double mean = 0.0;
+  double lower = 0.0;
+};
+[[nodiscard]] PairedGain paired_gain(const std::vector<double>& a, const std::vector<double>& b,
+                                     double confidence);
 
 }  // namespace cdemo::station

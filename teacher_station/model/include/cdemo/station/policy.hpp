@@ -21,6 +21,8 @@ class Policy {
   // Whether answer() wants the ground truth; the station then waits for it a while.
   [[nodiscard]] virtual bool wants_truth() const { return false; }
   [[nodiscard]] virtual std::string name() const = 0;
+  // Why the last answer was given, for the log ("" when there is nothing to add).
+  [[nodiscard]] virtual std::string explain_last() const { return {}; }
 };
 
 // Approves every proposal: a demonstration session that stores nothing.
