@@ -2,7 +2,7 @@
 add_executable(core_bench core_bench.cpp)
 target_link_libraries(core_bench PRIVATE cdemo_core benchmark::benchmark cdemo_warnings)
 add_executable(vision_bench vision_bench.cpp)
-target_link_libraries(vision_bench PRIVATE cdemo_vision benchmark::benchmark cdemo_warnings)
+target_link_libraries(vision_bench PRIVATE cdemo_vision cdemo_renderer benchmark::benchmark cdemo_warnings)
 # Corrections store: durable commits/s and propagation to 10 robot processes.
 add_executable(store_bench_robot store_bench_robot.cpp)
 target_link_libraries(store_bench_robot PRIVATE cdemo_store_client cdemo_util CLI11::CLI11 cdemo_warnings)

@@ -1,4 +1,5 @@
 add_subdirectory(core)
+add_subdirectory(geometry)
 add_subdirectory(util)
 add_subdirectory(formats)
 add_subdirectory(dds)

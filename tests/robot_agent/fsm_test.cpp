@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <deque>
 #include <opencv2/core.hpp>
 
@@ -37,6 +38,9 @@ TEST(FsmTransitions, ApproachBall) {
 TEST(FsmTransitions, LineUp) {
   EXPECT_EQ(next_state(FsmState::kLineUp, ok()), FsmState::kScanFreeSpace);
   EXPECT_EQ(next_state(FsmState::kLineUp, lost()), FsmState::kSearchBall);
+  StepOutcome far;
+  far.ball_far = true;
+  EXPECT_EQ(next_state(FsmState::kLineUp, far), FsmState::kApproachBall);
 }
 
 TEST(FsmTransitions, ScanFreeSpace) {
@@ -69,45 +73,107 @@ TEST(FsmTransitions, TrialOverEndsEveryState) {
 
 // --- The FSM's actions over scripted hardware ----------------------------------------
 // A scripted body (not the simulator) so that every transition can be forced,
-// including ones the simulator makes rare.
+// including ones the simulator makes rare. It keeps the true ball in its own frame and
+// draws it into the camera images with the camera model, so that the FSM has to find
+// it through the ball detector; motions move the ball exactly as commanded.
 class ScriptedRobot : public hardware::Motion,
                       public hardware::Head,
                       public hardware::Camera,
                       public hardware::Localization,
                       public hardware::Referee {
  public:
-  std::deque<hardware::SkillResult> script;  // results of the next skills, in order
+  std::deque<hardware::SkillResult> script;  // results of the next motions, in order
   std::vector<std::string> calls;
   std::vector<double> kick_bearings;
+  std::vector<geometry::Vec2> kick_balls;
+  std::vector<geometry::Vec2> line_up_balls;
+  std::vector<geometry::Pose2> walk_targets;
   double clock = 0.0;
   bool over = false;
-  cv::Mat image = cv::Mat(480, 640, CV_8UC3, cv::Scalar(40, 160, 40));  // all green
+  geometry::Vec2 ball{1.0, 0.0};  // the true ball, robot frame
+  bool ball_visible = true;
+  double head_pan = 0.0;
+  double head_tilt = 0.0;
+  vision::CameraModel top{vision::nao_top_camera()};
+  vision::CameraModel bottom{vision::nao_bottom_camera()};
+  cv::Mat image;
 
-  hardware::SkillResult next(const std::string& name) {
+  hardware::SkillResult next(const std::string& name, const geometry::Pose2& motion = {}) {
     calls.push_back(name);
     clock += 1.0;
-    if (script.empty()) return {};
-    auto r = script.front();
-    script.pop_front();
+    hardware::SkillResult r;
+    if (!script.empty()) {
+      r = script.front();
+      script.pop_front();
+    }
     if (r.trial_over) over = true;
+    ball = geometry::to_local(motion, ball);
+    r.odometry = motion;
     return r;
   }
-  hardware::SkillResult search_ball() override { return next("search"); }
-  hardware::SkillResult approach_ball() override { return next("approach"); }
-  hardware::SkillResult line_up() override { return next("line_up"); }
-  hardware::SkillResult kick(hardware::KickKind kind, double bearing) override {
+  hardware::SkillResult walk_to(const geometry::Pose2& target) override {
+    walk_targets.push_back(target);
+    return next("walk", target);
+  }
+  hardware::SkillResult turn(double angle) override {
+    return next("turn", geometry::Pose2{0.0, 0.0, angle});
+  }
+  hardware::SkillResult line_up(const geometry::Vec2& believed) override {
+    line_up_balls.push_back(believed);
+    return next("line_up", geometry::Pose2{believed.x() - 0.2, believed.y(), 0.0});
+  }
+  hardware::SkillResult kick(hardware::KickKind kind, double bearing,
+                             const geometry::Vec2& believed) override {
     kick_bearings.push_back(bearing);
-    return next(kind == hardware::KickKind::kStrong ? "kick_strong" : "kick_weak");
+    kick_balls.push_back(believed);
+    auto r = next(kind == hardware::KickKind::kStrong ? "kick_strong" : "kick_weak");
+    r.ball_lost = true;
+    return r;
   }
   hardware::SkillResult scan(const std::function<void(double, double)>& on_stop) override {
     for (double pan : {-1.0, 0.0, 1.0}) on_stop(pan, 0.35);
     return next("scan");
   }
-  const cv::Mat& capture() override { return image; }
-  sim::Pose2 estimate_pose() override { return {0.0, 0.0, 0.0}; }
+  hardware::SkillResult look(double pan, double tilt) override {
+    head_pan = pan;
+    head_tilt = tilt;
+    calls.push_back("look");
+    return {};
+  }
+  const cv::Mat& capture(hardware::CameraId camera) override {
+    image.create(480, 640, CV_8UC3);
+    image.setTo(cv::Scalar(50, 150, 45));  // carpet
+    if (ball_visible) {
+      const auto& model = camera == hardware::CameraId::kTop ? top : bottom;
+      draw_ball(model, model.pose_in_robot_frame(head_pan, head_tilt));
+    }
+    return image;
+  }
+  geometry::Pose2 estimate_pose() override { return {0.0, 0.0, 0.0}; }
   double elapsed_s() const override { return clock; }
   bool trial_over() const override { return over; }
   hardware::RobotHardware hw() { return {*this, *this, *this, *this, *this}; }
+
+ private:
+  // An orange disc of the ball's apparent radius at its projected centre.
+  void draw_ball(const vision::CameraModel& model, const vision::CameraPose& pose) {
+    const Eigen::Vector3d centre(ball.x(), ball.y(), geometry::kBallRadius);
+    const auto pixel = model.project_unbounded(pose, centre, 0.05);
+    if (!pixel) return;
+    const double depth = (pose.world_from_optical.transpose() * (centre - pose.position)).z();
+    const double radius = model.fx() * geometry::kBallRadius / depth;
+    for (int v = std::max(0, static_cast<int>(pixel->y() - radius));
+         v < std::min(480, static_cast<int>(pixel->y() + radius) + 1); ++v) {
+      for (int u = std::max(0, static_cast<int>(pixel->x() - radius));
+           u < std::min(640, static_cast<int>(pixel->x() + radius) + 1); ++u) {
+        if (std::hypot(u + 0.5 - pixel->x(), v + 0.5 - pixel->y()) > radius) continue;
+        auto* p = image.ptr<std::uint8_t>(v) + 3 * u;
+        p[0] = 0;
+        p[1] = 110;
+        p[2] = 250;
+      }
+    }
+  }
 };
 
 // Answers with a fixed action and slot, and records what it was asked.
@@ -115,6 +181,7 @@ class FixedDecisions : public DecisionMaker {
  public:
   core::Action action = core::Action::kShoot;
   int slot = 3;
+  int fouls_reported = 0;
   std::vector<DecisionContext> asked;
   core::Decision decide(const DecisionContext& c) override {
     asked.push_back(c);
@@ -123,20 +190,34 @@ class FixedDecisions : public DecisionMaker {
     d.final_choice = {action, c.point == core::DecisionPoint::kDribbleDirection ? slot : -1};
     return d;
   }
+  void on_foul(std::uint32_t /*trial*/) override { ++fouls_reported; }
 };
+
+std::vector<std::string> without_looks(const std::vector<std::string>& calls) {
+  std::vector<std::string> out;
+  for (const auto& c : calls)
+    if (c != "look") out.push_back(c);
+  return out;
+}
 
 class FsmActions : public ::testing::Test {
  protected:
   core::DecisionConfig config;
   vision::CameraModel camera;
   FreeSpacePerception perception{camera, config};
+  BallPerception ball{vision::CameraModel(vision::nao_top_camera()),
+                      vision::CameraModel(vision::nao_bottom_camera())};
   ScriptedRobot robot;
   FixedDecisions decisions;
   FsmConfig fsm_config{};
+
+  DribblingFsm make_fsm() {
+    return DribblingFsm(robot.hw(), decisions, perception, ball, fsm_config);
+  }
 };
 
 TEST_F(FsmActions, ShootCycleVisitsTheStatesOfFigure5) {
-  DribblingFsm fsm(robot.hw(), decisions, perception, fsm_config);
+  auto fsm = make_fsm();
   fsm.reset(0);
   std::vector<FsmState> seen{fsm.state()};
   for (int i = 0; i < 6; ++i) seen.push_back(fsm.step());
@@ -144,8 +225,8 @@ TEST_F(FsmActions, ShootCycleVisitsTheStatesOfFigure5) {
                                          FsmState::kLineUp, FsmState::kScanFreeSpace,
                                          FsmState::kSelectAction, FsmState::kKick,
                                          FsmState::kSearchBall}));
-  EXPECT_EQ(robot.calls,
-            (std::vector<std::string>{"search", "approach", "line_up", "scan", "kick_strong"}));
+  EXPECT_EQ(without_looks(robot.calls),
+            (std::vector<std::string>{"walk", "line_up", "scan", "kick_strong"}));
   ASSERT_EQ(decisions.asked.size(), 1U);
   EXPECT_EQ(decisions.asked[0].point, core::DecisionPoint::kAction);
   EXPECT_EQ(decisions.asked[0].state.slot_dist.size(), 15U);
@@ -153,10 +234,38 @@ TEST_F(FsmActions, ShootCycleVisitsTheStatesOfFigure5) {
   EXPECT_NEAR(robot.kick_bearings[0], 0.0, 1e-6);
 }
 
+TEST_F(FsmActions, ApproachesAndLinesUpOnTheEstimatedBall) {
+  robot.ball = geometry::Vec2(1.2, 0.4);
+  auto fsm = make_fsm();
+  fsm.reset(0);
+  EXPECT_EQ(fsm.step(), FsmState::kApproachBall);  // found on the first head stop
+  ASSERT_TRUE(fsm.ball_estimate().has_value());
+  EXPECT_NEAR(fsm.ball_estimate()->position.x(), 1.2, 0.03);
+  EXPECT_NEAR(fsm.ball_estimate()->position.y(), 0.4, 0.03);
+  EXPECT_EQ(fsm.step(), FsmState::kLineUp);
+  // The walk ends 0.2 m behind the estimated ball, facing it.
+  ASSERT_EQ(robot.walk_targets.size(), 1U);
+  const double bearing = std::atan2(0.4, 1.2);
+  EXPECT_NEAR(robot.walk_targets[0].heading, bearing, 0.03);
+  EXPECT_NEAR(std::hypot(1.2 - robot.walk_targets[0].x, 0.4 - robot.walk_targets[0].y), 0.2, 0.03);
+  EXPECT_EQ(fsm.step(), FsmState::kScanFreeSpace);
+  // The line-up got the belief refreshed by the look at the ball, close to the truth,
+  // which is now about at the kicking spot.
+  ASSERT_EQ(robot.line_up_balls.size(), 1U);
+  EXPECT_NEAR(robot.line_up_balls[0].x(), 0.2, 0.03);
+  EXPECT_NEAR(robot.line_up_balls[0].y(), 0.0, 0.03);
+  EXPECT_NEAR(robot.ball.x(), 0.2, 0.01);
+  EXPECT_NEAR(robot.ball.y(), 0.0, 0.01);
+  for (int i = 0; i < 3; ++i) fsm.step();  // scan, select, kick
+  ASSERT_EQ(robot.kick_balls.size(), 1U);
+  EXPECT_NEAR(robot.kick_balls[0].x(), 0.2, 0.01);
+  EXPECT_FALSE(fsm.ball_estimate().has_value());  // kicked: to be found again
+}
+
 TEST_F(FsmActions, DribbleCycleAsksForADirectionAndKicksWeakTowardsIt) {
   decisions.action = core::Action::kDribble;
   decisions.slot = 3;
-  DribblingFsm fsm(robot.hw(), decisions, perception, fsm_config);
+  auto fsm = make_fsm();
   fsm.reset(0);
   for (int i = 0; i < 6; ++i) fsm.step();
   EXPECT_EQ(fsm.state(), FsmState::kKick);
@@ -169,40 +278,81 @@ TEST_F(FsmActions, DribbleCycleAsksForADirectionAndKicksWeakTowardsIt) {
   EXPECT_NEAR(robot.kick_bearings[0], core::SlotFan(15).centre(3), 1e-9);
 }
 
+TEST_F(FsmActions, AFoulDuringTheKickIsReportedToTheDecisionMaker) {
+  hardware::SkillResult fouled;
+  fouled.foul = true;
+  fouled.ball_lost = true;
+  robot.script = {{}, {}, {}, fouled};  // walk, line-up, scan, kick
+  auto fsm = make_fsm();
+  fsm.reset(0);
+  for (int i = 0; i < 6; ++i) fsm.step();
+  EXPECT_EQ(without_looks(robot.calls).back(), "kick_strong");
+  EXPECT_EQ(decisions.fouls_reported, 1);
+}
+
 TEST_F(FsmActions, LosingTheBallGoesBackToSearching) {
   hardware::SkillResult lost_ball;
   lost_ball.ball_lost = true;
-  robot.script = {{}, lost_ball};  // search ok, approach loses the ball
-  DribblingFsm fsm(robot.hw(), decisions, perception, fsm_config);
+  robot.script = {lost_ball};  // the approach walk loses the ball
+  auto fsm = make_fsm();
   fsm.reset(0);
   EXPECT_EQ(fsm.step(), FsmState::kApproachBall);
   EXPECT_EQ(fsm.step(), FsmState::kSearchBall);
-  robot.script = {{}, {}, lost_ball};  // search, approach, line-up loses it
+  EXPECT_FALSE(fsm.ball_estimate().has_value());
+  robot.ball = geometry::Vec2(1.0, 0.0);
+  robot.script = {{}, lost_ball};  // walk, then the line-up loses it
   fsm.step();
   fsm.step();
   EXPECT_EQ(fsm.step(), FsmState::kSearchBall);
-  robot.script = {{}, {}, {}, lost_ball};  // ... the scan loses it
+  robot.ball = geometry::Vec2(1.0, 0.0);
+  robot.script = {{}, {}, lost_ball};  // walk, line-up, then the scan loses it
   for (int i = 0; i < 3; ++i) fsm.step();
   EXPECT_EQ(fsm.step(), FsmState::kSearchBall);
   EXPECT_TRUE(decisions.asked.empty());
 }
 
-TEST_F(FsmActions, SearchRepeatsUntilTheBallIsFound) {
-  hardware::SkillResult not_found;
-  not_found.ball_lost = true;
-  robot.script = {not_found, not_found, {}};
-  DribblingFsm fsm(robot.hw(), decisions, perception, fsm_config);
+TEST_F(FsmActions, NotSeeingTheBallBeforeTheLineUpMeansSearchingAgain) {
+  auto fsm = make_fsm();
+  fsm.reset(0);
+  EXPECT_EQ(fsm.step(), FsmState::kApproachBall);
+  EXPECT_EQ(fsm.step(), FsmState::kLineUp);
+  robot.ball_visible = false;  // e.g. the referee took it away
+  EXPECT_EQ(fsm.step(), FsmState::kSearchBall);
+  EXPECT_TRUE(robot.line_up_balls.empty());
+}
+
+TEST_F(FsmActions, ABallFarFromWhereTheApproachLeftItIsApproachedAgain) {
+  auto fsm = make_fsm();
+  fsm.reset(0);
+  fsm.step();
+  fsm.step();
+  robot.ball = geometry::Vec2(0.45, 0.15);  // the walk went elsewhere than believed
+  EXPECT_EQ(fsm.step(), FsmState::kApproachBall);
+  ASSERT_TRUE(fsm.ball_estimate().has_value());
+  EXPECT_NEAR(fsm.ball_estimate()->position.x(), 0.45, 0.02);
+  EXPECT_NEAR(fsm.ball_estimate()->position.y(), 0.15, 0.02);
+  EXPECT_EQ(fsm.step(), FsmState::kLineUp);
+}
+
+TEST_F(FsmActions, SearchPansThenTurnsUntilTheBallIsFound) {
+  robot.ball = geometry::Vec2(-1.0, 0.1);  // behind the robot: no head pan sees it
+  auto fsm = make_fsm();
   fsm.reset(0);
   EXPECT_EQ(fsm.step(), FsmState::kSearchBall);
-  EXPECT_EQ(fsm.step(), FsmState::kSearchBall);
+  // Every head stop of the search, then half a turn.
+  EXPECT_EQ(robot.calls,
+            (std::vector<std::string>{"look", "look", "look", "look", "look", "turn"}));
   EXPECT_EQ(fsm.step(), FsmState::kApproachBall);
+  ASSERT_TRUE(fsm.ball_estimate().has_value());
+  EXPECT_NEAR(fsm.ball_estimate()->position.x(), 1.0, 0.03);
+  EXPECT_NEAR(fsm.ball_estimate()->position.y(), -0.1, 0.03);
 }
 
 TEST_F(FsmActions, TheRefereeEndsTheTrialAndTimeInStateIsKept) {
   hardware::SkillResult goal;
   goal.trial_over = true;
-  robot.script = {{}, {}, {}, {}, goal};
-  DribblingFsm fsm(robot.hw(), decisions, perception, fsm_config);
+  robot.script = {{}, {}, {}, goal};  // walk, line-up, scan, kick
+  auto fsm = make_fsm();
   fsm.reset(0);
   fsm.step();
   EXPECT_DOUBLE_EQ(fsm.time_in_state_s(), 0.0);
@@ -214,11 +364,9 @@ TEST_F(FsmActions, TheRefereeEndsTheTrialAndTimeInStateIsKept) {
 }
 
 TEST_F(FsmActions, StepLimitBoundsATrial) {
-  hardware::SkillResult not_found;
-  not_found.ball_lost = true;
-  for (int i = 0; i < 100; ++i) robot.script.push_back(not_found);
+  robot.ball_visible = false;
   fsm_config.max_steps = 10;
-  DribblingFsm fsm(robot.hw(), decisions, perception, fsm_config);
+  auto fsm = make_fsm();
   fsm.reset(0);
   fsm.run();
   EXPECT_EQ(fsm.state(), FsmState::kFinished);
@@ -231,6 +379,12 @@ TEST(FsmConfigTest, RejectsBadValues) {
   EXPECT_THROW(c.validate(), std::invalid_argument);
   c.max_steps = 10;
   c.request_nonce = 5;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c.request_nonce = 0;
+  c.ball.search_pans.clear();
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c.ball.search_pans = {0.0};
+  c.ball.approach_distance_m = -1.0;
   EXPECT_THROW(c.validate(), std::invalid_argument);
 }
 

@@ -1,5 +1,5 @@
 cdemo_add_test(NAME vision_test
   SOURCES camera_test.cpp renderer_test.cpp free_space_test.cpp perception_test.cpp alloc_counter.cpp
-  LIBS cdemo_vision opencv::imgcodecs
+  LIBS cdemo_vision cdemo_renderer opencv::imgcodecs
   LABELS vision
   TIMEOUT 120)

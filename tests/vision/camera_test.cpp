@@ -82,7 +82,7 @@ TEST(CameraModel, GroundRoundTripWithinOneCentimetre) {
   int checked = 0;
   for (double pan : {-60.0, -20.0, 0.0, 25.0, 70.0}) {
     for (double tilt : {0.0, 10.0, 20.0, 29.0}) {
-      const sim::Pose2 robot{0.3, -0.4, 15.0 * kDeg};
+      const geometry::Pose2 robot{0.3, -0.4, 15.0 * kDeg};
       const CameraPose pose = camera.pose(robot, pan * kDeg, tilt * kDeg);
       for (double along = 0.5; along <= 4.0; along += 0.25) {
         for (double side : {-0.3, 0.0, 0.3}) {
@@ -124,7 +124,7 @@ TEST(CameraModel, PointsBehindOrAboveTheHorizonGiveNothing) {
 }
 
 TEST(CameraModel, RobotFrameHelpers) {
-  const sim::Pose2 robot{1.0, 1.0, 90.0 * kDeg};
+  const geometry::Pose2 robot{1.0, 1.0, 90.0 * kDeg};
   const Eigen::Vector2d local = to_robot_frame(robot, {1.0, 3.0});
   EXPECT_NEAR(local.x(), 2.0, 1e-12);
   EXPECT_NEAR(local.y(), 0.0, 1e-12);

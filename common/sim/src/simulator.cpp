@@ -4,6 +4,9 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
+
+#include "cdemo/core/decision_config.hpp"
 
 namespace cdemo::sim {
 namespace {
@@ -79,10 +82,31 @@ std::string_view to_string(KickVariant variant) {
   return "unknown";
 }
 
+void FootContactConfig::validate() const {
+  auto check = [](double value, double hi, const char* key) {
+    if (!std::isfinite(value) || value < 0.0 || value > hi) {
+      throw core::ConfigError(
+          std::string("foot_contact.") + key,
+          "must be in [0, " + std::to_string(hi) + "], got " + std::to_string(value));
+    }
+  };
+  check(toe_radius, 0.5, "toe_radius");
+  check(max_across, 0.5, "max_across");
+  check(max_short, 0.5, "max_short");
+  check(max_long, 0.5, "max_long");
+  check(late_distance_loss, 1.0, "late_distance_loss");
+  if (max_long <= 0.0) throw core::ConfigError("foot_contact.max_long", "must be positive");
+}
+
 Simulator::Simulator(WorldState world, const SimConfig& config, std::uint64_t seed,
-                     double time_limit_s)
-    : world_(std::move(world)), config_(config), time_limit_s_(time_limit_s), rng_(seed) {
+                     double time_limit_s, FootContactConfig foot_contact)
+    : world_(std::move(world)),
+      config_(config),
+      foot_contact_(foot_contact),
+      time_limit_s_(time_limit_s),
+      rng_(seed) {
   config_.validate();
+  foot_contact_.validate();
   if (!std::isfinite(time_limit_s) || time_limit_s <= 0.0) {
     throw std::invalid_argument("Simulator: time_limit_s must be positive, got " +
                                 std::to_string(time_limit_s));
@@ -483,6 +507,20 @@ StepReport Simulator::search_ball() {
 }
 
 KickReport Simulator::kick(KickStrength strength, double target_bearing) {
+  return kick_about(strength, target_bearing, world_.ball, false);
+}
+
+KickReport Simulator::kick_believed(KickStrength strength, double bearing,
+                                    const Vec2& believed_ball) {
+  if (!std::isfinite(believed_ball.x()) || !std::isfinite(believed_ball.y())) {
+    throw std::invalid_argument("Simulator::kick_believed: the believed ball must be finite");
+  }
+  return kick_about(strength, world_.attacker.heading + bearing,
+                    geometry::to_parent(world_.attacker, believed_ball), true);
+}
+
+KickReport Simulator::kick_about(KickStrength strength, double target_bearing, const Vec2& pivot,
+                                 bool believed) {
   KickReport report;
   report.start = world_.ball;
   report.end = world_.ball;
@@ -498,12 +536,14 @@ KickReport Simulator::kick(KickStrength strength, double target_bearing) {
   const double relative = normalize_angle(target - world_.attacker.heading);
   double desired_heading = target;
   bool side = false;
+  Vec2 swing(1.0, 0.0);  // direction the foot moves, robot frame
   if (std::abs(relative) <= k.forward_max_bearing) {
     report.variant = KickVariant::kForward;
   } else if (std::abs(relative) <= k.side_max_bearing) {
     side = true;
     report.variant = relative > 0.0 ? KickVariant::kSideLeft : KickVariant::kSideRight;
     desired_heading = target - (relative > 0.0 ? kPi / 2.0 : -kPi / 2.0);
+    swing = Vec2(0.0, relative > 0.0 ? 1.0 : -1.0);
   } else {
     report.variant = KickVariant::kForward;  // after turning around the ball
   }
@@ -514,9 +554,10 @@ KickReport Simulator::kick(KickStrength strength, double target_bearing) {
     report.outcome = outcome_;
     return report;
   }
+  // The robot orbits the ball it aims at: the true one for truth-based kicks, the one it
+  // believes in otherwise, and ends behind it along the new heading.
   world_.attacker.heading = normalize_angle(desired_heading);
-  const Vec2 spot =
-      world_.ball - config_.approach.behind_distance * unit_vector(world_.attacker.heading);
+  const Vec2 spot = pivot - config_.approach.behind_distance * unit_vector(world_.attacker.heading);
   world_.attacker.x = spot.x();
   world_.attacker.y = spot.y();
   for (std::size_t i = 0; i < world_.defenders.size(); ++i) {
@@ -536,15 +577,99 @@ KickReport Simulator::kick(KickStrength strength, double target_bearing) {
       std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < k.misalign_probability) {
     direction_sd *= k.misalign_direction_factor;
   }
-  const double direction = normalize_angle(target + gauss(direction_sd));
-  const double distance = std::max(0.05, v.distance_mean + gauss(v.distance_sd)) *
-                          (side ? k.side_distance_factor : 1.0);
+  double direction = normalize_angle(target + gauss(direction_sd));
+  double distance = std::max(0.05, v.distance_mean + gauss(v.distance_sd)) *
+                    (side ? k.side_distance_factor : 1.0);
+  if (believed) {
+    // Where the foot meets the true ball decides whether, and how, the ball leaves.
+    const FootContactConfig& c = foot_contact_;
+    report.contact_offset = geometry::to_local(world_.attacker, world_.ball) -
+                            Vec2(config_.approach.behind_distance, 0.0);
+    const double along = report.contact_offset.dot(swing);
+    const double across = report.contact_offset.dot(Vec2(-swing.y(), swing.x()));
+    if (std::abs(across) > c.max_across || along < -c.max_short || along > c.max_long) {
+      report.touched = false;
+      ++missed_contacts_;
+      report.duration_s = world_.time_s - t0;
+      report.outcome = outcome_;
+      return report;
+    }
+    const double deflection =
+        std::asin(std::clamp(across / (c.toe_radius + kBallRadius), -1.0, 1.0));
+    direction = normalize_angle(direction + deflection);
+    distance *= std::cos(deflection) * std::cos(deflection);
+    if (along > 0.0)
+      distance *= 1.0 - c.late_distance_loss * (along / c.max_long) * (along / c.max_long);
+  }
   report.actual_bearing = direction;
   report.nominal_distance = distance;
   ++kicks_;
   const double speed = std::sqrt(2.0 * config_.ball.rolling_deceleration * distance);
   roll_ball(speed * unit_vector(direction),
             strength == KickStrength::kStrong ? SegmentKind::kShot : SegmentKind::kDribble, report);
+  report.duration_s = world_.time_s - t0;
+  report.outcome = outcome_;
+  return report;
+}
+
+bool Simulator::touching_defender_fouls(StepReport& report) {
+  for (std::size_t i = 0; i < world_.defenders.size(); ++i) {
+    if ((world_.defenders[i].position - world_.attacker.position()).norm() <
+        2.0 * world_.body.radius) {
+      push_clear_of(static_cast<int>(i));
+      foul(world_.attacker.position());
+      report.fouls = 1;
+      return true;
+    }
+  }
+  return false;
+}
+
+StepReport Simulator::walk_relative(const Pose2& target) {
+  return walk_to(geometry::compose(world_.attacker, target));
+}
+
+StepReport Simulator::turn_in_place(double angle) {
+  StepReport report;
+  if (finished() || !std::isfinite(angle)) {
+    report.outcome = outcome_;
+    return report;
+  }
+  const double t0 = world_.time_s;
+  if (advance(std::abs(angle) / config_.walk.turn_rate + config_.walk.start_stop_s)) {
+    world_.attacker.heading =
+        normalize_angle(world_.attacker.heading + angle + gauss(config_.walk.heading_noise));
+  }
+  report.duration_s = world_.time_s - t0;
+  report.outcome = outcome_;
+  return report;
+}
+
+StepReport Simulator::look(double pan, double tilt) {
+  const double t0 = world_.time_s;
+  StepReport report = pan_head(pan, tilt);
+  if (!finished()) (void)advance(config_.head.dwell_s);
+  report.duration_s = world_.time_s - t0;
+  report.outcome = outcome_;
+  return report;
+}
+
+StepReport Simulator::line_up_to(const Vec2& believed_ball) {
+  StepReport report;
+  if (finished() || !std::isfinite(believed_ball.x()) || !std::isfinite(believed_ball.y())) {
+    report.outcome = outcome_;
+    return report;
+  }
+  const double t0 = world_.time_s;
+  const LineUpConfig& c = config_.line_up;
+  const double duration = std::max(c.min_s, c.mean_s + gauss(c.sd_s));
+  if (advance(duration)) {
+    const Vec2 step(believed_ball.x() - config_.approach.behind_distance, believed_ball.y());
+    const Vec2 spot = geometry::to_parent(world_.attacker, step);
+    world_.attacker.x = spot.x();
+    world_.attacker.y = spot.y();
+    (void)touching_defender_fouls(report);
+  }
   report.duration_s = world_.time_s - t0;
   report.outcome = outcome_;
   return report;

@@ -61,6 +61,16 @@ void CameraConfig::validate() const {
           "must be in (-1.5, 1.5) radians, got " + std::to_string(camera_pitch_rad));
 }
 
+CameraConfig nao_top_camera() { return {}; }
+
+CameraConfig nao_bottom_camera() {
+  CameraConfig c;
+  c.camera_x_m = 0.0488;
+  c.camera_z_m = 0.02381;
+  c.camera_pitch_rad = 40.0 * std::numbers::pi / 180.0;
+  return c;
+}
+
 CameraModel::CameraModel(CameraConfig config) : config_(config) {
   config_.validate();
   fx_ = 0.5 * config_.width / std::tan(config_.horizontal_fov_rad / 2.0);
@@ -69,7 +79,8 @@ CameraModel::CameraModel(CameraConfig config) : config_(config) {
   cy_ = 0.5 * config_.height;
 }
 
-CameraPose CameraModel::pose(const sim::Pose2& robot, double head_pan, double head_tilt) const {
+CameraPose CameraModel::pose(const geometry::Pose2& robot, double head_pan,
+                             double head_tilt) const {
   if (!std::isfinite(robot.x) || !std::isfinite(robot.y) || !std::isfinite(robot.heading)) {
     throw std::invalid_argument("CameraModel::pose: robot pose must be finite");
   }
@@ -100,7 +111,7 @@ CameraPose CameraModel::pose(const sim::Pose2& robot, double head_pan, double he
 }
 
 CameraPose CameraModel::pose_in_robot_frame(double head_pan, double head_tilt) const {
-  return pose(sim::Pose2{}, head_pan, head_tilt);
+  return pose(geometry::Pose2{}, head_pan, head_tilt);
 }
 
 std::optional<Eigen::Vector2d> CameraModel::project_unbounded(const CameraPose& pose,
@@ -141,7 +152,7 @@ double CameraModel::horizon_row(const CameraPose& pose) const {
   return cy_ - fy_ * std::tan(pose.pitch);
 }
 
-Eigen::Vector2d to_robot_frame(const sim::Pose2& robot, const Eigen::Vector2d& world) {
+Eigen::Vector2d to_robot_frame(const geometry::Pose2& robot, const Eigen::Vector2d& world) {
   const double c = std::cos(robot.heading);
   const double s = std::sin(robot.heading);
   const double dx = world.x() - robot.x;

@@ -23,10 +23,6 @@ int validated_slot_count(const core::DecisionConfig& decision) {
   return decision.slot_count;
 }
 
-int lut_index(std::uint8_t b, std::uint8_t g, std::uint8_t r) {
-  return ((b >> 3) << 10) | ((g >> 3) << 5) | (r >> 3);
-}
-
 }  // namespace
 
 void FreeSpaceConfig::validate() const {
@@ -87,7 +83,7 @@ FreeSpaceDetector::FreeSpaceDetector(const CameraModel& camera, FreeSpaceConfig 
 
 PixelClass FreeSpaceDetector::classify(const Bgr& colour) const {
   return static_cast<PixelClass>(
-      lut_[static_cast<std::size_t>(lut_index(colour.b, colour.g, colour.r))]);
+      lut_[static_cast<std::size_t>(colour_table_index(colour.b, colour.g, colour.r))]);
 }
 
 void FreeSpaceDetector::update_depths(const CameraPose& pose) {
@@ -118,7 +114,8 @@ bool FreeSpaceDetector::narrow_white(const std::uint8_t* row, int column,
       std::min(config_.max_line_probe_px, static_cast<int>(config_.max_line_width_m / per_px));
   auto white = [&](int u) {
     const std::uint8_t* p = row + 3 * u;
-    return static_cast<PixelClass>(lut_[static_cast<std::size_t>(lut_index(p[0], p[1], p[2]))]) ==
+    return static_cast<PixelClass>(
+               lut_[static_cast<std::size_t>(colour_table_index(p[0], p[1], p[2]))]) ==
            PixelClass::kWhite;
   };
   int width = 1;
@@ -144,7 +141,7 @@ int FreeSpaceDetector::scan_column(const cv::Mat& image, std::size_t column) con
   const std::uint8_t* lut = lut_.data();
   auto class_at = [&](int k) {
     const std::uint8_t* p = bottom + step * k;
-    return static_cast<PixelClass>(lut[lut_index(p[0], p[1], p[2])]);
+    return static_cast<PixelClass>(lut[colour_table_index(p[0], p[1], p[2])]);
   };
   auto row_at = [&](int k) { return bottom + step * k - 3 * u; };
   const double max_extent = config_.max_line_extent_m;
@@ -208,7 +205,7 @@ std::span<const ScanPoint> FreeSpaceDetector::detect(const cv::Mat& image, const
   }
   update_depths(pose);
   const std::size_t n = columns_.size();
-  const sim::Pose2& robot = pose.robot;
+  const geometry::Pose2& robot = pose.robot;
   const double cos_h = std::cos(robot.heading);
   const double sin_h = std::sin(robot.heading);
   const Eigen::Matrix3d& r = pose.world_from_optical;

@@ -12,7 +12,7 @@ void require(bool condition, const char* key, const std::string& reason) {
   if (!condition) throw core::ConfigError(key, reason);
 }
 
-double bearing_to(const sim::Pose2& pose, const Eigen::Vector2d& world) {
+double bearing_to(const geometry::Pose2& pose, const Eigen::Vector2d& world) {
   const Eigen::Vector2d local = to_robot_frame(pose, world);
   return std::atan2(local.y(), local.x());
 }
@@ -31,18 +31,18 @@ PoseEstimator::PoseEstimator(PoseNoise noise, std::uint64_t seed) : noise_(noise
   noise_.validate();
 }
 
-sim::Pose2 PoseEstimator::estimate(const sim::Pose2& truth) {
+geometry::Pose2 PoseEstimator::estimate(const geometry::Pose2& truth) {
   if (!std::isfinite(truth.x) || !std::isfinite(truth.y) || !std::isfinite(truth.heading)) {
     throw std::invalid_argument("PoseEstimator::estimate: the true pose must be finite");
   }
-  sim::Pose2 e = truth;
+  geometry::Pose2 e = truth;
   e.x += noise_.sigma_xy_m * normal_(rng_);
   e.y += noise_.sigma_xy_m * normal_(rng_);
   e.heading = wrap_angle(e.heading + noise_.sigma_heading_rad * normal_(rng_));
   return e;
 }
 
-GoalView view_opponent_goal(const sim::Pose2& pose, const sim::FieldGeometry& field) {
+GoalView view_opponent_goal(const geometry::Pose2& pose, const geometry::FieldGeometry& field) {
   GoalView view;
   const Eigen::Vector2d centre = field.opponent_goal_centre();
   view.centre_bearing = bearing_to(pose, centre);
@@ -73,8 +73,8 @@ void goal_flags(const GoalView& goal, const core::SlotFan& fan, std::span<std::u
 }
 
 core::ObservedState make_observed_state(std::span<const float> slot_dist,
-                                        const sim::Pose2& estimated_pose,
-                                        const sim::FieldGeometry& field,
+                                        const geometry::Pose2& estimated_pose,
+                                        const geometry::FieldGeometry& field,
                                         const core::DecisionConfig& config) {
   config.validate();
   if (slot_dist.size() != static_cast<std::size_t>(config.slot_count)) {
@@ -101,7 +101,7 @@ core::ObservedState make_observed_state(std::span<const float> slot_dist,
 
 bool ball_in_view(const CameraModel& camera, const CameraPose& pose, const Eigen::Vector2d& ball,
                   double max_range_m) {
-  const Eigen::Vector3d centre(ball.x(), ball.y(), sim::kBallRadius);
+  const Eigen::Vector3d centre(ball.x(), ball.y(), geometry::kBallRadius);
   if ((centre - pose.position).norm() > max_range_m) return false;
   return camera.project(pose, centre).has_value();
 }

@@ -25,13 +25,19 @@ TrialSummary summarize(const std::vector<TrialRecord>& records) {
 }
 
 struct TrialRunner::Impl {
-  vision::CameraModel camera;
-  vision::Renderer renderer;
+  vision::CameraModel top_camera{vision::nao_top_camera()};
+  vision::CameraModel bottom_camera{vision::nao_bottom_camera()};
+  vision::Renderer top_renderer;
+  vision::Renderer bottom_renderer;
   behavior::FreeSpacePerception perception;
+  behavior::BallPerception ball;
   std::unique_ptr<sim::Simulator> simulator;
 
   explicit Impl(const RunnerConfig& config)
-      : renderer(camera), perception(camera, config.decision) {}
+      : top_renderer(top_camera),
+        bottom_renderer(bottom_camera),
+        perception(top_camera, config.decision),
+        ball(top_camera, bottom_camera) {}
 };
 
 TrialRunner::TrialRunner(sim::Scenario scenario, RunnerConfig config,
@@ -62,14 +68,16 @@ TrialRecord TrialRunner::run_trial(std::uint32_t trial, const StepHook& on_step,
                                                       record.seed, scenario_.time_limit_s);
   // The pose estimate's noise has its own stream, so it does not shift the world's draws.
   vision::PoseEstimator estimator(config_.pose_noise, record.seed ^ 0x9E3779B97F4A7C15ULL);
-  sim_backend::SimulatedRobot robot(*impl_->simulator, impl_->renderer, estimator);
+  sim_backend::SimulatedRobot robot(*impl_->simulator, impl_->top_renderer, impl_->bottom_renderer,
+                                    estimator);
 
   behavior::FsmConfig fsm_config;
   fsm_config.robot_id = config_.robot_id;
   fsm_config.slot_count = config_.decision.slot_count;
   fsm_config.request_nonce = config_.request_nonce;
   fsm_config.first_request = next_request_;
-  behavior::DribblingFsm fsm(robot.hardware(), decisions_, impl_->perception, fsm_config);
+  behavior::DribblingFsm fsm(robot.hardware(), decisions_, impl_->perception, impl_->ball,
+                             fsm_config);
   fsm.reset(trial);
   while (fsm.state() != behavior::FsmState::kFinished) {
     if (should_stop && should_stop()) break;

@@ -9,7 +9,7 @@ namespace cdemo::behavior {
 
 FreeSpacePerception::FreeSpacePerception(const vision::CameraModel& camera,
                                          const core::DecisionConfig& decision,
-                                         const sim::FieldGeometry& field,
+                                         const geometry::FieldGeometry& field,
                                          const vision::FreeSpaceConfig& config)
     : camera_(camera), decision_(decision), field_(field), accumulator_(camera, decision, config) {}
 
@@ -20,7 +20,7 @@ void FreeSpacePerception::add_frame(const cv::Mat& image, double head_pan, doubl
   (void)accumulator_.add_frame(image, camera_.pose_in_robot_frame(head_pan, head_tilt));
 }
 
-core::ObservedState FreeSpacePerception::finish(const sim::Pose2& estimated_pose,
+core::ObservedState FreeSpacePerception::finish(const geometry::Pose2& estimated_pose,
                                                 std::uint32_t robot_id,
                                                 std::int64_t time_ns) const {
   core::ObservedState state;
@@ -36,6 +36,27 @@ core::ObservedState FreeSpacePerception::finish(const sim::Pose2& estimated_pose
     throw std::logic_error("perception produced an invalid state: " + valid.error().message);
   }
   return state;
+}
+
+BallPerception::BallPerception(const vision::CameraModel& top, const vision::CameraModel& bottom,
+                               const vision::BallDetectorConfig& detector,
+                               const vision::BallFilterConfig& filter)
+    : top_(top, detector), bottom_(bottom, detector), filter_(filter) {}
+
+bool BallPerception::restart_at_last_percept() {
+  if (!last_percept_) return false;
+  filter_.reset();
+  return filter_.update(*last_percept_);
+}
+
+bool BallPerception::add_frame(const cv::Mat& image, hardware::CameraId camera, double head_pan,
+                               double head_tilt) {
+  vision::BallDetector& detector = camera == hardware::CameraId::kTop ? top_ : bottom_;
+  // Robot-frame camera pose, as for free space: the percept comes out in the robot frame.
+  auto percept = detector.detect(image, detector.camera().pose_in_robot_frame(head_pan, head_tilt));
+  if (!percept) return false;
+  last_percept_ = percept;
+  return filter_.update(*percept);
 }
 
 }  // namespace cdemo::behavior

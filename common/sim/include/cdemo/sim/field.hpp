@@ -1,76 +1,19 @@
 #pragma once
 
-#include <Eigen/Core>
-#include <cmath>
-#include <numbers>
+#include "cdemo/geometry/field.hpp"
+#include "cdemo/geometry/pose2.hpp"
 
-// Plain data describing the RoboCup SPL 2010 field and the bodies on it. Origin at
-// the centre spot, x towards the opponent goal, y to the left, metres and radians.
+// The field and plane geometry live in cdemo_geometry (robot-side code uses them without
+// the simulator); these names keep the simulator's code and its users as they were.
 namespace cdemo::sim {
 
-using Vec2 = Eigen::Vector2d;
-
-struct Pose2 {
-  double x = 0.0;
-  double y = 0.0;
-  double heading = 0.0;  // radians, counter-clockwise from +x
-
-  [[nodiscard]] Vec2 position() const { return {x, y}; }
-};
-
-// SPL 2010 dimensions. Lines are measured to their centres; docs/algorithms.md
-// lists the sources.
-struct FieldGeometry {
-  double length = 6.0;  // between the goal lines
-  double width = 4.0;   // between the side lines
-  double line_width = 0.05;
-  double carpet_border = 0.7;  // green carpet beyond the lines
-  double goal_width = 1.4;     // inside the posts
-  double goal_depth = 0.5;
-  double goal_height = 0.8;
-  double goal_post_radius = 0.05;
-  double centre_circle_diameter = 1.25;
-  double penalty_box_depth = 0.65;  // from the goal line into the field
-  double penalty_box_width = 2.25;
-  double penalty_mark_distance = 1.8;  // from the goal line
-  double penalty_mark_size = 0.1;
-
-  [[nodiscard]] double half_length() const { return length / 2.0; }
-  [[nodiscard]] double half_width() const { return width / 2.0; }
-  [[nodiscard]] Vec2 opponent_goal_centre() const { return {half_length(), 0.0}; }
-  [[nodiscard]] Vec2 own_goal_centre() const { return {-half_length(), 0.0}; }
-  // Centre of the left (y > 0) opponent goal post, and the right one.
-  [[nodiscard]] Vec2 opponent_left_post() const { return {half_length(), goal_width / 2.0}; }
-  [[nodiscard]] Vec2 opponent_right_post() const { return {half_length(), -goal_width / 2.0}; }
-  [[nodiscard]] Vec2 opponent_penalty_mark() const {
-    return {half_length() - penalty_mark_distance, 0.0};
-  }
-};
-
-// A Nao seen from above and from the side.
-struct RobotBody {
-  double radius = 0.15;  // collision footprint
-  double height = 0.58;
-  double body_width = 0.28;
-  double waist_band_height = 0.08;  // coloured band around the waist
-  double waist_band_z = 0.30;       // bottom of the band above the ground
-};
-
-inline constexpr double kBallRadius = 0.028;
-
-// An angle mapped into (-pi, pi].
-[[nodiscard]] inline double normalize_angle(double angle) {
-  double a = std::remainder(angle, 2.0 * std::numbers::pi);
-  if (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
-  return a;
-}
-
-[[nodiscard]] inline Vec2 unit_vector(double angle) { return {std::cos(angle), std::sin(angle)}; }
-
-// True when `point` lies on or inside the field lines (the lines belong to the field).
-[[nodiscard]] inline bool inside_field_lines(const FieldGeometry& field, const Vec2& point) {
-  return std::abs(point.x()) <= field.half_length() + field.line_width / 2.0 &&
-         std::abs(point.y()) <= field.half_width() + field.line_width / 2.0;
-}
+using geometry::FieldGeometry;
+using geometry::inside_field_lines;
+using geometry::kBallRadius;
+using geometry::normalize_angle;
+using geometry::Pose2;
+using geometry::RobotBody;
+using geometry::unit_vector;
+using geometry::Vec2;
 
 }  // namespace cdemo::sim

@@ -3,9 +3,9 @@
 #include <Eigen/Core>
 #include <optional>
 
-#include "cdemo/sim/field.hpp"
+#include "cdemo/geometry/field.hpp"
 
-// The Nao v3 top camera as a pinhole model. Frames: the field frame of cdemo::sim
+// The Nao v3 top camera as a pinhole model. Frames: the field frame of cdemo::geometry
 // (x towards the opponent goal, y left, z up); the robot frame (origin on the ground
 // below the neck, x forward, y left, z up); the optical frame (x right, y down, z
 // forward). Pixel coordinates are continuous with (0, 0) at the top-left corner of the
@@ -36,14 +36,20 @@ struct CameraConfig {
   void validate() const;
 };
 
+// The Nao v3 top camera is CameraConfig's default. The bottom camera looks 40 degrees
+// further down from (0.0488, 0, 0.02381) m in the head frame (Aldebaran documentation); it
+// sees the ball at the robot's feet, below the top camera's image.
+[[nodiscard]] CameraConfig nao_top_camera();
+[[nodiscard]] CameraConfig nao_bottom_camera();
+
 // Where the camera is for one robot pose and head angle. Built by CameraModel::pose();
 // the model assumes no roll, which the renderer and the detector rely on.
 struct CameraPose {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // optical centre, field frame
   Eigen::Matrix3d world_from_optical = Eigen::Matrix3d::Identity();
-  double yaw = 0.0;    // bearing of the optical axis in the field frame (heading + pan)
-  double pitch = 0.0;  // of the optical axis below the horizontal (tilt + mount pitch)
-  sim::Pose2 robot;    // the robot pose the camera pose was computed from
+  double yaw = 0.0;       // bearing of the optical axis in the field frame (heading + pan)
+  double pitch = 0.0;     // of the optical axis below the horizontal (tilt + mount pitch)
+  geometry::Pose2 robot;  // the robot pose the camera pose was computed from
   double head_pan = 0.0;
   double head_tilt = 0.0;
 };
@@ -62,7 +68,8 @@ class CameraModel {
   [[nodiscard]] double cy() const { return cy_; }
 
   // Throws std::invalid_argument for a non-finite pose or angle.
-  [[nodiscard]] CameraPose pose(const sim::Pose2& robot, double head_pan, double head_tilt) const;
+  [[nodiscard]] CameraPose pose(const geometry::Pose2& robot, double head_pan,
+                                double head_tilt) const;
   // The same head angles with the robot at the origin: ground points then come out in
   // the robot frame. This is what perception uses, since it must not know the true pose.
   [[nodiscard]] CameraPose pose_in_robot_frame(double head_pan, double head_tilt) const;
@@ -95,7 +102,8 @@ class CameraModel {
 };
 
 // Field-frame point expressed in the frame of `robot` (x forward, y left).
-[[nodiscard]] Eigen::Vector2d to_robot_frame(const sim::Pose2& robot, const Eigen::Vector2d& world);
+[[nodiscard]] Eigen::Vector2d to_robot_frame(const geometry::Pose2& robot,
+                                             const Eigen::Vector2d& world);
 // Angle wrapped into [-pi, pi].
 [[nodiscard]] double wrap_angle(double angle);
 

@@ -9,11 +9,12 @@
 #include "cdemo/core/decision_config.hpp"
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/vision/camera.hpp"
-#include "cdemo/vision/renderer.hpp"
+#include "cdemo/vision/colour.hpp"
 
 namespace cdemo::vision {
 
-// Visual-sonar free-space detection (paper Section III-B), tuned to the renderer's Palette.
+// Visual-sonar free-space detection (paper Section III-B), tuned to the simulated camera's
+// Palette (cdemo/vision/renderer.hpp).
 struct FreeSpaceConfig {
   int column_step = 5;  // scan every 5th column (the middle one of each 5-pixel strip)
   int row_step = 2;     // and every 2nd pixel along it, bottom up

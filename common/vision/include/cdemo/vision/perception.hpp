@@ -7,7 +7,7 @@
 #include "cdemo/core/decision_config.hpp"
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/core/types.hpp"
-#include "cdemo/sim/field.hpp"
+#include "cdemo/geometry/field.hpp"
 #include "cdemo/vision/camera.hpp"
 
 // The parts of the robot's world model the decision core needs besides free space: an
@@ -31,7 +31,7 @@ class PoseEstimator {
  public:
   PoseEstimator(PoseNoise noise, std::uint64_t seed);
   // Throws std::invalid_argument for a non-finite pose.
-  [[nodiscard]] sim::Pose2 estimate(const sim::Pose2& truth);
+  [[nodiscard]] geometry::Pose2 estimate(const geometry::Pose2& truth);
 
  private:
   PoseNoise noise_;
@@ -48,7 +48,8 @@ struct GoalView {
   double right_post_bearing = 0.0;
 };
 
-[[nodiscard]] GoalView view_opponent_goal(const sim::Pose2& pose, const sim::FieldGeometry& field);
+[[nodiscard]] GoalView view_opponent_goal(const geometry::Pose2& pose,
+                                          const geometry::FieldGeometry& field);
 
 // 1 for each slot whose sector overlaps the angular interval between the opponent posts.
 // `flags` must have fan.count() entries (std::invalid_argument otherwise).
@@ -59,8 +60,8 @@ void goal_flags(const GoalView& goal, const core::SlotFan& fan, std::span<std::u
 // throws std::invalid_argument if there are not config.slot_count of them. The result
 // passes core::validate_state.
 [[nodiscard]] core::ObservedState make_observed_state(std::span<const float> slot_dist,
-                                                      const sim::Pose2& estimated_pose,
-                                                      const sim::FieldGeometry& field,
+                                                      const geometry::Pose2& estimated_pose,
+                                                      const geometry::FieldGeometry& field,
                                                       const core::DecisionConfig& config);
 
 // Beyond this the ball is a few pixels wide and a colour-blob detector would miss it.

@@ -29,12 +29,37 @@ enum class FsmState {
 struct StepOutcome {
   bool trial_over = false;
   bool ball_lost = false;
+  bool ball_far = false;                       // kLineUp: seen, but out of line-up reach
   bool ball_found = true;                      // kSearchBall
   core::Action action = core::Action::kShoot;  // kSelectAction
 };
 
 // The transition function, kept apart from the actions: pure, and tested edge by edge.
 [[nodiscard]] FsmState next_state(FsmState current, const StepOutcome& outcome);
+
+// How the behaviour finds and reaches the ball from its own ball estimate (paper Section
+// III-C: pan the head; if the ball is not found, turn in place and look again).
+struct BallSkillsConfig {
+  // Head stops of one search, in order, each read with both cameras. With the 47.8 degree
+  // view the pans cover +-110 degrees; at the tilt the bottom camera sees the ground from
+  // the feet to 0.5 m and the top camera from 0.64 m on.
+  std::vector<double> search_pans = {0.0, 0.75, 1.5, -0.75, -1.5};
+  double search_tilt = 0.35;
+  // Turn after a search that saw nothing: half a turn brings the unseen side into view.
+  double search_turn = 3.14159265358979323846;
+  // The approach ends this far behind the believed ball, facing it.
+  double approach_distance_m = 0.20;
+  // Nearer than this to the approach spot (and facing the ball within skip_turn_rad)
+  // the robot does not walk.
+  double skip_walk_m = 0.03;
+  double skip_turn_rad = 0.1;
+  // Before lining up the robot looks at the ball again (head tilt); a belief farther
+  // than line_up_reach_m from the approach spot sends it back to approaching.
+  double look_tilt = 0.35;
+  double line_up_reach_m = 0.12;
+
+  void validate() const;  // throws std::invalid_argument naming the field
+};
 
 struct FsmConfig {
   std::uint32_t robot_id = 1;
@@ -46,6 +71,7 @@ struct FsmConfig {
   std::uint32_t first_request = 1;
   // A safety bound on steps per trial; the referee's time limit ends trials first.
   int max_steps = 5000;
+  BallSkillsConfig ball;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -65,7 +91,7 @@ class DribblingFsm {
   using StepObserver = std::function<void(const DribblingFsm&)>;
 
   DribblingFsm(hardware::RobotHardware hardware, DecisionMaker& decisions,
-               FreeSpacePerception& perception, FsmConfig config);
+               FreeSpacePerception& perception, BallPerception& ball, FsmConfig config);
 
   // Starts trial `trial` in kSearchBall.
   void reset(std::uint32_t trial);
@@ -82,7 +108,13 @@ class DribblingFsm {
   }
   [[nodiscard]] std::uint32_t trial() const { return trial_; }
   // The pose estimate of the last free-space scan (what the robot believes).
-  [[nodiscard]] const std::optional<sim::Pose2>& pose_estimate() const { return pose_estimate_; }
+  [[nodiscard]] const std::optional<geometry::Pose2>& pose_estimate() const {
+    return pose_estimate_;
+  }
+  // The ball belief (robot frame) as the behaviour holds it now.
+  [[nodiscard]] const std::optional<vision::BallEstimate>& ball_estimate() const {
+    return ball_.estimate();
+  }
   [[nodiscard]] int steps() const { return steps_; }
   [[nodiscard]] std::uint32_t next_request() const { return next_request_; }
 
@@ -96,11 +128,17 @@ class DribblingFsm {
   StepOutcome select_dribble_direction();
   StepOutcome kick();
   core::Decision decide(core::DecisionPoint point);
-  static StepOutcome from_skill(const hardware::SkillResult& result);
+  // The outcome of a skill, after moving the ball belief by the skill's odometry (and
+  // forgetting it when the skill lost the ball).
+  StepOutcome track(const hardware::SkillResult& result);
+  // Reads both cameras at the head's current angles into the ball belief; true when a
+  // percept was fused.
+  bool look_for_ball(double pan, double tilt);
 
   hardware::RobotHardware hw_;
   DecisionMaker& decisions_maker_;
   FreeSpacePerception& perception_;
+  BallPerception& ball_;
   FsmConfig config_;
   core::SlotFan fan_;
 
@@ -110,7 +148,7 @@ class DribblingFsm {
   int steps_ = 0;
   std::uint32_t next_request_ = 1;
   std::optional<core::ObservedState> observation_;
-  std::optional<sim::Pose2> pose_estimate_;
+  std::optional<geometry::Pose2> pose_estimate_;
   core::Action chosen_action_ = core::Action::kShoot;
   int chosen_slot_ = -1;
   std::vector<DecisionRecord> decisions_;

@@ -1,10 +1,14 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "cdemo/core/decision_config.hpp"
 #include "cdemo/core/types.hpp"
-#include "cdemo/sim/field.hpp"
+#include "cdemo/geometry/field.hpp"
+#include "cdemo/hardware/robot_hardware.hpp"
+#include "cdemo/vision/ball_detector.hpp"
+#include "cdemo/vision/ball_filter.hpp"
 #include "cdemo/vision/camera.hpp"
 #include "cdemo/vision/free_space_detector.hpp"
 
@@ -16,21 +20,55 @@ namespace cdemo::behavior {
 class FreeSpacePerception {
  public:
   FreeSpacePerception(const vision::CameraModel& camera, const core::DecisionConfig& decision,
-                      const sim::FieldGeometry& field = {},
+                      const geometry::FieldGeometry& field = {},
                       const vision::FreeSpaceConfig& config = {});
 
   void begin();
   void add_frame(const cv::Mat& image, double head_pan, double head_tilt);
   // Throws std::logic_error if the result fails validation (a bug, not bad input).
-  [[nodiscard]] core::ObservedState finish(const sim::Pose2& estimated_pose, std::uint32_t robot_id,
-                                           std::int64_t time_ns) const;
+  [[nodiscard]] core::ObservedState finish(const geometry::Pose2& estimated_pose,
+                                           std::uint32_t robot_id, std::int64_t time_ns) const;
   [[nodiscard]] int frame_count() const { return accumulator_.frame_count(); }
 
  private:
   vision::CameraModel camera_;
   core::DecisionConfig decision_;
-  sim::FieldGeometry field_;
+  geometry::FieldGeometry field_;
   vision::FreeSpaceAccumulator accumulator_;
+};
+
+// The robot's ball belief from its two cameras: each image goes through the ball
+// detector (robot-frame camera pose from the head angles), percepts are fused by the
+// ball filter, and the robot's odometry carries the belief while it moves.
+class BallPerception {
+ public:
+  BallPerception(const vision::CameraModel& top, const vision::CameraModel& bottom,
+                 const vision::BallDetectorConfig& detector = {},
+                 const vision::BallFilterConfig& filter = {});
+
+  // Forgets the ball (it was kicked, or put back by the referee).
+  void reset() { filter_.reset(); }
+  void moved(const geometry::Pose2& odometry) { filter_.predict(odometry); }
+  // Starts the belief afresh at the latest percept (seen, but not where believed).
+  // False when there is none.
+  bool restart_at_last_percept();
+  // Looks for the ball in one image; true when a percept was fused.
+  bool add_frame(const cv::Mat& image, hardware::CameraId camera, double head_pan,
+                 double head_tilt);
+  [[nodiscard]] const std::optional<vision::BallEstimate>& estimate() const {
+    return filter_.estimate();
+  }
+  void forget_percept() { last_percept_.reset(); }
+  // The latest percept since forget_percept(), fused or not.
+  [[nodiscard]] const std::optional<vision::BallPercept>& last_percept() const {
+    return last_percept_;
+  }
+
+ private:
+  vision::BallDetector top_;
+  vision::BallDetector bottom_;
+  vision::BallFilter filter_;
+  std::optional<vision::BallPercept> last_percept_;
 };
 
 }  // namespace cdemo::behavior

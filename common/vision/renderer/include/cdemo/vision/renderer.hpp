@@ -9,15 +9,9 @@
 #include "cdemo/sim/field.hpp"
 #include "cdemo/sim/world_state.hpp"
 #include "cdemo/vision/camera.hpp"
+#include "cdemo/vision/colour.hpp"
 
 namespace cdemo::vision {
-
-// An 8-bit colour in OpenCV's channel order.
-struct Bgr {
-  std::uint8_t b = 0;
-  std::uint8_t g = 0;
-  std::uint8_t r = 0;
-};
 
 // Colours of the 2010 SPL world under neutral light. The free-space detector's default
 // thresholds are tuned to these; change both together.

@@ -1,5 +1,6 @@
 #include "cdemo/vision/renderer.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -451,21 +452,36 @@ void Renderer::draw_goal(const sim::FieldGeometry& field, double side, const Cam
 }
 
 void Renderer::draw_ball(const Eigen::Vector2d& ball, const CameraPose& pose, cv::Mat& out) const {
-  const Eigen::Vector3d centre(ball.x(), ball.y(), sim::kBallRadius);
-  const Eigen::Vector3d pc = pose.world_from_optical.transpose() * (centre - pose.position);
-  if (pc.z() < 0.05) return;
-  const double u = camera_.fx() * pc.x() / pc.z() + camera_.cx();
-  const double v = camera_.fy() * pc.y() / pc.z() + camera_.cy();
-  const double radius = camera_.fx() * sim::kBallRadius / pc.z();
-  if (u < -radius || v < -radius || u > camera_.width() + radius || v > camera_.height() + radius) {
-    return;
-  }
-  constexpr int kSides = 24;
+  // A sphere's outline in a pinhole image is the projection of the circle where the
+  // cone of rays from the optical centre touches it: an ellipse, stretched away from the
+  // image centre. That circle lies r^2 / d towards the camera from the ball's centre,
+  // with radius r * sqrt(1 - r^2 / d^2), across the line of sight.
+  const double r = geometry::kBallRadius;
+  const Eigen::Vector3d centre(ball.x(), ball.y(), r);
+  const Eigen::Vector3d to_camera = pose.position - centre;
+  const double d = to_camera.norm();
+  if (d <= r * 1.01) return;  // the camera is inside the ball
+  const Eigen::Vector3d axis = to_camera / d;
+  const Eigen::Vector3d ring_centre = centre + axis * (r * r / d);
+  const double ring_radius = r * std::sqrt(1.0 - (r * r) / (d * d));
+  // Two directions across the line of sight.
+  const Eigen::Vector3d helper =
+      std::abs(axis.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d e1 = axis.cross(helper).normalized();
+  const Eigen::Vector3d e2 = axis.cross(e1);
+  constexpr int kSides = 32;
   std::array<Eigen::Vector2d, kSides> points;
   for (int i = 0; i < kSides; ++i) {
     const double a = 2.0 * std::numbers::pi * i / kSides;
-    points[static_cast<std::size_t>(i)] =
-        Eigen::Vector2d(u + radius * std::cos(a), v + radius * std::sin(a));
+    const Eigen::Vector3d p = ring_centre + ring_radius * (std::cos(a) * e1 + std::sin(a) * e2);
+    // Balls reaching behind the near plane are under the camera, never in view of it.
+    const auto pixel = camera_.project_unbounded(pose, p, kNearPlaneM);
+    if (!pixel) return;
+    if (std::abs(pixel->x()) > kGuardBandPx + camera_.width() ||
+        std::abs(pixel->y()) > kGuardBandPx + camera_.height()) {
+      return;
+    }
+    points[static_cast<std::size_t>(i)] = *pixel;
   }
   fill_convex(out, points.data(), kSides, colours_[static_cast<std::size_t>(Paint::kBall)]);
 }
