@@ -8,3 +8,56 @@ cdemo_add_test(NAME trial_runner_test SOURCES trial_runner_test.cpp LIBS cdemo_a
 cdemo_add_test(NAME robot_agent_cli_test SOURCES robot_agent_cli_test.cpp
   LIBS cdemo_agent cdemo_formats nlohmann_json::nlohmann_json LABELS robot_agent)
 add_dependencies(robot_agent_cli_test robot_agent)
+
+# Robot-side code builds and links without the simulator (issue 15). fsm_test is a binary
+# of robot-side code only: the FSM, ball and free-space perception, the hardware
+# interfaces and the decision core. Two checks:
+#  1. at configure time, the link closure of cdemo_behavior holds no simulator or
+#     renderer target;
+#  2. in ctest, nm finds no cdemo::sim symbol (so no sim::WorldState, no world_.ball)
+#     and no renderer in the robot-side libraries and in fsm_test, while the same check
+#     does find cdemo::sim::Simulator in the sim backend (it can fail).
+function(cdemo_link_closure target out_var)
+  set(seen "")
+  set(queue ${target})
+  while(queue)
+    list(POP_FRONT queue current)
+    if(current IN_LIST seen OR NOT TARGET ${current})
+      continue()
+    endif()
+    list(APPEND seen ${current})
+    get_target_property(type ${current} TYPE)
+    get_target_property(deps ${current} INTERFACE_LINK_LIBRARIES)
+    if(NOT type STREQUAL "INTERFACE_LIBRARY")
+      get_target_property(direct ${current} LINK_LIBRARIES)
+      if(direct)
+        list(APPEND deps ${direct})
+      endif()
+    endif()
+    foreach(dep IN LISTS deps)
+      string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" dep "${dep}")
+      if(dep AND NOT dep MATCHES "^\\$<" AND NOT dep MATCHES "-NOTFOUND$")
+        list(APPEND queue ${dep})
+      endif()
+    endforeach()
+  endwhile()
+  set(${out_var} ${seen} PARENT_SCOPE)
+endfunction()
+
+set(CDEMO_ROBOT_SIDE_TARGETS cdemo_behavior cdemo_vision cdemo_hardware cdemo_geometry cdemo_core)
+foreach(robot_side IN LISTS CDEMO_ROBOT_SIDE_TARGETS)
+  cdemo_link_closure(${robot_side} closure)
+  foreach(forbidden cdemo_sim cdemo_renderer cdemo_sim_backend cdemo_plot)
+    if(forbidden IN_LIST closure)
+      message(FATAL_ERROR "robot-side target ${robot_side} links ${forbidden}: ${closure}")
+    endif()
+  endforeach()
+endforeach()
+
+add_test(NAME robot_side_links_no_simulator
+  COMMAND ${CMAKE_COMMAND}
+    -DNM=${CMAKE_NM}
+    "-DROBOT_SIDE=$<TARGET_FILE:fsm_test>;$<TARGET_FILE:cdemo_behavior>;$<TARGET_FILE:cdemo_vision>"
+    "-DSIM_SIDE=$<TARGET_FILE:cdemo_sim_backend>"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/robot_side_check.cmake)
+set_tests_properties(robot_side_links_no_simulator PROPERTIES LABELS robot_agent TIMEOUT 120)

@@ -348,6 +348,16 @@ TEST_F(FsmActions, SearchPansThenTurnsUntilTheBallIsFound) {
   EXPECT_NEAR(fsm.ball_estimate()->position.y(), -0.1, 0.03);
 }
 
+TEST_F(FsmActions, RunsWithTheHandCodedDecisionCore) {
+  // The decision core of mode "ha" on the robot side, with no simulator linked.
+  HandCodedDecisionMaker hand_coded(config);
+  DribblingFsm fsm(robot.hw(), hand_coded, perception, ball, fsm_config);
+  fsm.reset(0);
+  for (int i = 0; i < 5; ++i) fsm.step();
+  ASSERT_EQ(fsm.decisions().size(), 1U);
+  EXPECT_EQ(fsm.decisions()[0].decision.source, core::DecisionSource::kHandCoded);
+}
+
 TEST_F(FsmActions, TheRefereeEndsTheTrialAndTimeInStateIsKept) {
   hardware::SkillResult goal;
   goal.trial_over = true;
