@@ -56,14 +56,9 @@ TEST(CorrectionIndex, MatchesTheReferenceImplementationOnRandomStates) {
     }
     const auto match = index.best_match(current);
     ASSERT_TRUE(match.has_value());
-    EXPECT_NEAR(match->similarity, best, 1e-5) << "query " << q;
-    // Float accumulation may reorder near-ties; the chosen one must be as good.
-    const auto& chosen = stored[match->correction_id - 1];
-    EXPECT_NEAR(reference.similarity(current, chosen.state), best, 1e-5);
-    if (match->correction_id != best_id) {
-      EXPECT_NEAR(reference.similarity(current, stored[best_id - 1].state), match->similarity,
-                  1e-5);
-    }
+    // The index sums the reference's float terms in the same order: exactly equal.
+    EXPECT_EQ(match->similarity, best) << "query " << q;
+    EXPECT_EQ(match->correction_id, best_id) << "query " << q;
   }
 }
 

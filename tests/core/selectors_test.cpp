@@ -64,9 +64,10 @@ TEST_F(SelectorsTest, GoalBehindOnTheRightPicksTheRightmostSlot) {
 }
 
 TEST_F(SelectorsTest, GoalStraightBehindTiesToTheLeftmostSlot) {
-  // |angle_0 - pi| > |angle_14 - pi|, so +pi goes left; -pi goes right.
+  // +pi and -pi are one direction, equally far (angularly) from both edge centres:
+  // the printed `<` sends the tie to slot N-1 whatever the sign.
   EXPECT_EQ(selectors.select_dribble_slot(open(kPi, 3.0F)), 14);
-  EXPECT_EQ(selectors.select_dribble_slot(open(-kPi, 3.0F)), 0);
+  EXPECT_EQ(selectors.select_dribble_slot(open(-kPi, 3.0F)), 14);
 }
 
 TEST_F(SelectorsTest, DribblePicksTheBestWeightedSlot) {

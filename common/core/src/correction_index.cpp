@@ -136,27 +136,28 @@ void CorrectionIndex::rebuild() const {
   dirty_ = false;
 }
 
-namespace {
-
-struct Best {
+struct CorrectionIndex::Best {
   double diff = std::numeric_limits<double>::infinity();
   std::size_t row = 0;
   std::uint64_t id = std::numeric_limits<std::uint64_t>::max();
 };
 
+namespace {
+
 // Scans rows [begin, end) against `pairs` (column, value) pairs; diff = acc / divisor.
 void scan_range(const std::vector<std::vector<float>>& columns, const std::size_t* column_of,
                 const float* values, std::size_t pairs, double divisor, std::size_t begin,
-                std::size_t end, const std::vector<std::uint64_t>& ids, Best& best) {
+                std::size_t end, const std::vector<std::uint64_t>& ids,
+                CorrectionIndex::Best& best) {
   if (begin >= end) return;
-  std::array<const float*, kMaxPairs> cols{};
+  std::array<const float*, kMaxPairs> cols;  // only the first `pairs` are read
   for (std::size_t p = 0; p < pairs; ++p) cols[p] = columns[column_of[p]].data() + begin;
   const RowMin found = min_abs_diff(cols.data(), values, pairs, end - begin);
   const double diff = static_cast<double>(found.acc) / divisor;
   const std::uint64_t id = ids[begin + found.row];
   // Rows of a group are sorted by id, so the first minimum is the smallest id in it.
   if (diff < best.diff || (diff == best.diff && id < best.id))
-    best = Best{diff, begin + found.row, id};
+    best = CorrectionIndex::Best{diff, begin + found.row, id};
 }
 
 }  // namespace
@@ -166,53 +167,56 @@ std::optional<Match> CorrectionIndex::best_match(const ObservedState& current) c
   if (dirty_) rebuild();
   const int n = fan_.count();
   const int goal_curr = goal_slot(current, fan_, config_.goal_slot_rule);
-
-  std::array<std::size_t, kMaxPairs> column_of{};
-  std::array<float, kMaxPairs> values{};
   Best best;
-
-  // Unaligned comparison over all N slots, from the rightmost.
-  auto plain = [&](std::size_t begin, std::size_t end) {
-    if (begin >= end) return;
-    for (int s = 0; s < n; ++s) {
-      column_of[static_cast<std::size_t>(s)] = static_cast<std::size_t>(s);
-      values[static_cast<std::size_t>(s)] = current.slot_dist[static_cast<std::size_t>(s)];
-    }
-    scan_range(columns_, column_of.data(), values.data(), static_cast<std::size_t>(n), n, begin,
-               end, row_ids_, best);
-  };
-
-  if (goal_curr < 0) {
-    plain(0, row_ids_.size());
-  } else {
-    plain(groups_[0].begin, groups_[0].end);
-    for (int goal_demo = 0; goal_demo < n; ++goal_demo) {
-      const Group& g = groups_[static_cast<std::size_t>(goal_demo + 1)];
-      if (g.begin >= g.end) continue;
-      // Slot s1 of the current state meets slot s1 - shift of the stored one.
-      const int shift = goal_curr - goal_demo;
-      const int lo = std::max(0, shift);
-      const int hi = std::min(n - 1, n - 1 + shift);
-      std::size_t pairs = 0;
-      for (int s1 = lo; s1 <= hi; ++s1) {
-        column_of[pairs] = static_cast<std::size_t>(s1 - shift);
-        values[pairs] = current.slot_dist[static_cast<std::size_t>(s1)];
-        ++pairs;
-      }
-      if (config_.goal_slot_counting == GoalSlotCounting::kTwice) {
-        column_of[pairs] = static_cast<std::size_t>(goal_demo);
-        values[pairs] = current.slot_dist[static_cast<std::size_t>(goal_curr)];
-        ++pairs;
-      }
-      scan_range(columns_, column_of.data(), values.data(), pairs, static_cast<double>(pairs),
-                 g.begin, g.end, row_ids_, best);
+  // One scan per group, even when every group is compared plainly: the first minimum
+  // of a scan is the smallest id only within a group (rows are sorted by group, then
+  // id), and ties between groups are settled on the id in scan_range.
+  for (int g = 0; g <= n; ++g) {
+    const Group& group = groups_[static_cast<std::size_t>(g)];
+    const int goal_demo = g - 1;
+    if (goal_curr < 0 || goal_demo < 0) {
+      scan_plain(current, group, best);
+    } else {
+      scan_aligned(current, goal_curr, goal_demo, group, best);
     }
   }
-
   const Row& row = rows_.at(best.id);
   const StateSimilarity similarity(config_);
   return Match{best.id, similarity.similarity_from_difference(best.diff), row.choice,
                row.goal_slot};
+}
+
+// Unaligned comparison over all N slots, from the rightmost.
+void CorrectionIndex::scan_plain(const ObservedState& current, const Group& group,
+                                 Best& best) const {
+  if (group.begin >= group.end) return;
+  const auto n = static_cast<std::size_t>(fan_.count());
+  std::array<std::size_t, kMaxPairs> column_of;  // only the first n are read
+  for (std::size_t s = 0; s < n; ++s) column_of[s] = s;
+  scan_range(columns_, column_of.data(), current.slot_dist.data(), n, static_cast<double>(n),
+             group.begin, group.end, row_ids_, best);
+}
+
+// The pairs of StateSimilarity::difference, in its order: slot s1 of the current
+// state meets slot s1 - shift of the stored one, then the goal slots again.
+void CorrectionIndex::scan_aligned(const ObservedState& current, int goal_curr, int goal_demo,
+                                   const Group& group, Best& best) const {
+  if (group.begin >= group.end) return;
+  const int n = fan_.count();
+  const int shift = goal_curr - goal_demo;
+  // Only the first `pairs` entries are read; left uninitialised for the 1k lookup.
+  std::array<std::size_t, kMaxPairs> column_of;
+  std::array<float, kMaxPairs> values;
+  std::size_t pairs = 0;
+  auto pair = [&](int s1) {
+    column_of[pairs] = static_cast<std::size_t>(s1 - shift);
+    values[pairs] = current.slot_dist[static_cast<std::size_t>(s1)];
+    ++pairs;
+  };
+  for (int s1 = std::max(0, shift); s1 <= std::min(n - 1, n - 1 + shift); ++s1) pair(s1);
+  if (config_.goal_slot_counting == GoalSlotCounting::kTwice) pair(goal_curr);
+  scan_range(columns_, column_of.data(), values.data(), pairs, static_cast<double>(pairs),
+             group.begin, group.end, row_ids_, best);
 }
 
 }  // namespace cdemo::core

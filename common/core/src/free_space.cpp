@@ -1,5 +1,6 @@
 #include "cdemo/core/free_space.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -23,18 +24,18 @@ double SlotFan::lower_edge(int slot) const {
 double SlotFan::centre(int slot) const { return lower_edge(slot) + width_ / 2.0; }
 
 int SlotFan::slot_of(double bearing) const {
-  if (!std::isfinite(bearing) || bearing < -std::numbers::pi / 2.0 ||
-      bearing > std::numbers::pi / 2.0) {
-    return -1;
-  }
+  if (bearing_behind(bearing)) return -1;
+  // Within the edge slack the quotient can fall just outside [0, N): the edge slot.
   const int slot = static_cast<int>(std::floor((bearing + std::numbers::pi / 2.0) / width_));
-  return slot >= count_ ? count_ - 1 : slot;  // bearing == +pi/2 belongs to the last slot
+  return std::clamp(slot, 0, count_ - 1);
 }
 
-bool goal_behind(float goal_angle) {
-  return goal_angle < -std::numbers::pi_v<float> / 2.0F ||
-         goal_angle > std::numbers::pi_v<float> / 2.0F;
+bool bearing_behind(double bearing) {
+  // Written so that NaN is behind too: it has no slot.
+  return !(std::abs(bearing) <= std::numbers::pi / 2.0 + kFanEdgeSlack);
 }
+
+bool goal_behind(float goal_angle) { return bearing_behind(static_cast<double>(goal_angle)); }
 
 Result<void> validate_state(const ObservedState& state, const DecisionConfig& config) {
   const auto n = static_cast<std::size_t>(config.slot_count);

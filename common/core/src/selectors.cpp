@@ -1,6 +1,7 @@
 #include "cdemo/core/selectors.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 namespace cdemo::core {
@@ -9,6 +10,18 @@ namespace {
 DecisionConfig validated(DecisionConfig config) {
   config.validate();
   return config;
+}
+
+// Algorithm 2 with the goal behind: the edge slot whose centre is nearer the goal in
+// angular distance, so that -pi and +pi (one direction) agree. The two edge centres
+// are mirror images about the robot's axis, so the nearer one is on the goal's side:
+// slot 0 for a bearing in (-pi, 0), N-1 for (0, pi). This sign test is exact, where
+// subtracting wrapped angles in floating point can break the tie by an ulp. At +-pi
+// the distances tie and the printed `<` gives N-1; a bearing past +-pi (float pi is
+// above pi, and validate_state admits 1e-4 of slack) is +-pi.
+int edge_slot_towards(float goal_angle, int n) {
+  const bool on_the_tie = std::abs(static_cast<double>(goal_angle)) >= std::numbers::pi;
+  return goal_angle < 0.0F && !on_the_tie ? 0 : n - 1;
 }
 
 }  // namespace
@@ -42,11 +55,7 @@ Action HandCodedSelectors::select_action(const ObservedState& state) const {
 
 int HandCodedSelectors::select_dribble_slot(const ObservedState& state) const {
   const int n = fan_.count();
-  if (goal_behind(state.goal_angle)) {
-    const double to_first = std::abs(fan_.centre(0) - state.goal_angle);
-    const double to_last = std::abs(fan_.centre(n - 1) - state.goal_angle);
-    return to_first < to_last ? 0 : n - 1;
-  }
+  if (goal_behind(state.goal_angle)) return edge_slot_towards(state.goal_angle, n);
   const auto& w = config_.neighbour_weights;
   double max_dist = 0.0;
   // The paper leaves maxSlot unset when no slot scores above zero; we go straight ahead.

@@ -1,5 +1,6 @@
 #include "cdemo/core/similarity.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "cdemo/core/selectors.hpp"
@@ -17,37 +18,47 @@ DecisionConfig validated(const DecisionConfig& config) {
 StateSimilarity::StateSimilarity(const DecisionConfig& config)
     : config_(validated(config)), fan_(config_.slot_count) {}
 
+// diff is summed in float over |c - d| of float distances, in ascending slot order of
+// the current state, the goal-slot pair again last when counted twice, and divided
+// in double by the number of terms. CorrectionIndex sums the very same terms in the
+// same order, so both give the same diff to the last bit and agree on every tie.
 double StateSimilarity::difference(const ObservedState& current, const ObservedState& demo) const {
-  const int n = fan_.count();
-  const auto& c = current.slot_dist;
-  const auto& d = demo.slot_dist;
   const int goal_curr = goal_slot(current, fan_, config_.goal_slot_rule);
   const int goal_demo = goal_slot(demo, fan_, config_.goal_slot_rule);
-  double diff = 0.0;
   // Printed rule: with the current goal behind, compare slot by slot from the
   // rightmost. We do the same when the stored goal is behind (no goal slot to align).
-  if (goal_curr < 0 || goal_demo < 0) {
-    for (int i = 0; i < n; ++i) {
-      diff += std::abs(static_cast<double>(c[static_cast<std::size_t>(i)]) -
-                       d[static_cast<std::size_t>(i)]);
-    }
-    return diff / n;
-  }
+  if (goal_curr < 0 || goal_demo < 0) return plain_difference(current, demo);
+  return aligned_difference(current, demo, goal_curr, goal_demo);
+}
+
+double StateSimilarity::plain_difference(const ObservedState& current,
+                                         const ObservedState& demo) const {
+  const auto n = static_cast<std::size_t>(fan_.count());
+  float acc = 0.0F;
+  for (std::size_t i = 0; i < n; ++i) acc += std::fabs(current.slot_dist[i] - demo.slot_dist[i]);
+  return static_cast<double>(acc) / static_cast<double>(n);
+}
+
+// Algorithm 3's two loops walk up and down from the goal slots; together they visit
+// every slot s1 of the current state that has a partner s1 - shift in the stored one,
+// with the goal slot in both loops.
+double StateSimilarity::aligned_difference(const ObservedState& current, const ObservedState& demo,
+                                           int goal_curr, int goal_demo) const {
+  const int n = fan_.count();
+  const int shift = goal_curr - goal_demo;
+  const auto term = [&](int s1) {
+    return std::fabs(current.slot_dist[static_cast<std::size_t>(s1)] -
+                     demo.slot_dist[static_cast<std::size_t>(s1 - shift)]);
+  };
+  float acc = 0.0F;
   int num = 0;
-  for (int s1 = goal_curr, s2 = goal_demo; s1 < n && s2 < n; ++s1, ++s2, ++num) {
-    diff += std::abs(static_cast<double>(c[static_cast<std::size_t>(s1)]) -
-                     d[static_cast<std::size_t>(s2)]);
+  for (int s1 = std::max(0, shift); s1 <= std::min(n - 1, n - 1 + shift); ++s1, ++num)
+    acc += term(s1);
+  if (config_.goal_slot_counting == GoalSlotCounting::kTwice) {
+    acc += term(goal_curr);
+    ++num;
   }
-  for (int s1 = goal_curr, s2 = goal_demo; s1 >= 0 && s2 >= 0; --s1, --s2, ++num) {
-    diff += std::abs(static_cast<double>(c[static_cast<std::size_t>(s1)]) -
-                     d[static_cast<std::size_t>(s2)]);
-  }
-  if (config_.goal_slot_counting == GoalSlotCounting::kOnce) {
-    diff -= std::abs(static_cast<double>(c[static_cast<std::size_t>(goal_curr)]) -
-                     d[static_cast<std::size_t>(goal_demo)]);
-    --num;
-  }
-  return diff / num;
+  return static_cast<double>(acc) / num;
 }
 
 double StateSimilarity::similarity_from_difference(double diff) const {

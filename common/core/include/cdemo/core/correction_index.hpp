@@ -40,9 +40,13 @@ class CorrectionIndex {
   [[nodiscard]] DecisionPoint point() const { return point_; }
 
   // The stored correction most similar to `current` (validated), or nullopt when
-  // the index is empty. Ties go to the smallest correction id. Not thread-safe: the
-  // scan layout is rebuilt lazily on the first lookup after a change.
+  // the index is empty. It has the smallest StateSimilarity::difference (the same
+  // value to the last bit), and an equal difference goes to the smallest correction
+  // id. Not thread-safe: the scan layout is rebuilt lazily on the first lookup after
+  // a change.
   [[nodiscard]] std::optional<Match> best_match(const ObservedState& current) const;
+
+  struct Best;  // the running best of a lookup
 
  private:
   struct Group {
@@ -50,6 +54,9 @@ class CorrectionIndex {
     std::size_t end = 0;
   };
   void rebuild() const;
+  void scan_plain(const ObservedState& current, const Group& group, Best& best) const;
+  void scan_aligned(const ObservedState& current, int goal_curr, int goal_demo, const Group& group,
+                    Best& best) const;
 
   DecisionPoint point_;
   DecisionConfig config_;

@@ -12,13 +12,19 @@ class StateSimilarity {
  public:
   explicit StateSimilarity(const DecisionConfig& config);
 
-  // Mean absolute slot difference ("diff") after goal-slot alignment.
+  // Mean absolute slot difference ("diff") after goal-slot alignment. Summed in float
+  // exactly as CorrectionIndex sums it (see similarity.cpp), so the two agree exactly.
   [[nodiscard]] double difference(const ObservedState& current, const ObservedState& demo) const;
   // e^(-K diff^2) (or e^(-K diff) under SimilarityExponent::kLinear), in [0, 1].
   [[nodiscard]] double similarity(const ObservedState& current, const ObservedState& demo) const;
   [[nodiscard]] double similarity_from_difference(double diff) const;
 
  private:
+  [[nodiscard]] double plain_difference(const ObservedState& current,
+                                        const ObservedState& demo) const;
+  [[nodiscard]] double aligned_difference(const ObservedState& current, const ObservedState& demo,
+                                          int goal_curr, int goal_demo) const;
+
   DecisionConfig config_;
   SlotFan fan_;
 };
