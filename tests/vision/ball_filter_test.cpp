@@ -39,7 +39,10 @@ TEST(BallFilter, ConvergesOnNoisyPerceptsAsOneOverN) {
 
 TEST(BallFilter, OdometryMovesTheBeliefAndWidensIt) {
   BallFilter filter;
-  ASSERT_TRUE(filter.update(percept_at({1.0, 0.0}, 0.01)));
+  // Uncertain in range (x), sure in bearing (y), as a percept is.
+  BallPercept percept = percept_at({1.0, 0.0}, 0.01);
+  percept.covariance(0, 0) = 0.05 * 0.05;
+  ASSERT_TRUE(filter.update(percept));
   // Walk 0.5 m forward and turn left by 90 degrees: the ball is 0.5 m to the right.
   filter.predict(geometry::Pose2{0.5, 0.0, std::numbers::pi / 2.0});
   const auto& e = *filter.estimate();
@@ -47,9 +50,24 @@ TEST(BallFilter, OdometryMovesTheBeliefAndWidensIt) {
   EXPECT_NEAR(e.position.y(), -0.5, 1e-9);
   const double xy = filter.config().motion_xy_sd_m;
   const double heading = filter.config().motion_heading_sd_rad;
-  // Across the line of sight (now x): walk error plus heading error x range.
+  // The range uncertainty turned with the robot: it lies along y now. Across the line
+  // of sight (now x): the bearing's, the walk error and heading error x range.
   EXPECT_NEAR(e.covariance(0, 0), 1e-4 + xy * xy + heading * heading * 0.25, 1e-9);
-  EXPECT_NEAR(e.covariance(1, 1), 1e-4 + xy * xy, 1e-9);
+  EXPECT_NEAR(e.covariance(1, 1), 0.05 * 0.05 + xy * xy, 1e-9);
+  EXPECT_NEAR(e.covariance(0, 1), 0.0, 1e-12);
+  // Turning in place by 45 degrees turns the belief the other way round the robot.
+  BallFilter turning;
+  ASSERT_TRUE(turning.update(percept));
+  const double q = std::numbers::pi / 4.0;
+  turning.predict(geometry::Pose2{0.0, 0.0, q});
+  const auto& t = *turning.estimate();
+  EXPECT_NEAR(t.position.x(), std::cos(q), 1e-9);
+  EXPECT_NEAR(t.position.y(), -std::sin(q), 1e-9);
+  // R(-q) diag(a, b) R(-q)^T has off-diagonal -(a - b) sin q cos q; the heading error
+  // adds s^2 x_across y_across with across = (-y, x).
+  const double off = -(0.05 * 0.05 - 1e-4) * std::sin(q) * std::cos(q) +
+                     heading * heading * std::sin(q) * std::cos(q);
+  EXPECT_NEAR(t.covariance(0, 1), off, 1e-9);
   // A head motion adds nothing.
   const Eigen::Matrix2d before = e.covariance;
   filter.predict(geometry::Pose2{});
