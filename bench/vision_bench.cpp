@@ -1,12 +1,20 @@
-// Speed of the simulated camera and of visual-sonar detection, one core, Release build.
-// Run: build/<dir>/bench/vision_bench  (medians over 10 repetitions are reported).
+// Speed of the simulated camera, of visual-sonar detection and of the ball detector, one
+// core, Release build.
+// Run: build/<dir>/bench/vision_bench  (medians over 10 repetitions are reported; the ball
+// detector's rows also give p10/p90 over the repetitions, and the run ends with the
+// detector's cost over its floor, a plain read of the same scan-grid pixels).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <array>
+#include <cstdio>
+#include <map>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "cdemo/core/decision_config.hpp"
+#include "cdemo/vision/ball_detector.hpp"
 #include "cdemo/vision/camera.hpp"
 #include "cdemo/vision/free_space_detector.hpp"
 #include "cdemo/vision/perception.hpp"
@@ -108,6 +116,107 @@ BENCHMARK(BM_HeadPanScan)
     ->Repetitions(10)
     ->ReportAggregatesOnly(true);
 
+double percentile_of(const std::vector<double>& values, double p) {
+  std::vector<double> v = values;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5)];
+}
+double p10(const std::vector<double>& v) { return percentile_of(v, 0.1); }
+double p90(const std::vector<double>& v) { return percentile_of(v, 0.9); }
+
+// One image of the search: the ball `range(0)` cm straight ahead, the top camera at the
+// search tilt (the ball far) or the bottom one (near), carpet and lines around it.
+struct BallFrame {
+  CameraModel camera;
+  cv::Mat image;
+  cdemo::vision::CameraPose pose;
+
+  explicit BallFrame(double distance_m)
+      : camera(distance_m < 0.6 ? cdemo::vision::nao_bottom_camera()
+                                : cdemo::vision::nao_top_camera()) {
+    cdemo::vision::RendererConfig config;
+    config.noise_sigma = 6.0;
+    cdemo::vision::Renderer renderer(camera, config);
+    auto world = case1();
+    world.defenders.clear();
+    world.head_pan = 0.0;
+    world.head_tilt = 0.35;
+    world.ball = world.attacker.position() + Eigen::Vector2d(distance_m, 0.0);
+    renderer.render(world, image);
+    pose = camera.pose_in_robot_frame(world.head_pan, world.head_tilt);
+  }
+};
+
+void BM_BallDetect(benchmark::State& state) {
+  const BallFrame frame(static_cast<double>(state.range(0)) / 100.0);
+  cdemo::vision::BallDetector detector(frame.camera);
+  for (auto _ : state) {
+    auto percept = detector.detect(frame.image, frame.pose);
+    benchmark::DoNotOptimize(percept);
+  }
+}
+
+// The floor under the detector: reading the scan grid's pixels (every 4th column, every
+// 2nd row) and nothing else. The detector does this plus a table look-up per pixel,
+// blob labelling, the full-resolution pass over the blob and the fit.
+void BM_BallGridFloor(benchmark::State& state) {
+  const BallFrame frame(static_cast<double>(state.range(0)) / 100.0);
+  const cdemo::vision::BallDetectorConfig config;
+  for (auto _ : state) {
+    unsigned sum = 0;
+    for (int v = config.row_step / 2; v < frame.image.rows; v += config.row_step) {
+      const std::uint8_t* row = frame.image.ptr<std::uint8_t>(v);
+      for (int u = config.column_step / 2; u < frame.image.cols; u += config.column_step) {
+        sum += row[3 * u] + row[3 * u + 1] + row[3 * u + 2];
+      }
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+}
+
+void ball_args(benchmark::internal::Benchmark* b) {
+  for (int cm : {30, 100, 300, 500}) b->Arg(cm);
+  b->ArgName("ball_cm")
+      ->Unit(benchmark::kMicrosecond)
+      ->Repetitions(10)
+      ->ComputeStatistics("p10", p10)
+      ->ComputeStatistics("p90", p90)
+      ->ReportAggregatesOnly(true);
+}
+BENCHMARK(BM_BallDetect)->Apply(ball_args);
+BENCHMARK(BM_BallGridFloor)->Apply(ball_args);
+
+// Prints as usual and keeps the medians, so that the run can end with detector / floor.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  std::map<std::string, double> medians;  // benchmark name without "_median" -> CPU time
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& run : runs) {
+      if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median") {
+        medians[run.run_name.str()] = run.GetAdjustedCPUTime();
+      }
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+};
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  for (const auto& [name, detect] : reporter.medians) {
+    const auto at = name.find("BM_BallDetect/");
+    if (at != 0) continue;
+    const std::string floor_name = "BM_BallGridFloor/" + name.substr(14);
+    const auto floor = reporter.medians.find(floor_name);
+    if (floor == reporter.medians.end() || floor->second <= 0.0) continue;
+    std::printf(
+        "ball detector %s: median CPU %.2f us, floor (scan-grid read) %.2f us, ratio %.1fx\n",
+        name.substr(14).c_str(), detect, floor->second, detect / floor->second);
+  }
+  benchmark::Shutdown();
+  return 0;
+}
