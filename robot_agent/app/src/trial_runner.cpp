@@ -91,6 +91,7 @@ TrialRecord TrialRunner::run_trial(std::uint32_t trial, const StepHook& on_step,
   record.time_s = sim.world().time_s;
   record.fouls = sim.fouls();
   record.kicks = sim.kicks();
+  record.missed_contacts = sim.missed_contacts();
   record.frames = robot.frames_rendered();
   record.trajectory = sim.trajectory();
   record.decision_log = fsm.decisions();

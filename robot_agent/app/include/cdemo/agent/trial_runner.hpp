@@ -23,6 +23,7 @@ struct TrialRecord {
   double time_s = 0.0;  // simulated seconds until the trial ended
   int fouls = 0;
   int kicks = 0;
+  int missed_contacts = 0;  // kicks whose foot did not meet the ball (estimate off)
   int decisions = 0;
   int corrections_used = 0;  // decisions answered by a stored correction
   int teacher_answers = 0;   // decisions answered by a teacher
