@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -112,10 +113,195 @@ bool run_jobs(std::vector<Job>& jobs, int parallel, const std::string& logs,
   return ok;
 }
 
-Cell read_cell(const std::string& path) {
+Cell read_cell(const std::string& path, const std::string& label) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": missing (did the robot fail?)");
-  return cell_from_results(nlohmann::json::parse(in));
+  return cell_from_results(nlohmann::json::parse(in), label);
+}
+
+// One evaluated configuration: a mode of robot_agent and, beyond the paper, a
+// decision config with the extra reuse rules.
+struct Configuration {
+  std::string label;  // in the tables
+  std::string tag;    // in file names
+  std::string mode;   // of robot_agent
+  std::string decision_config;  // YAML path, "" for the defaults (the paper's rule)
+};
+
+// The reuse rule beyond the paper that the main job reports beside it.
+constexpr const char* kBeyondPaperYaml =
+    "# The main job's beyond-paper configuration (docs/algorithms.md, \"Beyond the paper\"):\n"
+    "# the paper's reuse rule plus foul memory.\n"
+    "foul_memory: true\n";
+
+std::vector<Configuration> configurations(const ExperimentOptions& o, const std::string& results) {
+  std::vector<Configuration> out{{"HA", "ha", "ha", ""}, {"HA+CD", "ha_cd", "ha+cd", ""}};
+  if (o.beyond) {
+    const std::string path = results + "/beyond_paper.yaml";
+    std::ofstream(path) << kBeyondPaperYaml;
+    out.push_back({"HA+CD+FM", "ha_cd_fm", "ha+cd", path});
+  }
+  return out;
+}
+
+Job robot_job(const ExperimentOptions& o, const std::string& label, const std::string& results,
+              std::vector<std::string> args) {
+  Job j;
+  j.label = label;
+  j.program = program(o, "robot_agent/app/robot_agent");
+  j.results = results + "/" + label + ".json";
+  args.insert(args.end(), {"--results", j.results, "--publish-results", "--no-progress",
+                           "--log-level", o.log_level});
+  j.args = std::move(args);
+  return j;
+}
+
+std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const std::string& dom,
+                                            const std::string& logs) {
+  std::vector<std::string> args{"--domain", dom, "--teacher-id", o.teacher};
+  if (o.teacher == "external") {
+    std::cout << "Waiting for a teacher station. In another terminal (or over SSH) run:\n  "
+              << program(o, "teacher_station/teacher_station") << " --domain " << dom
+              << " --teacher-id <your name>\n";
+    std::cout.flush();
+    return nullptr;
+  }
+  if (o.teacher == "tui") {
+    args.insert(args.end(), {"--log-file", logs + "/teacher_station.log"});
+    std::cout << "The teacher station opens now: answer the robots' requests "
+                 "(h shows the keys). The evaluation starts when the robots are done.\n";
+    std::cout.flush();
+    ChildProcess::Options terminal;
+    terminal.inherit_terminal = true;
+    return std::make_unique<ChildProcess>(program(o, "teacher_station/teacher_station"), args,
+                                          logs + "/teacher", terminal);
+  }
+  args.insert(args.end(), {"--auto", o.teacher, "--log-level", "info"});
+  if (o.teacher == "oracle") {
+    args.insert(args.end(),
+                {"--rollouts", std::to_string(o.oracle_rollouts), "--validation-rollouts",
+                 std::to_string(o.oracle_validation_rollouts), "--min-gain-s",
+                 fmt::format("{}", o.oracle_min_gain_s), "--max-revisions",
+                 std::to_string(o.paper_protocol() ? o.max_corrections : 0)});
+  }
+  return std::make_unique<ChildProcess>(program(o, "teacher_station/teacher_station"), args,
+                                        logs + "/teacher");
+}
+
+struct DemoSummary {
+  double simulated_s = 0.0;
+  std::size_t trials = 0;
+};
+
+// The demonstration session: one robot per case in demo mode, one teacher. Returns
+// false when it did not finish.
+bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
+                       const std::string& results, const TrialCounter& counter,
+                       DemoSummary& summary) {
+  const std::string logs = results + "/logs";
+  const bool person = o.teacher == "tui" || o.teacher == "external";
+  const int deadline = o.deadline_ms > 0 ? o.deadline_ms : (person ? 120000 : 5000);
+  auto teacher = start_teacher(o, dom, logs);
+  std::vector<Job> demo;
+  std::uint32_t robot = 11;
+  const double per_case_s = o.demo_budget_s / static_cast<double>(o.cases.size());
+  for (const auto& c : o.cases) {
+    const std::string label = "demo_" + scenario_name(c);
+    std::vector<std::string> args{"--scenario", c, "--trials", std::to_string(o.demo_trials),
+                                  "--mode", "demo", "--robot-id", std::to_string(robot++),
+                                  "--domain", dom, "--deadline-ms", std::to_string(deadline),
+                                  "--wait-teacher-ms", "20000", "--plot",
+                                  results + "/" + label + ".png"};
+    if (o.paper_protocol()) {
+      args.insert(args.end(), {"--time-budget-s", fmt::format("{:.1f}", per_case_s)});
+    }
+    demo.push_back(robot_job(o, label, results, std::move(args)));
+  }
+  // Demonstrations run side by side, as robots on one field would.
+  const bool ok = run_jobs(demo, static_cast<int>(demo.size()), logs, "demonstration",
+                           o.demo_trials * o.cases.size(), counter,
+                           o.progress && o.teacher != "tui");
+  if (teacher) teacher->terminate(5s);
+  if (!ok) return false;
+  for (const auto& j : demo) {
+    for (const auto& t : read_cell(j.results, "demo").trials) {
+      summary.simulated_s += t.time_s;
+      ++summary.trials;
+    }
+  }
+  return true;
+}
+
+std::vector<Job> evaluation_jobs(const ExperimentOptions& o, const std::string& dom,
+                                 const std::string& results,
+                                 const std::vector<Configuration>& configs) {
+  std::vector<Job> eval;
+  std::uint32_t robot = 21;
+  for (const auto& c : o.cases) {
+    const auto name = scenario_name(c);
+    for (const auto& config : configs) {
+      std::vector<std::string> args{"--scenario",    c,
+                                    "--trials",      std::to_string(o.eval_trials),
+                                    "--first-trial", std::to_string(o.first_eval_trial),
+                                    "--mode",        config.mode,
+                                    "--robot-id",    std::to_string(robot),
+                                    "--domain",      dom,
+                                    "--plot",        results + "/" + name + "_" + config.tag + ".png",
+                                    "--plot-trials", "5"};
+      if (!config.decision_config.empty()) {
+        args.insert(args.end(), {"--config", config.decision_config});
+      }
+      if (config.mode == "ha+cd") {
+        args.insert(args.end(),
+                    {"--cache", o.data_dir + "/robot" + std::to_string(robot) + "_cache.json"});
+      }
+      ++robot;
+      eval.push_back(robot_job(o, "eval_" + name + "_" + config.tag, results, std::move(args)));
+    }
+  }
+  return eval;
+}
+
+struct Collected {
+  std::size_t action = 0;
+  std::size_t direction = 0;
+  std::uint64_t revision = 0;
+};
+
+void report(const ExperimentOptions& o, const std::string& results, const std::vector<Cell>& cells,
+            const DemoSummary& demo, const Collected& collected, double wall_s, int domain) {
+  std::cout << "\n" << format_table_one(cells, o.table_rows) << "\n";
+  std::cout << "Over " << o.eval_trials
+            << " trials per cell, 95% intervals; time with failures counted at the trial's "
+               "limit; verdict against HA (docs/algorithms.md, \"How a result is judged\"):\n"
+            << format_intervals(cells) << "\n";
+  std::cout << fmt::format(
+      "Demonstration: {} trials, {} of simulated time{}; corrections: {} action, {} dribble "
+      "direction, {} in all (the paper: 42 + 21 = 63 in about 30 minutes).\n",
+      demo.trials, util::format_minutes(demo.simulated_s),
+      o.paper_protocol() ? fmt::format(" (budget {})", util::format_minutes(o.demo_budget_s))
+                         : "",
+      collected.action, collected.direction, collected.action + collected.direction);
+  std::cout << fmt::format("Wall time {}. Results, pictures and logs: {}\n",
+                           util::format_minutes(wall_s), results);
+  std::ofstream(results + "/trials.csv") << trials_csv(cells);
+  nlohmann::json summary{{"results_dir", results},
+                         {"domain", domain},
+                         {"protocol", o.protocol},
+                         {"demonstration",
+                          {{"trials", demo.trials},
+                           {"simulated_s", demo.simulated_s},
+                           {"budget_s", o.paper_protocol() ? o.demo_budget_s : 0.0}}},
+                         {"eval_trials_per_cell", o.eval_trials},
+                         {"first_eval_trial", o.first_eval_trial},
+                         {"teacher", o.teacher},
+                         {"corrections",
+                          {{"action", collected.action},
+                           {"dribble_direction", collected.direction},
+                           {"store_revision", collected.revision}}},
+                         {"wall_s", wall_s},
+                         {"cells", cells_to_json(cells)}};
+  std::ofstream(results + "/experiment.json") << summary.dump(2) << "\n";
 }
 
 }  // namespace
@@ -125,7 +311,23 @@ void ExperimentOptions::validate() const {
   for (const auto& c : cases) {
     if (!fs::exists(c)) throw std::invalid_argument("--cases: no such file " + c);
   }
+  if (protocol != "paper" && protocol != "fixed") {
+    throw std::invalid_argument("--protocol must be paper or fixed, got '" + protocol + "'");
+  }
+  if (!std::isfinite(demo_budget_s) || demo_budget_s <= 0.0) {
+    throw std::invalid_argument("--demo-budget-s must be positive seconds");
+  }
+  if (max_corrections < 0) throw std::invalid_argument("--max-corrections must not be negative");
   if (eval_trials == 0) throw std::invalid_argument("--eval-trials must be at least 1");
+  // Trial i of a case has the seed trial_seed(case seed, i): evaluation trials must not
+  // replay a demonstrated trial, or HA+CD would be judged on the very trials it was
+  // taught on.
+  if (first_eval_trial < demo_trials) {
+    throw std::invalid_argument(fmt::format(
+        "--first-eval-trial {} would reuse demonstration seeds: demonstration trials are 0 to "
+        "{} (--demo-trials {}); choose --first-eval-trial >= {}",
+        first_eval_trial, demo_trials == 0 ? 0 : demo_trials - 1, demo_trials, demo_trials));
+  }
   if (teacher != "oracle" && teacher != "tui" && teacher != "external" &&
       teacher != "approve-all") {
     throw std::invalid_argument("--teacher must be oracle, tui, external or approve-all, got '" +
@@ -134,27 +336,41 @@ void ExperimentOptions::validate() const {
   if (jobs < 1 || jobs > 16) throw std::invalid_argument("--jobs must be in [1, 16]");
   if (domain_id > 232) throw std::invalid_argument("--domain must be in [0, 232]");
   if (oracle_rollouts < 1) throw std::invalid_argument("--rollouts must be positive");
+  if (oracle_validation_rollouts < 2) {
+    throw std::invalid_argument("--validation-rollouts must be at least 2");
+  }
+  if (!std::isfinite(oracle_min_gain_s) || oracle_min_gain_s < 0.0) {
+    throw std::invalid_argument("--min-gain-s must be non-negative seconds");
+  }
 }
 
-int run_experiment(const ExperimentOptions& o) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  const int domain = o.domain_id >= 0 ? o.domain_id : 100 + static_cast<int>(getpid() % 100);
+namespace {
+
+std::string prepare_folders(const ExperimentOptions& o) {
   const std::string results =
       o.results_dir.empty()
           ? fmt::format("results/{:%Y%m%d-%H%M%S}", fmt::localtime(std::time(nullptr)))
           : o.results_dir;
-  const std::string logs = results + "/logs";
-  fs::create_directories(logs);
+  fs::create_directories(results + "/logs");
   fs::create_directories(o.data_dir);
-  const std::string db = o.data_dir + "/corrections.db";
   if (!o.reuse_db) {
+    const std::string db = o.data_dir + "/corrections.db";
     for (const char* suffix : {"", "-wal", "-shm", ".lock"}) fs::remove(db + suffix);
     for (const auto& entry : fs::directory_iterator(o.data_dir)) {
       if (entry.path().extension() == ".json") fs::remove(entry.path());  // robot caches
     }
   }
-  const bool person = o.teacher == "tui" || o.teacher == "external";
-  const int deadline = o.deadline_ms > 0 ? o.deadline_ms : (person ? 120000 : 5000);
+  return results;
+}
+
+}  // namespace
+
+int run_experiment(const ExperimentOptions& o) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const int domain = o.domain_id >= 0 ? o.domain_id : 100 + static_cast<int>(getpid() % 100);
+  const std::string results = prepare_folders(o);
+  const std::string logs = results + "/logs";
+  const std::string db = o.data_dir + "/corrections.db";
   const std::string dom = std::to_string(domain);
   spdlog::info("results in {}; DDS domain {}; database {}{}", results, dom, db,
                o.reuse_db ? " (reused)" : " (fresh)");
@@ -171,79 +387,13 @@ int run_experiment(const ExperimentOptions& o) {
     spdlog::error("the corrections store did not come up; see {}/store.err", logs);
     return 1;
   }
-  const auto start_revision = store_status.revision();
-  spdlog::info("store up at revision {}", start_revision);
+  spdlog::info("store up at revision {}", store_status.revision());
 
-  // 2. The demonstration session: one robot per case in demo mode, one teacher.
-  std::vector<Job> demo;
-  std::unique_ptr<ChildProcess> teacher;
-  if (o.demo_trials > 0) {
-    std::vector<std::string> teacher_args{"--domain", dom, "--teacher-id", o.teacher};
-    if (o.teacher == "external") {
-      std::cout << "Waiting for a teacher station. In another terminal (or over SSH) run:\n  "
-                << program(o, "teacher_station/teacher_station") << " --domain " << dom
-                << " --teacher-id <your name>\n";
-      std::cout.flush();
-    } else if (o.teacher == "tui") {
-      teacher_args.push_back("--log-file");
-      teacher_args.push_back(logs + "/teacher_station.log");
-      std::cout << "The teacher station opens now: answer the robots' requests "
-                   "(h shows the keys). The evaluation starts when the robots are done.\n";
-      std::cout.flush();
-      ChildProcess::Options terminal;
-      terminal.inherit_terminal = true;
-      teacher = std::make_unique<ChildProcess>(program(o, "teacher_station/teacher_station"),
-                                               teacher_args, logs + "/teacher", terminal);
-    } else {
-      teacher_args.insert(teacher_args.end(),
-                          {"--auto", o.teacher, "--rollouts", std::to_string(o.oracle_rollouts),
-                           "--log-level", "info"});
-      teacher = std::make_unique<ChildProcess>(program(o, "teacher_station/teacher_station"),
-                                               teacher_args, logs + "/teacher");
-    }
-    std::uint32_t robot = 11;
-    for (const auto& c : o.cases) {
-      const auto name = scenario_name(c);
-      Job j;
-      j.label = "demo_" + name;
-      j.program = program(o, "robot_agent/app/robot_agent");
-      j.results = results + "/" + j.label + ".json";
-      j.args = {"--scenario",
-                c,
-                "--trials",
-                std::to_string(o.demo_trials),
-                "--mode",
-                "demo",
-                "--robot-id",
-                std::to_string(robot++),
-                "--domain",
-                dom,
-                "--deadline-ms",
-                std::to_string(deadline),
-                "--wait-teacher-ms",
-                "20000",
-                "--results",
-                j.results,
-                "--plot",
-                results + "/" + j.label + ".png",
-                "--publish-results",
-                "--no-progress",
-                "--log-level",
-                o.log_level};
-      demo.push_back(std::move(j));
-    }
-    // Demonstrations run side by side, as robots on one field would.
-    const bool ok =
-        run_jobs(demo, static_cast<int>(demo.size()), logs, "demonstration",
-                 o.demo_trials * o.cases.size(), counter, o.progress && o.teacher != "tui");
-    if (teacher) {
-      teacher->terminate(5s);
-      teacher.reset();
-    }
-    if (!ok) {
-      spdlog::error("the demonstration session did not finish");
-      return util::StopSignal::requested() ? 130 : 1;
-    }
+  // 2. The demonstration session.
+  DemoSummary demo;
+  if (o.demo_trials > 0 && !run_demonstration(o, dom, results, counter, demo)) {
+    spdlog::error("the demonstration session did not finish");
+    return util::StopSignal::requested() ? 130 : 1;
   }
 
   // 3. What was collected.
@@ -254,50 +404,13 @@ int run_experiment(const ExperimentOptions& o) {
     spdlog::error("cannot read the collected corrections from the store");
     return 1;
   }
-  const auto action_corrections = collected.size(core::DecisionPoint::kAction);
-  const auto direction_corrections = collected.size(core::DecisionPoint::kDribbleDirection);
+  const Collected counts{collected.size(core::DecisionPoint::kAction),
+                         collected.size(core::DecisionPoint::kDribbleDirection),
+                         collected.revision()};
 
-  // 4. Evaluation: HA and HA+CD on every case from the common database.
-  std::vector<Job> eval;
-  std::uint32_t robot = 21;
-  for (const auto& c : o.cases) {
-    for (const std::string mode : {"ha", "ha+cd"}) {
-      const auto name = scenario_name(c);
-      Job j;
-      const std::string tag = mode == "ha" ? "ha" : "ha_cd";
-      j.label = "eval_" + name + "_" + tag;
-      j.program = program(o, "robot_agent/app/robot_agent");
-      j.results = results + "/" + j.label + ".json";
-      j.args = {"--scenario",
-                c,
-                "--trials",
-                std::to_string(o.eval_trials),
-                "--first-trial",
-                std::to_string(o.first_eval_trial),
-                "--mode",
-                mode,
-                "--robot-id",
-                std::to_string(robot),
-                "--domain",
-                dom,
-                "--results",
-                j.results,
-                "--plot",
-                results + "/" + name + "_" + tag + ".png",
-                "--plot-trials",
-                "5",
-                "--publish-results",
-                "--no-progress",
-                "--log-level",
-                o.log_level};
-      if (mode == "ha+cd") {
-        j.args.insert(j.args.end(),
-                      {"--cache", o.data_dir + "/robot" + std::to_string(robot) + "_cache.json"});
-      }
-      ++robot;
-      eval.push_back(std::move(j));
-    }
-  }
+  // 4. Evaluation: every configuration on every case from the common database.
+  const auto configs = configurations(o, results);
+  auto eval = evaluation_jobs(o, dom, results, configs);
   if (!run_jobs(eval, o.jobs, logs, "evaluation", eval.size() * o.eval_trials, counter,
                 o.progress)) {
     spdlog::error("the evaluation did not finish");
@@ -307,47 +420,12 @@ int run_experiment(const ExperimentOptions& o) {
 
   // 5. Tables, files.
   std::vector<Cell> cells;
-  for (const auto& j : eval) cells.push_back(read_cell(j.results));
+  for (std::size_t i = 0; i < eval.size(); ++i) {
+    cells.push_back(read_cell(eval[i].results, configs[i % configs.size()].label));
+  }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  std::cout << "\n" << format_table_one(cells, o.table_rows) << "\n";
-  std::cout << "Over " << o.eval_trials << " trials per cell (mean over goals; 95% intervals):\n"
-            << format_intervals(cells) << "\n";
-  std::cout << fmt::format(
-      "Corrections collected in {} demonstration trials per case: {} action, {} dribble "
-      "direction (the paper: 42 and 21 in a 30-minute session).\n",
-      o.demo_trials, action_corrections, direction_corrections);
-  std::cout << fmt::format("Wall time {}. Results, pictures and logs: {}\n",
-                           util::format_minutes(wall_s), results);
-
-  {
-    std::ofstream csv(results + "/trials.csv");
-    csv << trials_csv(cells);
-  }
-  nlohmann::json summary{{"results_dir", results},
-                         {"domain", domain},
-                         {"database", db},
-                         {"demo_trials_per_case", o.demo_trials},
-                         {"eval_trials_per_cell", o.eval_trials},
-                         {"teacher", o.teacher},
-                         {"corrections",
-                          {{"action", action_corrections},
-                           {"dribble_direction", direction_corrections},
-                           {"store_revision", collected.revision()}}},
-                         {"wall_s", wall_s},
-                         {"cells", nlohmann::json::array()}};
-  for (const auto& c : cells) {
-    const auto s = cell_stats(c);
-    summary["cells"].push_back({{"case", c.scenario},
-                                {"mode", c.mode},
-                                {"n", s.n},
-                                {"goals", s.goals},
-                                {"success_rate", s.success_rate},
-                                {"mean_s", s.mean_s},
-                                {"std_s", s.std_s},
-                                {"ci95_s", {s.ci_low_s, s.ci_high_s}}});
-  }
-  std::ofstream(results + "/experiment.json") << summary.dump(2) << "\n";
+  report(o, results, cells, demo, counts, wall_s, domain);
   return 0;
 }
 

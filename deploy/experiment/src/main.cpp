@@ -18,8 +18,21 @@ int main(int argc, char** argv) {
       "Table I with 95% confidence intervals."};
   app.set_config("--settings", "", "read these options from a TOML/INI file");
   app.add_option("--cases", o.cases, "scenario files")->capture_default_str();
-  app.add_option("--demo-trials", o.demo_trials, "demonstration trials per case")
+  app.add_option("--protocol", o.protocol,
+                 "paper: a demonstration bounded like the paper's (--demo-budget-s of simulated "
+                 "time over all cases, --max-corrections); fixed: --demo-trials per case")
       ->capture_default_str();
+  app.add_option("--demo-budget-s", o.demo_budget_s,
+                 "paper protocol: simulated demonstration time over all cases")
+      ->capture_default_str();
+  app.add_option("--max-corrections", o.max_corrections,
+                 "paper protocol: the oracle teacher's budget of corrections (0: none)")
+      ->capture_default_str();
+  app.add_option("--demo-trials", o.demo_trials,
+                 "demonstration trials per case (paper protocol: the most per case)")
+      ->capture_default_str();
+  app.add_flag("!--no-beyond", o.beyond,
+               "do not evaluate the beyond-paper configuration (HA+CD+FM)");
   app.add_option("--eval-trials", o.eval_trials, "evaluation trials per case and mode")
       ->capture_default_str();
   app.add_option("--table-rows", o.table_rows, "trials per cell shown in Table I")
@@ -31,7 +44,13 @@ int main(int argc, char** argv) {
                  "oracle (simulated expert), tui (you, the ncurses station in this terminal), "
                  "external (you, a station you start elsewhere) or approve-all")
       ->capture_default_str();
-  app.add_option("--rollouts", o.oracle_rollouts, "oracle: simulations per candidate")
+  app.add_option("--rollouts", o.oracle_rollouts, "oracle: screening simulations per candidate")
+      ->capture_default_str();
+  app.add_option("--validation-rollouts", o.oracle_validation_rollouts,
+                 "oracle: simulations confirming a revision")
+      ->capture_default_str();
+  app.add_option("--min-gain-s", o.oracle_min_gain_s,
+                 "oracle: the least confirmed gain worth a correction")
       ->capture_default_str();
   app.add_option("--data-dir", o.data_dir, "where the store's database lives")
       ->capture_default_str();

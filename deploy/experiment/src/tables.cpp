@@ -4,27 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <stdexcept>
 
 #include "cdemo/util/progress.hpp"
-#include "cdemo/util/statistics.hpp"
 
 namespace cdemo::experiment {
 namespace {
-
-// Two-sided 95% quantile of Student's t for small samples, the normal value beyond.
-double t_quantile_95(int degrees) {
-  static const double table[] = {0,     12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365,
-                                 2.306, 2.262,  2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
-                                 2.120, 2.110,  2.101, 2.093, 2.086, 2.080, 2.074, 2.069,
-                                 2.064, 2.060,  2.056, 2.052, 2.048, 2.045, 2.042};
-  if (degrees <= 0) return NAN;
-  if (degrees <= 30) return table[degrees];
-  if (degrees <= 60) return 2.000;
-  if (degrees <= 120) return 1.980;
-  return 1.960;
-}
 
 std::string outcome_mark(const Trial& t) {
   std::string cell = util::format_minutes(t.time_s);
@@ -37,12 +22,21 @@ std::string outcome_mark(const Trial& t) {
   return cell;
 }
 
-std::vector<std::string> scenarios_of(const std::vector<Cell>& cells) {
+template <typename Field>
+std::vector<std::string> distinct(const std::vector<Cell>& cells, Field field) {
   std::vector<std::string> out;
   for (const auto& c : cells) {
-    if (std::find(out.begin(), out.end(), c.scenario) == out.end()) out.push_back(c.scenario);
+    if (std::find(out.begin(), out.end(), field(c)) == out.end()) out.push_back(field(c));
   }
   return out;
+}
+
+std::vector<std::string> scenarios_of(const std::vector<Cell>& cells) {
+  return distinct(cells, [](const Cell& c) { return c.scenario; });
+}
+
+std::vector<std::string> modes_of(const std::vector<Cell>& cells) {
+  return distinct(cells, [](const Cell& c) { return c.mode; });
 }
 
 const Cell* find(const std::vector<Cell>& cells, const std::string& scenario,
@@ -53,51 +47,117 @@ const Cell* find(const std::vector<Cell>& cells, const std::string& scenario,
   return nullptr;
 }
 
+std::string minutes_interval(const util::MeanInterval& m) {
+  return fmt::format("{} [{}, {}]", util::format_minutes(m.mean), util::format_minutes(m.low),
+                     util::format_minutes(m.high));
+}
+
+std::string first_kicks(const CellStats& s) {
+  std::string out;
+  for (const char* key : {"shoot", "left", "ahead", "right"}) {
+    auto it = s.first.find(key);
+    if (it == s.first.end() || s.n == 0) continue;
+    out += fmt::format("{}{} {:.0f}%", out.empty() ? "" : " ", key, 100.0 * it->second / s.n);
+  }
+  return out.empty() ? "-" : out;
+}
+
+std::string comparison_text(const Comparison& c) {
+  const double dt = c.time_difference_s.mean;
+  std::string out = std::string(to_string(c.verdict));
+  out += fmt::format(": {} by {:.0f} s [{:+.0f}, {:+.0f}]", dt <= 0 ? "faster" : "slower",
+                     std::abs(dt), c.time_difference_s.low, c.time_difference_s.high);
+  if (c.time_intervals_apart) out += ", intervals apart";
+  if (c.fouls_significantly_higher) out += "; MORE FOULS";
+  if (c.success_significantly_lower) out += "; LESS SUCCESS";
+  return out;
+}
+
 }  // namespace
+
+std::string first_direction(const std::string& first_choice, int slot_count) {
+  if (first_choice == "shoot") return "shoot";
+  if (first_choice.rfind("slot ", 0) != 0) return "";
+  const int slot = std::stoi(first_choice.substr(5));
+  // Slot 0 is the rightmost (docs/algorithms.md).
+  if (slot == slot_count / 2) return "ahead";
+  return slot > slot_count / 2 ? "left" : "right";
+}
 
 CellStats cell_stats(const Cell& cell, std::size_t limit) {
   CellStats s;
   const std::size_t n = limit == 0 ? cell.trials.size() : std::min(limit, cell.trials.size());
   s.n = static_cast<int>(n);
-  std::vector<double> goal_times;
   for (std::size_t i = 0; i < n; ++i) {
-    if (cell.trials[i].outcome == "goal") goal_times.push_back(cell.trials[i].time_s);
+    const Trial& t = cell.trials[i];
+    const bool goal = t.outcome == "goal";
+    if (goal) s.goal_times.push_back(t.time_s);
+    // A failure counts as the whole time the trial had.
+    s.times.push_back(goal ? t.time_s : std::max(t.time_s, t.time_limit_s));
+    s.foul_counts.push_back(t.fouls);
+    if (auto d = first_direction(t.first_choice); !d.empty()) ++s.first[d];
   }
-  s.goals = static_cast<int>(goal_times.size());
-  if (s.n > 0) {
-    const double p = static_cast<double>(s.goals) / s.n;
-    s.success_rate = p;
-    const double z = 1.96;
-    const double denom = 1 + z * z / s.n;
-    const double centre = (p + z * z / (2.0 * s.n)) / denom;
-    const double half = z * std::sqrt(p * (1 - p) / s.n + z * z / (4.0 * s.n * s.n)) / denom;
-    s.success_ci_low = centre - half;
-    s.success_ci_high = centre + half;
-  }
-  if (s.goals == 0) return s;
-  const auto stats = util::mean_and_std(goal_times);
-  s.mean_s = stats.mean;
-  s.std_s = stats.std;
-  const double half = s.goals > 1 ? t_quantile_95(s.goals - 1) * s.std_s / std::sqrt(s.goals) : 0.0;
-  s.ci_low_s = s.mean_s - half;
-  s.ci_high_s = s.mean_s + half;
+  s.goals = static_cast<int>(s.goal_times.size());
+  s.success = util::wilson_interval(s.goals, s.n);
+  s.goal_time_s = util::mean_interval(s.goal_times);
+  s.time_s = util::mean_interval(s.times);
+  s.fouls = util::mean_interval(s.foul_counts);
   return s;
 }
 
-Cell cell_from_results(const nlohmann::json& j) {
+std::string_view to_string(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kBetter:
+      return "BETTER";
+    case Verdict::kWorse:
+      return "WORSE";
+    case Verdict::kNoDifference:
+      return "no significant difference";
+    case Verdict::kUndecided:
+      return "too few trials";
+  }
+  return "unknown";
+}
+
+Comparison compare(const CellStats& baseline, const CellStats& other) {
+  Comparison c;
+  if (baseline.n < 2 || other.n < 2) {
+    c.text = std::string(to_string(c.verdict));
+    return c;
+  }
+  c.time_difference_s = util::welch_difference(other.times, baseline.times);
+  c.foul_difference = util::welch_difference(other.foul_counts, baseline.foul_counts);
+  c.time_intervals_apart = other.time_s.high < baseline.time_s.low;
+  c.fouls_significantly_higher = c.foul_difference.defined && c.foul_difference.low > 0.0;
+  c.success_significantly_lower = other.success.high < baseline.success.low;
+  const bool slower = c.time_difference_s.defined && c.time_difference_s.low > 0.0;
+  if (slower || c.fouls_significantly_higher || c.success_significantly_lower) {
+    c.verdict = Verdict::kWorse;
+  } else if (c.time_intervals_apart) {
+    c.verdict = Verdict::kBetter;
+  } else {
+    c.verdict = Verdict::kNoDifference;
+  }
+  c.text = comparison_text(c);
+  return c;
+}
+
+Cell cell_from_results(const nlohmann::json& j, const std::string& label) {
   Cell cell;
   for (const char* key : {"scenario", "mode", "trials"}) {
     if (!j.contains(key)) throw std::runtime_error(std::string("results: missing '") + key + "'");
   }
   cell.scenario = j["scenario"].get<std::string>();
-  cell.mode = j["mode"].get<std::string>();
+  cell.mode = label.empty() ? j["mode"].get<std::string>() : label;
   for (const auto& t : j["trials"]) {
     Trial trial;
     trial.index = t.at("trial").get<int>();
     trial.outcome = t.at("outcome").get<std::string>();
     trial.time_s = t.at("time_s").get<double>();
+    trial.time_limit_s = t.value("time_limit_s", trial.time_s);
     trial.fouls = t.at("fouls").get<int>();
     trial.corrections_used = t.at("corrections_used").get<int>();
+    trial.first_choice = t.value("first_choice", std::string());
     cell.trials.push_back(trial);
   }
   return cell;
@@ -105,14 +165,15 @@ Cell cell_from_results(const nlohmann::json& j) {
 
 std::string format_table_one(const std::vector<Cell>& cells, std::size_t rows) {
   const auto scenarios = scenarios_of(cells);
-  const std::vector<std::string> modes{"ha", "ha+cd"};
+  const auto modes = modes_of(cells);
   constexpr int kWidth = 19;
+  const int case_width = kWidth * static_cast<int>(modes.size());
   std::string out = "TABLE I. Elapsed times during trials (m:ss; f = fouls)\n";
   out += fmt::format("{:<6}", "");
-  for (const auto& s : scenarios) out += fmt::format("{:^{}}", s, 2 * kWidth);
+  for (const auto& s : scenarios) out += fmt::format("{:^{}}", s, case_width);
   out += fmt::format("\n{:<6}", "Trial");
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
-    out += fmt::format("{:<{}}{:<{}}", "HA", kWidth, "HA+CD", kWidth);
+    for (const auto& m : modes) out += fmt::format("{:<{}}", m, kWidth);
   }
   out += "\n";
   for (std::size_t r = 0; r < rows; ++r) {
@@ -136,7 +197,8 @@ std::string format_table_one(const std::vector<Cell>& cells, std::size_t rows) {
         if (c != nullptr) {
           const auto st = cell_stats(*c, rows);
           if (st.goals > 0) {
-            text = util::format_minutes(std::string(row) == "mean" ? st.mean_s : st.std_s);
+            const auto ms = util::mean_and_std(st.goal_times);
+            text = util::format_minutes(std::string(row) == "mean" ? ms.mean : ms.std);
           }
         }
         out += fmt::format("{:<{}}", text, kWidth);
@@ -148,45 +210,72 @@ std::string format_table_one(const std::vector<Cell>& cells, std::size_t rows) {
 }
 
 std::string format_intervals(const std::vector<Cell>& cells) {
-  std::string out = fmt::format("{:<8}{:<7}{:>6}  {:<26}{:<24}{}\n", "case", "mode", "n",
-                                "mean goal time [95% CI]", "success [95% CI]", "verdict");
+  std::string out = fmt::format("{:<10}{:<10}{:>4}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", "case",
+                                "config", "n", "success", "goal time (goals)",
+                                "time, fail = limit", "fouls/trial", "first kick", "verdict");
   for (const auto& s : scenarios_of(cells)) {
-    const Cell* ha = find(cells, s, "ha");
-    const Cell* cd = find(cells, s, "ha+cd");
-    for (const Cell* c : {ha, cd}) {
+    const auto modes = modes_of(cells);
+    const Cell* baseline = find(cells, s, modes.front());
+    for (const auto& m : modes) {
+      const Cell* c = find(cells, s, m);
       if (c == nullptr) continue;
       const auto st = cell_stats(*c);
       std::string verdict;
-      if (c == cd && ha != nullptr) {
-        const auto h = cell_stats(*ha);
-        if (st.goals < 2 || h.goals < 2) {
-          verdict = "too few goals to compare";
-        } else if (st.ci_high_s < h.ci_low_s) {
-          verdict = fmt::format("faster by {:.0f} s, intervals apart", h.mean_s - st.mean_s);
-        } else if (st.mean_s < h.mean_s) {
-          verdict = fmt::format("faster by {:.0f} s, intervals overlap", h.mean_s - st.mean_s);
-        } else {
-          verdict = fmt::format("NOT faster ({:+.0f} s)", st.mean_s - h.mean_s);
-        }
-      }
+      if (c != baseline && baseline != nullptr) verdict = compare(cell_stats(*baseline), st).text;
       out += fmt::format(
-          "{:<8}{:<7}{:>6}  {:<26}{:<24}{}\n", s, c->mode, st.n,
-          fmt::format("{} [{}, {}]", util::format_minutes(st.mean_s),
-                      util::format_minutes(st.ci_low_s), util::format_minutes(st.ci_high_s)),
-          fmt::format("{:.0f}% [{:.0f}, {:.0f}]", 100 * st.success_rate, 100 * st.success_ci_low,
-                      100 * st.success_ci_high),
-          verdict);
+          "{:<10}{:<10}{:>4}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", s, c->mode, st.n,
+          fmt::format("{:.0f}% [{:.0f},{:.0f}]", 100 * st.success.rate, 100 * st.success.low,
+                      100 * st.success.high),
+          minutes_interval(st.goal_time_s), minutes_interval(st.time_s),
+          fmt::format("{:.2f} [{:.2f},{:.2f}]", st.fouls.mean, st.fouls.low, st.fouls.high),
+          first_kicks(st), verdict);
     }
   }
   return out;
 }
 
+nlohmann::json cells_to_json(const std::vector<Cell>& cells) {
+  auto interval = [](const util::MeanInterval& m) {
+    return nlohmann::json{{"mean", m.mean}, {"ci95", {m.low, m.high}}};
+  };
+  nlohmann::json out = nlohmann::json::array();
+  const auto modes = modes_of(cells);
+  for (const auto& c : cells) {
+    const auto s = cell_stats(c);
+    nlohmann::json cell{{"case", c.scenario},
+                        {"config", c.mode},
+                        {"n", s.n},
+                        {"goals", s.goals},
+                        {"success_rate", {{"rate", s.success.rate},
+                                          {"ci95", {s.success.low, s.success.high}}}},
+                        {"goal_time_s", interval(s.goal_time_s)},
+                        {"time_failures_at_limit_s", interval(s.time_s)},
+                        {"fouls_per_trial", interval(s.fouls)},
+                        {"first_kick", s.first}};
+    const Cell* baseline = find(cells, c.scenario, modes.front());
+    if (baseline != nullptr && baseline != &c) {
+      const auto cmp = compare(cell_stats(*baseline), s);
+      cell["verdict"] = {{"against", baseline->mode},
+                         {"verdict", std::string(to_string(cmp.verdict))},
+                         {"time_difference_s", interval(cmp.time_difference_s)},
+                         {"foul_difference", interval(cmp.foul_difference)},
+                         {"time_intervals_apart", cmp.time_intervals_apart},
+                         {"fouls_significantly_higher", cmp.fouls_significantly_higher},
+                         {"success_significantly_lower", cmp.success_significantly_lower}};
+    }
+    out.push_back(cell);
+  }
+  return out;
+}
+
 std::string trials_csv(const std::vector<Cell>& cells) {
-  std::string out = "case,mode,trial,outcome,time_s,fouls,corrections_used\n";
+  std::string out =
+      "case,config,trial,outcome,time_s,time_limit_s,fouls,corrections_used,first_choice\n";
   for (const auto& c : cells) {
     for (const auto& t : c.trials) {
-      out += fmt::format("{},{},{},{},{:.2f},{},{}\n", c.scenario, c.mode, t.index + 1, t.outcome,
-                         t.time_s, t.fouls, t.corrections_used);
+      out += fmt::format("{},{},{},{},{:.2f},{:.0f},{},{},{}\n", c.scenario, c.mode, t.index + 1,
+                         t.outcome, t.time_s, t.time_limit_s, t.fouls, t.corrections_used,
+                         t.first_choice);
     }
   }
   return out;

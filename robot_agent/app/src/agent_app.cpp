@@ -40,7 +40,7 @@ class TruthPublishingDecisionMaker : public behavior::DecisionMaker {
     if (runner_ != nullptr && runner_->current_world() != nullptr) {
       if (auto sent = publisher_.publish(context.robot_id, context.request_id,
                                          *runner_->current_world(), runner_->scenario().name,
-                                         runner_->scenario().time_limit_s, runner_->current_seed());
+                                         runner_->current_time_limit_s(), runner_->current_seed());
           !sent) {
         spdlog::warn("world truth not published: {}", sent.error().message);
       }
@@ -81,6 +81,12 @@ void AgentOptions::validate() const {
   }
   if (robot_id == 0) throw std::invalid_argument("--robot-id must be positive");
   if (deadline_ms <= 0) throw std::invalid_argument("--deadline-ms must be positive");
+  if (!std::isfinite(time_budget_s) || time_budget_s < 0.0) {
+    throw std::invalid_argument("--time-budget-s must be a non-negative number of seconds");
+  }
+  if (!std::isfinite(min_trial_s) || min_trial_s <= 0.0) {
+    throw std::invalid_argument("--min-trial-s must be positive seconds");
+  }
   if (wait_store_ms < 0 || wait_teacher_ms < 0) {
     throw std::invalid_argument("--wait-store-ms and --wait-teacher-ms must not be negative");
   }
@@ -279,9 +285,19 @@ int run_agent(const AgentOptions& options) {
   }
   std::vector<TrialRecord> records;
   util::Progress progress(name + " " + options.mode, options.trials, options.progress);
+  double budget_used_s = 0.0;
   for (std::uint32_t i = 0; i < options.trials && !util::StopSignal::requested(); ++i) {
-    auto record = runner.run_trial(options.first_trial + i, publish_status,
-                                   [] { return util::StopSignal::requested(); });
+    const bool budgeted = options.time_budget_s > 0.0;
+    const double remaining_s = options.time_budget_s - budget_used_s;
+    if (budgeted && remaining_s < options.min_trial_s) {
+      spdlog::info("robot {}: time budget of {} spent after {} trials", options.robot_id,
+                   util::format_minutes(options.time_budget_s), records.size());
+      break;
+    }
+    auto record = runner.run_trial(
+        options.first_trial + i, publish_status, [] { return util::StopSignal::requested(); },
+        budgeted ? remaining_s : 0.0);
+    budget_used_s += record.time_s;
     spdlog::debug("trial {}: {} in {} ({} decisions, {:.2f} s wall)", record.trial + 1,
                   sim::to_string(record.outcome), util::format_minutes(record.time_s),
                   record.decisions, record.wall_s);

@@ -18,6 +18,13 @@ int main(int argc, char** argv) {
   app.add_option("--trials", o.trials, "number of trials")->capture_default_str();
   app.add_option("--first-trial", o.first_trial, "index of the first trial (seeds follow it)")
       ->capture_default_str();
+  app.add_option("--time-budget-s", o.time_budget_s,
+                 "bound the session in simulated seconds: trials run until their times add up "
+                 "to this, the last cut short (0: run --trials trials)")
+      ->capture_default_str();
+  app.add_option("--min-trial-s", o.min_trial_s,
+                 "with --time-budget-s: start no trial with less than this left")
+      ->capture_default_str();
   app.add_option("--mode", o.mode, "ha | ha+cd | demo | ask")->capture_default_str();
   app.add_option("--robot-id", o.robot_id, "this robot's id")->capture_default_str();
   app.add_option("--config", o.decision_config_path, "decision parameters (YAML)");

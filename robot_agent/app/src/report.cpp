@@ -50,6 +50,8 @@ nlohmann::json results_to_json(const std::string& scenario, const std::string& m
                       {"teacher_answers", r.teacher_answers},
                       {"deadline_fallbacks", r.deadline_fallbacks},
                       {"frames", r.frames},
+                      {"time_limit_s", r.time_limit_s},
+                      {"first_choice", r.first_choice},
                       {"wall_s", r.wall_s}});
   }
   const auto s = summarize(records);

@@ -1,5 +1,6 @@
 #include "cdemo/agent/trial_runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -52,14 +53,17 @@ const sim::WorldState* TrialRunner::current_world() const {
 }
 
 TrialRecord TrialRunner::run_trial(std::uint32_t trial, const StepHook& on_step,
-                                   const StopCheck& should_stop) {
+                                   const StopCheck& should_stop, double time_limit_s) {
   const auto wall_start = std::chrono::steady_clock::now();
   TrialRecord record;
   record.trial = trial;
   record.seed = sim::trial_seed(scenario_.seed, trial);
   current_seed_ = record.seed;
+  current_time_limit_s_ = time_limit_s > 0.0 ? std::min(time_limit_s, scenario_.time_limit_s)
+                                             : scenario_.time_limit_s;
+  record.time_limit_s = current_time_limit_s_;
   impl_->simulator = std::make_unique<sim::Simulator>(sim::initial_world(scenario_), config_.sim,
-                                                      record.seed, scenario_.time_limit_s);
+                                                      record.seed, current_time_limit_s_);
   // The pose estimate's noise has its own stream, so it does not shift the world's draws.
   vision::PoseEstimator estimator(config_.pose_noise, record.seed ^ 0x9E3779B97F4A7C15ULL);
   sim_backend::SimulatedRobot robot(*impl_->simulator, impl_->renderer, estimator);
@@ -86,6 +90,16 @@ TrialRecord TrialRunner::run_trial(std::uint32_t trial, const StepHook& on_step,
   record.frames = robot.frames_rendered();
   record.trajectory = sim.trajectory();
   record.decision_log = fsm.decisions();
+  if (!fsm.decisions().empty()) {
+    const auto& first = fsm.decisions().front().decision;
+    // An action decision that dribbles is followed by its direction decision.
+    const bool dribbles = first.final_choice.action == core::Action::kDribble;
+    if (!dribbles) {
+      record.first_choice = "shoot";
+    } else if (fsm.decisions().size() > 1) {
+      record.first_choice = "slot " + std::to_string(fsm.decisions()[1].decision.final_choice.slot);
+    }
+  }
   for (const auto& d : fsm.decisions()) {
     ++record.decisions;
     switch (d.decision.source) {

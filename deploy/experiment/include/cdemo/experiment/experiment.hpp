@@ -12,12 +12,22 @@ namespace cdemo::experiment {
 struct ExperimentOptions {
   std::vector<std::string> cases = {"scenarios/case1.yaml", "scenarios/case2.yaml",
                                     "scenarios/case3.yaml"};
-  std::uint32_t demo_trials = 80;         // per case, in demo mode
-  std::uint32_t eval_trials = 100;        // per case and mode
-  std::uint32_t table_rows = 5;           // Table I shows this many trials per cell, as the paper
+  // "paper": a demonstration session bounded like the paper's (Section V): about 30
+  // minutes of simulated trial time over all cases, shared equally, and a teacher
+  // with a budget of corrections. "fixed": demo_trials trials per case, no budget.
+  std::string protocol = "paper";
+  double demo_budget_s = 1800.0;    // paper: simulated demonstration time, all cases
+  int max_corrections = 100;        // paper: the teacher's budget (0: none)
+  std::uint32_t demo_trials = 40;   // fixed: per case; paper: the most per case
+  std::uint32_t eval_trials = 100;  // per case and configuration
+  std::uint32_t table_rows = 5;     // Table I shows this many trials per cell, as the paper
   std::uint32_t first_eval_trial = 1000;  // evaluation seeds differ from the demo's
-  std::string teacher = "oracle";         // oracle | tui | approve-all
+  // Also evaluate the best reuse rule beyond the paper (docs/algorithms.md).
+  bool beyond = true;
+  std::string teacher = "oracle";  // oracle | tui | external | approve-all
   int oracle_rollouts = 40;
+  int oracle_validation_rollouts = 160;
+  double oracle_min_gain_s = 10.0;
   std::string data_dir = "data/experiment";
   std::string results_dir;  // "" = results/<date-time>
   bool reuse_db = false;
@@ -29,6 +39,7 @@ struct ExperimentOptions {
   bool progress = true;
 
   void validate() const;  // throws std::invalid_argument naming the option
+  [[nodiscard]] bool paper_protocol() const { return protocol == "paper"; }
 };
 
 // Returns the process exit status.

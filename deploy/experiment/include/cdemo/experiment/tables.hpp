@@ -1,53 +1,88 @@
 #pragma once
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-// The experiment's results: per (case, mode) cells of trials as the robots report
-// them (robot_agent --results JSON), Table I, and confidence intervals.
+#include "cdemo/util/statistics.hpp"
+
+// The experiment's results: per (case, configuration) cells of trials as the robots
+// report them (robot_agent --results JSON), Table I, the honest metrics and the
+// verdict of docs/algorithms.md ("How a result is judged").
 namespace cdemo::experiment {
 
 struct Trial {
   int index = 0;
   std::string outcome;  // goal, out, own_goal, missed, timeout
   double time_s = 0.0;
+  double time_limit_s = 0.0;  // the trial's limit: a failure counts as this
   int fouls = 0;
   int corrections_used = 0;
+  std::string first_choice;  // "shoot", "slot N" or ""
 };
 
 struct Cell {
   std::string scenario;
-  std::string mode;  // ha or ha+cd
+  std::string mode;  // the configuration's label: HA, HA+CD, ...
   std::vector<Trial> trials;
 };
+
+// Which way the first kick went: "shoot", "left", "right" or "ahead" (slot N/2),
+// from "slot N" with N slots; "" when none.
+[[nodiscard]] std::string first_direction(const std::string& first_choice, int slot_count = 15);
 
 struct CellStats {
   int n = 0;
   int goals = 0;
-  double success_rate = 0.0;
-  double mean_s = 0.0;  // over goals
-  double std_s = 0.0;
-  double ci_low_s = 0.0;  // 95% confidence interval of the mean goal time
-  double ci_high_s = 0.0;
-  double success_ci_low = 0.0;  // Wilson 95% interval of the success rate
-  double success_ci_high = 0.0;
+  util::Proportion success;         // Wilson 95%
+  util::MeanInterval goal_time_s;   // over goals only: the paper's measure
+  util::MeanInterval time_s;        // time to goal, failures counted at the trial's limit
+  util::MeanInterval fouls;         // per trial
+  std::map<std::string, int> first;  // first_direction -> trials
+  // Raw per-trial figures, for two-sample comparisons.
+  std::vector<double> times;
+  std::vector<double> foul_counts;
+  std::vector<double> goal_times;
 };
 
 // Statistics over the first `limit` trials (all when limit is 0).
 [[nodiscard]] CellStats cell_stats(const Cell& cell, std::size_t limit = 0);
 
-// Parses a robot_agent --results file's JSON; throws std::runtime_error naming the
-// missing field.
-[[nodiscard]] Cell cell_from_results(const nlohmann::json& results);
+enum class Verdict { kBetter, kWorse, kNoDifference, kUndecided };
+[[nodiscard]] std::string_view to_string(Verdict verdict);
 
-// Table I: the first `rows` trials per case and mode as m:ss with outcome marks, then
-// mean and std over the successful ones among them.
+struct Comparison {
+  Verdict verdict = Verdict::kUndecided;
+  util::MeanInterval time_difference_s;  // configuration minus HA (Welch 95%)
+  util::MeanInterval foul_difference;    // per trial, configuration minus HA (Welch 95%)
+  bool time_intervals_apart = false;     // the two cells' 95% intervals do not overlap
+  bool fouls_significantly_higher = false;
+  bool success_significantly_lower = false;  // Wilson intervals apart, below HA's
+  std::string text;
+};
+
+// The rule of docs/algorithms.md: better when the time-with-failures intervals are
+// apart in its favour and neither fouls rise nor success falls significantly; worse
+// when the time is significantly longer (Welch), fouls significantly higher or success
+// significantly lower; otherwise no significant difference.
+[[nodiscard]] Comparison compare(const CellStats& baseline, const CellStats& other);
+
+// Parses a robot_agent --results file's JSON; throws std::runtime_error naming the
+// missing field. `label` names the configuration (default: the file's mode).
+[[nodiscard]] Cell cell_from_results(const nlohmann::json& results, const std::string& label = "");
+
+// Table I: the first `rows` trials per case and configuration as m:ss with outcome
+// marks, then mean and std over the successful ones among them (as the paper).
 [[nodiscard]] std::string format_table_one(const std::vector<Cell>& cells, std::size_t rows);
 
-// Per case and mode over all trials: mean goal time with its 95% interval, success
-// rate, and whether HA+CD beats HA with intervals that do not overlap.
+// Per case and configuration over all trials: success, mean goal time, time with
+// failures at the limit, fouls per trial, first kicks, and the verdict against the
+// case's first configuration (HA).
 [[nodiscard]] std::string format_intervals(const std::vector<Cell>& cells);
+
+// The same as JSON, one object per cell.
+[[nodiscard]] nlohmann::json cells_to_json(const std::vector<Cell>& cells);
 
 // One CSV row per trial.
 [[nodiscard]] std::string trials_csv(const std::vector<Cell>& cells);

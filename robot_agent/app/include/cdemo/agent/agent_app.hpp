@@ -13,6 +13,11 @@ struct AgentOptions {
   std::string scenario_path;
   std::uint32_t trials = 5;
   std::uint32_t first_trial = 0;  // trial index of the first trial (seeds follow it)
+  // > 0: a session bounded in simulated time (the paper's 30-minute demonstration):
+  // trials run until their simulated times add up to this, the last one cut short at
+  // the budget; `trials` is then the most that may run.
+  double time_budget_s = 0.0;
+  double min_trial_s = 20.0;  // with a budget: no trial starts with less time left
   std::string mode = "ha";        // ha, ha+cd, demo, ask
   std::uint32_t robot_id = 1;
   dds::DdsOptions dds;

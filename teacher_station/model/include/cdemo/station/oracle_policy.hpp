@@ -33,6 +33,19 @@ struct OracleConfig {
   double confidence = 0.95;
   // The session's budget of revisions; once spent the teacher approves (0: none).
   int max_revisions = 0;
+  // A teacher remembers the situations it has answered. Before giving a correction it
+  // checks those where the new correction would change the robot's choice, and gives
+  // it only if none of them gets worse by min_gain_s or more. 0 turns the check off.
+  int remembered_situations = 400;
+  int max_side_effect_checks = 8;  // affected situations simulated per correction
+  // A remembered situation counts as affected also when its true state is this similar
+  // to the correction's (Algorithm 3), below tau: the robot matches camera states, and
+  // those differ from the true ones (median similarity 0.96, 10th percentile 0.37).
+  double side_effect_similarity = 0.5;
+  // Consistency: where it answered a similar situation before (similarity > tau) with
+  // another choice, it repeats that choice unless it is expected to cost more than this
+  // (the paper's "shaping": a preference where neither choice is clearly better).
+  double consistency_tolerance_s = 5.0;
   // The evaluator's continuation is the robot's corrected policy (kCorrected) unless
   // set otherwise; its decision config is the robots' (reuse rule included).
   sim::EvaluatorConfig evaluator = oracle_evaluator_defaults();
@@ -40,6 +53,14 @@ struct OracleConfig {
   // Throws core::ConfigError naming the first invalid key.
   void validate() const;
 };
+
+// Mean and one-sided lower confidence bound (Student t) of paired differences a - b.
+struct PairedGain {
+  double mean = 0.0;
+  double lower = 0.0;
+};
+[[nodiscard]] PairedGain paired_gain(const std::vector<double>& a, const std::vector<double>& b,
+                                     double confidence);
 
 // Why the oracle answered as it did, for logs and tests.
 struct OracleVerdict {
@@ -87,28 +108,44 @@ class OraclePolicy : public Policy {
   [[nodiscard]] core::CorrectionDatabase with_correction(const core::ObservedState& state,
                                                          core::DecisionPoint point,
                                                          const core::Choice& choice) const;
-  [[nodiscard]] OracleVerdict judge(const RequestView& request, const TruthView& truth,
-                                    const core::ObservedState& true_state);
+  // A situation the oracle has answered, and the choice the robot then carried out.
+  struct Situation {
+    core::DecisionPoint point = core::DecisionPoint::kAction;
+    sim::WorldState world;
+    core::ObservedState true_state;
+    double time_limit_s = 0.0;
+    std::uint64_t seed = 0;
+    core::Choice answered;
+  };
+  [[nodiscard]] OracleVerdict judge(const RequestView& request, const Situation& at);
+  [[nodiscard]] Situation situation_of(const RequestView& request, const TruthView& truth) const;
+  // Paired gain of `better` over `baseline` at a situation, each continuing with the
+  // database it implies (`baseline_db`, and `better_db` for `better`).
+  [[nodiscard]] PairedGain validate(const Situation& at, const core::Choice& better,
+                                    const core::CorrectionDatabase& better_db,
+                                    const core::Choice& baseline,
+                                    const core::CorrectionDatabase& baseline_db,
+                                    std::uint64_t seed) const;
+  // Why correcting `at` to `choice` would hurt a remembered situation, or "".
+  [[nodiscard]] std::string side_effects(const Situation& at, const core::Choice& choice,
+                                         std::uint64_t seed) const;
+  // The other choices answered in the same situation before, the nearest first.
+  [[nodiscard]] std::vector<core::Choice> earlier_answers(const Situation& at,
+                                                          const core::Choice& robot) const;
   void remember(const core::ObservedState& true_state, core::DecisionPoint point,
                 const core::Choice& choice);
 
   OracleConfig config_;
   std::unique_ptr<sim::ActionEvaluator> evaluator_;
+  core::CorrectiveDecider decider_;
   core::CorrectionDatabase model_;
   std::uint64_t next_model_id_ = 1;
   int revisions_ = 0;
   OracleVerdict last_;
+  std::vector<Situation> seen_;
 };
 
 // The simulator's world rebuilt from a WorldTruth (default field and bodies).
 [[nodiscard]] sim::WorldState world_from_truth(const TruthView& truth);
-
-// Mean and one-sided lower confidence bound (Student t) of paired differences a - b.
-struct PairedGain {
-  double mean = 0.0;
-  double lower = 0.0;
-};
-[[nodiscard]] PairedGain paired_gain(const std::vector<double>& a, const std::vector<double>& b,
-                                     double confidence);
 
 }  // namespace cdemo::station
