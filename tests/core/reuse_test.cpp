@@ -106,3 +106,47 @@ TEST_F(ReuseTest, GoalRelativeSlotReplayShiftsTheStoredSlot) {
 
 }  // namespace
 }  // namespace cdemo::core
+
+namespace cdemo::core {
+namespace {
+
+// Foul memory (ReuseRule::foul_memory): a correction whose kick fouled is withheld
+// for the rest of the trial, and only that one.
+TEST(TrialMemory, WithholdsTheCorrectionsOfAFoulingKickUntilTheTrialEnds) {
+  DecisionConfig config;
+  CorrectiveDecider decider{config};
+  CorrectionDatabase db{config};
+  auto state = make_open_state(config, 0.0F, 3.0F);
+  state.slot_dist[7] = 1.0F;  // hand-coded: dribble
+  Correction c;
+  c.id = 4;
+  c.point = DecisionPoint::kAction;
+  c.state = state;
+  c.choice = {Action::kShoot, -1};
+  ASSERT_TRUE(db.apply(c).ok());
+
+  TrialMemory memory;
+  memory.begin_trial();
+  auto first = decider.decide(DecisionPoint::kAction, state, &db, &memory.withheld());
+  ASSERT_EQ(first.source, DecisionSource::kCorrection);
+  memory.note(first);
+  memory.on_foul();  // the shot touched a defender; the ball is put back
+  ASSERT_EQ(memory.withheld(), std::vector<std::uint64_t>{4});
+
+  const auto again = decider.decide(DecisionPoint::kAction, state, &db, &memory.withheld());
+  EXPECT_EQ(again.source, DecisionSource::kHandCoded);
+  EXPECT_EQ(again.final_choice.action, Action::kDribble);
+  EXPECT_NE(again.reason.find("foul memory"), std::string::npos) << again.reason;
+  // Without the memory (the paper's rule) the correction fires again.
+  EXPECT_EQ(decider.decide(DecisionPoint::kAction, state, &db).source,
+            DecisionSource::kCorrection);
+  // A kick without a foul withholds nothing new, and a new trial forgets.
+  memory.note(again);
+  memory.on_foul();
+  EXPECT_EQ(memory.withheld().size(), 1U);
+  memory.begin_trial();
+  EXPECT_TRUE(memory.withheld().empty());
+}
+
+}  // namespace
+}  // namespace cdemo::core

@@ -37,8 +37,13 @@ std::vector<std::string> experiment_args(const test::TempDir& dir, int domain, i
   return {"--cases",
           test::source_path("scenarios/case1.yaml"),
           test::source_path("scenarios/case2.yaml"),
+          "--protocol",
+          "fixed",
+          "--no-beyond",
           "--demo-trials",
           std::to_string(demo),
+          "--first-eval-trial",
+          "1000",
           "--eval-trials",
           std::to_string(eval),
           "--rollouts",
@@ -67,10 +72,12 @@ TEST(Experiment, ReducedRunPrintsACompleteTableAndLeavesNothingRunning) {
   for (const char* row : {"\n1 ", "\n5 ", "\nmean", "\nstd"}) {
     EXPECT_NE(out.find(row), std::string::npos) << row << "\n" << out;
   }
-  for (const char* line : {"case1   ha ", "case1   ha+cd", "case2   ha ", "case2   ha+cd"}) {
+  for (const char* line : {"case1     HA   ", "case1     HA+CD", "case2     HA   ",
+                           "case2     HA+CD"}) {
     EXPECT_NE(out.find(line), std::string::npos) << line << "\n" << out;
   }
-  EXPECT_NE(out.find("Corrections collected"), std::string::npos);
+  EXPECT_NE(out.find("Demonstration: 4 trials"), std::string::npos) << out;
+  EXPECT_NE(out.find("time, fail = limit"), std::string::npos) << out;
 
   // Every trial is in the CSV and the summary.
   std::ifstream csv(dir.file("results") + "/trials.csv");
@@ -104,6 +111,51 @@ TEST(Experiment, ReducedRunPrintsACompleteTableAndLeavesNothingRunning) {
   // Nothing is left running.
   EXPECT_EQ(processes_mentioning(dir.file("results")), 0);
   EXPECT_EQ(processes_mentioning("--domain " + std::to_string(domain)), 0);
+}
+
+// The direction of the paper's result on fixed seeds, from a short demonstration under
+// the paper's protocol: on case 1, HA+CD reaches the goal sooner (failures counted at
+// the limit) and fouls no more than HA. It fails when corrections are not reused.
+TEST(Experiment, TeachingMakesCase1FasterWithoutMoreFouls) {
+  test::TempDir dir;
+  const int domain = test::unique_domain_id() + 2;
+  test::ChildProcess run(test::binary("deploy/experiment/cdemo_experiment"),
+                         {"--cases", test::source_path("scenarios/case1.yaml"), "--protocol",
+                          "paper", "--demo-budget-s", "300", "--demo-trials", "20",
+                          "--eval-trials", "40", "--first-eval-trial", "2000", "--no-beyond",
+                          "--results-dir", dir.file("results"), "--data-dir", dir.file("data"),
+                          "--domain", std::to_string(domain), "--no-progress", "--log-level",
+                          "warn"},
+                         dir.file("experiment"));
+  ASSERT_EQ(run.wait(240s), 0) << run.stderr_text();
+  std::ifstream summary_file(dir.file("results") + "/experiment.json");
+  const auto summary = nlohmann::json::parse(summary_file);
+  ASSERT_EQ(summary["cells"].size(), 2U);
+  const auto& ha = summary["cells"][0];
+  const auto& cd = summary["cells"][1];
+  ASSERT_EQ(ha["config"], "HA");
+  ASSERT_EQ(cd["config"], "HA+CD");
+  const double ha_time = ha["time_failures_at_limit_s"]["mean"];
+  const double cd_time = cd["time_failures_at_limit_s"]["mean"];
+  EXPECT_LT(cd_time, ha_time) << run.stdout_text();
+  EXPECT_EQ(cd["verdict"]["verdict"], "BETTER") << run.stdout_text();
+  EXPECT_FALSE(cd["verdict"]["fouls_significantly_higher"].get<bool>()) << run.stdout_text();
+  EXPECT_LE(summary["corrections"]["action"].get<int>() +
+                summary["corrections"]["dribble_direction"].get<int>(),
+            100);
+  EXPECT_LE(summary["demonstration"]["simulated_s"].get<double>(), 300.0 + 1e-6);
+}
+
+TEST(Experiment, RefusesEvaluationSeedsThatReplayTheDemonstration) {
+  test::TempDir dir;
+  test::ChildProcess run(test::binary("deploy/experiment/cdemo_experiment"),
+                         {"--cases", test::source_path("scenarios/case1.yaml"), "--demo-trials",
+                          "40", "--first-eval-trial", "10", "--results-dir", dir.file("results"),
+                          "--data-dir", dir.file("data"), "--no-progress"},
+                         dir.file("experiment"));
+  EXPECT_NE(run.wait(30s), 0);
+  EXPECT_NE(run.stderr_text().find("would reuse demonstration seeds"), std::string::npos)
+      << run.stderr_text();
 }
 
 TEST(Experiment, CtrlCStopsEveryProcess) {
