@@ -72,8 +72,8 @@ TEST(Experiment, ReducedRunPrintsACompleteTableAndLeavesNothingRunning) {
   for (const char* row : {"\n1 ", "\n5 ", "\nmean", "\nstd"}) {
     EXPECT_NE(out.find(row), std::string::npos) << row << "\n" << out;
   }
-  for (const char* line : {"case1     HA   ", "case1     HA+CD", "case2     HA   ",
-                           "case2     HA+CD"}) {
+  for (const char* line : {"case1           HA   ", "case1           HA+CD", "case2           HA   ",
+                           "case2           HA+CD"}) {
     EXPECT_NE(out.find(line), std::string::npos) << line << "\n" << out;
   }
   EXPECT_NE(out.find("Demonstration: 4 trials"), std::string::npos) << out;

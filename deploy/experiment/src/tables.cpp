@@ -210,7 +210,7 @@ std::string format_table_one(const std::vector<Cell>& cells, std::size_t rows) {
 }
 
 std::string format_intervals(const std::vector<Cell>& cells) {
-  std::string out = fmt::format("{:<10}{:<10}{:>4}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", "case",
+  std::string out = fmt::format("{:<16}{:<10}{:>4}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", "case",
                                 "config", "n", "success", "goal time (goals)",
                                 "time, fail = limit", "fouls/trial", "first kick", "verdict");
   for (const auto& s : scenarios_of(cells)) {
@@ -223,7 +223,7 @@ std::string format_intervals(const std::vector<Cell>& cells) {
       std::string verdict;
       if (c != baseline && baseline != nullptr) verdict = compare(cell_stats(*baseline), st).text;
       out += fmt::format(
-          "{:<10}{:<10}{:>4}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", s, c->mode, st.n,
+          "{:<16}{:<10}{:>4}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", s, c->mode, st.n,
           fmt::format("{:.0f}% [{:.0f},{:.0f}]", 100 * st.success.rate, 100 * st.success.low,
                       100 * st.success.high),
           minutes_interval(st.goal_time_s), minutes_interval(st.time_s),
