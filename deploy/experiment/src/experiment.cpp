@@ -135,7 +135,8 @@ constexpr const char* kBeyondPaperYaml =
     "foul_memory: true\n";
 
 std::vector<Configuration> configurations(const ExperimentOptions& o, const std::string& results) {
-  std::vector<Configuration> out{{"HA", "ha", "ha", ""}, {"HA+CD", "ha_cd", "ha+cd", ""}};
+  std::vector<Configuration> out{{"HA", "ha", "ha", o.decision_config},
+                                 {"HA+CD", "ha_cd", "ha+cd", o.decision_config}};
   if (o.beyond) {
     const std::string path = results + "/beyond_paper.yaml";
     std::ofstream(path) << kBeyondPaperYaml;
@@ -176,6 +177,7 @@ std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const st
     return std::make_unique<ChildProcess>(program(o, "teacher_station/teacher_station"), args,
                                           logs + "/teacher", terminal);
   }
+  if (!o.decision_config.empty()) args.insert(args.end(), {"--config", o.decision_config});
   args.insert(args.end(), {"--auto", o.teacher, "--log-level", "info"});
   if (o.teacher == "oracle") {
     args.insert(args.end(),
@@ -215,6 +217,7 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
     if (o.paper_protocol()) {
       args.insert(args.end(), {"--time-budget-s", fmt::format("{:.1f}", per_case_s)});
     }
+    if (!o.decision_config.empty()) args.insert(args.end(), {"--config", o.decision_config});
     demo.push_back(robot_job(o, label, results, std::move(args)));
   }
   // Demonstrations run side by side, as robots on one field would.

@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
   app.add_option("--demo-trials", o.demo_trials,
                  "demonstration trials per case (paper protocol: the most per case)")
       ->capture_default_str();
+  app.add_option("--config", o.decision_config,
+                 "decision config (YAML) for every robot and the teacher (default: the paper's)")
+      ->check(CLI::ExistingFile);
   app.add_flag("!--no-beyond", o.beyond,
                "do not evaluate the beyond-paper configuration (HA+CD+FM)");
   app.add_option("--eval-trials", o.eval_trials, "evaluation trials per case and mode")

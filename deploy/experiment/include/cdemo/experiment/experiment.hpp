@@ -24,6 +24,8 @@ struct ExperimentOptions {
   std::uint32_t first_eval_trial = 1000;  // evaluation seeds differ from the demo's
   // Also evaluate the best reuse rule beyond the paper (docs/algorithms.md).
   bool beyond = true;
+  // A decision config (YAML) for every robot and the teacher; "" = the paper's values.
+  std::string decision_config;
   std::string teacher = "oracle";  // oracle | tui | external | approve-all
   int oracle_rollouts = 40;
   int oracle_validation_rollouts = 160;
