@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <random>
+#include <thread>
 
 #include "cdemo/agent/report.hpp"
 #include "cdemo/agent/trial_runner.hpp"
@@ -100,6 +101,295 @@ bool AgentOptions::needs_dds() const {
   return mode == "demo" || mode == "ask" || (mode == "ha+cd" && corrections_path.empty());
 }
 
+namespace {
+
+// Everything a run owns. Members are declared in the order they are built, so they go
+// in reverse: whatever uses a DDS entity goes before it, the participant last.
+struct AgentParts {
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<store_client::StoreStatusMonitor> store_status;
+  std::unique_ptr<store_client::LiveCorrectionSet> live_set;
+  std::unique_ptr<store_client::StoreClient> store;
+  std::unique_ptr<teacher_link::RobotStatusPublisher> status_publisher;
+  std::unique_ptr<TrialResultPublisher> result_publisher;
+  std::unique_ptr<teacher_link::WorldTruthPublisher> truth_publisher;
+  std::shared_ptr<const core::CorrectionLookup> lookup;
+  std::shared_ptr<core::CorrectionDatabase> offline;
+  std::unique_ptr<behavior::DecisionMaker> decisions;
+  const TrialRunner* runner = nullptr;  // for the truth publisher, set once it exists
+  std::unique_ptr<behavior::DecisionMaker> truth_wrapper;
+  teacher_link::TeacherDecisionMaker* teacher = nullptr;  // owned by `decisions`
+};
+
+// The participant, the status and result publishers, and the live correction set
+// caught up with the store (or its cache, when the store does not answer).
+void connect(const AgentOptions& options, const core::DecisionConfig& decision, AgentParts& parts) {
+  if (options.needs_dds() || options.publish_results) {
+    parts.participant = std::make_unique<dds::Participant>(
+        options.dds, "robot_agent_" + std::to_string(options.robot_id));
+    parts.status_publisher =
+        std::make_unique<teacher_link::RobotStatusPublisher>(*parts.participant);
+    if (options.publish_results) {
+      parts.result_publisher = std::make_unique<TrialResultPublisher>(*parts.participant);
+    }
+  }
+  if (!options.needs_dds()) return;
+  parts.store_status = std::make_unique<store_client::StoreStatusMonitor>(*parts.participant);
+  // The live set's own client id must differ from the submitting client's.
+  parts.live_set = std::make_unique<store_client::LiveCorrectionSet>(
+      *parts.participant, 0x40000000U + options.robot_id, decision, options.cache_path);
+  auto* live_set = parts.live_set.get();
+  parts.lookup = std::shared_ptr<const core::CorrectionLookup>(live_set, [](auto*) {});
+  if (options.wait_store_ms > 0) {
+    const auto wait = std::chrono::milliseconds(options.wait_store_ms);
+    if (parts.store_status->wait_reachable(wait)) {
+      const auto target = parts.store_status->revision();
+      if (!live_set->wait_for_revision(target, wait)) {
+        spdlog::warn("live set at revision {} after {} ms, store is at {}", live_set->revision(),
+                     options.wait_store_ms, target);
+      }
+    } else {
+      spdlog::warn(
+          "no corrections store reachable after {} ms; working from the cache "
+          "(revision {}, {} corrections)",
+          options.wait_store_ms, live_set->revision(), live_set->size());
+    }
+  }
+  spdlog::info("correction set at revision {}: {} action, {} direction corrections",
+               live_set->revision(), live_set->size(core::DecisionPoint::kAction),
+               live_set->size(core::DecisionPoint::kDribbleDirection));
+}
+
+// ha+cd from a corrections file instead of the store; false (logged) on a bad file.
+bool load_offline_corrections(const AgentOptions& options, const core::DecisionConfig& decision,
+                              AgentParts& parts) {
+  auto file = formats::read_corrections_file(options.corrections_path, decision);
+  if (!file) {
+    spdlog::error("{}", file.error().message);
+    return false;
+  }
+  parts.offline = std::make_shared<core::CorrectionDatabase>(decision);
+  for (const auto& c : file.value().corrections) {
+    if (auto applied = parts.offline->apply(c); !applied) {
+      spdlog::error("{}: {}", options.corrections_path, applied.error().message);
+      return false;
+    }
+  }
+  parts.lookup = parts.offline;
+  spdlog::info("{}: {} live corrections", options.corrections_path, parts.offline->size());
+  return true;
+}
+
+void wait_for_teacher(const AgentOptions& options,
+                      const teacher_link::TeacherDecisionMaker& teacher) {
+  if (options.wait_teacher_ms <= 0) return;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(options.wait_teacher_ms);
+  while (teacher.teachers_matched() == 0 && std::chrono::steady_clock::now() < deadline &&
+         !util::StopSignal::requested()) {
+    std::this_thread::sleep_for(10ms);
+  }
+  if (teacher.teachers_matched() == 0) {
+    spdlog::warn("no teacher station after {} ms; decisions will fall back at each deadline",
+                 options.wait_teacher_ms);
+  }
+}
+
+// demo and ask: the teacher in the loop, corrections submitted to the store.
+bool make_teacher_decisions(const AgentOptions& options, const core::DecisionConfig& decision,
+                            AgentParts& parts) {
+  auto mode = teacher_link::parse_teacher_mode(options.mode);
+  auto demo_fallback = teacher_link::parse_deadline_fallback(options.demo_fallback);
+  auto ask_fallback = teacher_link::parse_deadline_fallback(options.ask_fallback);
+  if (!mode || !demo_fallback || !ask_fallback) {
+    spdlog::error("--mode/--demo-fallback/--ask-fallback: {}",
+                  (!mode            ? mode.error()
+                   : !demo_fallback ? demo_fallback.error()
+                                    : ask_fallback.error())
+                      .message);
+    return false;
+  }
+  teacher_link::TeacherLinkConfig link;
+  link.deadline = std::chrono::milliseconds(options.deadline_ms);
+  link.demo_fallback = demo_fallback.value();
+  link.ask_fallback = ask_fallback.value();
+  link.ask_band = options.ask_band;
+  parts.store =
+      std::make_unique<store_client::StoreClient>(*parts.participant, options.robot_id, decision);
+  auto* store = parts.store.get();
+  const auto robot_id = options.robot_id;
+  auto maker = std::make_unique<teacher_link::TeacherDecisionMaker>(
+      *parts.participant, options.robot_id, mode.value(), decision, link, parts.lookup,
+      [store, robot_id](const core::Correction& c) {
+        store->add_async(c.point, c.state, c.choice, robot_id, c.teacher);
+      });
+  parts.teacher = maker.get();
+  parts.decisions = std::move(maker);
+  wait_for_teacher(options, *parts.teacher);
+  return true;
+}
+
+// The decision maker of the mode, wrapped to publish the world truth for a teacher.
+// Returns what decisions go through, or null (logged) when it cannot be built.
+behavior::DecisionMaker* make_decisions(const AgentOptions& options,
+                                        const core::DecisionConfig& decision, AgentParts& parts) {
+  if (options.mode == "ha") {
+    parts.decisions = std::make_unique<behavior::HandCodedDecisionMaker>(decision);
+  } else if (options.mode == "ha+cd") {
+    if (!options.corrections_path.empty() && !load_offline_corrections(options, decision, parts)) {
+      return nullptr;
+    }
+    parts.decisions = std::make_unique<behavior::CorrectedDecisionMaker>(decision, parts.lookup);
+  } else if (!make_teacher_decisions(options, decision, parts)) {
+    return nullptr;
+  }
+  if (!parts.participant || parts.teacher == nullptr) return parts.decisions.get();
+  parts.truth_publisher = std::make_unique<teacher_link::WorldTruthPublisher>(*parts.participant);
+  parts.truth_wrapper = std::make_unique<TruthPublishingDecisionMaker>(
+      *parts.decisions, *parts.truth_publisher, parts.runner);
+  return parts.truth_wrapper.get();
+}
+
+// The robot's status for teacher stations, after every FSM step.
+TrialRunner::StepHook status_hook(const AgentOptions& options, AgentParts& parts) {
+  auto status = std::make_shared<teacher_link::RobotStatusInfo>();
+  status->robot_id = options.robot_id;
+  status->mode = options.mode;
+  return [status, &parts](const behavior::DribblingFsm& fsm, const sim::WorldState&) {
+    if (!parts.status_publisher) return;
+    status->fsm_state = std::string(behavior::to_string(fsm.state()));
+    if (fsm.pose_estimate()) {
+      const sim::Pose2 pose = *fsm.pose_estimate();
+      status->pose = pose;
+      // What the robot believes: its ball estimate (robot frame) placed with its
+      // pose estimate of the last scan.
+      status->ball_seen = fsm.ball_estimate().has_value();
+      if (fsm.ball_estimate())
+        status->ball = geometry::to_parent(pose, fsm.ball_estimate()->position);
+    }
+    status->trial = fsm.trial();
+    if (!fsm.decisions().empty()) {
+      teacher_link::record_decision(*status, fsm.decisions().back().decision);
+    }
+    if (parts.live_set) {
+      status->corrections_revision = parts.live_set->revision();
+      status->live_corrections = static_cast<std::uint32_t>(parts.live_set->size());
+    }
+    if (parts.teacher != nullptr) {
+      status->deadline_misses = static_cast<std::uint32_t>(parts.teacher->stats().deadline_misses);
+    }
+    if (auto sent = parts.status_publisher->publish(*status); !sent) {
+      spdlog::debug("status not published: {}", sent.error().message);
+    }
+  };
+}
+
+void write_decisions(std::ofstream& out, const TrialRecord& record) {
+  if (!out.is_open()) return;
+  for (const auto& d : record.decision_log) {
+    auto line = formats::state_to_json(d.state);
+    line["point"] = std::string(core::to_string(d.decision.point));
+    line["context"] = {{"trial", record.trial},
+                       {"request_id", d.request_id},
+                       {"sim_time_s", d.sim_time_s},
+                       {"decision", formats::decision_to_json(d.decision)}};
+    out << line.dump() << "\n";
+  }
+  out.flush();
+}
+
+// The trials, until --trials ran, the time budget is spent or a signal came.
+std::vector<TrialRecord> run_trials(const AgentOptions& options, const std::string& name,
+                                    TrialRunner& runner, AgentParts& parts,
+                                    std::ofstream& decisions_out) {
+  const auto publish_status = status_hook(options, parts);
+  std::vector<TrialRecord> records;
+  util::Progress progress(name + " " + options.mode, options.trials, options.progress);
+  const bool budgeted = options.time_budget_s > 0.0;
+  double budget_used_s = 0.0;
+  for (std::uint32_t i = 0; i < options.trials && !util::StopSignal::requested(); ++i) {
+    const double remaining_s = options.time_budget_s - budget_used_s;
+    if (budgeted && remaining_s < options.min_trial_s) {
+      spdlog::info("robot {}: time budget of {} spent after {} trials", options.robot_id,
+                   util::format_minutes(options.time_budget_s), records.size());
+      break;
+    }
+    auto record = runner.run_trial(
+        options.first_trial + i, publish_status, [] { return util::StopSignal::requested(); },
+        budgeted ? remaining_s : 0.0);
+    budget_used_s += record.time_s;
+    spdlog::debug("trial {}: {} in {} ({} decisions, {:.2f} s wall)", record.trial + 1,
+                  sim::to_string(record.outcome), util::format_minutes(record.time_s),
+                  record.decisions, record.wall_s);
+    if (util::StopSignal::requested() && record.outcome == sim::Outcome::kNone) break;
+    write_decisions(decisions_out, record);
+    if (parts.result_publisher &&
+        !parts.result_publisher->publish(options.robot_id, options.mode, name, record)) {
+      spdlog::warn("trial {} result not published", record.trial + 1);
+    }
+    // Long runs keep only what the results need: the picture draws the first trials.
+    record.decision_log.clear();
+    if (records.size() >= options.plot_trials) record.trajectory.clear();
+    records.push_back(std::move(record));
+    progress.advance();
+  }
+  progress.finish();
+  return records;
+}
+
+void write_plot(const AgentOptions& options, const sim::Scenario& scenario,
+                const std::vector<TrialRecord>& records) {
+  const std::string path =
+      options.plot_path.empty() ? default_plot_path(options, scenario.name) : options.plot_path;
+  const auto parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  plot::PlotInput plot_input;
+  plot_input.title =
+      scenario.name + "  " + options.mode + "  (robot " + std::to_string(options.robot_id) + ")";
+  plot_input.defenders = scenario.defenders;
+  plot_input.ball_start = scenario.ball;
+  plot_input.attacker_start = scenario.attacker;
+  for (const auto& r : records) {
+    if (plot_input.trials.size() >= options.plot_trials) break;
+    plot_input.trials.push_back(
+        {r.trajectory, "trial " + std::to_string(r.trial + 1) + ": " + table_cell(r)});
+  }
+  if (auto written = plot::write_trajectory_png(path, plot_input); !written) {
+    spdlog::error("{}", written.error().message);
+  } else {
+    spdlog::info("trajectories written to {}", path);
+  }
+}
+
+void write_outputs(const AgentOptions& options, const sim::Scenario& scenario,
+                   const std::vector<TrialRecord>& records) {
+  const std::string& name = scenario.name;
+  if (options.json) {
+    std::cout << results_to_json(name, options.mode, options.robot_id, records).dump(2) << "\n";
+  } else {
+    std::cout << format_results(name, options.mode, records);
+  }
+  std::cout.flush();
+  if (!options.results_path.empty()) {
+    std::ofstream out(options.results_path);
+    out << results_to_json(name, options.mode, options.robot_id, records).dump(2) << "\n";
+    if (!out) spdlog::error("{}: cannot write results", options.results_path);
+  }
+  if (!options.no_plot && !records.empty()) write_plot(options, scenario, records);
+}
+
+// Corrections given in demo mode must reach the store before we go.
+void finish(AgentParts& parts) {
+  if (parts.store && !parts.store->wait_idle(10s)) {
+    spdlog::error("{} corrections not yet acknowledged by the store at exit",
+                  parts.store->pending());
+  }
+  if (parts.teacher != nullptr) parts.teacher->shutdown();
+  if (parts.live_set) (void)parts.live_set->flush_cache();
+}
+
+}  // namespace
+
 int run_agent(const AgentOptions& options) {
   auto scenario = sim::load_scenario(options.scenario_path);
   if (!scenario) {
@@ -115,166 +405,6 @@ int run_agent(const AgentOptions& options) {
     }
     decision = loaded.value();
   }
-
-  // DDS entities are declared before everything that uses them, so they go last.
-  std::unique_ptr<dds::Participant> participant;
-  std::unique_ptr<store_client::StoreStatusMonitor> store_status;
-  std::unique_ptr<store_client::LiveCorrectionSet> live_set;
-  std::unique_ptr<store_client::StoreClient> store;
-  std::unique_ptr<teacher_link::RobotStatusPublisher> status_publisher;
-  std::unique_ptr<teacher_link::WorldTruthPublisher> truth_publisher;
-  std::shared_ptr<const core::CorrectionLookup> lookup;
-  std::shared_ptr<core::CorrectionDatabase> offline;
-  std::unique_ptr<behavior::DecisionMaker> decisions;
-  std::unique_ptr<behavior::DecisionMaker> truth_wrapper;
-  teacher_link::TeacherDecisionMaker* teacher = nullptr;
-
-  std::unique_ptr<TrialResultPublisher> result_publisher;
-  if (options.needs_dds() || options.publish_results) {
-    participant = std::make_unique<dds::Participant>(
-        options.dds, "robot_agent_" + std::to_string(options.robot_id));
-    status_publisher = std::make_unique<teacher_link::RobotStatusPublisher>(*participant);
-    if (options.publish_results) {
-      result_publisher = std::make_unique<TrialResultPublisher>(*participant);
-    }
-  }
-  if (options.needs_dds()) {
-    store_status = std::make_unique<store_client::StoreStatusMonitor>(*participant);
-    // The live set's own client id must differ from the submitting client's.
-    live_set = std::make_unique<store_client::LiveCorrectionSet>(
-        *participant, 0x40000000U + options.robot_id, decision, options.cache_path);
-    lookup = std::shared_ptr<const core::CorrectionLookup>(live_set.get(), [](auto*) {});
-    if (options.wait_store_ms > 0) {
-      if (store_status->wait_reachable(std::chrono::milliseconds(options.wait_store_ms))) {
-        const auto target = store_status->revision();
-        if (!live_set->wait_for_revision(target,
-                                         std::chrono::milliseconds(options.wait_store_ms))) {
-          spdlog::warn("live set at revision {} after {} ms, store is at {}", live_set->revision(),
-                       options.wait_store_ms, target);
-        }
-      } else {
-        spdlog::warn(
-            "no corrections store reachable after {} ms; working from the cache "
-            "(revision {}, {} corrections)",
-            options.wait_store_ms, live_set->revision(), live_set->size());
-      }
-    }
-    spdlog::info("correction set at revision {}: {} action, {} direction corrections",
-                 live_set->revision(), live_set->size(core::DecisionPoint::kAction),
-                 live_set->size(core::DecisionPoint::kDribbleDirection));
-  }
-
-  if (options.mode == "ha") {
-    decisions = std::make_unique<behavior::HandCodedDecisionMaker>(decision);
-  } else if (options.mode == "ha+cd") {
-    if (!options.corrections_path.empty()) {
-      auto file = formats::read_corrections_file(options.corrections_path, decision);
-      if (!file) {
-        spdlog::error("{}", file.error().message);
-        return 2;
-      }
-      offline = std::make_shared<core::CorrectionDatabase>(decision);
-      for (const auto& c : file.value().corrections) {
-        if (auto applied = offline->apply(c); !applied) {
-          spdlog::error("{}: {}", options.corrections_path, applied.error().message);
-          return 2;
-        }
-      }
-      lookup = offline;
-      spdlog::info("{}: {} live corrections", options.corrections_path, offline->size());
-    }
-    decisions = std::make_unique<behavior::CorrectedDecisionMaker>(decision, lookup);
-  } else {
-    auto mode = teacher_link::parse_teacher_mode(options.mode);
-    auto demo_fallback = teacher_link::parse_deadline_fallback(options.demo_fallback);
-    auto ask_fallback = teacher_link::parse_deadline_fallback(options.ask_fallback);
-    if (!demo_fallback || !ask_fallback) {
-      spdlog::error("--demo-fallback/--ask-fallback: {}",
-                    (!demo_fallback ? demo_fallback.error() : ask_fallback.error()).message);
-      return 2;
-    }
-    teacher_link::TeacherLinkConfig link;
-    link.deadline = std::chrono::milliseconds(options.deadline_ms);
-    link.demo_fallback = demo_fallback.value();
-    link.ask_fallback = ask_fallback.value();
-    link.ask_band = options.ask_band;
-    store = std::make_unique<store_client::StoreClient>(*participant, options.robot_id, decision);
-    auto* store_ptr = store.get();
-    const auto robot_id = options.robot_id;
-    auto maker = std::make_unique<teacher_link::TeacherDecisionMaker>(
-        *participant, options.robot_id, mode.value(), decision, link, lookup,
-        [store_ptr, robot_id](const core::Correction& c) {
-          store_ptr->add_async(c.point, c.state, c.choice, robot_id, c.teacher);
-        });
-    teacher = maker.get();
-    decisions = std::move(maker);
-    if (options.wait_teacher_ms > 0) {
-      const auto deadline =
-          std::chrono::steady_clock::now() + std::chrono::milliseconds(options.wait_teacher_ms);
-      while (teacher->teachers_matched() == 0 && std::chrono::steady_clock::now() < deadline &&
-             !util::StopSignal::requested()) {
-        std::this_thread::sleep_for(10ms);
-      }
-      if (teacher->teachers_matched() == 0) {
-        spdlog::warn("no teacher station after {} ms; decisions will fall back at each deadline",
-                     options.wait_teacher_ms);
-      }
-    }
-  }
-
-  const TrialRunner* runner_ref = nullptr;
-  behavior::DecisionMaker* active = decisions.get();
-  if (participant && teacher != nullptr) {
-    truth_publisher = std::make_unique<teacher_link::WorldTruthPublisher>(*participant);
-    truth_wrapper =
-        std::make_unique<TruthPublishingDecisionMaker>(*decisions, *truth_publisher, runner_ref);
-    active = truth_wrapper.get();
-  }
-
-  RunnerConfig runner_config;
-  runner_config.robot_id = options.robot_id;
-  runner_config.decision = decision;
-  runner_config.request_nonce = make_nonce();
-  TrialRunner runner(scenario.value(), runner_config, *active);
-  runner_ref = &runner;
-
-  teacher_link::RobotStatusInfo status;
-  status.robot_id = options.robot_id;
-  status.mode = options.mode;
-  auto publish_status = [&](const behavior::DribblingFsm& fsm, const sim::WorldState&) {
-    if (!status_publisher) return;
-    status.fsm_state = std::string(behavior::to_string(fsm.state()));
-    if (fsm.pose_estimate()) {
-      const sim::Pose2 pose = *fsm.pose_estimate();
-      status.pose = pose;
-      // Between lining up and kicking the ball lies 0.2 m in front of the robot; the
-      // simulated robot has no ball estimate of its own elsewhere, so it reports none.
-      const auto s = fsm.state();
-      status.ball_seen =
-          s == behavior::FsmState::kLineUp || s == behavior::FsmState::kScanFreeSpace ||
-          s == behavior::FsmState::kSelectAction ||
-          s == behavior::FsmState::kSelectDribbleDirection || s == behavior::FsmState::kKick;
-      status.ball =
-          pose.position() + 0.2 * sim::Vec2(std::cos(pose.heading), std::sin(pose.heading));
-    }
-    status.trial = fsm.trial();
-    if (!fsm.decisions().empty())
-      teacher_link::record_decision(status, fsm.decisions().back().decision);
-    if (live_set) {
-      status.corrections_revision = live_set->revision();
-      status.live_corrections = static_cast<std::uint32_t>(live_set->size());
-    }
-    if (teacher != nullptr) {
-      status.deadline_misses = static_cast<std::uint32_t>(teacher->stats().deadline_misses);
-    }
-    if (auto sent = status_publisher->publish(status); !sent) {
-      spdlog::debug("status not published: {}", sent.error().message);
-    }
-  };
-
-  const std::string& name = scenario.value().name;
-  spdlog::info("robot {}: {} trials of {} in mode {}", options.robot_id, options.trials, name,
-               options.mode);
   std::ofstream decisions_out;
   if (!options.decisions_path.empty()) {
     decisions_out.open(options.decisions_path, std::ios::trunc);
@@ -283,91 +413,25 @@ int run_agent(const AgentOptions& options) {
       return 2;
     }
   }
-  std::vector<TrialRecord> records;
-  util::Progress progress(name + " " + options.mode, options.trials, options.progress);
-  double budget_used_s = 0.0;
-  for (std::uint32_t i = 0; i < options.trials && !util::StopSignal::requested(); ++i) {
-    const bool budgeted = options.time_budget_s > 0.0;
-    const double remaining_s = options.time_budget_s - budget_used_s;
-    if (budgeted && remaining_s < options.min_trial_s) {
-      spdlog::info("robot {}: time budget of {} spent after {} trials", options.robot_id,
-                   util::format_minutes(options.time_budget_s), records.size());
-      break;
-    }
-    auto record = runner.run_trial(
-        options.first_trial + i, publish_status, [] { return util::StopSignal::requested(); },
-        budgeted ? remaining_s : 0.0);
-    budget_used_s += record.time_s;
-    spdlog::debug("trial {}: {} in {} ({} decisions, {:.2f} s wall)", record.trial + 1,
-                  sim::to_string(record.outcome), util::format_minutes(record.time_s),
-                  record.decisions, record.wall_s);
-    if (util::StopSignal::requested() && record.outcome == sim::Outcome::kNone) break;
-    if (decisions_out.is_open()) {
-      for (const auto& d : record.decision_log) {
-        auto line = formats::state_to_json(d.state);
-        line["point"] = std::string(core::to_string(d.decision.point));
-        line["context"] = {{"trial", record.trial},
-                           {"request_id", d.request_id},
-                           {"sim_time_s", d.sim_time_s},
-                           {"decision", formats::decision_to_json(d.decision)}};
-        decisions_out << line.dump() << "\n";
-      }
-      decisions_out.flush();
-    }
-    if (result_publisher &&
-        !result_publisher->publish(options.robot_id, options.mode, name, record)) {
-      spdlog::warn("trial {} result not published", record.trial + 1);
-    }
-    // Long runs keep only what the results need: the picture draws the first trials.
-    record.decision_log.clear();
-    if (records.size() >= options.plot_trials) record.trajectory.clear();
-    records.push_back(std::move(record));
-    progress.advance();
-  }
-  progress.finish();
-  const bool interrupted = util::StopSignal::requested();
 
-  if (options.json) {
-    std::cout << results_to_json(name, options.mode, options.robot_id, records).dump(2) << "\n";
-  } else {
-    std::cout << format_results(name, options.mode, records);
-  }
-  std::cout.flush();
-  if (!options.results_path.empty()) {
-    std::ofstream out(options.results_path);
-    out << results_to_json(name, options.mode, options.robot_id, records).dump(2) << "\n";
-    if (!out) spdlog::error("{}: cannot write results", options.results_path);
-  }
-  if (!options.no_plot && !records.empty()) {
-    const std::string path =
-        options.plot_path.empty() ? default_plot_path(options, name) : options.plot_path;
-    const auto parent = std::filesystem::path(path).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
-    plot::PlotInput plot_input;
-    plot_input.title =
-        name + "  " + options.mode + "  (robot " + std::to_string(options.robot_id) + ")";
-    plot_input.defenders = scenario.value().defenders;
-    plot_input.ball_start = scenario.value().ball;
-    plot_input.attacker_start = scenario.value().attacker;
-    for (const auto& r : records) {
-      if (plot_input.trials.size() >= options.plot_trials) break;
-      plot_input.trials.push_back(
-          {r.trajectory, "trial " + std::to_string(r.trial + 1) + ": " + table_cell(r)});
-    }
-    if (auto written = plot::write_trajectory_png(path, plot_input); !written) {
-      spdlog::error("{}", written.error().message);
-    } else {
-      spdlog::info("trajectories written to {}", path);
-    }
-  }
-  if (store) {
-    // Corrections given in demo mode must reach the store before we go.
-    if (!store->wait_idle(10s)) {
-      spdlog::error("{} corrections not yet acknowledged by the store at exit", store->pending());
-    }
-  }
-  if (teacher != nullptr) teacher->shutdown();
-  if (live_set) (void)live_set->flush_cache();
+  AgentParts parts;
+  connect(options, decision, parts);
+  behavior::DecisionMaker* active = make_decisions(options, decision, parts);
+  if (active == nullptr) return 2;
+  RunnerConfig runner_config;
+  runner_config.robot_id = options.robot_id;
+  runner_config.decision = decision;
+  runner_config.request_nonce = make_nonce();
+  TrialRunner runner(scenario.value(), runner_config, *active);
+  parts.runner = &runner;
+
+  spdlog::info("robot {}: {} trials of {} in mode {}", options.robot_id, options.trials,
+               scenario.value().name, options.mode);
+  const auto records = run_trials(options, scenario.value().name, runner, parts, decisions_out);
+  const bool interrupted = util::StopSignal::requested();
+  write_outputs(options, scenario.value(), records);
+  finish(parts);
+  parts.runner = nullptr;
   if (interrupted) {
     spdlog::warn("stopped by signal {} after {} trials", util::StopSignal::signal_number(),
                  records.size());
