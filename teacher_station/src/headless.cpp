@@ -22,117 +22,154 @@ struct Counters {
   std::uint64_t without_truth = 0;
 };
 
-}  // namespace
+// Matches each request with its world truth (when the policy wants it), answers it
+// with the policy, and keeps the counts.
+class HeadlessTeacher {
+ public:
+  HeadlessTeacher(station_link::StationLink& link, station::Policy& policy,
+                  const HeadlessOptions& options)
+      : link_(link), policy_(policy), options_(options) {}
 
-int run_headless(station_link::StationLink& link, station::Policy& policy,
-                 const HeadlessOptions& options) {
-  Counters counters;
-  std::map<Key, station::TruthView> truths;
-  struct Waiting {
-    station::RequestView request;
-    std::chrono::steady_clock::time_point give_up;
-  };
-  std::map<Key, Waiting> waiting;
-  auto last_summary = std::chrono::steady_clock::now();
-
-  std::mutex answer_mutex;  // the DDS thread answers too, when the policy needs no truth
-  auto answer = [&](const station::RequestView& request, const station::TruthView* truth) {
-    std::lock_guard lock(answer_mutex);
-    if (options.silent_after > 0 && counters.answers >= options.silent_after) {
-      ++counters.unanswered;
-      if (counters.unanswered == 1) {
-        spdlog::warn("went silent after {} answers (--silent-after)", counters.answers);
+  // The DDS thread answers too, when the policy needs no truth.
+  void answer(const station::RequestView& request, const station::TruthView* truth) {
+    std::lock_guard lock(mutex_);
+    if (options_.silent_after > 0 && counters_.answers >= options_.silent_after) {
+      ++counters_.unanswered;
+      if (counters_.unanswered == 1) {
+        spdlog::warn("went silent after {} answers (--silent-after)", counters_.answers);
       }
       return;
     }
-    auto reply = policy.answer(request, truth);
+    auto reply = policy_.answer(request, truth);
     if (!reply) {
-      ++counters.unanswered;
-      spdlog::debug("{} left R{} #{} unanswered", policy.name(), request.robot_id,
+      ++counters_.unanswered;
+      spdlog::debug("{} left R{} #{} unanswered", policy_.name(), request.robot_id,
                     request.request_id);
       return;
     }
-    if (auto sent = link.send(*reply); !sent) {
+    if (auto sent = link_.send(*reply); !sent) {
       spdlog::error("{}", sent.error().message);
       return;
     }
-    ++counters.answers;
-    if (reply->revise) ++counters.revisions;
-    const std::string why = policy.explain_last();
+    ++counters_.answers;
+    if (reply->revise) ++counters_.revisions;
+    const std::string why = policy_.explain_last();
     spdlog::info("R{} #{} {}: {} ({}{}{})", request.robot_id, request.request_id,
                  core::to_string(request.point), station::describe(*reply, request.point),
-                 policy.name(), why.empty() ? "" : ": ", why);
-  };
-
-  if (!policy.wants_truth()) {
-    link.set_request_handler([&](const station::RequestView& request) {
-      answer(request, nullptr);
-      return true;
-    });
+                 policy_.name(), why.empty() ? "" : ": ", why);
   }
-  auto answered = [&] {
-    std::lock_guard lock(answer_mutex);
-    return counters.answers;
-  };
-  while (!util::StopSignal::requested()) {
-    if (options.max_answers > 0 && answered() >= options.max_answers) break;
-    link.wait(std::chrono::milliseconds(20));
-    for (auto& event : link.drain()) {
-      if (auto* request = std::get_if<station::RequestView>(&event)) {
-        const Key key{request->robot_id, request->request_id};
-        if (!policy.wants_truth()) {
-          answer(*request, nullptr);
-        } else if (auto it = truths.find(key); it != truths.end()) {
-          answer(*request, &it->second);
-          truths.erase(it);
-        } else {
-          waiting[key] = Waiting{*request, std::chrono::steady_clock::now() + options.truth_wait};
-        }
-      } else if (auto* truth = std::get_if<station::TruthView>(&event)) {
-        const Key key{truth->robot_id, truth->request_id};
-        if (auto it = waiting.find(key); it != waiting.end()) {
-          answer(it->second.request, truth);
-          waiting.erase(it);
-        } else if (policy.wants_truth()) {
-          truths[key] = *truth;
-          // The truth normally comes just before its request; old ones are orphans.
-          while (truths.size() > 256) truths.erase(truths.begin());
-        }
-      } else if (auto* notice = std::get_if<station_link::Notice>(&event)) {
-        if (notice->warning) spdlog::warn("{}", notice->text);
-      } else if (auto* alive = std::get_if<station_link::RobotAlive>(&event)) {
-        spdlog::log(alive->alive ? spdlog::level::info : spdlog::level::warn, "robot {} {}",
-                    alive->robot_id, alive->alive ? "is alive" : "lost (liveliness lapsed)");
-      } else if (auto* robot = std::get_if<station::RobotView>(&event)) {
-        spdlog::debug("status R{}: {} {} last {} by {}", robot->robot_id, robot->mode,
-                      robot->fsm_state, robot->last_decision, robot->last_decider);
-      }
+
+  [[nodiscard]] std::uint64_t answers() {
+    std::lock_guard lock(mutex_);
+    return counters_.answers;
+  }
+
+  void on_event(station_link::Event& event) {
+    if (auto* request = std::get_if<station::RequestView>(&event)) {
+      on_request(*request);
+    } else if (auto* truth = std::get_if<station::TruthView>(&event)) {
+      on_truth(*truth);
+    } else if (auto* notice = std::get_if<station_link::Notice>(&event)) {
+      if (notice->warning) spdlog::warn("{}", notice->text);
+    } else if (auto* alive = std::get_if<station_link::RobotAlive>(&event)) {
+      spdlog::log(alive->alive ? spdlog::level::info : spdlog::level::warn, "robot {} {}",
+                  alive->robot_id, alive->alive ? "is alive" : "lost (liveliness lapsed)");
+    } else if (auto* robot = std::get_if<station::RobotView>(&event)) {
+      spdlog::debug("status R{}: {} {} last {} by {}", robot->robot_id, robot->mode,
+                    robot->fsm_state, robot->last_decision, robot->last_decider);
     }
+  }
+
+  // Requests whose truth did not come in time are answered without it.
+  void expire_waiting() {
     const auto now = std::chrono::steady_clock::now();
-    for (auto it = waiting.begin(); it != waiting.end();) {
+    for (auto it = waiting_.begin(); it != waiting_.end();) {
       const bool late = dds::wall_clock_ns() + 50'000'000ULL >= it->second.request.deadline_ns;
       if (now >= it->second.give_up || late) {
-        ++counters.without_truth;
+        {
+          std::lock_guard lock(mutex_);
+          ++counters_.without_truth;
+        }
         spdlog::warn("no world truth for R{} #{}; {} answers without it",
-                     it->second.request.robot_id, it->second.request.request_id, policy.name());
+                     it->second.request.robot_id, it->second.request.request_id, policy_.name());
         answer(it->second.request, nullptr);
-        it = waiting.erase(it);
+        it = waiting_.erase(it);
       } else {
         ++it;
       }
     }
-    if (now - last_summary >= options.summary_interval) {
-      last_summary = now;
-      std::lock_guard lock(answer_mutex);
-      spdlog::info("{}: {} answers ({} revisions), {} left unanswered, {} without truth",
-                   policy.name(), counters.answers, counters.revisions, counters.unanswered,
-                   counters.without_truth);
+  }
+
+  void summary(const char* what) {
+    std::lock_guard lock(mutex_);
+    spdlog::info("{}{}: {} answers ({} revisions), {} left unanswered, {} without truth",
+                 policy_.name(), what, counters_.answers, counters_.revisions, counters_.unanswered,
+                 counters_.without_truth);
+  }
+
+ private:
+  struct Waiting {
+    station::RequestView request;
+    std::chrono::steady_clock::time_point give_up;
+  };
+
+  void on_request(const station::RequestView& request) {
+    const Key key{request.robot_id, request.request_id};
+    if (!policy_.wants_truth()) {
+      answer(request, nullptr);
+    } else if (auto it = truths_.find(key); it != truths_.end()) {
+      answer(request, &it->second);
+      truths_.erase(it);
+    } else {
+      waiting_[key] = Waiting{request, std::chrono::steady_clock::now() + options_.truth_wait};
+    }
+  }
+
+  void on_truth(const station::TruthView& truth) {
+    const Key key{truth.robot_id, truth.request_id};
+    if (auto it = waiting_.find(key); it != waiting_.end()) {
+      answer(it->second.request, &truth);
+      waiting_.erase(it);
+    } else if (policy_.wants_truth()) {
+      truths_[key] = truth;
+      // The truth normally comes just before its request; old ones are orphans.
+      while (truths_.size() > 256) truths_.erase(truths_.begin());
+    }
+  }
+
+  station_link::StationLink& link_;
+  station::Policy& policy_;
+  const HeadlessOptions& options_;
+  std::mutex mutex_;  // counters_ and the policy, shared with the DDS thread
+  Counters counters_;
+  std::map<Key, station::TruthView> truths_;
+  std::map<Key, Waiting> waiting_;
+};
+
+}  // namespace
+
+int run_headless(station_link::StationLink& link, station::Policy& policy,
+                 const HeadlessOptions& options) {
+  HeadlessTeacher teacher(link, policy, options);
+  if (!policy.wants_truth()) {
+    link.set_request_handler([&](const station::RequestView& request) {
+      teacher.answer(request, nullptr);
+      return true;
+    });
+  }
+  auto last_summary = std::chrono::steady_clock::now();
+  while (!util::StopSignal::requested()) {
+    if (options.max_answers > 0 && teacher.answers() >= options.max_answers) break;
+    link.wait(std::chrono::milliseconds(20));
+    for (auto& event : link.drain()) teacher.on_event(event);
+    teacher.expire_waiting();
+    if (std::chrono::steady_clock::now() - last_summary >= options.summary_interval) {
+      last_summary = std::chrono::steady_clock::now();
+      teacher.summary("");
     }
   }
   link.set_request_handler({});
-  std::lock_guard lock(answer_mutex);
-  spdlog::info("{} done: {} answers ({} revisions)", policy.name(), counters.answers,
-               counters.revisions);
+  teacher.summary(" done");
   return 0;
 }
 

@@ -19,16 +19,19 @@
 #include "headless.hpp"
 #include "oracle_factory.hpp"
 
-int main(int argc, char** argv) {
-  namespace dds = cdemo::dds;
-  namespace util = cdemo::util;
-  namespace core = cdemo::core;
-  namespace station = cdemo::station;
-  namespace station_app = cdemo::station_app;
-  namespace station_link = cdemo::station_link;
-  namespace formats = cdemo::formats;
-  CLI::App app{"Teacher station: approve or revise the robots' decisions over DDS."};
-  dds::DdsOptions dds_options;
+namespace {
+
+namespace dds = cdemo::dds;
+namespace util = cdemo::util;
+namespace core = cdemo::core;
+namespace station = cdemo::station;
+namespace station_app = cdemo::station_app;
+namespace station_link = cdemo::station_link;
+namespace formats = cdemo::formats;
+
+// Everything the station can be told.
+struct StationOptions {
+  dds::DdsOptions dds;
   std::string teacher_id = "teacher";
   std::uint32_t client_id = 0;
   std::string auto_policy;
@@ -36,113 +39,136 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   std::string log_file;
   station_app::HeadlessOptions headless;
-  long truth_wait_ms = headless.truth_wait.count();
+  long truth_wait_ms = station_app::HeadlessOptions{}.truth_wait.count();
   station_app::OracleOptions oracle;
-  app.add_option("--domain", dds_options.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--qos-file", dds_options.qos_file, "Fast DDS XML profiles file");
-  app.add_option("--participant-profile", dds_options.participant_profile,
+};
+
+void add_options(CLI::App& app, StationOptions& o) {
+  app.add_option("--domain", o.dds.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--qos-file", o.dds.qos_file, "Fast DDS XML profiles file");
+  app.add_option("--participant-profile", o.dds.participant_profile,
                  "participant profile in the QoS file")
       ->capture_default_str();
-  app.add_option("--partition", dds_options.partition, "DDS partition");
-  app.add_option("--teacher-id", teacher_id, "who the answers and corrections come from")
+  app.add_option("--partition", o.dds.partition, "DDS partition");
+  app.add_option("--teacher-id", o.teacher_id, "who the answers and corrections come from")
       ->capture_default_str();
-  app.add_option("--client-id", client_id,
+  app.add_option("--client-id", o.client_id,
                  "store client id for undo (default: 100000 + process id)");
-  app.add_option("--auto", auto_policy,
+  app.add_option("--auto", o.auto_policy,
                  "answer headless with a scripted teacher: approve-all, revise-all, alternate, "
                  "silent or oracle");
-  app.add_option("--config", config_path, "decision configuration (YAML)");
-  app.add_option("--max-answers", headless.max_answers,
+  app.add_option("--config", o.config_path, "decision configuration (YAML)");
+  app.add_option("--max-answers", o.headless.max_answers,
                  "headless: stop after N answers (0: never)");
-  app.add_option("--silent-after", headless.silent_after,
+  app.add_option("--silent-after", o.headless.silent_after,
                  "headless: stop answering after N answers, keep running (0: never)");
-  app.add_option("--truth-wait-ms", truth_wait_ms,
+  app.add_option("--truth-wait-ms", o.truth_wait_ms,
                  "headless: how long the oracle waits for the world truth")
       ->check(CLI::Range(0L, 60000L))
       ->capture_default_str();
-  app.add_option("--rollouts", oracle.rollouts,
+  app.add_option("--rollouts", o.oracle.rollouts,
                  "oracle: screening simulations per candidate choice")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
-  app.add_option("--validation-rollouts", oracle.validation_rollouts,
+  app.add_option("--validation-rollouts", o.oracle.validation_rollouts,
                  "oracle: fresh simulations that confirm a revision against the robot's choice")
       ->check(CLI::Range(2, 10000))
       ->capture_default_str();
-  app.add_option("--min-gain-s", oracle.min_gain_s,
+  app.add_option("--min-gain-s", o.oracle.min_gain_s,
                  "oracle: revise only for a confirmed expected gain of this many seconds")
       ->check(CLI::Range(0.0, 600.0))
       ->capture_default_str();
-  app.add_option("--max-revisions", oracle.max_revisions,
+  app.add_option("--max-revisions", o.oracle.max_revisions,
                  "oracle: the session's budget of revisions, then approve (0: no limit)")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
-  app.add_option("--seed", oracle.seed, "oracle: seed of its simulations")->capture_default_str();
-  app.add_option("--log-level", log_level, util::kLogLevelHelp)->capture_default_str();
-  app.add_option("--log-file", log_file,
+  app.add_option("--seed", o.oracle.seed, "oracle: seed of its simulations")->capture_default_str();
+  app.add_option("--log-level", o.log_level, util::kLogLevelHelp)->capture_default_str();
+  app.add_option("--log-file", o.log_file,
                  "interactive mode: write logs here (the screen has its own log pane)");
-  CLI11_PARSE(app, argc, argv);
+}
 
-  if (auto logging = util::init_logging("teacher_station", log_level); !logging) {
+// The scripted teacher of --auto, null for the interactive station; false (logged)
+// when it cannot be made.
+bool make_policy(const StationOptions& o, const core::DecisionConfig& decision_config,
+                 std::unique_ptr<station::Policy>& policy) {
+  if (o.auto_policy.empty()) return true;
+  if (o.auto_policy == "oracle") {
+    auto made = station_app::make_oracle(decision_config, o.oracle);
+    if (!made) {
+      spdlog::error("--auto oracle: {}", made.error().message);
+      return false;
+    }
+    policy = std::move(made).value();
+  } else {
+    policy = station::make_simple_policy(o.auto_policy);
+  }
+  if (!policy) {
+    spdlog::error(
+        "--auto: unknown policy '{}' (approve-all, revise-all, alternate, silent, oracle)",
+        o.auto_policy);
+    return false;
+  }
+  return true;
+}
+
+int run_interactive(const StationOptions& o, station_link::StationLink& link,
+                    const core::DecisionConfig& decision_config) {
+  if (isatty(STDIN_FILENO) == 0 || isatty(STDOUT_FILENO) == 0) {
+    spdlog::error("the interactive station needs a terminal; use --auto POLICY without one");
+    return 2;
+  }
+  if (o.log_file.empty()) {
+    spdlog::set_level(spdlog::level::off);  // stderr would scribble over the screen
+  } else {
+    auto logger = spdlog::basic_logger_mt("teacher_station_file", o.log_file);
+    logger->set_level(spdlog::get_level());
+    spdlog::set_default_logger(logger);
+  }
+  station::StationModel model(o.teacher_id, decision_config.slot_count);
+  model.log("teacher " + o.teacher_id + " on domain " + std::to_string(o.dds.domain_id) +
+                "; waiting for robots",
+            0);
+  return station_app::run_curses(link, model, decision_config.max_range_m);
+}
+
+int run_station(StationOptions& o) {
+  o.headless.truth_wait = std::chrono::milliseconds(o.truth_wait_ms);
+  if (o.client_id == 0) o.client_id = 100000U + static_cast<std::uint32_t>(getpid());
+  dds::validate(o.dds);
+  core::DecisionConfig decision_config;
+  if (!o.config_path.empty()) {
+    auto loaded = formats::load_decision_config(o.config_path);
+    if (!loaded) {
+      spdlog::error("{}", loaded.error().message);
+      return 2;
+    }
+    decision_config = loaded.value();
+  }
+  std::unique_ptr<station::Policy> policy;
+  if (!make_policy(o, decision_config, policy)) return 2;
+  util::StopSignal stop;  // before ncurses, so that SIGINT/SIGTERM stay ours
+  dds::Participant participant(o.dds, "teacher_station/" + o.teacher_id);
+  station_link::StationLink link(participant, decision_config, o.teacher_id, o.client_id);
+  if (!policy) return run_interactive(o, link, decision_config);
+  spdlog::info("teacher {} answering headless with {} on domain {}", o.teacher_id, policy->name(),
+               o.dds.domain_id);
+  return station_app::run_headless(link, *policy, o.headless);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Teacher station: approve or revise the robots' decisions over DDS."};
+  StationOptions o;
+  add_options(app, o);
+  CLI11_PARSE(app, argc, argv);
+  if (auto logging = util::init_logging("teacher_station", o.log_level); !logging) {
     std::cerr << "teacher_station: " << logging.error().message << "\n";
     return 2;
   }
-  headless.truth_wait = std::chrono::milliseconds(truth_wait_ms);
-  if (client_id == 0) client_id = 100000U + static_cast<std::uint32_t>(getpid());
   try {
-    dds::validate(dds_options);
-    core::DecisionConfig decision_config;
-    if (!config_path.empty()) {
-      auto loaded = formats::load_decision_config(config_path);
-      if (!loaded) {
-        spdlog::error("{}", loaded.error().message);
-        return 2;
-      }
-      decision_config = loaded.value();
-    }
-    std::unique_ptr<station::Policy> policy;
-    if (!auto_policy.empty()) {
-      if (auto_policy == "oracle") {
-        auto made = station_app::make_oracle(decision_config, oracle);
-        if (!made) {
-          spdlog::error("--auto oracle: {}", made.error().message);
-          return 2;
-        }
-        policy = std::move(made).value();
-      } else {
-        policy = station::make_simple_policy(auto_policy);
-      }
-      if (!policy) {
-        spdlog::error(
-            "--auto: unknown policy '{}' (approve-all, revise-all, alternate, silent, "
-            "oracle)",
-            auto_policy);
-        return 2;
-      }
-    }
-    util::StopSignal stop;  // before ncurses, so that SIGINT/SIGTERM stay ours
-    dds::Participant participant(dds_options, "teacher_station/" + teacher_id);
-    station_link::StationLink link(participant, decision_config, teacher_id, client_id);
-    if (policy) {
-      spdlog::info("teacher {} answering headless with {} on domain {}", teacher_id, policy->name(),
-                   dds_options.domain_id);
-      return station_app::run_headless(link, *policy, headless);
-    }
-    if (isatty(STDIN_FILENO) == 0 || isatty(STDOUT_FILENO) == 0) {
-      spdlog::error("the interactive station needs a terminal; use --auto POLICY without one");
-      return 2;
-    }
-    if (log_file.empty()) {
-      spdlog::set_level(spdlog::level::off);  // stderr would scribble over the screen
-    } else {
-      auto logger = spdlog::basic_logger_mt("teacher_station_file", log_file);
-      logger->set_level(spdlog::get_level());
-      spdlog::set_default_logger(logger);
-    }
-    station::StationModel model(teacher_id, decision_config.slot_count);
-    model.log("teacher " + teacher_id + " on domain " + std::to_string(dds_options.domain_id) +
-                  "; waiting for robots",
-              0);
-    return station_app::run_curses(link, model, decision_config.max_range_m);
+    return run_station(o);
   } catch (const std::exception& error) {
     spdlog::error("{}", error.what());
     std::cerr << "teacher_station: " << error.what() << "\n";
