@@ -138,8 +138,7 @@ TEST(TrialMemory, WithholdsTheCorrectionsOfAFoulingKickUntilTheTrialEnds) {
   EXPECT_EQ(again.final_choice.action, Action::kDribble);
   EXPECT_NE(again.reason.find("foul memory"), std::string::npos) << again.reason;
   // Without the memory (the paper's rule) the correction fires again.
-  EXPECT_EQ(decider.decide(DecisionPoint::kAction, state, &db).source,
-            DecisionSource::kCorrection);
+  EXPECT_EQ(decider.decide(DecisionPoint::kAction, state, &db).source, DecisionSource::kCorrection);
   // A kick without a foul withholds nothing new, and a new trial forgets.
   memory.note(again);
   memory.on_foul();

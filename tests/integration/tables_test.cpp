@@ -42,7 +42,7 @@ TEST(CellStats, FailuresCountAtTheTrialsLimit) {
   const auto s = cell_stats(make_cell("HA", {60, 80}, 2));
   EXPECT_EQ(s.n, 4);
   EXPECT_EQ(s.goals, 2);
-  EXPECT_DOUBLE_EQ(s.goal_time_s.mean, 70.0);        // the paper's measure, goals only
+  EXPECT_DOUBLE_EQ(s.goal_time_s.mean, 70.0);                    // the paper's measure, goals only
   EXPECT_DOUBLE_EQ(s.time_s.mean, (60 + 80 + 600 + 600) / 4.0);  // failures at 600 s
   EXPECT_DOUBLE_EQ(s.success.rate, 0.5);
   EXPECT_EQ(s.first.at("shoot"), 2);

@@ -64,6 +64,71 @@ TEST(OraclePolicy, ApprovesWithoutTheTruthAndRejectsBadConfig) {
   EXPECT_THROW(OraclePolicy{bad}, core::ConfigError);
 }
 
+TEST(OraclePolicy, SpendsItsBudgetThenApproves) {
+  OracleConfig config;
+  config.rollouts = 6;
+  config.validation_rollouts = 40;
+  config.max_revisions = 1;
+  OraclePolicy oracle(config);
+  auto truth = open_goal_truth();
+  auto first = oracle.answer(open_goal_request(core::Action::kDribble), &truth);
+  ASSERT_TRUE(first && first->revise);
+  EXPECT_EQ(oracle.revisions(), 1);
+  truth.elapsed_s = 30.0;  // another decision, the same mistake
+  auto request = open_goal_request(core::Action::kDribble);
+  request.request_id = 6;
+  auto second = oracle.answer(request, &truth);
+  ASSERT_TRUE(second.has_value());
+  EXPECT_FALSE(second->revise) << oracle.last_verdict().reason;
+  EXPECT_NE(oracle.last_verdict().reason.find("budget"), std::string::npos);
+}
+
+TEST(OraclePolicy, CorrectsOnlyAConfirmedClearGain) {
+  OracleConfig config;
+  config.rollouts = 6;
+  config.validation_rollouts = 40;
+  config.min_gain_s = 500.0;  // more than any shot can save
+  OraclePolicy oracle(config);
+  const auto truth = open_goal_truth();
+  auto answer = oracle.answer(open_goal_request(core::Action::kDribble), &truth);
+  ASSERT_TRUE(answer.has_value());
+  EXPECT_FALSE(answer->revise) << oracle.last_verdict().reason;
+  EXPECT_GT(oracle.last_verdict().gain_s, 0.0);  // shooting is better, but not by 500 s
+  EXPECT_NE(oracle.last_verdict().reason.find("not a clear mistake"), std::string::npos);
+}
+
+TEST(OraclePolicy, KeepsToItsEarlierAnswerInTheSameSituation) {
+  OracleConfig config;
+  config.rollouts = 6;
+  config.validation_rollouts = 40;
+  config.consistency_tolerance_s = 1000.0;  // repeat it whatever it costs
+  config.min_gain_s = 500.0;                // and never revise for a gain alone
+  OraclePolicy oracle(config);
+  auto truth = open_goal_truth();
+  // Shooting at an open goal 1.2 m away is approved ...
+  auto first = oracle.answer(open_goal_request(core::Action::kShoot), &truth);
+  ASSERT_TRUE(first && !first->revise);
+  // ... so when the robot, in the same place, proposes to dribble, the oracle says shoot
+  // again, because of the earlier answer: no gain would pass min_gain_s.
+  auto request = open_goal_request(core::Action::kDribble);
+  request.request_id = 6;
+  truth.elapsed_s = 0.5;
+  auto again = oracle.answer(request, &truth);
+  ASSERT_TRUE(again && again->revise) << oracle.last_verdict().reason;
+  EXPECT_EQ(again->revised.action, core::Action::kShoot);
+  EXPECT_NE(oracle.last_verdict().reason.find("keeps to its earlier answer"), std::string::npos)
+      << oracle.last_verdict().reason;
+}
+
+TEST(PairedGain, MeanAndOneSidedLowerBound) {
+  const std::vector<double> a{10, 12, 14, 16};
+  const std::vector<double> b{9, 10, 11, 12};
+  const auto g = paired_gain(a, b, 0.95);
+  EXPECT_DOUBLE_EQ(g.mean, 2.5);
+  // differences 1, 2, 3, 4: sd 1.291, t(0.95, 3) = 2.3534
+  EXPECT_NEAR(g.lower, 2.5 - 2.3534 * 1.2910 / 2.0, 1e-3);
+}
+
 TEST(OraclePolicy, RebuildsTheWorldFromTheTruth) {
   auto truth = open_goal_truth();
   truth.defender_x = {2.2};
