@@ -58,7 +58,7 @@ class TruthPublishingDecisionMaker : public behavior::DecisionMaker {
 };
 
 std::string default_plot_path(const AgentOptions& o, const std::string& scenario) {
-  std::string mode = o.mode;
+  std::string mode(to_string(o.mode));
   for (auto& c : mode) {
     if (c == '+') c = '_';
   }
@@ -74,12 +74,33 @@ std::uint64_t make_nonce() {
 
 }  // namespace
 
+std::string_view to_string(AgentMode mode) {
+  switch (mode) {
+    case AgentMode::kHandCoded:
+      return "ha";
+    case AgentMode::kCorrected:
+      return "ha+cd";
+    case AgentMode::kDemo:
+      return "demo";
+    case AgentMode::kAsk:
+      return "ask";
+  }
+  return "unknown";
+}
+
+std::optional<AgentMode> parse_agent_mode(std::string_view text) {
+  for (auto mode :
+       {AgentMode::kHandCoded, AgentMode::kCorrected, AgentMode::kDemo, AgentMode::kAsk}) {
+    if (text == to_string(mode)) return mode;
+  }
+  return std::nullopt;
+}
+
+bool asks_teacher(AgentMode mode) { return mode == AgentMode::kDemo || mode == AgentMode::kAsk; }
+
 void AgentOptions::validate() const {
   if (scenario_path.empty()) throw std::invalid_argument("--scenario is required");
   if (trials == 0) throw std::invalid_argument("--trials must be at least 1");
-  if (mode != "ha" && mode != "ha+cd" && mode != "demo" && mode != "ask") {
-    throw std::invalid_argument("--mode must be ha, ha+cd, demo or ask, got '" + mode + "'");
-  }
   if (robot_id == 0) throw std::invalid_argument("--robot-id must be positive");
   if (deadline_ms <= 0) throw std::invalid_argument("--deadline-ms must be positive");
   if (!std::isfinite(time_budget_s) || time_budget_s < 0.0) {
@@ -91,14 +112,14 @@ void AgentOptions::validate() const {
   if (wait_store_ms < 0 || wait_teacher_ms < 0) {
     throw std::invalid_argument("--wait-store-ms and --wait-teacher-ms must not be negative");
   }
-  if (mode != "ha+cd" && !corrections_path.empty()) {
+  if (mode != AgentMode::kCorrected && !corrections_path.empty()) {
     throw std::invalid_argument("--corrections is for --mode ha+cd only");
   }
   dds::validate(dds);
 }
 
 bool AgentOptions::needs_dds() const {
-  return mode == "demo" || mode == "ask" || (mode == "ha+cd" && corrections_path.empty());
+  return asks_teacher(mode) || (mode == AgentMode::kCorrected && corrections_path.empty());
 }
 
 namespace {
@@ -198,15 +219,13 @@ void wait_for_teacher(const AgentOptions& options,
 // demo and ask: the teacher in the loop, corrections submitted to the store.
 bool make_teacher_decisions(const AgentOptions& options, const core::DecisionConfig& decision,
                             AgentParts& parts) {
-  auto mode = teacher_link::parse_teacher_mode(options.mode);
+  const auto mode = options.mode == AgentMode::kDemo ? teacher_link::TeacherMode::kDemo
+                                                     : teacher_link::TeacherMode::kAsk;
   auto demo_fallback = teacher_link::parse_deadline_fallback(options.demo_fallback);
   auto ask_fallback = teacher_link::parse_deadline_fallback(options.ask_fallback);
-  if (!mode || !demo_fallback || !ask_fallback) {
-    spdlog::error("--mode/--demo-fallback/--ask-fallback: {}",
-                  (!mode            ? mode.error()
-                   : !demo_fallback ? demo_fallback.error()
-                                    : ask_fallback.error())
-                      .message);
+  if (!demo_fallback || !ask_fallback) {
+    spdlog::error("--demo-fallback/--ask-fallback: {}",
+                  (!demo_fallback ? demo_fallback.error() : ask_fallback.error()).message);
     return false;
   }
   teacher_link::TeacherLinkConfig link;
@@ -219,7 +238,7 @@ bool make_teacher_decisions(const AgentOptions& options, const core::DecisionCon
   auto* store = parts.store.get();
   const auto robot_id = options.robot_id;
   auto maker = std::make_unique<teacher_link::TeacherDecisionMaker>(
-      *parts.participant, options.robot_id, mode.value(), decision, link, parts.lookup,
+      *parts.participant, options.robot_id, mode, decision, link, parts.lookup,
       [store, robot_id](const core::Correction& c) {
         store->add_async(c.point, c.state, c.choice, robot_id, c.teacher);
       });
@@ -233,9 +252,9 @@ bool make_teacher_decisions(const AgentOptions& options, const core::DecisionCon
 // Returns what decisions go through, or null (logged) when it cannot be built.
 behavior::DecisionMaker* make_decisions(const AgentOptions& options,
                                         const core::DecisionConfig& decision, AgentParts& parts) {
-  if (options.mode == "ha") {
+  if (options.mode == AgentMode::kHandCoded) {
     parts.decisions = std::make_unique<behavior::HandCodedDecisionMaker>(decision);
-  } else if (options.mode == "ha+cd") {
+  } else if (options.mode == AgentMode::kCorrected) {
     if (!options.corrections_path.empty() && !load_offline_corrections(options, decision, parts)) {
       return nullptr;
     }
@@ -254,7 +273,7 @@ behavior::DecisionMaker* make_decisions(const AgentOptions& options,
 TrialRunner::StepHook status_hook(const AgentOptions& options, AgentParts& parts) {
   auto status = std::make_shared<teacher_link::RobotStatusInfo>();
   status->robot_id = options.robot_id;
-  status->mode = options.mode;
+  status->mode = std::string(to_string(options.mode));
   return [status, &parts](const behavior::DribblingFsm& fsm, const sim::WorldState&) {
     if (!parts.status_publisher) return;
     status->fsm_state = std::string(behavior::to_string(fsm.state()));
@@ -304,7 +323,8 @@ std::vector<TrialRecord> run_trials(const AgentOptions& options, const std::stri
                                     std::ofstream& decisions_out) {
   const auto publish_status = status_hook(options, parts);
   std::vector<TrialRecord> records;
-  util::Progress progress(name + " " + options.mode, options.trials, options.progress);
+  const std::string mode(to_string(options.mode));
+  util::Progress progress(name + " " + mode, options.trials, options.progress);
   const bool budgeted = options.time_budget_s > 0.0;
   double budget_used_s = 0.0;
   for (std::uint32_t i = 0; i < options.trials && !util::StopSignal::requested(); ++i) {
@@ -324,7 +344,7 @@ std::vector<TrialRecord> run_trials(const AgentOptions& options, const std::stri
     if (util::StopSignal::requested() && record.outcome == sim::Outcome::kNone) break;
     write_decisions(decisions_out, record);
     if (parts.result_publisher &&
-        !parts.result_publisher->publish(options.robot_id, options.mode, name, record)) {
+        !parts.result_publisher->publish(options.robot_id, mode, name, record)) {
       spdlog::warn("trial {} result not published", record.trial + 1);
     }
     // Long runs keep only what the results need: the picture draws the first trials.
@@ -344,8 +364,8 @@ void write_plot(const AgentOptions& options, const sim::Scenario& scenario,
   const auto parent = std::filesystem::path(path).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
   plot::PlotInput plot_input;
-  plot_input.title =
-      scenario.name + "  " + options.mode + "  (robot " + std::to_string(options.robot_id) + ")";
+  plot_input.title = scenario.name + "  " + std::string(to_string(options.mode)) + "  (robot " +
+                     std::to_string(options.robot_id) + ")";
   plot_input.defenders = scenario.defenders;
   plot_input.ball_start = scenario.ball;
   plot_input.attacker_start = scenario.attacker;
@@ -364,15 +384,16 @@ void write_plot(const AgentOptions& options, const sim::Scenario& scenario,
 void write_outputs(const AgentOptions& options, const sim::Scenario& scenario,
                    const std::vector<TrialRecord>& records) {
   const std::string& name = scenario.name;
+  const std::string mode(to_string(options.mode));
   if (options.json) {
-    std::cout << results_to_json(name, options.mode, options.robot_id, records).dump(2) << "\n";
+    std::cout << results_to_json(name, mode, options.robot_id, records).dump(2) << "\n";
   } else {
-    std::cout << format_results(name, options.mode, records);
+    std::cout << format_results(name, mode, records);
   }
   std::cout.flush();
   if (!options.results_path.empty()) {
     std::ofstream out(options.results_path);
-    out << results_to_json(name, options.mode, options.robot_id, records).dump(2) << "\n";
+    out << results_to_json(name, mode, options.robot_id, records).dump(2) << "\n";
     if (!out) spdlog::error("{}: cannot write results", options.results_path);
   }
   if (!options.no_plot && !records.empty()) write_plot(options, scenario, records);
@@ -426,7 +447,7 @@ int run_agent(const AgentOptions& options) {
   parts.runner = &runner;
 
   spdlog::info("robot {}: {} trials of {} in mode {}", options.robot_id, options.trials,
-               scenario.value().name, options.mode);
+               scenario.value().name, to_string(options.mode));
   const auto records = run_trials(options, scenario.value().name, runner, parts, decisions_out);
   const bool interrupted = util::StopSignal::requested();
   write_outputs(options, scenario.value(), records);

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <stdexcept>
 
 #include "cdemo/agent/agent_app.hpp"
 #include "cdemo/util/logging.hpp"
@@ -25,7 +26,8 @@ int main(int argc, char** argv) {
   app.add_option("--min-trial-s", o.min_trial_s,
                  "with --time-budget-s: start no trial with less than this left")
       ->capture_default_str();
-  app.add_option("--mode", o.mode, "ha | ha+cd | demo | ask")->capture_default_str();
+  std::string mode_text(cdemo::agent::to_string(o.mode));
+  app.add_option("--mode", mode_text, "ha | ha+cd | demo | ask")->capture_default_str();
   app.add_option("--robot-id", o.robot_id, "this robot's id")->capture_default_str();
   app.add_option("--config", o.decision_config_path, "decision parameters (YAML)");
   app.add_option("--corrections", o.corrections_path,
@@ -72,6 +74,15 @@ int main(int argc, char** argv) {
     std::cerr << logging.error().message << "\n";
     return 2;
   }
-  return cdemo::util::run_program([&] { o.validate(); },
-                                  [&] { return cdemo::agent::run_agent(o); });
+  return cdemo::util::run_program(
+      [&] {
+        const auto mode = cdemo::agent::parse_agent_mode(mode_text);
+        if (!mode) {
+          throw std::invalid_argument("--mode must be ha, ha+cd, demo or ask, got '" + mode_text +
+                                      "'");
+        }
+        o.mode = *mode;
+        o.validate();
+      },
+      [&] { return cdemo::agent::run_agent(o); });
 }

@@ -1,11 +1,25 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "cdemo/dds/participant.hpp"
 
 namespace cdemo::agent {
+
+// What decides at the decision points (README, "A short tour").
+enum class AgentMode {
+  kHandCoded,  // "ha": Algorithms 1 and 2
+  kCorrected,  // "ha+cd": the reuse rule over the corrections
+  kDemo,       // "demo": the teacher approves or revises every decision
+  kAsk,        // "ask": the teacher is asked where no correction is confident
+};
+[[nodiscard]] std::string_view to_string(AgentMode mode);
+// "ha", "ha+cd", "demo", "ask"; nullopt for anything else.
+[[nodiscard]] std::optional<AgentMode> parse_agent_mode(std::string_view text);
+[[nodiscard]] bool asks_teacher(AgentMode mode);
 
 // Everything robot_agent can be told. Defaults run the hand-coded selectors on one
 // scenario with no DDS.
@@ -18,7 +32,7 @@ struct AgentOptions {
   // the budget; `trials` is then the most that may run.
   double time_budget_s = 0.0;
   double min_trial_s = 20.0;  // with a budget: no trial starts with less time left
-  std::string mode = "ha";        // ha, ha+cd, demo, ask
+  AgentMode mode = AgentMode::kHandCoded;
   std::uint32_t robot_id = 1;
   dds::DdsOptions dds;
   std::string decision_config_path;  // YAML, docs/formats.md
