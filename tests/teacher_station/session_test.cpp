@@ -79,6 +79,15 @@ std::uint32_t live_count_when_settled(std::uint32_t expected) {
   return monitor.live_count();
 }
 
+// What the store's database holds once the store has stopped: the durable truth, not
+// a status sample that may predate the last submission.
+std::size_t corrections_in_database(const test::TempDir& dir) {
+  test::ChildProcess list(test::binary("corrections_store/corrections_store"),
+                          {"--db", dir.file("store.db"), "list", "--json"}, dir.file("list"));
+  EXPECT_EQ(list.wait(30s), 0) << list.stderr_text();
+  return nlohmann::json::parse(list.stdout_text()).at("corrections").size();
+}
+
 TEST(DemoSession, ApprovalsStoreNothing) {
   test::TempDir dir;
   auto store = start_store(dir, "1");
@@ -89,7 +98,10 @@ TEST(DemoSession, ApprovalsStoreNothing) {
   EXPECT_EQ(t.trials, 2);
   EXPECT_GT(t.teacher_answers, 0);
   EXPECT_EQ(t.deadline_fallbacks, 0) << robot->stderr_text();
-  EXPECT_EQ(live_count_when_settled(0), 0U);
+  // The robot waited for the store's acknowledgements before exiting; stop the store
+  // and read its file.
+  ASSERT_EQ(store->stop(SIGTERM, 10s), 0) << store->stderr_text();
+  EXPECT_EQ(corrections_in_database(dir), 0U);
 }
 
 TEST(DemoSession, TwoRobotsOneTeacherRevisionsReachTheStoreAndEveryRobot) {

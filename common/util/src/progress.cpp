@@ -25,11 +25,6 @@ Progress::Progress(std::string stage, std::size_t total, bool enabled)
 
 Progress::~Progress() { finish(); }
 
-void Progress::set_stage(std::string stage) {
-  stage_ = std::move(stage);
-  draw(true);
-}
-
 void Progress::advance(std::size_t steps) {
   done_ += steps;
   draw(false);

@@ -37,8 +37,6 @@ class ChildProcess {
   int wait(std::chrono::milliseconds timeout);
   [[nodiscard]] std::string stdout_text() const;
   [[nodiscard]] std::string stderr_text() const;
-  [[nodiscard]] const std::string& stdout_path() const { return out_path_; }
-  [[nodiscard]] const std::string& stderr_path() const { return err_path_; }
 
  private:
   int exit_status() const;

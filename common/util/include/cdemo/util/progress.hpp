@@ -17,7 +17,6 @@ class Progress {
   Progress& operator=(const Progress&) = delete;
 
   void advance(std::size_t steps = 1);
-  void set_stage(std::string stage);
   void finish();
 
  private:

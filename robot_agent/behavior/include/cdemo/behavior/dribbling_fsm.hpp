@@ -103,9 +103,6 @@ class DribblingFsm {
   [[nodiscard]] FsmState state() const { return state_; }
   [[nodiscard]] double time_in_state_s() const;
   [[nodiscard]] const std::vector<DecisionRecord>& decisions() const { return decisions_; }
-  [[nodiscard]] const std::optional<core::ObservedState>& last_observation() const {
-    return observation_;
-  }
   [[nodiscard]] std::uint32_t trial() const { return trial_; }
   // The pose estimate of the last free-space scan (what the robot believes).
   [[nodiscard]] const std::optional<geometry::Pose2>& pose_estimate() const {

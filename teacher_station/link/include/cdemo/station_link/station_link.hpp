@@ -71,8 +71,6 @@ class StationLink {
   void set_request_handler(RequestHandler handler);
 
   [[nodiscard]] station::StoreView store() const;
-  // Robots whose feedback readers are matched.
-  [[nodiscard]] int feedback_readers() const { return feedback_writer_->matched(); }
   [[nodiscard]] const std::string& teacher_id() const { return teacher_id_; }
 
  private:
