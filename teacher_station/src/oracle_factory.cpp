@@ -1,6 +1,6 @@
 #include "oracle_factory.hpp"
 
-#include "cdemo/station/oracle_policy.hpp"
+#include "cdemo/oracle/oracle_policy.hpp"
 
 namespace cdemo::station_app {
 

@@ -4,7 +4,7 @@ cdemo_add_test(NAME teacher_link_test SOURCES teacher_link_test.cpp
   LIBS cdemo_teacher_link spdlog::spdlog LABELS teacher_station TIMEOUT 120)
 add_dependencies(teacher_link_test teacher_station)
 cdemo_add_test(NAME oracle_policy_test SOURCES oracle_policy_test.cpp
-  LIBS cdemo_station_model LABELS teacher_station TIMEOUT 60)
+  LIBS cdemo_oracle LABELS teacher_station TIMEOUT 60)
 cdemo_add_test(NAME station_tmux_test SOURCES station_tmux_test.cpp
   LIBS cdemo_teacher_link cdemo_store_client LABELS teacher_station TIMEOUT 120)
 add_dependencies(station_tmux_test teacher_station corrections_store)

@@ -1,4 +1,4 @@
-#include "cdemo/station/oracle_policy.hpp"
+#include "cdemo/oracle/oracle_policy.hpp"
 
 #include <gtest/gtest.h>
 
