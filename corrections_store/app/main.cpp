@@ -253,15 +253,16 @@ int write(const Options& o, std::vector<store::ChangeRequest> requests) {
     }
     cdemo::util::Progress progress("submitting", requests.size(), requests.size() > 100);
     for (const auto& r : requests) {
-      cdemo::msg::CorrectionSubmit s;
-      s.op(static_cast<cdemo::msg::ChangeOp>(static_cast<int>(r.op)));
-      s.target_id(r.target_id);
-      s.target_revision(r.target_revision);
-      s.point(cdemo::dds::to_msg(r.point));
-      s.state(cdemo::dds::to_msg(r.state));
-      s.choice(cdemo::dds::to_msg(r.choice));
-      s.author_robot(r.author_robot);
-      s.teacher_id(r.teacher);
+      using cdemo::store_client::StoreClient;
+      const auto s = r.op == store::ChangeOp::kAdd
+                         ? StoreClient::make_add(r.point, r.state, r.choice, r.author_robot,
+                                                 r.teacher)
+                         : StoreClient::make_change(
+                               cdemo::store_service::to_msg(r.op), r.target_id, r.target_revision,
+                               r.op == store::ChangeOp::kSupersede
+                                   ? std::optional<core::Choice>(r.choice)
+                                   : std::nullopt,
+                               r.teacher);
       const auto reply = client.submit(s, std::chrono::milliseconds(o.timeout_ms));
       store::ChangeOutcome out;
       out.revision = reply.revision;

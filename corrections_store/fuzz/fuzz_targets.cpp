@@ -53,21 +53,44 @@ std::unique_ptr<store::CorrectionStore> scratch_store() {
 }  // namespace
 
 int submit_sample(const std::uint8_t* data, std::size_t size) {
+  (void)replay_submit(data, size);
+  return 0;
+}
+
+const char* to_string(SubmitResult result) {
+  switch (result) {
+    case SubmitResult::kNotDecoded:
+      return "not decoded";
+    case SubmitResult::kNotConverted:
+      return "not converted";
+    case SubmitResult::kInvalid:
+      return "invalid";
+    case SubmitResult::kRejected:
+      return "rejected";
+    case SubmitResult::kDuplicate:
+      return "duplicate";
+    case SubmitResult::kCommitted:
+      return "committed";
+  }
+  return "unknown";
+}
+
+SubmitResult replay_submit(const std::uint8_t* data, std::size_t size) {
   eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
   if (size > 0) std::memcpy(payload.data, data, size);
   payload.length = static_cast<std::uint32_t>(size);
   store_service::SafeSubmitType type;
   msg::CorrectionSubmit sample;
-  if (!type.deserialize(&payload, &sample)) return 0;
-  auto request = store_service::from_msg(sample);
+  if (!type.deserialize(&payload, &sample)) return SubmitResult::kNotDecoded;
+  auto request = store_service::from_msg(sample, config());
   if (!request) {
     require(!request.error().message.empty(), "from_msg names the field");
-    return 0;
+    return SubmitResult::kNotConverted;
   }
   auto valid = store::validate_request(request.value(), config());
   if (!valid) {
     require(!valid.error().message.empty(), "validate_request names the field");
-    return 0;
+    return SubmitResult::kInvalid;
   }
   auto db = scratch_store();
   const auto before = db->revision();
@@ -81,9 +104,13 @@ int submit_sample(const std::uint8_t* data, std::size_t size) {
     require(request.value().op != store::ChangeOp::kAdd, "a validated add is not rejected");
     require(!out.reason.empty() && db->revision() == before,
             "a rejection has a reason and changes nothing");
-  } else if (out.status == store::ChangeOutcome::Status::kDuplicate) {
+    return SubmitResult::kRejected;
+  }
+  if (out.status == store::ChangeOutcome::Status::kDuplicate) {
     require(db->revision() == before, "a duplicate changes nothing");
-  } else {
+    return SubmitResult::kDuplicate;
+  }
+  {
     // docs/store.md, "Model": one new revision per version written; a revert writes
     // one per correction it changes, possibly none.
     const bool revert = request.value().op == store::ChangeOp::kRevert;
@@ -96,16 +123,22 @@ int submit_sample(const std::uint8_t* data, std::size_t size) {
       require(dds::from_msg(dds::to_msg(out.versions[i]), config()).ok(),
               "a published version reads back valid");
     }
+    require(db->check().empty(), "the store's invariants hold after the commit");
   }
-  return 0;
+  return SubmitResult::kCommitted;
 }
 
 int import_text(const std::uint8_t* data, std::size_t size) {
+  (void)replay_import(data, size);
+  return 0;
+}
+
+int replay_import(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   auto file = formats::parse_corrections(text, config());
   if (!file) {
     require(!file.error().message.empty(), "parse_corrections names the field");
-    return 0;
+    return -1;
   }
   for (const auto& c : file.value().corrections) {
     store::ChangeRequest r;
@@ -122,7 +155,7 @@ int import_text(const std::uint8_t* data, std::size_t size) {
   auto again = formats::parse_corrections(formats::corrections_to_text(file.value()), config());
   require(again.ok() && again.value().corrections.size() == file.value().corrections.size(),
           "export then parse gives the same corrections");
-  return 0;
+  return static_cast<int>(file.value().corrections.size());
 }
 
 }  // namespace cdemo::store_fuzz

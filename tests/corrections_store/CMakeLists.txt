@@ -3,7 +3,7 @@ add_executable(store_test_client store_test_client.cpp)
 target_link_libraries(store_test_client PRIVATE cdemo_store_client CLI11::CLI11 cdemo_warnings)
 
 cdemo_add_test(NAME store_engine_test SOURCES store_engine_test.cpp
-  LIBS cdemo_store_engine cdemo_store_client cdemo_formats LABELS store TIMEOUT 60)
+  LIBS cdemo_store_engine cdemo_store_client cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 60)
 cdemo_add_test(NAME store_dds_test SOURCES store_dds_test.cpp
   LIBS cdemo_store_client cdemo_store_engine cdemo_formats LABELS store TIMEOUT 120)
 cdemo_add_test(NAME store_cli_test SOURCES store_cli_test.cpp

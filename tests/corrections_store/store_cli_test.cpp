@@ -11,6 +11,7 @@
 #include "cdemo/formats/json_formats.hpp"
 #include "cdemo/store/store.hpp"
 #include "store_fixture.hpp"
+#include "store_schema_v1.hpp"
 
 namespace cdemo::store_test {
 namespace {
@@ -164,7 +165,7 @@ TEST_F(StoreCliTest, FilesThatAreNotOursAreRefusedUnchanged) {
 
   // One of ours from a newer version.
   const std::string newer = dir_.file("newer.db");
-  ASSERT_TRUE(store::write_schema_v1_file(newer, {}).ok());
+  ASSERT_TRUE(write_schema_v1_file(newer, {}).ok());
   ASSERT_EQ(sqlite3_open(newer.c_str(), &raw), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 9", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(raw);
@@ -205,7 +206,7 @@ TEST_F(StoreCliTest, ACorruptedFileIsRefusedUnchanged) {
 TEST_F(StoreCliTest, TheStoreMigratesAnOlderSchemaAtStart) {
   std::vector<core::Correction> old;
   for (const auto& c : sample_file(4).corrections) old.push_back(c);
-  ASSERT_TRUE(store::write_schema_v1_file(db_, old).ok());
+  ASSERT_TRUE(write_schema_v1_file(db_, old).ok());
   {
     StoreProcess store(dir_, db_, "store");
     dds::Participant participant(dds_options(), "migrate_robot");

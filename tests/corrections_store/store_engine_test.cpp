@@ -7,6 +7,7 @@
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/store/store.hpp"
 #include "store_fixture.hpp"
+#include "store_schema_v1.hpp"
 
 namespace cdemo::store {
 namespace {
@@ -234,7 +235,7 @@ TEST_F(StoreEngineTest, AnOlderSchemaIsMigrated) {
     c.choice = core::Choice{core::Action::kShoot, -1};
     old.push_back(c);
   }
-  ASSERT_TRUE(write_schema_v1_file(dir_.file("c.db"), old).ok());
+  ASSERT_TRUE(store_test::write_schema_v1_file(dir_.file("c.db"), old).ok());
   auto db = open_store();
   ASSERT_TRUE(db);
   EXPECT_EQ(db->revision(), 3U);

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
+#include <string>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -63,35 +65,87 @@ void mutate(std::vector<std::uint8_t>& bytes, std::mt19937_64& rng) {
   }
 }
 
-std::vector<std::vector<std::uint8_t>> seed_corpus(const std::string& kind) {
-  std::vector<std::vector<std::uint8_t>> out;
+struct Seed {
+  std::string name;
+  std::vector<std::uint8_t> bytes;
+};
+
+std::vector<Seed> seed_corpus(const std::string& kind) {
+  std::vector<Seed> out;
   const std::filesystem::path dir = std::filesystem::path(STORE_FUZZ_CORPUS) / kind;
   if (!std::filesystem::exists(dir)) return out;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     std::ifstream in(entry.path(), std::ios::binary);
-    out.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    out.push_back({entry.path().filename().string(),
+                   {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()}});
   }
   return out;
 }
 
+// Regular files in the corpus folder, counted apart from seed_corpus().
+std::size_t files_in(const std::string& kind) {
+  std::size_t n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(
+           std::filesystem::path(STORE_FUZZ_CORPUS) / kind)) {
+    n += entry.is_regular_file() ? 1 : 0;
+  }
+  return n;
+}
+
+// What each submit seed does to the scratch store (correction 1, a dribble at the
+// action point, at revision 1; make_seeds.cpp writes the seed_* ones). The adds and a
+// revert to the current revision commit; the changes are refused by the store (the
+// same choice again, a stale target_revision 2, a revert to the future); the damaged
+// samples do not decode. A seed not listed here fails the test: say what it is.
+const std::map<std::string, SubmitResult>& expected_results() {
+  static const std::map<std::string, SubmitResult> results = {
+      {"seed_add_action.bin", SubmitResult::kCommitted},
+      {"seed_add_dribble.bin", SubmitResult::kCommitted},
+      {"revert_to_current.bin", SubmitResult::kCommitted},
+      {"seed_supersede.bin", SubmitResult::kRejected},
+      {"seed_retract.bin", SubmitResult::kRejected},
+      {"seed_revert.bin", SubmitResult::kRejected},
+      {"header_only.bin", SubmitResult::kNotDecoded},
+      {"huge_sequence.bin", SubmitResult::kNotDecoded},
+  };
+  return results;
+}
+
 TEST(StoreFuzzReplay, SubmitSamplesNeverCrashTheStore) {
   std::mt19937_64 rng(1234);
-  int runs = 0;
-  for (const auto& input : seed_corpus("submit")) {
-    EXPECT_EQ(submit_sample(input.data(), input.size()), 0);
-    ++runs;
+  const auto seeds = seed_corpus("submit");
+  ASSERT_GT(seeds.size(), 0U) << "no submit seeds in " << STORE_FUZZ_CORPUS;
+  EXPECT_EQ(seeds.size(), files_in("submit"));
+  for (const auto& seed : seeds) {
+    const auto result = replay_submit(seed.bytes.data(), seed.bytes.size());
+    const auto expected = expected_results().find(seed.name);
+    if (expected == expected_results().end()) {
+      ADD_FAILURE() << seed.name << ": a seed of unknown kind (" << to_string(result) << ")";
+      continue;
+    }
+    EXPECT_EQ(result, expected->second)
+        << seed.name << ": " << to_string(result) << ", expected " << to_string(expected->second);
   }
-  for (int i = 0; i < 6000; ++i, ++runs) {
+  std::map<SubmitResult, int> mutated;
+  for (int i = 0; i < 6000; ++i) {
     auto bytes = valid_submit(rng);
-    if (i % 10 != 0) mutate(bytes, rng);  // every tenth one stays valid
-    EXPECT_EQ(submit_sample(bytes.data(), bytes.size()), 0);
+    if (i % 10 != 0) {
+      mutate(bytes, rng);
+      ++mutated[replay_submit(bytes.data(), bytes.size())];
+    } else {  // every tenth one stays valid, and is committed
+      EXPECT_EQ(replay_submit(bytes.data(), bytes.size()), SubmitResult::kCommitted) << i;
+    }
   }
-  for (int i = 0; i < 2000; ++i, ++runs) {
+  // The mutations reach each stage: decoding, conversion or validation, the commit.
+  EXPECT_GT(mutated[SubmitResult::kNotDecoded], 0);
+  EXPECT_GT(mutated[SubmitResult::kNotConverted] + mutated[SubmitResult::kInvalid], 0);
+  EXPECT_GT(mutated[SubmitResult::kCommitted], 0);
+  for (int i = 0; i < 2000; ++i) {
     std::vector<std::uint8_t> noise(rng() % 300);
     for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
-    EXPECT_EQ(submit_sample(noise.data(), noise.size()), 0);
+    // Random bytes are never a valid change.
+    EXPECT_NE(replay_submit(noise.data(), noise.size()), SubmitResult::kCommitted) << i;
   }
-  EXPECT_GE(runs, 8000);
 }
 
 TEST(StoreFuzzReplay, ImportTextNeverCrashes) {
@@ -105,14 +159,27 @@ TEST(StoreFuzzReplay, ImportTextNeverCrashes) {
     file.corrections.push_back(c);
   }
   const std::string valid = formats::corrections_to_text(file);
-  for (const auto& input : seed_corpus("import")) {
-    EXPECT_EQ(import_text(input.data(), input.size()), 0);
+  const auto seeds = seed_corpus("import");
+  ASSERT_GT(seeds.size(), 0U) << "no import seeds in " << STORE_FUZZ_CORPUS;
+  EXPECT_EQ(seeds.size(), files_in("import"));
+  for (const auto& seed : seeds) {
+    const int found = replay_import(seed.bytes.data(), seed.bytes.size());
+    if (seed.name == "seed_three.json") {
+      EXPECT_EQ(found, 3) << seed.name;
+    }
   }
+  int parsed = 0;
   for (int i = 0; i < 3000; ++i) {
     std::vector<std::uint8_t> bytes(valid.begin(), valid.end());
     if (i > 0) mutate(bytes, rng);
-    EXPECT_EQ(import_text(bytes.data(), bytes.size()), 0);
+    const int found = replay_import(bytes.data(), bytes.size());
+    if (i == 0) {
+      EXPECT_EQ(found, 3);
+    }
+    parsed += found >= 0 ? 1 : 0;
   }
+  EXPECT_GT(parsed, 1);     // some mutated texts still parse (and so were validated)
+  EXPECT_LT(parsed, 3000);  // and some do not
 }
 
 }  // namespace

@@ -22,9 +22,19 @@ Result<core::DecisionPoint> from_msg(msg::DecisionPoint point) {
   return Error{"unknown decision point " + std::to_string(static_cast<int>(point))};
 }
 
+msg::Action to_msg(core::Action action) {
+  return action == core::Action::kShoot ? msg::ACTION_SHOOT : msg::ACTION_DRIBBLE;
+}
+
+Result<core::Action> from_msg(msg::Action action) {
+  if (action == msg::ACTION_SHOOT) return core::Action::kShoot;
+  if (action == msg::ACTION_DRIBBLE) return core::Action::kDribble;
+  return Error{"unknown action " + std::to_string(static_cast<int>(action))};
+}
+
 msg::DecisionChoice to_msg(const core::Choice& choice) {
   msg::DecisionChoice out;
-  out.action(choice.action == core::Action::kShoot ? msg::ACTION_SHOOT : msg::ACTION_DRIBBLE);
+  out.action(to_msg(choice.action));
   out.slot(static_cast<int16_t>(choice.slot));
   return out;
 }
@@ -32,13 +42,9 @@ msg::DecisionChoice to_msg(const core::Choice& choice) {
 Result<core::Choice> from_msg(const msg::DecisionChoice& choice, core::DecisionPoint point,
                               const core::DecisionConfig& config) {
   core::Choice out;
-  if (choice.action() == msg::ACTION_SHOOT) {
-    out.action = core::Action::kShoot;
-  } else if (choice.action() == msg::ACTION_DRIBBLE) {
-    out.action = core::Action::kDribble;
-  } else {
-    return Error{"unknown action " + std::to_string(static_cast<int>(choice.action()))};
-  }
+  auto action = from_msg(choice.action());
+  if (!action) return action.error();
+  out.action = action.value();
   if (point == core::DecisionPoint::kDribbleDirection) {
     if (choice.slot() < 0 || choice.slot() >= config.slot_count) {
       return Error{"slot " + std::to_string(choice.slot()) + " is outside [0, " +

@@ -192,34 +192,33 @@ SubmitOutcome StoreClient::add(core::DecisionPoint point, const core::ObservedSt
   return submit(make_add(point, state, choice, author_robot, teacher), timeout);
 }
 
+msg::CorrectionSubmit StoreClient::make_change(msg::ChangeOp op, std::uint64_t target_id,
+                                               std::uint64_t target_revision,
+                                               std::optional<core::Choice> choice,
+                                               const std::string& teacher) {
+  msg::CorrectionSubmit sample;
+  sample.op(op);
+  sample.target_id(target_id);
+  sample.target_revision(target_revision);
+  if (choice) sample.choice(dds::to_msg(*choice));
+  sample.teacher_id(checked_teacher(teacher));
+  return sample;
+}
+
 SubmitOutcome StoreClient::supersede(std::uint64_t id, core::Choice choice,
                                      const std::string& teacher, std::chrono::milliseconds timeout,
                                      std::uint64_t target_revision) {
-  msg::CorrectionSubmit sample;
-  sample.op(msg::OP_SUPERSEDE);
-  sample.target_id(id);
-  sample.target_revision(target_revision);
-  sample.choice(dds::to_msg(choice));
-  sample.teacher_id(checked_teacher(teacher));
-  return submit(std::move(sample), timeout);
+  return submit(make_change(msg::OP_SUPERSEDE, id, target_revision, choice, teacher), timeout);
 }
 
 SubmitOutcome StoreClient::retract(std::uint64_t id, const std::string& teacher,
                                    std::chrono::milliseconds timeout) {
-  msg::CorrectionSubmit sample;
-  sample.op(msg::OP_RETRACT);
-  sample.target_id(id);
-  sample.teacher_id(checked_teacher(teacher));
-  return submit(std::move(sample), timeout);
+  return submit(make_change(msg::OP_RETRACT, id, 0, std::nullopt, teacher), timeout);
 }
 
 SubmitOutcome StoreClient::revert(std::uint64_t to_revision, const std::string& teacher,
                                   std::chrono::milliseconds timeout) {
-  msg::CorrectionSubmit sample;
-  sample.op(msg::OP_REVERT);
-  sample.target_revision(to_revision);
-  sample.teacher_id(checked_teacher(teacher));
-  return submit(std::move(sample), timeout);
+  return submit(make_change(msg::OP_REVERT, 0, to_revision, std::nullopt, teacher), timeout);
 }
 
 void StoreClient::add_async(core::DecisionPoint point, const core::ObservedState& state,

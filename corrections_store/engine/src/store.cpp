@@ -17,6 +17,7 @@
 #include <stdexcept>
 
 #include "cdemo/core/free_space.hpp"
+#include "cdemo/core/similarity.hpp"
 
 namespace cdemo::store {
 
@@ -360,110 +361,108 @@ CorrectionStore::~CorrectionStore() {
   }
 }
 
-Result<std::unique_ptr<CorrectionStore>> CorrectionStore::open(const StoreOptions& options) {
-  try {
-    options.validate();
-  } catch (const std::exception& e) {
-    return Error{std::string("store options: ") + e.what()};
-  }
+namespace {
+
+// Whether `path` is to be a new database; an Error for a file that is not ours to open.
+Result<bool> inspect_file(const StoreOptions& options) {
   const std::string& path = options.db_path;
   std::error_code ec;
   const bool exists = fs::exists(path, ec);
-  bool fresh = !exists;
-  if (exists) {
-    if (!fs::is_regular_file(path, ec)) return Error{path + ": not a regular file"};
-    const auto size = fs::file_size(path, ec);
-    if (ec) return Error{path + ": " + ec.message()};
-    if (size == 0) {
-      fresh = true;  // SQLite's own reading of an empty file: a new database
-    } else {
-      // Look at the header ourselves first: SQLite must not touch a foreign file.
-      std::ifstream in(path, std::ios::binary);
-      char header[16] = {};
-      in.read(header, sizeof(header));
-      if (in.gcount() != 16 || std::memcmp(header, "SQLite format 3\0", 16) != 0) {
-        return Error{path + ": not an SQLite database (bad header); refusing to open it"};
-      }
-    }
-  } else {
+  if (!exists) {
     if (!options.create_if_missing) return Error{path + ": no such file"};
     const auto parent = fs::path(path).parent_path();
     if (!parent.empty()) {
       fs::create_directories(parent, ec);
       if (ec) return Error{parent.string() + ": cannot create folder: " + ec.message()};
     }
+    return true;
   }
-  std::unique_ptr<CorrectionStore> store(new CorrectionStore(options));
-  Db& db = store->impl_->db;
-  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX | (fresh ? SQLITE_OPEN_CREATE : 0);
-  if (auto opened = db.open(path, flags); !opened) return opened.error();
+  if (!fs::is_regular_file(path, ec)) return Error{path + ": not a regular file"};
+  const auto size = fs::file_size(path, ec);
+  if (ec) return Error{path + ": " + ec.message()};
+  if (size == 0) return true;  // SQLite's own reading of an empty file: a new database
+  // Look at the header ourselves first: SQLite must not touch a foreign file.
+  std::ifstream in(path, std::ios::binary);
+  char header[16] = {};
+  in.read(header, sizeof(header));
+  if (in.gcount() != 16 || std::memcmp(header, "SQLite format 3\0", 16) != 0) {
+    return Error{path + ": not an SQLite database (bad header); refusing to open it"};
+  }
+  return false;
+}
 
-  if (!fresh) {
-    // Only reads until the file is known to be ours and sound.
-    auto app = pragma_int(db, "PRAGMA application_id");
-    if (!app) return Error{path + ": cannot read: " + app.error().message};
-    auto user_version = pragma_int(db, "PRAGMA user_version");
-    if (!user_version) return Error{path + ": cannot read: " + user_version.error().message};
-    if (app.value() != kApplicationId) {
-      return Error{path + ": not a corrections store database (application_id " +
-                   std::to_string(app.value()) + ", expected " + std::to_string(kApplicationId) +
-                   "): another schema; refusing to change it"};
-    }
-    if (user_version.value() > kSchemaVersion) {
-      return Error{path + ": schema version " + std::to_string(user_version.value()) +
-                   " is newer than this program's " + std::to_string(kSchemaVersion)};
-    }
-    if (user_version.value() < 1) {
-      return Error{path + ": unknown schema version " + std::to_string(user_version.value())};
-    }
-    try {
-      Stmt check(db, "PRAGMA quick_check");
-      std::string problems;
-      while (check.step()) {
-        const auto line = check.text(0);
-        if (line != "ok") problems += (problems.empty() ? "" : "; ") + line;
-      }
-      if (!problems.empty()) return Error{path + ": corrupted: " + problems};
-    } catch (const std::exception& e) {
-      return Error{path + ": corrupted: " + e.what()};
-    }
+// Only reads until the file is known to be ours and sound.
+Result<void> check_existing(const Db& db, const std::string& path) {
+  auto app = pragma_int(db, "PRAGMA application_id");
+  if (!app) return Error{path + ": cannot read: " + app.error().message};
+  auto user_version = pragma_int(db, "PRAGMA user_version");
+  if (!user_version) return Error{path + ": cannot read: " + user_version.error().message};
+  if (app.value() != kApplicationId) {
+    return Error{path + ": not a corrections store database (application_id " +
+                 std::to_string(app.value()) + ", expected " + std::to_string(kApplicationId) +
+                 "): another schema; refusing to change it"};
   }
-  if (auto r = db.exec("PRAGMA journal_mode=WAL"); !r)
-    return Error{path + ": " + r.error().message};
-  if (auto r = db.exec("PRAGMA synchronous=FULL"); !r)
-    return Error{path + ": " + r.error().message};
-  if (fresh) {
-    if (auto r = db.exec("BEGIN IMMEDIATE"); !r) return Error{path + ": " + r.error().message};
-    auto created = create_schema_v1(db);
-    if (created) created = db.exec(kMigrateV1ToV2);
-    if (created) created = db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
-    if (created) {
-      std::mt19937_64 rng(static_cast<std::uint64_t>(now_ns()) ^
-                          static_cast<std::uint64_t>(getpid()));
-      const auto id = static_cast<std::uint32_t>(rng() % 0xFFFFFFFEULL) + 1;
-      created = db.exec("INSERT INTO meta VALUES('store_id', '" + std::to_string(id) +
-                        "'), ('created_ns', '" + std::to_string(now_ns()) + "')");
-    }
-    if (created) created = db.exec("COMMIT");
-    if (!created) {
-      (void)db.exec("ROLLBACK");
-      return Error{path + ": cannot create schema: " + created.error().message};
-    }
-  } else {
-    auto version = pragma_int(db, "PRAGMA user_version");
-    if (version && version.value() < kSchemaVersion) {
-      if (auto r = db.exec("BEGIN IMMEDIATE"); !r) return Error{path + ": " + r.error().message};
-      auto migrated = db.exec(kMigrateV1ToV2);
-      if (migrated) migrated = db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
-      if (migrated) migrated = db.exec("COMMIT");
-      if (!migrated) {
-        (void)db.exec("ROLLBACK");
-        return Error{path + ": migration from schema 1 failed: " + migrated.error().message};
-      }
-    }
+  if (user_version.value() > kSchemaVersion) {
+    return Error{path + ": schema version " + std::to_string(user_version.value()) +
+                 " is newer than this program's " + std::to_string(kSchemaVersion)};
+  }
+  if (user_version.value() < 1) {
+    return Error{path + ": unknown schema version " + std::to_string(user_version.value())};
   }
   try {
-    auto& impl = *store->impl_;
+    Stmt check(db, "PRAGMA quick_check");
+    std::string problems;
+    while (check.step()) {
+      const auto line = check.text(0);
+      if (line != "ok") problems += (problems.empty() ? "" : "; ") + line;
+    }
+    if (!problems.empty()) return Error{path + ": corrupted: " + problems};
+  } catch (const std::exception& e) {
+    return Error{path + ": corrupted: " + e.what()};
+  }
+  return ok_result();
+}
+
+Result<void> create_schema(const Db& db, const std::string& path) {
+  if (auto r = db.exec("BEGIN IMMEDIATE"); !r) return Error{path + ": " + r.error().message};
+  auto created = create_schema_v1(db);
+  if (created) created = db.exec(kMigrateV1ToV2);
+  if (created) created = db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
+  if (created) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(now_ns()) ^
+                        static_cast<std::uint64_t>(getpid()));
+    const auto id = static_cast<std::uint32_t>(rng() % 0xFFFFFFFEULL) + 1;
+    created = db.exec("INSERT INTO meta VALUES('store_id', '" + std::to_string(id) +
+                      "'), ('created_ns', '" + std::to_string(now_ns()) + "')");
+  }
+  if (created) created = db.exec("COMMIT");
+  if (!created) {
+    (void)db.exec("ROLLBACK");
+    return Error{path + ": cannot create schema: " + created.error().message};
+  }
+  return ok_result();
+}
+
+Result<void> migrate_if_old(const Db& db, const std::string& path) {
+  auto version = pragma_int(db, "PRAGMA user_version");
+  if (!version || version.value() >= kSchemaVersion) return ok_result();
+  if (auto r = db.exec("BEGIN IMMEDIATE"); !r) return Error{path + ": " + r.error().message};
+  auto migrated = db.exec(kMigrateV1ToV2);
+  if (migrated) migrated = db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
+  if (migrated) migrated = db.exec("COMMIT");
+  if (!migrated) {
+    (void)db.exec("ROLLBACK");
+    return Error{path + ": migration from schema 1 failed: " + migrated.error().message};
+  }
+  return ok_result();
+}
+
+}  // namespace
+
+Result<void> CorrectionStore::prepare_statements() {
+  auto& impl = *impl_;
+  const Db& db = impl.db;
+  try {
     impl.begin = std::make_unique<Stmt>(db, "BEGIN IMMEDIATE");
     impl.commit = std::make_unique<Stmt>(db, "COMMIT");
     impl.rollback = std::make_unique<Stmt>(db, "ROLLBACK");
@@ -476,8 +475,35 @@ Result<std::unique_ptr<CorrectionStore>> CorrectionStore::open(const StoreOption
         "INSERT INTO requests(client_id, request_id, revision, correction_id, conflicts) "
         "VALUES(?1,?2,?3,?4,?5)");
   } catch (const std::exception& e) {
-    return Error{path + ": " + e.what()};
+    return Error{options_.db_path + ": " + e.what()};
   }
+  return ok_result();
+}
+
+Result<std::unique_ptr<CorrectionStore>> CorrectionStore::open(const StoreOptions& options) {
+  try {
+    options.validate();
+  } catch (const std::exception& e) {
+    return Error{std::string("store options: ") + e.what()};
+  }
+  const std::string& path = options.db_path;
+  auto inspected = inspect_file(options);
+  if (!inspected) return inspected.error();
+  const bool fresh = inspected.value();
+  std::unique_ptr<CorrectionStore> store(new CorrectionStore(options));
+  Db& db = store->impl_->db;
+  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX | (fresh ? SQLITE_OPEN_CREATE : 0);
+  if (auto opened = db.open(path, flags); !opened) return opened.error();
+  if (!fresh) {
+    if (auto checked = check_existing(db, path); !checked) return checked.error();
+  }
+  if (auto r = db.exec("PRAGMA journal_mode=WAL"); !r)
+    return Error{path + ": " + r.error().message};
+  if (auto r = db.exec("PRAGMA synchronous=FULL"); !r)
+    return Error{path + ": " + r.error().message};
+  auto schema = fresh ? create_schema(db, path) : migrate_if_old(db, path);
+  if (!schema) return schema.error();
+  if (auto prepared = store->prepare_statements(); !prepared) return prepared.error();
   if (auto loaded = store->load(); !loaded) return Error{path + ": " + loaded.error().message};
   return store;
 }
@@ -527,236 +553,290 @@ Result<void> CorrectionStore::load() {
   return ok_result();
 }
 
-std::vector<ChangeOutcome> CorrectionStore::commit(const std::vector<ChangeRequest>& requests) {
-  std::vector<ChangeOutcome> outcomes(requests.size());
-  // Changes of this batch, seen by later requests of the same batch.
+// The state of one commit() call: changes of this batch, seen by later requests of
+// the same batch, and published only once the transaction is durable.
+struct CorrectionStore::Batch {
+  explicit Batch(const CorrectionStore& store)
+      : revision(store.revision_), next_id(store.next_id_), similarity(store.options_.decision) {}
   std::unordered_map<std::uint64_t, core::Correction> overlay;
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> batch_keys;
-  std::map<std::pair<std::uint32_t, std::uint64_t>, std::size_t> batch_requests;
-  std::uint64_t revision = revision_;
-  std::uint64_t next_id = next_id_;
+  std::map<std::pair<std::uint32_t, std::uint64_t>, std::size_t> requests;  // key -> index
+  std::uint64_t revision;
+  std::uint64_t next_id;
   bool wrote = false;
-  auto newest = [&](std::uint64_t id) -> const core::Correction* {
-    if (auto it = overlay.find(id); it != overlay.end()) return &it->second;
-    if (auto it = newest_.find(id); it != newest_.end()) return &it->second;
-    return nullptr;
-  };
-  const core::StateSimilarity similarity(options_.decision);
-  auto live_conflicts = [&](const core::Correction& c) {
-    std::vector<std::uint64_t> out;
-    for (auto id : index_.conflicts(c.point, c.state, c.choice, c.id)) {
-      const auto* current = newest(id);
-      if (current != nullptr && current->live && !(current->choice == c.choice)) out.push_back(id);
-    }
-    // Changes earlier in this batch are not in the index yet.
-    for (const auto& [id, other] : overlay) {
-      if (id == c.id || !other.live || other.point != c.point || other.choice == c.choice) continue;
-      if (newest_.count(id) != 0 && newest_.at(id).live && newest_.at(id).choice == other.choice) {
-        continue;  // unchanged in the index; already considered
-      }
-      if (similarity.similarity(c.state, other.state) > options_.decision.tau) out.push_back(id);
-    }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-    return out;
-  };
+  core::StateSimilarity similarity;
+};
 
-  try {
-    impl_->begin->reset();
-    impl_->begin->step();
-    for (std::size_t i = 0; i < requests.size(); ++i) {
-      const ChangeRequest& r = requests[i];
-      ChangeOutcome& out = outcomes[i];
-      const auto key = std::make_pair(r.client_id, r.request_id);
-      if (auto b = batch_requests.find(key); b != batch_requests.end()) {
-        const auto& original = outcomes[b->second];
-        out = original;
-        out.versions.clear();
-        if (original.status == ChangeOutcome::Status::kCommitted) {
-          out.status = ChangeOutcome::Status::kDuplicate;
-        }
-        continue;
-      }
-      if (auto c = requests_.find(r.client_id); c != requests_.end()) {
-        if (auto q = c->second.find(r.request_id); q != c->second.end()) {
-          out.status = ChangeOutcome::Status::kDuplicate;
-          out.revision = q->second.revision;
-          out.correction_id = q->second.correction_id;
-          out.conflicts = q->second.conflicts;
-          continue;
-        }
-      }
-      batch_requests[key] = i;
-      if (auto valid = validate_request(r, options_.decision); !valid) {
-        out.status = ChangeOutcome::Status::kRejected;
-        out.reason = valid.error().message;
-        continue;
-      }
-      const auto created = now_ns();
-      std::vector<core::Correction> versions;
-      switch (r.op) {
-        case ChangeOp::kAdd: {
-          core::Correction c;
-          c.id = next_id++;
-          c.point = r.point;
-          c.state = r.state;
-          c.choice = r.choice;
-          if (c.point == core::DecisionPoint::kAction) {
-            c.choice.slot = -1;
-          } else {
-            c.choice.action = core::Action::kDribble;
-          }
-          c.author_robot = r.author_robot;
-          c.teacher = r.teacher;
-          c.created_ns = created;
-          c.version = 1;
-          c.live = true;
-          versions.push_back(std::move(c));
-          break;
-        }
-        case ChangeOp::kSupersede:
-        case ChangeOp::kRetract: {
-          const auto* current = newest(r.target_id);
-          if (current == nullptr) {
-            out.reason = "target_id: no correction " + std::to_string(r.target_id);
-          } else if (!current->live) {
-            out.reason = "target_id: correction " + std::to_string(r.target_id) + " is retracted";
-          } else if (r.target_revision != 0 && r.target_revision != current->revision) {
-            out.reason = "target_revision: correction " + std::to_string(r.target_id) +
-                         " is at revision " + std::to_string(current->revision) + ", not " +
-                         std::to_string(r.target_revision);
-          }
-          if (!out.reason.empty()) break;
-          core::Correction c = *current;
-          c.version += 1;
-          c.created_ns = created;
-          c.teacher = r.teacher.empty() ? c.teacher : r.teacher;
-          if (r.op == ChangeOp::kRetract) {
-            c.live = false;
-          } else {
-            core::Choice choice = r.choice;
-            if (c.point == core::DecisionPoint::kAction) {
-              choice.slot = -1;
-            } else if (choice.slot < 0) {
-              out.reason = "choice.slot: a dribble_direction correction needs a slot in [0, " +
-                           std::to_string(options_.decision.slot_count - 1) + "]";
-              break;
-            } else {
-              choice.action = core::Action::kDribble;
-            }
-            if (choice == c.choice) {
-              out.reason = "choice: correction " + std::to_string(c.id) + " already says " +
-                           core::describe(c.point, choice);
-              break;
-            }
-            c.choice = choice;
-          }
-          versions.push_back(std::move(c));
-          break;
-        }
-        case ChangeOp::kRevert: {
-          if (r.target_revision > revision) {
-            out.reason = "target_revision: " + std::to_string(r.target_revision) +
-                         " is after the current revision " + std::to_string(revision);
-            break;
-          }
-          // The live set at the target revision, from the history.
-          std::unordered_map<std::uint64_t, core::Correction> then;
-          Stmt s(impl_->db,
-                 (std::string("SELECT ") + kVersionColumns +
-                  " FROM versions v WHERE revision = (SELECT MAX(revision) FROM versions w "
-                  "WHERE w.correction_id = v.correction_id AND w.revision <= ?1)")
-                     .c_str());
-          s.bind_u(1, r.target_revision);
-          while (s.step()) {
-            auto c = read_version(s, options_.decision);
-            if (!c) throw std::runtime_error(c.error().message);
-            then[c.value().id] = std::move(c).value();
-          }
-          std::set<std::uint64_t> ids;
-          for (const auto& [id, c] : newest_) ids.insert(id);
-          for (const auto& [id, c] : overlay) ids.insert(id);
-          for (auto id : ids) {
-            const core::Correction* now = newest(id);
-            const auto past = then.find(id);
-            const bool live_then = past != then.end() && past->second.live;
-            if (live_then) {
-              if (now->live && now->choice == past->second.choice) continue;
-              core::Correction c = *now;
-              c.version += 1;
-              c.live = true;
-              c.choice = past->second.choice;
-              c.created_ns = created;
-              c.teacher = r.teacher.empty() ? c.teacher : r.teacher;
-              versions.push_back(std::move(c));
-            } else if (now->live) {
-              core::Correction c = *now;
-              c.version += 1;
-              c.live = false;
-              c.created_ns = created;
-              c.teacher = r.teacher.empty() ? c.teacher : r.teacher;
-              versions.push_back(std::move(c));
-            }
-          }
-          break;
-        }
-      }
-      if (!out.reason.empty()) {
-        out.status = ChangeOutcome::Status::kRejected;
-        continue;
-      }
-      for (auto& v : versions) {
-        v.revision = ++revision;
-        bind_version(*impl_->insert_version, v, r.op);
-        impl_->insert_version->step();
-        overlay[v.id] = v;
-      }
-      out.status = ChangeOutcome::Status::kCommitted;
-      out.revision = revision;
-      if (!versions.empty()) out.correction_id = versions.back().id;
-      if (r.op == ChangeOp::kAdd || r.op == ChangeOp::kSupersede) {
-        out.conflicts = live_conflicts(versions.back());
-      }
-      impl_->insert_request->reset()
-          .bind(1, static_cast<std::int64_t>(r.client_id))
-          .bind_u(2, r.request_id)
-          .bind_u(3, out.revision)
-          .bind_u(4, out.correction_id)
-          .bind(5, encode_ids(out.conflicts));
-      impl_->insert_request->step();
-      out.versions = std::move(versions);
-      wrote = true;
-    }
-    impl_->commit->reset();
-    impl_->commit->step();
-  } catch (const std::exception& e) {
-    impl_->rollback->reset();
-    try {
-      impl_->rollback->step();
-    } catch (const std::exception&) {
-      // Already rolled back by SQLite (e.g. after an I/O error).
-    }
-    for (auto& out : outcomes) {
-      if (out.status == ChangeOutcome::Status::kCommitted) {
-        out = ChangeOutcome{};
-        out.status = ChangeOutcome::Status::kRetryLater;
-        out.reason = std::string("storage error: ") + e.what();
-      }
-    }
-    return outcomes;
+const core::Correction* CorrectionStore::newest_in(const Batch& batch, std::uint64_t id) const {
+  if (auto it = batch.overlay.find(id); it != batch.overlay.end()) return &it->second;
+  if (auto it = newest_.find(id); it != newest_.end()) return &it->second;
+  return nullptr;
+}
+
+std::vector<std::uint64_t> CorrectionStore::live_conflicts(const Batch& batch,
+                                                           const core::Correction& c) const {
+  std::vector<std::uint64_t> out;
+  for (auto id : index_.conflicts(c.point, c.state, c.choice, c.id)) {
+    const auto* current = newest_in(batch, id);
+    if (current != nullptr && current->live && !(current->choice == c.choice)) out.push_back(id);
   }
-  if (!wrote) return outcomes;
-  // Durable: make it visible.
-  revision_ = revision;
-  next_id_ = next_id;
+  // Changes earlier in this batch are not in the index yet.
+  for (const auto& [id, other] : batch.overlay) {
+    if (id == c.id || !other.live || other.point != c.point || other.choice == c.choice) continue;
+    if (newest_.count(id) != 0 && newest_.at(id).live && newest_.at(id).choice == other.choice) {
+      continue;  // unchanged in the index; already considered
+    }
+    if (batch.similarity.similarity(c.state, other.state) > options_.decision.tau) {
+      out.push_back(id);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+bool CorrectionStore::answer_duplicate(Batch& batch, const ChangeRequest& r, std::size_t i,
+                                       std::vector<ChangeOutcome>& outcomes) const {
+  ChangeOutcome& out = outcomes[i];
+  const auto key = std::make_pair(r.client_id, r.request_id);
+  if (auto b = batch.requests.find(key); b != batch.requests.end()) {
+    const auto& original = outcomes[b->second];
+    out = original;
+    out.versions.clear();
+    if (original.status == ChangeOutcome::Status::kCommitted) {
+      out.status = ChangeOutcome::Status::kDuplicate;
+    }
+    return true;
+  }
+  if (auto c = requests_.find(r.client_id); c != requests_.end()) {
+    if (auto q = c->second.find(r.request_id); q != c->second.end()) {
+      out.status = ChangeOutcome::Status::kDuplicate;
+      out.revision = q->second.revision;
+      out.correction_id = q->second.correction_id;
+      out.conflicts = q->second.conflicts;
+      return true;
+    }
+  }
+  batch.requests[key] = i;
+  return false;
+}
+
+std::vector<core::Correction> CorrectionStore::added(Batch& batch, const ChangeRequest& r,
+                                                     std::int64_t created) {
+  core::Correction c;
+  c.id = batch.next_id++;
+  c.point = r.point;
+  c.state = r.state;
+  c.choice = r.choice;
+  if (c.point == core::DecisionPoint::kAction) {
+    c.choice.slot = -1;
+  } else {
+    c.choice.action = core::Action::kDribble;
+  }
+  c.author_robot = r.author_robot;
+  c.teacher = r.teacher;
+  c.created_ns = created;
+  c.version = 1;
+  c.live = true;
+  return {std::move(c)};
+}
+
+const core::Correction* CorrectionStore::live_target(const Batch& batch, const ChangeRequest& r,
+                                                     std::string& reason) const {
+  const auto* current = newest_in(batch, r.target_id);
+  if (current == nullptr) {
+    reason = "target_id: no correction " + std::to_string(r.target_id);
+  } else if (!current->live) {
+    reason = "target_id: correction " + std::to_string(r.target_id) + " is retracted";
+  } else if (r.target_revision != 0 && r.target_revision != current->revision) {
+    reason = "target_revision: correction " + std::to_string(r.target_id) + " is at revision " +
+             std::to_string(current->revision) + ", not " + std::to_string(r.target_revision);
+  }
+  return reason.empty() ? current : nullptr;
+}
+
+// The next version of `c`, made now by the request's teacher (or c's when none).
+core::Correction CorrectionStore::next_version(const core::Correction& c, const ChangeRequest& r,
+                                               std::int64_t created) {
+  core::Correction next = c;
+  next.version += 1;
+  next.created_ns = created;
+  next.teacher = r.teacher.empty() ? next.teacher : r.teacher;
+  return next;
+}
+
+std::vector<core::Correction> CorrectionStore::superseded(const Batch& batch,
+                                                          const ChangeRequest& r,
+                                                          std::int64_t created,
+                                                          std::string& reason) const {
+  const auto* current = live_target(batch, r, reason);
+  if (current == nullptr) return {};
+  core::Correction c = next_version(*current, r, created);
+  core::Choice choice = r.choice;
+  if (c.point == core::DecisionPoint::kAction) {
+    choice.slot = -1;
+  } else if (choice.slot < 0) {
+    reason = "choice.slot: a dribble_direction correction needs a slot in [0, " +
+             std::to_string(options_.decision.slot_count - 1) + "]";
+    return {};
+  } else {
+    choice.action = core::Action::kDribble;
+  }
+  if (choice == c.choice) {
+    reason = "choice: correction " + std::to_string(c.id) + " already says " +
+             core::describe(c.point, choice);
+    return {};
+  }
+  c.choice = choice;
+  return {std::move(c)};
+}
+
+std::vector<core::Correction> CorrectionStore::retracted(const Batch& batch,
+                                                         const ChangeRequest& r,
+                                                         std::int64_t created,
+                                                         std::string& reason) const {
+  const auto* current = live_target(batch, r, reason);
+  if (current == nullptr) return {};
+  core::Correction c = next_version(*current, r, created);
+  c.live = false;
+  return {std::move(c)};
+}
+
+std::unordered_map<std::uint64_t, core::Correction> CorrectionStore::live_set_at(
+    std::uint64_t revision) const {
+  std::unordered_map<std::uint64_t, core::Correction> then;
+  Stmt s(impl_->db, (std::string("SELECT ") + kVersionColumns +
+                     " FROM versions v WHERE revision = (SELECT MAX(revision) FROM versions w "
+                     "WHERE w.correction_id = v.correction_id AND w.revision <= ?1)")
+                        .c_str());
+  s.bind_u(1, revision);
+  while (s.step()) {
+    auto c = read_version(s, options_.decision);
+    if (!c) throw std::runtime_error(c.error().message);
+    then[c.value().id] = std::move(c).value();
+  }
+  return then;
+}
+
+std::vector<core::Correction> CorrectionStore::reverted(const Batch& batch, const ChangeRequest& r,
+                                                        std::int64_t created,
+                                                        std::string& reason) const {
+  if (r.target_revision > batch.revision) {
+    reason = "target_revision: " + std::to_string(r.target_revision) +
+             " is after the current revision " + std::to_string(batch.revision);
+    return {};
+  }
+  // The live set at the target revision, from the history.
+  const auto then = live_set_at(r.target_revision);
+  std::set<std::uint64_t> ids;
+  for (const auto& [id, c] : newest_) ids.insert(id);
+  for (const auto& [id, c] : batch.overlay) ids.insert(id);
+  std::vector<core::Correction> versions;
+  for (auto id : ids) {
+    const core::Correction* now = newest_in(batch, id);
+    const auto past = then.find(id);
+    const bool live_then = past != then.end() && past->second.live;
+    if (live_then) {
+      if (now->live && now->choice == past->second.choice) continue;
+      core::Correction c = next_version(*now, r, created);
+      c.live = true;
+      c.choice = past->second.choice;
+      versions.push_back(std::move(c));
+    } else if (now->live) {
+      core::Correction c = next_version(*now, r, created);
+      c.live = false;
+      versions.push_back(std::move(c));
+    }
+  }
+  return versions;
+}
+
+std::vector<core::Correction> CorrectionStore::versions_for(Batch& batch, const ChangeRequest& r,
+                                                            std::string& reason) {
+  const auto created = now_ns();
+  switch (r.op) {
+    case ChangeOp::kAdd:
+      return added(batch, r, created);
+    case ChangeOp::kSupersede:
+      return superseded(batch, r, created, reason);
+    case ChangeOp::kRetract:
+      return retracted(batch, r, created, reason);
+    case ChangeOp::kRevert:
+      return reverted(batch, r, created, reason);
+  }
+  return {};
+}
+
+void CorrectionStore::write(Batch& batch, const ChangeRequest& r,
+                            std::vector<core::Correction> versions, ChangeOutcome& out) {
+  for (auto& v : versions) {
+    v.revision = ++batch.revision;
+    bind_version(*impl_->insert_version, v, r.op);
+    impl_->insert_version->step();
+    batch.overlay[v.id] = v;
+  }
+  out.status = ChangeOutcome::Status::kCommitted;
+  out.revision = batch.revision;
+  if (!versions.empty()) out.correction_id = versions.back().id;
+  if (r.op == ChangeOp::kAdd || r.op == ChangeOp::kSupersede) {
+    out.conflicts = live_conflicts(batch, versions.back());
+  }
+  impl_->insert_request->reset()
+      .bind(1, static_cast<std::int64_t>(r.client_id))
+      .bind_u(2, r.request_id)
+      .bind_u(3, out.revision)
+      .bind_u(4, out.correction_id)
+      .bind(5, encode_ids(out.conflicts));
+  impl_->insert_request->step();
+  out.versions = std::move(versions);
+  batch.wrote = true;
+}
+
+void CorrectionStore::apply(Batch& batch, const std::vector<ChangeRequest>& requests,
+                            std::size_t i, std::vector<ChangeOutcome>& outcomes) {
+  const ChangeRequest& r = requests[i];
+  ChangeOutcome& out = outcomes[i];
+  if (answer_duplicate(batch, r, i, outcomes)) return;
+  if (auto valid = validate_request(r, options_.decision); !valid) {
+    out.status = ChangeOutcome::Status::kRejected;
+    out.reason = valid.error().message;
+    return;
+  }
+  auto versions = versions_for(batch, r, out.reason);
+  if (!out.reason.empty()) {
+    out.status = ChangeOutcome::Status::kRejected;
+    return;
+  }
+  write(batch, r, std::move(versions), out);
+}
+
+void CorrectionStore::roll_back(const std::exception& e, std::vector<ChangeOutcome>& outcomes) {
+  impl_->rollback->reset();
+  try {
+    impl_->rollback->step();
+  } catch (const std::exception&) {
+    // Already rolled back by SQLite (e.g. after an I/O error).
+  }
+  for (auto& out : outcomes) {
+    if (out.status == ChangeOutcome::Status::kCommitted) {
+      out = ChangeOutcome{};
+      out.status = ChangeOutcome::Status::kRetryLater;
+      out.reason = std::string("storage error: ") + e.what();
+    }
+  }
+}
+
+void CorrectionStore::make_visible(const Batch& batch, const std::vector<ChangeRequest>& requests,
+                                   const std::vector<ChangeOutcome>& outcomes) {
+  revision_ = batch.revision;
+  next_id_ = batch.next_id;
   for (std::size_t i = 0; i < requests.size(); ++i) {
     const auto& out = outcomes[i];
     if (out.status != ChangeOutcome::Status::kCommitted || out.revision == 0) continue;
-    if (batch_requests.at({requests[i].client_id, requests[i].request_id}) != i) continue;
+    if (batch.requests.at({requests[i].client_id, requests[i].request_id}) != i) continue;
     requests_[requests[i].client_id][requests[i].request_id] =
         RequestRecord{out.revision, out.correction_id, out.conflicts};
   }
-  for (const auto& [id, c] : overlay) {
+  for (const auto& [id, c] : batch.overlay) {
     if (auto it = newest_.find(id); it != newest_.end())
       newest_by_revision_.erase(it->second.revision);
     newest_by_revision_[c.revision] = id;
@@ -767,6 +847,23 @@ std::vector<ChangeOutcome> CorrectionStore::commit(const std::vector<ChangeReque
     }
     newest_[id] = c;
   }
+}
+
+std::vector<ChangeOutcome> CorrectionStore::commit(const std::vector<ChangeRequest>& requests) {
+  std::vector<ChangeOutcome> outcomes(requests.size());
+  Batch batch(*this);
+  try {
+    impl_->begin->reset();
+    impl_->begin->step();
+    for (std::size_t i = 0; i < requests.size(); ++i) apply(batch, requests, i, outcomes);
+    impl_->commit->reset();
+    impl_->commit->step();
+  } catch (const std::exception& e) {
+    roll_back(e, outcomes);
+    return outcomes;
+  }
+  // Durable: make it visible.
+  if (batch.wrote) make_visible(batch, requests, outcomes);
   return outcomes;
 }
 
@@ -925,31 +1022,6 @@ std::vector<std::string> CorrectionStore::check() const {
 }
 
 void CorrectionStore::checkpoint() { (void)impl_->db.exec("PRAGMA wal_checkpoint(TRUNCATE)"); }
-
-Result<void> write_schema_v1_file(const std::string& path,
-                                  const std::vector<core::Correction>& corrections) {
-  if (fs::exists(path)) return Error{path + ": already exists"};
-  Db db;
-  if (auto r = db.open(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE); !r) return r;
-  if (auto r = db.exec("PRAGMA journal_mode=WAL"); !r) return r;
-  if (auto r = db.exec("BEGIN"); !r) return r;
-  if (auto r = create_schema_v1(db); !r) return r;
-  if (auto r = db.exec("INSERT INTO meta VALUES('store_id', '7')"); !r) return r;
-  try {
-    Stmt insert(db, (std::string("INSERT INTO versions(") + kVersionColumns +
-                     ") VALUES(?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17)")
-                        .c_str());
-    std::uint64_t revision = 0;
-    for (auto c : corrections) {
-      c.revision = ++revision;
-      bind_version(insert, c, ChangeOp::kAdd);
-      insert.step();
-    }
-  } catch (const std::exception& e) {
-    return Error{e.what()};
-  }
-  return db.exec("COMMIT");
-}
 
 Result<std::optional<FileLock>> FileLock::try_acquire(const std::string& db_path) {
   const std::string path = db_path + ".lock";

@@ -15,6 +15,10 @@ namespace cdemo::dds {
 [[nodiscard]] msg::DecisionPoint to_msg(core::DecisionPoint point);
 [[nodiscard]] Result<core::DecisionPoint> from_msg(msg::DecisionPoint point);
 
+// The action enumeration; an unknown wire value gets an Error.
+[[nodiscard]] msg::Action to_msg(core::Action action);
+[[nodiscard]] Result<core::Action> from_msg(msg::Action action);
+
 [[nodiscard]] msg::DecisionChoice to_msg(const core::Choice& choice);
 // Checks the choice against the decision point: a known action, or a slot in range.
 [[nodiscard]] Result<core::Choice> from_msg(const msg::DecisionChoice& choice,

@@ -98,6 +98,17 @@ class StoreClient {
   // ours; request_id is assigned when 0) and waits for the reply.
   [[nodiscard]] SubmitOutcome submit(cdemo::msg::CorrectionSubmit submit,
                                      std::chrono::milliseconds timeout);
+  // The samples the calls above send (client and request ids left 0). Throw
+  // std::invalid_argument for a teacher id longer than the IDL bound.
+  [[nodiscard]] static cdemo::msg::CorrectionSubmit make_add(core::DecisionPoint point,
+                                                             const core::ObservedState& state,
+                                                             core::Choice choice,
+                                                             std::uint32_t author_robot,
+                                                             const std::string& teacher);
+  // A change of what is stored: supersede (with a choice), retract or revert.
+  [[nodiscard]] static cdemo::msg::CorrectionSubmit make_change(
+      cdemo::msg::ChangeOp op, std::uint64_t target_id, std::uint64_t target_revision,
+      std::optional<core::Choice> choice, const std::string& teacher);
   [[nodiscard]] std::uint64_t next_request_id();
   [[nodiscard]] std::uint32_t client_id() const { return client_id_; }
   // True once the store's submission reader has been discovered.
@@ -117,9 +128,6 @@ class StoreClient {
   };
   void on_reply(const cdemo::msg::CorrectionReply& reply);
   void async_loop();
-  cdemo::msg::CorrectionSubmit make_add(core::DecisionPoint point, const core::ObservedState& state,
-                                        core::Choice choice, std::uint32_t author_robot,
-                                        const std::string& teacher);
 
   std::uint32_t client_id_;
   core::DecisionConfig config_;

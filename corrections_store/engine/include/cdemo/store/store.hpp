@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <exception>
 #include <map>
 #include <memory>
 #include <optional>
@@ -130,8 +131,40 @@ class CorrectionStore {
 
  private:
   struct Impl;
+  struct Batch;  // the state of one commit() call
   explicit CorrectionStore(StoreOptions options);
+  [[nodiscard]] Result<void> prepare_statements();
   [[nodiscard]] Result<void> load();
+
+  // commit(), by step: duplicates, the versions each operation writes, the write,
+  // and (once durable) the in-memory view.
+  void apply(Batch& batch, const std::vector<ChangeRequest>& requests, std::size_t i,
+             std::vector<ChangeOutcome>& outcomes);
+  bool answer_duplicate(Batch& batch, const ChangeRequest& r, std::size_t i,
+                        std::vector<ChangeOutcome>& outcomes) const;
+  // The versions a validated request writes; `reason` set when it is refused.
+  std::vector<core::Correction> versions_for(Batch& batch, const ChangeRequest& r,
+                                             std::string& reason);
+  static std::vector<core::Correction> added(Batch& batch, const ChangeRequest& r,
+                                             std::int64_t created);
+  std::vector<core::Correction> superseded(const Batch& batch, const ChangeRequest& r,
+                                           std::int64_t created, std::string& reason) const;
+  std::vector<core::Correction> retracted(const Batch& batch, const ChangeRequest& r,
+                                          std::int64_t created, std::string& reason) const;
+  std::vector<core::Correction> reverted(const Batch& batch, const ChangeRequest& r,
+                                         std::int64_t created, std::string& reason) const;
+  const core::Correction* live_target(const Batch& batch, const ChangeRequest& r,
+                                      std::string& reason) const;
+  static core::Correction next_version(const core::Correction& c, const ChangeRequest& r,
+                                       std::int64_t created);
+  std::unordered_map<std::uint64_t, core::Correction> live_set_at(std::uint64_t revision) const;
+  const core::Correction* newest_in(const Batch& batch, std::uint64_t id) const;
+  std::vector<std::uint64_t> live_conflicts(const Batch& batch, const core::Correction& c) const;
+  void write(Batch& batch, const ChangeRequest& r, std::vector<core::Correction> versions,
+             ChangeOutcome& out);
+  void roll_back(const std::exception& e, std::vector<ChangeOutcome>& outcomes);
+  void make_visible(const Batch& batch, const std::vector<ChangeRequest>& requests,
+                    const std::vector<ChangeOutcome>& outcomes);
 
   StoreOptions options_;
   std::unique_ptr<Impl> impl_;
@@ -148,11 +181,6 @@ class CorrectionStore {
   std::unordered_map<std::uint64_t, std::unordered_map<std::uint64_t, RequestRecord>> requests_;
   ConflictIndex index_;
 };
-
-// Writes a schema-1 file (the first released layout) with the given corrections, for
-// migration tests and tools. Fails if the file exists.
-[[nodiscard]] Result<void> write_schema_v1_file(const std::string& path,
-                                                const std::vector<core::Correction>& corrections);
 
 // An exclusive advisory lock on "<db>.lock": held by a running store (and by the CLI
 // while it writes the file directly), so the CLI can tell whether the store runs.

@@ -11,6 +11,7 @@
 #include <optional>
 #include <thread>
 #include <variant>
+#include <vector>
 
 #include "cdemo/core/result.hpp"
 #include "cdemo/dds/participant.hpp"
@@ -37,9 +38,17 @@ class SafePubSubType : public Base {
 using SafeSubmitType = SafePubSubType<cdemo::msg::CorrectionSubmitPubSubType>;
 using SafeCatchUpType = SafePubSubType<cdemo::msg::CatchUpRequestPubSubType>;
 
-// Turns a wire sample into a change request. Only the enumerations are checked here
-// (an unknown op, point or action); store::validate_request checks the rest.
-[[nodiscard]] Result<store::ChangeRequest> from_msg(const cdemo::msg::CorrectionSubmit& sample);
+// The store's enumerations on the wire; an unknown wire value gets an Error.
+[[nodiscard]] Result<store::ChangeOp> from_msg(cdemo::msg::ChangeOp op);
+[[nodiscard]] cdemo::msg::ChangeOp to_msg(store::ChangeOp op);
+// kRejected and kRetryLater are both REPLY_REJECTED (a storage error gets no reply).
+[[nodiscard]] cdemo::msg::ReplyStatus to_msg(store::ChangeOutcome::Status status);
+
+// Turns a wire sample into a change request. Checked here: the enumerations (an
+// unknown op, point or action) and an add's state (dds::from_msg, with `config`);
+// store::validate_request checks the rest.
+[[nodiscard]] Result<store::ChangeRequest> from_msg(const cdemo::msg::CorrectionSubmit& sample,
+                                                    const core::DecisionConfig& config);
 [[nodiscard]] cdemo::msg::CorrectionReply to_reply(std::uint32_t client_id,
                                                    std::uint64_t request_id,
                                                    const store::ChangeOutcome& outcome);
@@ -92,8 +101,23 @@ class StoreService {
   };
   using Item = std::variant<Submission, CatchUp>;
 
+  struct StatusClock {
+    std::chrono::steady_clock::time_point last;  // last status published
+    std::uint64_t revision = 0;                  // the revision it told
+  };
+
   void enqueue(Item item);
+  // The commit thread: publish everything, then serve the queue in batches.
   void run();
+  void publish_everything();
+  [[nodiscard]] ServiceCounters serve(const std::vector<Item>& items);
+  void commit_and_reply(const std::vector<store::ChangeRequest>& requests,
+                        ServiceCounters& delta);
+  static void count(const store::ChangeOutcome& out, const store::ChangeRequest& request,
+                    ServiceCounters& delta);
+  void answer_catch_up(const CatchUp& c, ServiceCounters& delta);
+  void report_status(const ServiceCounters& delta, StatusClock& clock);
+  void add_locked(const ServiceCounters& delta);
   void publish_status(cdemo::msg::StoreHealth health);
   void publish(const core::Correction& correction);
 
