@@ -44,7 +44,8 @@ function(cdemo_link_closure target out_var)
   set(${out_var} ${seen} PARENT_SCOPE)
 endfunction()
 
-set(CDEMO_ROBOT_SIDE_TARGETS cdemo_behavior cdemo_vision cdemo_hardware cdemo_geometry cdemo_core)
+set(CDEMO_ROBOT_SIDE_TARGETS cdemo_behavior cdemo_vision cdemo_hardware cdemo_geometry cdemo_core
+  cdemo_teacher_link)
 foreach(robot_side IN LISTS CDEMO_ROBOT_SIDE_TARGETS)
   cdemo_link_closure(${robot_side} closure)
   foreach(forbidden cdemo_sim cdemo_renderer cdemo_sim_backend cdemo_plot)
@@ -57,7 +58,7 @@ endforeach()
 add_test(NAME robot_side_links_no_simulator
   COMMAND ${CMAKE_COMMAND}
     -DNM=${CMAKE_NM}
-    "-DROBOT_SIDE=$<TARGET_FILE:fsm_test>;$<TARGET_FILE:cdemo_behavior>;$<TARGET_FILE:cdemo_vision>"
+    "-DROBOT_SIDE=$<TARGET_FILE:fsm_test>;$<TARGET_FILE:cdemo_behavior>;$<TARGET_FILE:cdemo_vision>;$<TARGET_FILE:cdemo_teacher_link>"
     "-DSIM_SIDE=$<TARGET_FILE:cdemo_sim_backend>"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/robot_side_check.cmake)
 set_tests_properties(robot_side_links_no_simulator PROPERTIES LABELS robot_agent TIMEOUT 120)

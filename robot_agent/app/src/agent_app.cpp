@@ -18,7 +18,7 @@
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/teacher_link/robot_status_publisher.hpp"
 #include "cdemo/teacher_link/teacher_decision_maker.hpp"
-#include "cdemo/teacher_link/world_truth_publisher.hpp"
+#include "world_truth_publisher.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
 #include "trial_result_publisher.hpp"
@@ -33,7 +33,7 @@ using namespace std::chrono_literals;
 class TruthPublishingDecisionMaker : public behavior::DecisionMaker {
  public:
   TruthPublishingDecisionMaker(behavior::DecisionMaker& inner,
-                               teacher_link::WorldTruthPublisher& publisher,
+                               WorldTruthPublisher& publisher,
                                const TrialRunner*& runner)
       : inner_(inner), publisher_(publisher), runner_(runner) {}
 
@@ -53,7 +53,7 @@ class TruthPublishingDecisionMaker : public behavior::DecisionMaker {
 
  private:
   behavior::DecisionMaker& inner_;
-  teacher_link::WorldTruthPublisher& publisher_;
+  WorldTruthPublisher& publisher_;
   const TrialRunner*& runner_;
 };
 
@@ -133,7 +133,7 @@ struct AgentParts {
   std::unique_ptr<store_client::StoreClient> store;
   std::unique_ptr<teacher_link::RobotStatusPublisher> status_publisher;
   std::unique_ptr<TrialResultPublisher> result_publisher;
-  std::unique_ptr<teacher_link::WorldTruthPublisher> truth_publisher;
+  std::unique_ptr<WorldTruthPublisher> truth_publisher;
   std::shared_ptr<const core::CorrectionLookup> lookup;
   std::shared_ptr<core::CorrectionDatabase> offline;
   std::unique_ptr<behavior::DecisionMaker> decisions;
@@ -263,7 +263,7 @@ behavior::DecisionMaker* make_decisions(const AgentOptions& options,
     return nullptr;
   }
   if (!parts.participant || parts.teacher == nullptr) return parts.decisions.get();
-  parts.truth_publisher = std::make_unique<teacher_link::WorldTruthPublisher>(*parts.participant);
+  parts.truth_publisher = std::make_unique<WorldTruthPublisher>(*parts.participant);
   parts.truth_wrapper = std::make_unique<TruthPublishingDecisionMaker>(
       *parts.decisions, *parts.truth_publisher, parts.runner);
   return parts.truth_wrapper.get();

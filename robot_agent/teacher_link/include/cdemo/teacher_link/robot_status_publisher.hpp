@@ -9,7 +9,7 @@
 #include "cdemo/core/result.hpp"
 #include "cdemo/core/reuse.hpp"
 #include "cdemo/dds/participant.hpp"
-#include "cdemo/sim/field.hpp"
+#include "cdemo/geometry/pose2.hpp"
 
 namespace cdemo::teacher_link {
 
@@ -18,9 +18,9 @@ struct RobotStatusInfo {
   std::uint32_t robot_id = 0;
   std::string mode;  // ha, ha+cd, demo, ask
   std::string fsm_state;
-  sim::Pose2 pose;  // the robot's own estimate
+  geometry::Pose2 pose;  // the robot's own estimate
   bool ball_seen = false;
-  sim::Vec2 ball = sim::Vec2::Zero();
+  geometry::Vec2 ball = geometry::Vec2::Zero();
   std::string last_decision;  // e.g. "shoot", "slot 7"
   std::string last_decider;   // hand-coded, correction, teacher, deadline
   std::uint64_t corrections_revision = 0;

@@ -10,7 +10,7 @@
 #include "cdemo/dds/participant.hpp"
 #include "cdemo/sim/world_state.hpp"
 
-namespace cdemo::teacher_link {
+namespace cdemo::agent {
 
 // The simulator's ground truth at a decision point, published by the simulated
 // hardware backend as a motion-capture system would. The oracle teacher reads it
@@ -41,4 +41,4 @@ class WorldTruthPublisher {
                                                        const std::string& scenario,
                                                        double time_limit_s, std::uint64_t seed);
 
-}  // namespace cdemo::teacher_link
+}  // namespace cdemo::agent

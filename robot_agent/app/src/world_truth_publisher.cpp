@@ -1,10 +1,10 @@
-#include "cdemo/teacher_link/world_truth_publisher.hpp"
+#include "world_truth_publisher.hpp"
 
 #include <cmath>
 
 #include "cdemo/dds/topics.hpp"
 
-namespace cdemo::teacher_link {
+namespace cdemo::agent {
 
 Result<msg::WorldTruth> make_world_truth(std::uint32_t robot_id, std::uint64_t request_id,
                                          const sim::WorldState& world, const std::string& scenario,
@@ -57,4 +57,4 @@ Result<void> WorldTruthPublisher::publish(std::uint32_t robot_id, std::uint64_t 
   return ok_result();
 }
 
-}  // namespace cdemo::teacher_link
+}  // namespace cdemo::agent
