@@ -406,6 +406,11 @@ StepReport Simulator::approach_ball() {
 }
 
 StepReport Simulator::line_up() {
+  return line_up_onto(world_.ball -
+                      config_.approach.behind_distance * unit_vector(world_.attacker.heading));
+}
+
+StepReport Simulator::line_up_onto(const Vec2& spot) {
   StepReport report;
   if (finished()) {
     report.outcome = outcome_;
@@ -415,18 +420,9 @@ StepReport Simulator::line_up() {
   const LineUpConfig& c = config_.line_up;
   const double duration = std::max(c.min_s, c.mean_s + gauss(c.sd_s));
   if (advance(duration)) {
-    const Vec2 spot =
-        world_.ball - config_.approach.behind_distance * unit_vector(world_.attacker.heading);
     world_.attacker.x = spot.x();
     world_.attacker.y = spot.y();
-    for (std::size_t i = 0; i < world_.defenders.size(); ++i) {
-      if ((world_.defenders[i].position - spot).norm() < 2.0 * world_.body.radius) {
-        push_clear_of(static_cast<int>(i));
-        foul(world_.attacker.position());
-        report.fouls = 1;
-        break;
-      }
-    }
+    (void)touching_defender_fouls(report);
   }
   report.duration_s = world_.time_s - t0;
   report.outcome = outcome_;
@@ -655,24 +651,13 @@ StepReport Simulator::look(double pan, double tilt) {
 }
 
 StepReport Simulator::line_up_to(const Vec2& believed_ball) {
-  StepReport report;
-  if (finished() || !std::isfinite(believed_ball.x()) || !std::isfinite(believed_ball.y())) {
+  if (!std::isfinite(believed_ball.x()) || !std::isfinite(believed_ball.y())) {
+    StepReport report;
     report.outcome = outcome_;
     return report;
   }
-  const double t0 = world_.time_s;
-  const LineUpConfig& c = config_.line_up;
-  const double duration = std::max(c.min_s, c.mean_s + gauss(c.sd_s));
-  if (advance(duration)) {
-    const Vec2 step(believed_ball.x() - config_.approach.behind_distance, believed_ball.y());
-    const Vec2 spot = geometry::to_parent(world_.attacker, step);
-    world_.attacker.x = spot.x();
-    world_.attacker.y = spot.y();
-    (void)touching_defender_fouls(report);
-  }
-  report.duration_s = world_.time_s - t0;
-  report.outcome = outcome_;
-  return report;
+  const Vec2 step(believed_ball.x() - config_.approach.behind_distance, believed_ball.y());
+  return line_up_onto(geometry::to_parent(world_.attacker, step));
 }
 
 void Simulator::roll_ball(const Vec2& velocity, SegmentKind kind, KickReport& report) {

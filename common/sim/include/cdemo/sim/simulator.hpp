@@ -181,6 +181,8 @@ class Simulator {
                         bool believed);
   // Fouls if the robot's footprint at its current pose touches a defender.
   bool touching_defender_fouls(StepReport& report);
+  // The fine stepping of both line-ups: line_up's time, then the robot stands at `spot`.
+  StepReport line_up_onto(const Vec2& spot);
 
   WorldState world_;
   SimConfig config_;
