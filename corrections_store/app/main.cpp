@@ -254,15 +254,14 @@ int write(const Options& o, std::vector<store::ChangeRequest> requests) {
     cdemo::util::Progress progress("submitting", requests.size(), requests.size() > 100);
     for (const auto& r : requests) {
       using cdemo::store_client::StoreClient;
-      const auto s = r.op == store::ChangeOp::kAdd
-                         ? StoreClient::make_add(r.point, r.state, r.choice, r.author_robot,
-                                                 r.teacher)
-                         : StoreClient::make_change(
-                               cdemo::store_service::to_msg(r.op), r.target_id, r.target_revision,
-                               r.op == store::ChangeOp::kSupersede
-                                   ? std::optional<core::Choice>(r.choice)
-                                   : std::nullopt,
-                               r.teacher);
+      const auto s =
+          r.op == store::ChangeOp::kAdd
+              ? StoreClient::make_add(r.point, r.state, r.choice, r.author_robot, r.teacher)
+              : StoreClient::make_change(
+                    cdemo::store_service::to_msg(r.op), r.target_id, r.target_revision,
+                    r.op == store::ChangeOp::kSupersede ? std::optional<core::Choice>(r.choice)
+                                                        : std::nullopt,
+                    r.teacher);
       const auto reply = client.submit(s, std::chrono::milliseconds(o.timeout_ms));
       store::ChangeOutcome out;
       out.revision = reply.revision;
@@ -310,15 +309,7 @@ int import_file(const Options& o) {
   if (!file) return fail(o.file + ": " + file.error().message);
   std::vector<store::ChangeRequest> requests;
   for (const auto& c : file.value().corrections) {
-    if (!c.live) continue;
-    store::ChangeRequest r;
-    r.op = store::ChangeOp::kAdd;
-    r.point = c.point;
-    r.state = c.state;
-    r.choice = c.choice;
-    r.author_robot = c.author_robot;
-    r.teacher = c.teacher;
-    requests.push_back(std::move(r));
+    if (c.live) requests.push_back(store::add_request(c));
   }
   spdlog::info("importing {} live corrections from {} as new corrections", requests.size(), o.file);
   if (requests.empty()) return 0;

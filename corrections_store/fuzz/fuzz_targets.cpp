@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -58,21 +59,10 @@ int submit_sample(const std::uint8_t* data, std::size_t size) {
 }
 
 const char* to_string(SubmitResult result) {
-  switch (result) {
-    case SubmitResult::kNotDecoded:
-      return "not decoded";
-    case SubmitResult::kNotConverted:
-      return "not converted";
-    case SubmitResult::kInvalid:
-      return "invalid";
-    case SubmitResult::kRejected:
-      return "rejected";
-    case SubmitResult::kDuplicate:
-      return "duplicate";
-    case SubmitResult::kCommitted:
-      return "committed";
-  }
-  return "unknown";
+  static const char* const names[] = {"not decoded", "not converted", "invalid",
+                                      "rejected",    "duplicate",     "committed"};
+  const auto i = static_cast<std::size_t>(result);
+  return i < std::size(names) ? names[i] : "unknown";
 }
 
 SubmitResult replay_submit(const std::uint8_t* data, std::size_t size) {
@@ -141,14 +131,9 @@ int replay_import(const std::uint8_t* data, std::size_t size) {
     return -1;
   }
   for (const auto& c : file.value().corrections) {
-    store::ChangeRequest r;
+    auto r = store::add_request(c);
     r.client_id = 1;
     r.request_id = 1;
-    r.point = c.point;
-    r.state = c.state;
-    r.choice = c.choice;
-    r.author_robot = c.author_robot;
-    r.teacher = c.teacher;
     require(store::validate_request(r, config()).ok(), "an imported correction validates");
   }
   // The text we would export again parses to the same corrections.

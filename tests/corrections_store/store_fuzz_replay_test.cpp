@@ -5,11 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <map>
-#include <string>
 #include <fstream>
+#include <iostream>
+#include <map>
 #include <random>
 #include <sstream>
+#include <string>
 
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/dds/convert.hpp"
@@ -85,8 +86,8 @@ std::vector<Seed> seed_corpus(const std::string& kind) {
 // Regular files in the corpus folder, counted apart from seed_corpus().
 std::size_t files_in(const std::string& kind) {
   std::size_t n = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(
-           std::filesystem::path(STORE_FUZZ_CORPUS) / kind)) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::path(STORE_FUZZ_CORPUS) / kind)) {
     n += entry.is_regular_file() ? 1 : 0;
   }
   return n;
@@ -137,9 +138,13 @@ TEST(StoreFuzzReplay, SubmitSamplesNeverCrashTheStore) {
     }
   }
   // The mutations reach each stage: decoding, conversion or validation, the commit.
-  EXPECT_GT(mutated[SubmitResult::kNotDecoded], 0);
-  EXPECT_GT(mutated[SubmitResult::kNotConverted] + mutated[SubmitResult::kInvalid], 0);
-  EXPECT_GT(mutated[SubmitResult::kCommitted], 0);
+  std::string counts;
+  for (const auto& [result, n] : mutated)
+    counts += std::string(to_string(result)) + ": " + std::to_string(n) + "; ";
+  EXPECT_GT(mutated[SubmitResult::kNotDecoded], 0) << counts;
+  EXPECT_GT(mutated[SubmitResult::kNotConverted] + mutated[SubmitResult::kInvalid], 0) << counts;
+  EXPECT_GT(mutated[SubmitResult::kCommitted], 0) << counts;
+  if (::testing::Test::HasFailure()) std::cerr << "mutated samples: " << counts << '\n';
   for (int i = 0; i < 2000; ++i) {
     std::vector<std::uint8_t> noise(rng() % 300);
     for (auto& b : noise) b = static_cast<std::uint8_t>(rng());

@@ -25,14 +25,9 @@ inline Result<void> write_schema_v1_file(const std::string& path,
     if (!opened) return opened.error();
     std::vector<store::ChangeRequest> adds;
     for (const auto& c : corrections) {
-      store::ChangeRequest r;
+      auto r = store::add_request(c);
       r.client_id = 1;
       r.request_id = adds.size() + 1;
-      r.point = c.point;
-      r.state = c.state;
-      r.choice = c.choice;
-      r.author_robot = c.author_robot;
-      r.teacher = c.teacher;
       adds.push_back(std::move(r));
     }
     for (const auto& out : opened.value()->commit(adds)) {

@@ -290,6 +290,17 @@ std::string_view to_string(ChangeOp op) {
   return "unknown";
 }
 
+ChangeRequest add_request(const core::Correction& c) {
+  ChangeRequest r;
+  r.op = ChangeOp::kAdd;
+  r.point = c.point;
+  r.state = c.state;
+  r.choice = c.choice;
+  r.author_robot = c.author_robot;
+  r.teacher = c.teacher;
+  return r;
+}
+
 Result<void> validate_request(const ChangeRequest& r, const core::DecisionConfig& config) {
   if (r.client_id == 0) return Error{"client_id: must not be 0"};
   if (r.request_id == 0) return Error{"request_id: must not be 0"};
@@ -690,8 +701,7 @@ std::vector<core::Correction> CorrectionStore::superseded(const Batch& batch,
   return {std::move(c)};
 }
 
-std::vector<core::Correction> CorrectionStore::retracted(const Batch& batch,
-                                                         const ChangeRequest& r,
+std::vector<core::Correction> CorrectionStore::retracted(const Batch& batch, const ChangeRequest& r,
                                                          std::int64_t created,
                                                          std::string& reason) const {
   const auto* current = live_target(batch, r, reason);
@@ -791,8 +801,8 @@ void CorrectionStore::write(Batch& batch, const ChangeRequest& r,
   batch.wrote = true;
 }
 
-void CorrectionStore::apply(Batch& batch, const std::vector<ChangeRequest>& requests,
-                            std::size_t i, std::vector<ChangeOutcome>& outcomes) {
+void CorrectionStore::apply(Batch& batch, const std::vector<ChangeRequest>& requests, std::size_t i,
+                            std::vector<ChangeOutcome>& outcomes) {
   const ChangeRequest& r = requests[i];
   ChangeOutcome& out = outcomes[i];
   if (answer_duplicate(batch, r, i, outcomes)) return;

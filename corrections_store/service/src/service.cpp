@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <array>
-#include <utility>
 #include <stdexcept>
+#include <utility>
 
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/topics.hpp"
@@ -113,7 +113,8 @@ StoreService::StoreService(dds::Participant& participant, store::CorrectionStore
       status_(participant, dds::kStoreStatusTopic, dds::kStatusWriterProfile),
       submissions_(participant, dds::kCorrectionSubmitTopic, dds::kCommandReaderProfile,
                    [this](const msg::CorrectionSubmit& s, const auto& /*info*/) {
-                     enqueue(Submission{s.client_id(), s.request_id(), from_msg(s, store_.decision_config())});
+                     enqueue(Submission{s.client_id(), s.request_id(),
+                                        from_msg(s, store_.decision_config())});
                    }),
       catch_ups_(participant, dds::kCatchUpTopic, dds::kCommandReaderProfile,
                  [this](const msg::CatchUpRequest& c, const auto& /*info*/) {

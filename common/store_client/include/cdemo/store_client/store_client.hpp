@@ -106,9 +106,11 @@ class StoreClient {
                                                              std::uint32_t author_robot,
                                                              const std::string& teacher);
   // A change of what is stored: supersede (with a choice), retract or revert.
-  [[nodiscard]] static cdemo::msg::CorrectionSubmit make_change(
-      cdemo::msg::ChangeOp op, std::uint64_t target_id, std::uint64_t target_revision,
-      std::optional<core::Choice> choice, const std::string& teacher);
+  [[nodiscard]] static cdemo::msg::CorrectionSubmit make_change(cdemo::msg::ChangeOp op,
+                                                                std::uint64_t target_id,
+                                                                std::uint64_t target_revision,
+                                                                std::optional<core::Choice> choice,
+                                                                const std::string& teacher);
   [[nodiscard]] std::uint64_t next_request_id();
   [[nodiscard]] std::uint32_t client_id() const { return client_id_; }
   // True once the store's submission reader has been discovered.

@@ -32,9 +32,6 @@ class ConflictIndex {
                                                      const core::Choice& choice,
                                                      std::uint64_t self_id = 0) const;
 
-  // Largest mean slot difference whose similarity is still above tau.
-  [[nodiscard]] double max_difference() const { return max_difference_; }
-
  private:
   struct Group {
     std::vector<std::vector<float>> columns;  // [slot][row]
@@ -46,14 +43,11 @@ class ConflictIndex {
     int group = 0;
     std::size_t row = 0;
   };
-  struct Stored {
-    core::ObservedState state;
-  };
 
   core::DecisionConfig config_;
   core::SlotFan fan_;
   core::StateSimilarity similarity_;
-  double max_difference_;
+  double max_difference_;  // largest mean slot difference whose similarity is above tau
   std::array<std::vector<Group>, 2> groups_;  // [point][goal slot + 1]
   std::unordered_map<std::uint64_t, Where> where_;
   std::unordered_map<std::uint64_t, core::ObservedState> states_;

@@ -43,6 +43,10 @@ struct ChangeRequest {
   std::string teacher;
 };
 
+// The request that adds `c` again as a new correction (its point, state, choice,
+// author and teacher; ids left 0), as `import` does.
+[[nodiscard]] ChangeRequest add_request(const core::Correction& c);
+
 inline constexpr std::size_t kMaxTeacherLength = 64;
 
 // Checks what can be checked without the database: ids, slot count, distances,

@@ -111,8 +111,7 @@ class StoreService {
   void run();
   void publish_everything();
   [[nodiscard]] ServiceCounters serve(const std::vector<Item>& items);
-  void commit_and_reply(const std::vector<store::ChangeRequest>& requests,
-                        ServiceCounters& delta);
+  void commit_and_reply(const std::vector<store::ChangeRequest>& requests, ServiceCounters& delta);
   static void count(const store::ChangeOutcome& out, const store::ChangeRequest& request,
                     ServiceCounters& delta);
   void answer_catch_up(const CatchUp& c, ServiceCounters& delta);
