@@ -110,24 +110,4 @@ msg::TeacherFeedback feedback_to_msg(const station::Answer& answer, const std::s
   return out;
 }
 
-msg::DecisionRequest request_to_msg(const station::RequestView& request) {
-  msg::DecisionRequest out;
-  out.robot_id(request.robot_id);
-  out.request_id(request.request_id);
-  out.point(dds::to_msg(request.point));
-  out.state(dds::to_msg(request.state));
-  out.proposal(dds::to_msg(request.proposal));
-  out.has_match(request.match.has_value());
-  if (request.match) {
-    out.match_correction_id(request.match->correction_id);
-    out.match_similarity(static_cast<float>(request.match->similarity));
-    out.match_choice(dds::to_msg(request.match->choice));
-  }
-  out.deadline_ns(request.deadline_ns);
-  out.mode(request.mode);
-  out.offered_slots(
-      std::vector<int16_t>(request.offered_slots.begin(), request.offered_slots.end()));
-  return out;
-}
-
 }  // namespace cdemo::station_link

@@ -16,6 +16,5 @@ namespace cdemo::station_link {
 [[nodiscard]] Result<station::TruthView> truth_from_msg(const msg::WorldTruth& truth);
 [[nodiscard]] msg::TeacherFeedback feedback_to_msg(const station::Answer& answer,
                                                    const std::string& teacher_id);
-[[nodiscard]] msg::DecisionRequest request_to_msg(const station::RequestView& request);
 
 }  // namespace cdemo::station_link
