@@ -320,6 +320,8 @@ std::string StoreStatusMonitor::health() const {
       return "degraded";
     case msg::STORE_STOPPING:
       return "stopping";
+    case msg::STORE_UNHEALTHY:
+      return "unhealthy";
   }
   return "unknown";
 }
