@@ -2,7 +2,11 @@
 // Algorithm 3 exactly as specified (goal-slot alignment, goal slot counted twice).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cstring>
 #include <random>
+#include <vector>
 
 #include "cdemo/core/correction_index.hpp"
 #include "cdemo/core/similarity.hpp"
@@ -40,9 +44,84 @@ struct Fixture {
       stored.push_back(std::move(c));
     }
     for (int q = 0; q < 64; ++q) queries.push_back(random_state(rng, config, q % 8 != 0));
-    benchmark::DoNotOptimize(index.best_match(queries[0]));  // builds the scan layout
+    benchmark::DoNotOptimize(index.best_match(queries[0]));  // warms the caches
   }
 };
+
+using Clock = std::chrono::steady_clock;
+
+// Reads every float once, eight lanes at a time: the memory-bound floor of a scan.
+typedef float Floats8 __attribute__((vector_size(32)));
+float sum_floats(const std::vector<float>& values) {
+  Floats8 acc = {0, 0, 0, 0, 0, 0, 0, 0};
+  std::size_t i = 0;
+  for (; i + 8 <= values.size(); i += 8) {
+    Floats8 v;
+    std::memcpy(&v, values.data() + i, sizeof(v));
+    acc += v;
+  }
+  float sum = 0.0F;
+  for (int lane = 0; lane < 8; ++lane) sum += acc[lane];
+  for (; i < values.size(); ++i) sum += values[i];
+  return sum;
+}
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+}
+
+// Per-lookup latency, steady and right after an insert, beside the floor: one pass
+// that reads every stored float once (the lookup cannot read less). Reports p50,
+// p99 and max of single lookups, not of repetition means, and the ratios.
+void BM_LookupLatencyAndFloor100k(benchmark::State& state) {
+  static Fixture fixture(100000);
+  auto& index = fixture.index;
+  // The floor: the same 100k x 15 floats, summed in one pass from a flat array.
+  std::vector<float> flat;
+  flat.reserve(fixture.stored.size() * 15);
+  for (const auto& c : fixture.stored)
+    flat.insert(flat.end(), c.state.slot_dist.begin(), c.state.slot_dist.end());
+  std::vector<double> steady_us;
+  std::vector<double> after_insert_us;
+  std::vector<double> floor_us;
+  std::mt19937_64 rng(7);
+  std::uint64_t next_id = fixture.stored.size() + 1;
+  std::size_t q = 0;
+  for (auto _ : state) {
+    const auto& query = fixture.queries[q++ % fixture.queries.size()];
+    auto t0 = Clock::now();
+    benchmark::DoNotOptimize(index.best_match(query));
+    auto t1 = Clock::now();
+    steady_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    // A new correction, then the first lookup after it.
+    cdemo::core::Correction c;
+    c.id = next_id++;
+    c.state = random_state(rng, fixture.config, true);
+    if (!index.upsert(c).ok()) std::abort();
+    t0 = Clock::now();
+    benchmark::DoNotOptimize(index.best_match(query));
+    t1 = Clock::now();
+    after_insert_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    (void)index.erase(c.id);  // keep the set at 100k
+    t0 = Clock::now();
+    benchmark::DoNotOptimize(sum_floats(flat));
+    t1 = Clock::now();
+    floor_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  const double floor_p50 = percentile(floor_us, 0.5);
+  state.counters["steady_p50_us"] = percentile(steady_us, 0.5);
+  state.counters["steady_p99_us"] = percentile(steady_us, 0.99);
+  state.counters["steady_max_us"] = percentile(steady_us, 1.0);
+  state.counters["after_insert_p50_us"] = percentile(after_insert_us, 0.5);
+  state.counters["after_insert_p99_us"] = percentile(after_insert_us, 0.99);
+  state.counters["after_insert_max_us"] = percentile(after_insert_us, 1.0);
+  state.counters["floor_read_p50_us"] = floor_p50;
+  state.counters["ratio_steady_to_floor"] = percentile(steady_us, 0.5) / floor_p50;
+  state.counters["ratio_after_insert_to_steady"] =
+      percentile(after_insert_us, 0.5) / percentile(steady_us, 0.5);
+}
+BENCHMARK(BM_LookupLatencyAndFloor100k)->Unit(benchmark::kMicrosecond)->Iterations(400);
 
 void BM_BestMatch100k(benchmark::State& state) {
   static Fixture fixture(100000);

@@ -4,7 +4,7 @@ add_library(cdemo_store_engine STATIC engine/src/store.cpp engine/src/conflict_i
 target_include_directories(cdemo_store_engine PUBLIC engine/include)
 target_link_libraries(cdemo_store_engine PUBLIC cdemo_core PRIVATE SQLite::SQLite3 cdemo_warnings)
 
-add_library(cdemo_store_service STATIC service/src/service.cpp)
+add_library(cdemo_store_service STATIC service/src/service.cpp service/src/admission.cpp)
 target_include_directories(cdemo_store_service PUBLIC service/include)
 target_link_libraries(cdemo_store_service PUBLIC cdemo_store_engine cdemo_dds
   PRIVATE spdlog::spdlog cdemo_warnings)

@@ -19,6 +19,7 @@
 #include "cdemo/store/store.hpp"
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/store_service/service.hpp"
+#include "cdemo/util/exit_deadline.hpp"
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
@@ -38,6 +39,8 @@ struct Options {
   cdemo::dds::DdsOptions dds;
   std::size_t max_batch = 2048;
   int timeout_ms = 5000;
+  int stop_timeout_ms = 1500;
+  double max_rate = 5000;
   std::string teacher = "cli";
   std::optional<std::uint64_t> as_of;
   bool json = false;
@@ -85,9 +88,13 @@ int serve(const Options& o) {
   auto& db = *opened.value();
   spdlog::info("store {} at {}: revision {}, {} live corrections, schema {}", db.store_id(), o.db,
                db.revision(), db.live_count(), db.schema_version());
+  // Before the participant, so that it also bounds the participant's teardown.
+  std::optional<cdemo::util::ExitDeadline> deadline;
   cdemo::dds::Participant participant(o.dds, "corrections_store");
   cdemo::store_service::ServiceOptions service_options;
   service_options.max_batch = o.max_batch;
+  service_options.admission.submissions_per_s = o.max_rate;
+  service_options.admission.submission_burst = 2 * o.max_rate;
   {
     cdemo::store_service::StoreService service(participant, db, service_options);
     spdlog::info("serving on DDS domain {}", o.dds.domain_id);
@@ -104,7 +111,12 @@ int serve(const Options& o) {
       }
     }
     spdlog::info("stopping on signal {}", cdemo::util::StopSignal::signal_number());
+    // Every acknowledged change is already committed, so past the budget an _exit
+    // loses nothing; it keeps a stuck DDS teardown from ignoring SIGTERM.
+    deadline.emplace(std::chrono::milliseconds(o.stop_timeout_ms), 3, "corrections_store");
+    deadline->phase("stopping the commit thread");
     service.stop();
+    deadline->phase("leaving DDS");
     const auto c = service.counters();
     if (c.batches > 0) {
       spdlog::info(
@@ -116,8 +128,10 @@ int serve(const Options& o) {
           static_cast<double>(c.reply_ns_total) / 1e3 / static_cast<double>(c.batches));
     }
   }
+  if (deadline) deadline->phase("checkpointing the database");
   db.checkpoint();
   spdlog::info("stopped at revision {}", db.revision());
+  if (deadline) deadline->phase("deleting the DDS participant");
   return 0;
 }
 
@@ -344,6 +358,14 @@ int main(int argc, char** argv) {
   app.fallthrough();
 
   auto* serve_cmd = app.add_subcommand("serve", "serve the database over DDS (the default)");
+  app.add_option("--stop-timeout-ms", o.stop_timeout_ms,
+                 "after SIGINT/SIGTERM, exit (code 3) if stopping takes longer (serve)")
+      ->capture_default_str()
+      ->check(CLI::Range(100, 600000));
+  app.add_option("--max-rate", o.max_rate,
+                 "submissions a second one DDS writer may make; beyond: retry later (serve)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e7));
   auto* list_cmd = app.add_subcommand("list", "list the live corrections and their conflicts");
   list_cmd->add_option("--as-of", o.as_of, "as of this revision");
   list_cmd->add_flag("--json", o.json, "print a corrections file instead");

@@ -73,21 +73,33 @@
       </rtps>
     </participant>
 
-    <!-- Requests, answers, submissions, replies: every key is a new request. Writers keep 2
-         per instance: the sample and its unregistration (Writer::write_once), so the
-         sample is not dropped from history before every reader has acknowledged it. -->
+    <!-- Requests, answers, submissions, replies, trial results: keyless event topics
+         (idl/cdemo.idl), so a reader holds one instance whatever a peer writes, and
+         no peer can exhaust max_instances. Both sides keep the newest 4096 samples:
+         the reader's listener takes each sample as it arrives, so the depth only
+         absorbs bursts; when a flood outpaces it, the oldest samples are dropped,
+         never the writers blocked, and their clients retry (docs/topics.md). -->
     <data_writer profile_name="cdemo_command_writer">
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <!-- A sample that reaches a reader before the reader has matched this writer is
+           dropped, and repaired only at the next heartbeat: at the default 3 s period
+           the first answers after a station started came 3 s late (issue 14). A
+           heartbeat is sent only while a sample is unacknowledged. -->
+      <times>
+        <initialHeartbeatDelay><nanosec>5000000</nanosec></initialHeartbeatDelay>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><nanosec>2000000</nanosec></nackResponseDelay>
+      </times>
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>200000</max_samples>
-          <max_instances>100000</max_instances>
-          <max_samples_per_instance>2</max_samples_per_instance>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -97,12 +109,17 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
+      <!-- Answer a heartbeat that shows a gap at once (default 5 ms), ask early (70 ms). -->
+      <times>
+        <initialAcknackDelay><nanosec>5000000</nanosec></initialAcknackDelay>
+        <heartbeatResponseDelay><nanosec>1000000</nanosec></heartbeatResponseDelay>
+      </times>
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>100000</max_samples>
-          <max_instances>100000</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -150,6 +167,33 @@
           <kind>AUTOMATIC</kind>
           <lease_duration><sec>3</sec></lease_duration>
           <announcement_period><nanosec>500000000</nanosec></announcement_period>
+        </liveliness>
+      </qos>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <max_instances>1024</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+    </data_writer>
+    <!-- The store's status: as cdemo_status_writer, but its liveliness is asserted by
+         the store's own status writes (every 500 ms), not by Fast DDS's event thread.
+         Why: in Fast DDS 2.9 the automatic assertion takes the discovery (PDP) mutex on
+         the event thread, which can deadlock with the receive thread removing a peer
+         that held many instances (upstream: eProsima/Fast-DDS #4988/#5045, fixed in
+         2.10.5, not in 2.9; docs/store.md, "Shutdown"). A store process has no
+         AUTOMATIC writer, so it never runs that timer; and a store whose commit thread
+         is stuck stops looking alive, which is the truth. -->
+    <data_writer profile_name="cdemo_store_status_writer">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>3</sec></lease_duration>
         </liveliness>
       </qos>
       <topic>

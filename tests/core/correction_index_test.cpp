@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
 #include <random>
 
 #include "cdemo/core/similarity.hpp"
@@ -60,6 +62,83 @@ TEST(CorrectionIndex, MatchesTheReferenceImplementationOnRandomStates) {
     EXPECT_EQ(match->similarity, best) << "query " << q;
     EXPECT_EQ(match->correction_id, best_id) << "query " << q;
   }
+}
+
+// Every change is in the very next lookup (the layout is updated in place, not
+// rebuilt later), whatever the order of ids: interleaved adds in shuffled id order,
+// supersessions that move a row to another goal slot, and removals, each checked
+// against a brute-force scan of what is stored at that moment.
+TEST(CorrectionIndex, EveryChangeIsInTheNextLookupInAnyOrder) {
+  DecisionConfig config;
+  std::mt19937_64 rng(99);
+  CorrectionIndex index(DecisionPoint::kAction, config);
+  std::map<std::uint64_t, Correction> stored;
+  std::vector<std::uint64_t> ids(600);
+  for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = i + 1;
+  std::shuffle(ids.begin(), ids.end(), rng);
+  const StateSimilarity reference(config);
+  auto check = [&](const ObservedState& current, int step) {
+    double best = -1;
+    std::uint64_t best_id = 0;
+    for (const auto& [id, c] : stored) {
+      const double s = reference.similarity(current, c.state);
+      if (s > best) {
+        best = s;
+        best_id = id;
+      }
+    }
+    const auto match = index.best_match(current);
+    ASSERT_EQ(match.has_value(), !stored.empty()) << "step " << step;
+    if (!match) return;
+    EXPECT_EQ(match->correction_id, best_id) << "step " << step;
+    EXPECT_EQ(match->similarity, best) << "step " << step;
+  };
+  for (std::size_t step = 0; step < ids.size(); ++step) {
+    auto c = make(ids[step], DecisionPoint::kAction, random_state(rng, config),
+                  Choice{Action::kShoot, -1});
+    ASSERT_TRUE(index.upsert(c).ok());
+    stored[c.id] = c;
+    check(c.state, static_cast<int>(step));  // the new row itself must win (similarity 1)
+    if (step % 3 == 0) {                     // supersede a random stored one with a new state
+      auto it = std::next(stored.begin(), static_cast<long>(rng() % stored.size()));
+      it->second.state = random_state(rng, config);
+      ASSERT_TRUE(index.upsert(it->second).ok());
+      check(it->second.state, static_cast<int>(step));
+    }
+    if (step % 5 == 4) {  // remove a random one
+      auto it = std::next(stored.begin(), static_cast<long>(rng() % stored.size()));
+      EXPECT_TRUE(index.erase(it->first));
+      stored.erase(it);
+    }
+    check(random_state(rng, config), static_cast<int>(step));
+  }
+  EXPECT_EQ(index.size(), stored.size());
+}
+
+// Issue 16: the first lookup after an insert into a 100k set sees the insert.
+TEST(CorrectionIndex, TheFirstLookupAfterAnInsertIntoALargeSetSeesIt) {
+  DecisionConfig config;
+  std::mt19937_64 rng(5);
+  CorrectionIndex index(DecisionPoint::kAction, config);
+  for (std::uint64_t id = 1; id <= 100000; ++id) {
+    ASSERT_TRUE(index
+                    .upsert(make(id, DecisionPoint::kAction, random_state(rng, config),
+                                 Choice{Action::kDribble, -1}))
+                    .ok());
+  }
+  const auto query = random_state(rng, config);
+  const auto before = index.best_match(query);
+  ASSERT_TRUE(before.has_value());
+  EXPECT_LT(before->similarity, 1.0);
+  ASSERT_TRUE(
+      index.upsert(make(100001, DecisionPoint::kAction, query, Choice{Action::kShoot, -1})).ok());
+  const auto after = index.best_match(query);
+  ASSERT_TRUE(after.has_value());
+  EXPECT_EQ(after->correction_id, 100001U);
+  EXPECT_EQ(after->similarity, 1.0);
+  EXPECT_EQ(after->choice.action, Action::kShoot);
+  EXPECT_TRUE(index.erase(100001));
+  EXPECT_EQ(index.best_match(query)->correction_id, before->correction_id);
 }
 
 TEST(CorrectionIndex, TiesGoToTheSmallestId) {

@@ -18,3 +18,12 @@ target_compile_definitions(store_fuzz_replay_test PRIVATE
 foreach(t store_dds_test store_cli_test store_crash_test)
   add_dependencies(${t} corrections_store store_test_client)
 endforeach()
+
+# The flood test's hostile peer, and the test (issue 13).
+add_executable(store_flooder store_flooder.cpp)
+target_link_libraries(store_flooder PRIVATE cdemo_dds cdemo_core CLI11::CLI11 cdemo_warnings)
+cdemo_add_test(NAME store_flood_test SOURCES store_flood_test.cpp
+  LIBS cdemo_store_client cdemo_store_engine LABELS store TIMEOUT 240)
+add_dependencies(store_flood_test corrections_store store_flooder)
+cdemo_add_test(NAME store_admission_test SOURCES admission_test.cpp
+  LIBS cdemo_store_service LABELS store TIMEOUT 30)

@@ -173,6 +173,66 @@ TEST_F(StoreDdsTest, ACatchUpGoesOnlyToTheRobotThatAskedForIt) {
   EXPECT_EQ(shared_samples.load(), 5);
 }
 
+// A catch-up of more than a page (1,000) comes in pages, each answered with `more`
+// until the last; every version arrives once, and the robot's live set is whole.
+TEST_F(StoreDdsTest, ALongCatchUpComesInPagesAndMissesNothing) {
+  constexpr int kCorrections = 2300;
+  for (int i = 0; i < kCorrections; ++i) {
+    client_->add_async(core::DecisionPoint::kAction, random_state(rng_, config_),
+                       core::Choice{core::Action::kShoot, -1}, 3, "teacher");
+  }
+  ASSERT_TRUE(client_->wait_idle(60s));
+  dds::Participant asker(dds_options(), "asker");
+  std::atomic<int> versions{0};
+  std::atomic<int> pages_with_more{0};
+  std::atomic<int> last_pages{0};
+  std::atomic<std::uint64_t> next_from{0};
+  constexpr std::uint32_t kAsker = 77;
+  dds::Reader<msg::CatchUpCorrectionPubSubType> catch_up_reader(
+      asker, dds::kCatchUpCorrectionsTopic, dds::kCommandReaderProfile,
+      [&](const msg::CatchUpCorrection&, const auto&) { ++versions; }, {}, kAsker);
+  dds::Reader<msg::CorrectionReplyPubSubType> reply_reader(
+      asker, dds::kCorrectionReplyTopic, dds::kCommandReaderProfile,
+      [&](const msg::CorrectionReply& reply, const auto&) {
+        if (reply.more()) {
+          ++pages_with_more;
+          next_from = reply.revision();
+        } else {
+          ++last_pages;
+        }
+      },
+      {}, kAsker);
+  dds::Writer<msg::CatchUpRequestPubSubType> writer(asker, dds::kCatchUpTopic,
+                                                    dds::kCommandWriterProfile);
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        return writer.matched() > 0 && reply_reader.matched() > 0 && catch_up_reader.matched() > 0;
+      },
+      10s));
+  std::uint64_t request_id = 1;
+  auto ask = [&](std::uint64_t from) {
+    msg::CatchUpRequest request;
+    request.client_id(kAsker);
+    request.request_id(request_id++);
+    request.from_revision(from);
+    ASSERT_TRUE(writer.write(request));
+  };
+  ask(0);
+  for (int page = 1; page <= 2; ++page) {
+    ASSERT_TRUE(test::wait_until([&] { return pages_with_more.load() == page; }, 10s))
+        << "page " << page;
+    EXPECT_EQ(versions.load(), 1000 * page);
+    ask(next_from.load());
+  }
+  ASSERT_TRUE(test::wait_until([&] { return last_pages.load() == 1; }, 10s));
+  EXPECT_EQ(versions.load(), kCorrections);
+  // A robot that asks from revision 0 pages through on its own and ends whole.
+  LiveCorrectionSet robot(*participant_, 31, config_, "");
+  ASSERT_TRUE(robot.wait_for_revision(kCorrections, 20s));
+  ASSERT_TRUE(test::wait_until([&] { return robot.catch_ups() >= 1; }, 20s));
+  EXPECT_EQ(robot.size(), static_cast<std::size_t>(kCorrections));
+}
+
 TEST_F(StoreDdsTest, ARestartedRobotLoadsItsCacheAndCatchesUp) {
   const std::string cache = dir_.file("robot/cache.json");
   std::filesystem::create_directories(dir_.file("robot"));

@@ -77,7 +77,9 @@ min_abs_diff(const float* const* columns, const float* values, std::size_t pairs
 }  // namespace
 
 CorrectionIndex::CorrectionIndex(DecisionPoint point, const DecisionConfig& config)
-    : point_(point), config_(validated(config)), fan_(config_.slot_count) {}
+    : point_(point), config_(validated(config)), fan_(config_.slot_count) {
+  clear();
+}
 
 Result<void> CorrectionIndex::upsert(const Correction& correction) {
   if (correction.point != point_) {
@@ -98,42 +100,56 @@ Result<void> CorrectionIndex::upsert(const Correction& correction) {
   row.dist = correction.state.slot_dist;
   row.goal_slot = goal_slot(correction.state, fan_, config_.goal_slot_rule);
   row.choice = correction.choice;
+  auto existing = rows_.find(correction.id);
+  const bool same_group = existing != rows_.end() && existing->second.goal_slot == row.goal_slot;
+  if (!same_group || !overwrite_row(group_of(row.goal_slot), correction.id, row.dist)) {
+    if (existing != rows_.end()) erase_row(group_of(existing->second.goal_slot), correction.id);
+    insert_row(group_of(row.goal_slot), correction.id, row.dist);
+  }
   rows_[correction.id] = std::move(row);
-  dirty_ = true;
   return ok_result();
 }
 
 bool CorrectionIndex::erase(std::uint64_t id) {
-  if (rows_.erase(id) == 0) return false;
-  dirty_ = true;
+  const auto it = rows_.find(id);
+  if (it == rows_.end()) return false;
+  erase_row(group_of(it->second.goal_slot), id);
+  rows_.erase(it);
   return true;
 }
 
 void CorrectionIndex::clear() {
   rows_.clear();
-  dirty_ = true;
+  const auto n = static_cast<std::size_t>(fan_.count());
+  groups_.assign(n + 1, Group{std::vector<std::vector<float>>(n), {}});
 }
 
-void CorrectionIndex::rebuild() const {
-  const auto n = static_cast<std::size_t>(fan_.count());
-  std::vector<std::pair<int, std::uint64_t>> order;
-  order.reserve(rows_.size());
-  for (const auto& [id, row] : rows_) order.emplace_back(row.goal_slot + 1, id);
-  std::sort(order.begin(), order.end());
-
-  columns_.assign(n, std::vector<float>(order.size()));
-  row_ids_.resize(order.size());
-  groups_.assign(n + 1, Group{});
-  for (std::size_t r = 0; r < order.size(); ++r) {
-    const auto [group, id] = order[r];
-    const Row& row = rows_.at(id);
-    for (std::size_t s = 0; s < n; ++s) columns_[s][r] = row.dist[s];
-    row_ids_[r] = id;
-    auto& g = groups_[static_cast<std::size_t>(group)];
-    if (g.end == g.begin) g.begin = r;
-    g.end = r + 1;
+void CorrectionIndex::insert_row(Group& group, std::uint64_t id, const std::vector<float>& dist) {
+  // Ids come in ascending order from the store, so this is almost always an append.
+  const auto at = std::lower_bound(group.ids.begin(), group.ids.end(), id);
+  const auto row = at - group.ids.begin();
+  group.ids.insert(at, id);
+  for (std::size_t s = 0; s < group.columns.size(); ++s) {
+    auto& column = group.columns[s];
+    column.insert(column.begin() + row, dist[s]);
   }
-  dirty_ = false;
+}
+
+bool CorrectionIndex::overwrite_row(Group& group, std::uint64_t id,
+                                    const std::vector<float>& dist) {
+  const auto at = std::lower_bound(group.ids.begin(), group.ids.end(), id);
+  if (at == group.ids.end() || *at != id) return false;
+  const auto row = static_cast<std::size_t>(at - group.ids.begin());
+  for (std::size_t s = 0; s < group.columns.size(); ++s) group.columns[s][row] = dist[s];
+  return true;
+}
+
+void CorrectionIndex::erase_row(Group& group, std::uint64_t id) {
+  const auto at = std::lower_bound(group.ids.begin(), group.ids.end(), id);
+  if (at == group.ids.end() || *at != id) return;
+  const auto row = at - group.ids.begin();
+  group.ids.erase(at);
+  for (auto& column : group.columns) column.erase(column.begin() + row);
 }
 
 struct CorrectionIndex::Best {
@@ -144,27 +160,25 @@ struct CorrectionIndex::Best {
 
 namespace {
 
-// Scans rows [begin, end) against `pairs` (column, value) pairs; diff = acc / divisor.
-void scan_range(const std::vector<std::vector<float>>& columns, const std::size_t* column_of,
-                const float* values, std::size_t pairs, double divisor, std::size_t begin,
-                std::size_t end, const std::vector<std::uint64_t>& ids,
-                CorrectionIndex::Best& best) {
-  if (begin >= end) return;
+// Scans every row of a group against `pairs` (column, value) pairs; diff = acc / divisor.
+void scan_rows(const std::vector<std::vector<float>>& columns, const std::size_t* column_of,
+               const float* values, std::size_t pairs, double divisor,
+               const std::vector<std::uint64_t>& ids, CorrectionIndex::Best& best) {
+  if (ids.empty()) return;
   std::array<const float*, kMaxPairs> cols;  // only the first `pairs` are read
-  for (std::size_t p = 0; p < pairs; ++p) cols[p] = columns[column_of[p]].data() + begin;
-  const RowMin found = min_abs_diff(cols.data(), values, pairs, end - begin);
+  for (std::size_t p = 0; p < pairs; ++p) cols[p] = columns[column_of[p]].data();
+  const RowMin found = min_abs_diff(cols.data(), values, pairs, ids.size());
   const double diff = static_cast<double>(found.acc) / divisor;
-  const std::uint64_t id = ids[begin + found.row];
+  const std::uint64_t id = ids[found.row];
   // Rows of a group are sorted by id, so the first minimum is the smallest id in it.
   if (diff < best.diff || (diff == best.diff && id < best.id))
-    best = CorrectionIndex::Best{diff, begin + found.row, id};
+    best = CorrectionIndex::Best{diff, found.row, id};
 }
 
 }  // namespace
 
 std::optional<Match> CorrectionIndex::best_match(const ObservedState& current) const {
   if (rows_.empty()) return std::nullopt;
-  if (dirty_) rebuild();
   const int n = fan_.count();
   const int goal_curr = goal_slot(current, fan_, config_.goal_slot_rule);
   Best best;
@@ -189,19 +203,19 @@ std::optional<Match> CorrectionIndex::best_match(const ObservedState& current) c
 // Unaligned comparison over all N slots, from the rightmost.
 void CorrectionIndex::scan_plain(const ObservedState& current, const Group& group,
                                  Best& best) const {
-  if (group.begin >= group.end) return;
+  if (group.ids.empty()) return;
   const auto n = static_cast<std::size_t>(fan_.count());
   std::array<std::size_t, kMaxPairs> column_of;  // only the first n are read
   for (std::size_t s = 0; s < n; ++s) column_of[s] = s;
-  scan_range(columns_, column_of.data(), current.slot_dist.data(), n, static_cast<double>(n),
-             group.begin, group.end, row_ids_, best);
+  scan_rows(group.columns, column_of.data(), current.slot_dist.data(), n, static_cast<double>(n),
+            group.ids, best);
 }
 
 // The pairs of StateSimilarity::difference, in its order: slot s1 of the current
 // state meets slot s1 - shift of the stored one, then the goal slots again.
 void CorrectionIndex::scan_aligned(const ObservedState& current, int goal_curr, int goal_demo,
                                    const Group& group, Best& best) const {
-  if (group.begin >= group.end) return;
+  if (group.ids.empty()) return;
   const int n = fan_.count();
   const int shift = goal_curr - goal_demo;
   // Only the first `pairs` entries are read; left uninitialised for the 1k lookup.
@@ -215,8 +229,8 @@ void CorrectionIndex::scan_aligned(const ObservedState& current, int goal_curr, 
   };
   for (int s1 = std::max(0, shift); s1 <= std::min(n - 1, n - 1 + shift); ++s1) pair(s1);
   if (config_.goal_slot_counting == GoalSlotCounting::kTwice) pair(goal_curr);
-  scan_range(columns_, column_of.data(), values.data(), pairs, static_cast<double>(pairs),
-             group.begin, group.end, row_ids_, best);
+  scan_rows(group.columns, column_of.data(), values.data(), pairs, static_cast<double>(pairs),
+            group.ids, best);
 }
 
 }  // namespace cdemo::core

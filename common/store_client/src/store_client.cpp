@@ -156,8 +156,7 @@ SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::mil
   while (!waiter->outcome) {
     lock.unlock();
     // A write fails only when the history is full; the retry below covers that too.
-    if (!writer_.write_once(sample))
-      spdlog::debug("submission {} not written; will retry", request_id);
+    if (!writer_.write(sample)) spdlog::debug("submission {} not written; will retry", request_id);
     lock.lock();
     const auto next = std::min(deadline, Clock::now() + interval);
     waiter->answered.wait_until(lock, next,
@@ -262,8 +261,7 @@ void StoreClient::async_loop() {
     if (!due.empty()) {
       lock.unlock();
       for (const auto& sample : due) {
-        if (!writer_.write_once(sample))
-          spdlog::debug("asynchronous submission not written; retrying");
+        if (!writer_.write(sample)) spdlog::debug("asynchronous submission not written; retrying");
       }
       lock.lock();
       continue;
@@ -430,9 +428,13 @@ void LiveCorrectionSet::on_reply(const msg::CorrectionReply& reply) {
     std::lock_guard lock(mutex_);
     if (reply.request_id() != catch_up_request_) return;
     catch_up_request_ = 0;
+    // One page of a long catch-up (the store sends at most a page per request):
+    // ask for the next one at once.
+    catch_up_more_ = reply.more();
+    if (!catch_up_more_) catch_ups_.fetch_add(1);
   }
-  catch_ups_.fetch_add(1);
-  spdlog::debug("catch-up answered at store revision {}", reply.revision());
+  spdlog::debug("catch-up answered at store revision {}{}", reply.revision(),
+                reply.more() ? ", more to come" : "");
   changed_.notify_all();
 }
 
@@ -449,8 +451,9 @@ void LiveCorrectionSet::background_loop() {
     const std::uint64_t incarnations = status_.incarnations();
     const bool new_store = incarnations != seen_incarnations && status_.reachable();
     const bool retry = catch_up_request_ != 0 && now - catch_up_sent >= options_.catch_up_retry;
-    if ((new_store || retry) && catch_up_writer_.matched() > 0) {
+    if ((new_store || retry || catch_up_more_) && catch_up_writer_.matched() > 0) {
       seen_incarnations = incarnations;
+      catch_up_more_ = false;
       msg::CatchUpRequest request;
       request.client_id(client_id_);
       request.request_id(next_request_id_.fetch_add(1));
@@ -458,7 +461,7 @@ void LiveCorrectionSet::background_loop() {
       catch_up_request_ = request.request_id();
       catch_up_sent = now;
       lock.unlock();
-      if (!catch_up_writer_.write_once(request)) spdlog::debug("catch-up request not written");
+      if (!catch_up_writer_.write(request)) spdlog::debug("catch-up request not written");
       lock.lock();
     }
     if (dirty_ && !cache_path_.empty() && now - last_cache_write >= options_.cache_write_interval) {

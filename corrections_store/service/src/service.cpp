@@ -11,6 +11,8 @@
 #include "cdemo/dds/topics.hpp"
 
 namespace cdemo::store_service {
+
+using namespace std::chrono_literals;
 namespace {
 
 std::uint64_t elapsed_ns(std::chrono::steady_clock::time_point from,
@@ -100,6 +102,41 @@ msg::CorrectionReply to_reply(std::uint32_t client_id, std::uint64_t request_id,
 void ServiceOptions::validate() const {
   if (max_batch == 0) throw std::invalid_argument("max_batch must be positive");
   if (status_period.count() <= 0) throw std::invalid_argument("status_period must be positive");
+  if (catch_up_page == 0 || catch_up_page > 4096) {
+    // 4096: the command writer's history depth (deploy/qos/cdemo_qos.xml).
+    throw std::invalid_argument("catch_up_page must be in [1, 4096]");
+  }
+  admission.validate();
+}
+
+namespace {
+
+WriterId writer_of(const eprosima::fastdds::dds::SampleInfo& info) {
+  WriterId id{};
+  for (std::size_t i = 0; i < id.size(); ++i) id[i] = info.publication_handle.value[i];
+  return id;
+}
+
+}  // namespace
+
+template <typename MakeItem>
+void StoreService::enqueue(const WriterId& writer, RequestKind kind, std::uint32_t client_id,
+                           std::uint64_t request_id, MakeItem&& make) {
+  AdmissionVerdict verdict;
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) return;  // no reply: the client retries with the next store
+    verdict = queue_.push_made(writer, kind, make, std::chrono::steady_clock::now());
+    if (verdict.admission != Admission::kQueued) {
+      ++counters_.refused;
+      ++refused_since_report_;
+    }
+  }
+  if (verdict.admission == Admission::kQueued) {
+    wake_.notify_one();
+  } else if (verdict.answer) {
+    refuse(client_id, request_id, verdict.admission);
+  }
 }
 
 StoreService::StoreService(dds::Participant& participant, store::CorrectionStore& store,
@@ -107,20 +144,26 @@ StoreService::StoreService(dds::Participant& participant, store::CorrectionStore
     : store_(store),
       options_(options),
       started_(std::chrono::steady_clock::now()),
+      queue_((options.validate(), options.admission)),
       corrections_(participant, dds::kCorrectionsTopic, dds::kCorrectionsWriterProfile),
       replies_(participant, dds::kCorrectionReplyTopic, dds::kCommandWriterProfile),
       catch_up_corrections_(participant, dds::kCatchUpCorrectionsTopic, dds::kCommandWriterProfile),
-      status_(participant, dds::kStoreStatusTopic, dds::kStatusWriterProfile),
-      submissions_(participant, dds::kCorrectionSubmitTopic, dds::kCommandReaderProfile,
-                   [this](const msg::CorrectionSubmit& s, const auto& /*info*/) {
-                     enqueue(Submission{s.client_id(), s.request_id(),
-                                        from_msg(s, store_.decision_config())});
-                   }),
+      status_(participant, dds::kStoreStatusTopic, dds::kStoreStatusWriterProfile),
+      submissions_(
+          participant, dds::kCorrectionSubmitTopic, dds::kCommandReaderProfile,
+          [this](const msg::CorrectionSubmit& s, const auto& info) {
+            enqueue(writer_of(info), RequestKind::kSubmission, s.client_id(), s.request_id(), [&] {
+              return Item{
+                  Submission{s.client_id(), s.request_id(), from_msg(s, store_.decision_config())}};
+            });
+          }),
       catch_ups_(participant, dds::kCatchUpTopic, dds::kCommandReaderProfile,
-                 [this](const msg::CatchUpRequest& c, const auto& /*info*/) {
-                   enqueue(CatchUp{c.client_id(), c.request_id(), c.from_revision()});
+                 [this](const msg::CatchUpRequest& c, const auto& info) {
+                   enqueue(writer_of(info), RequestKind::kCatchUp, c.client_id(), c.request_id(),
+                           [&] {
+                             return Item{CatchUp{c.client_id(), c.request_id(), c.from_revision()}};
+                           });
                  }) {
-  options_.validate();
   thread_ = std::thread([this] { run(); });
 }
 
@@ -141,12 +184,14 @@ ServiceCounters StoreService::counters() const {
   return counters_;
 }
 
-void StoreService::enqueue(Item item) {
-  {
-    std::lock_guard lock(mutex_);
-    queue_.push_back(std::move(item));
-  }
-  wake_.notify_one();
+void StoreService::refuse(std::uint32_t client_id, std::uint64_t request_id, Admission why) {
+  msg::CorrectionReply reply;
+  reply.client_id(client_id);
+  reply.request_id(request_id);
+  reply.status(msg::REPLY_RETRY_LATER);
+  reply.revision(store_.revision());
+  reply.reason(std::string("retry later: ") + describe(why));
+  if (!replies_.write(reply)) spdlog::debug("refusal not written");
 }
 
 void StoreService::publish(const core::Correction& correction) {
@@ -213,7 +258,7 @@ void StoreService::commit_and_reply(const std::vector<store::ChangeRequest>& req
     count(out, requests[i], delta);
     // No reply for a storage error: the client retries with the same request id.
     if (out.status == store::ChangeOutcome::Status::kRetryLater) continue;
-    if (!replies_.write_once(to_reply(requests[i].client_id, requests[i].request_id, out))) {
+    if (!replies_.write(to_reply(requests[i].client_id, requests[i].request_id, out))) {
       spdlog::warn("reply to {}/{} not written", requests[i].client_id, requests[i].request_id);
     }
   }
@@ -230,23 +275,28 @@ void StoreService::commit_and_reply(const std::vector<store::ChangeRequest>& req
 
 void StoreService::answer_catch_up(const CatchUp& c, ServiceCounters& delta) {
   // Only to the client that asked: the others already have these versions.
-  const auto changes = store_.newest_after(c.from_revision);
+  auto changes = store_.newest_after(c.from_revision);
+  const bool more = changes.size() > options_.catch_up_page;
+  if (more) changes.resize(options_.catch_up_page);  // newest_after is in revision order
   for (const auto& v : changes) {
     msg::CatchUpCorrection sample;
     sample.client_id(c.client_id);
     sample.revision(v.revision);
     sample.request_id(c.request_id);
     sample.version(dds::to_msg(v));
-    if (!catch_up_corrections_.write_once(sample)) {
+    if (!catch_up_corrections_.write(sample)) {
       spdlog::error("correction {} (revision {}) not sent to client {} for its catch-up", v.id,
                     v.revision, c.client_id);
     }
   }
   store::ChangeOutcome done;
   done.status = store::ChangeOutcome::Status::kCommitted;
-  done.revision = store_.revision();
-  done.reason = "catch-up: " + std::to_string(changes.size()) + " corrections";
-  if (!replies_.write_once(to_reply(c.client_id, c.request_id, done))) {
+  done.revision = more ? changes.back().revision : store_.revision();
+  done.reason = "catch-up: " + std::to_string(changes.size()) + " corrections" +
+                (more ? ", more after revision " + std::to_string(done.revision) : "");
+  auto reply = to_reply(c.client_id, c.request_id, done);
+  reply.more(more);
+  if (!replies_.write(reply)) {
     spdlog::warn("catch-up reply not written");
   }
   ++delta.catch_ups;
@@ -277,7 +327,7 @@ ServiceCounters StoreService::serve(const std::vector<Item>& items) {
   delta.rejected = early_replies.size();
   if (!requests.empty()) commit_and_reply(requests, delta);
   for (const auto& reply : early_replies) {
-    if (!replies_.write_once(reply)) spdlog::warn("reply not written");
+    if (!replies_.write(reply)) spdlog::warn("reply not written");
   }
   for (const auto* c : catch_ups) answer_catch_up(*c, delta);
   return delta;
@@ -315,16 +365,25 @@ void StoreService::add_locked(const ServiceCounters& delta) {
 void StoreService::run() {
   publish_everything();
   StatusClock clock{std::chrono::steady_clock::now(), store_.revision()};
+  auto last_refusal_log = std::chrono::steady_clock::now() - 1s;
   std::unique_lock lock(mutex_);
   while (true) {
     wake_.wait_for(lock, options_.status_period / 5, [&] { return stopping_ || !queue_.empty(); });
     if (stopping_) break;
-    std::vector<Item> items;
-    while (!queue_.empty() && items.size() < options_.max_batch) {
-      items.push_back(std::move(queue_.front()));
-      queue_.pop_front();
-    }
+    // Round robin over the writers: a flooding writer delays the others by at most
+    // one item each per round (admission.hpp).
+    std::vector<Item> items = queue_.pop_batch(options_.max_batch);
+    const auto now = std::chrono::steady_clock::now();
+    // One line a second at most, however hard a flood comes.
+    const bool log_refusals = refused_since_report_ > 0 && now - last_refusal_log >= 1s;
+    const auto refused = log_refusals ? std::exchange(refused_since_report_, 0) : 0;
+    const auto writers = queue_.writers();
     lock.unlock();
+    if (log_refusals) {
+      last_refusal_log = now;
+      spdlog::warn("refused {} requests over their writers' limits ({} writers tracked)", refused,
+                   writers);
+    }
     const auto delta = serve(items);
     report_status(delta, clock);
     lock.lock();

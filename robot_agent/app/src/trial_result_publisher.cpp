@@ -40,7 +40,7 @@ bool TrialResultPublisher::publish(std::uint32_t robot_id, const std::string& mo
   out.decisions(static_cast<std::uint32_t>(record.decisions));
   out.corrections_used(static_cast<std::uint32_t>(record.corrections_used));
   out.teacher_answers(static_cast<std::uint32_t>(record.teacher_answers));
-  return writer_.write_once(out);
+  return writer_.write(out);
 }
 
 }  // namespace cdemo::agent

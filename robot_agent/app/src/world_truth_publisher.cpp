@@ -51,7 +51,7 @@ Result<void> WorldTruthPublisher::publish(std::uint32_t robot_id, std::uint64_t 
                                           double time_limit_s, std::uint64_t seed) {
   auto truth = make_world_truth(robot_id, request_id, world, scenario, time_limit_s, seed);
   if (!truth) return truth.error();
-  if (!writer_->write_once(truth.value())) {
+  if (!writer_->write(truth.value())) {
     return Error{"world truth: write failed for robot " + std::to_string(robot_id)};
   }
   return ok_result();

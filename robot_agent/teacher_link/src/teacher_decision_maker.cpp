@@ -151,7 +151,7 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
   ++stats_.requests;
   // Written under the lock so that an answer cannot arrive before it is awaited;
   // a synchronous write on loopback does not wait for the reader.
-  if (!request_writer_->write_once(request)) {
+  if (!request_writer_->write(request)) {
     pending_.reset();
     ++stats_.deadline_misses;
     remember(context.request_id, Outcome::kExpired);

@@ -144,7 +144,7 @@ bool StationLink::wait(std::chrono::milliseconds timeout) {
 }
 
 Result<void> StationLink::send(const station::Answer& answer) {
-  if (!feedback_writer_->write_once(feedback_to_msg(answer, teacher_id_))) {
+  if (!feedback_writer_->write(feedback_to_msg(answer, teacher_id_))) {
     return Error{"could not write the answer for R" + std::to_string(answer.robot_id) + " #" +
                  std::to_string(answer.request_id)};
   }

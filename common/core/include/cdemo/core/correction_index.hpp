@@ -20,9 +20,12 @@ struct Match {
 };
 
 // The live correction set of one decision point, laid out for a fast best-match scan:
-// slot distances are stored column by column (one float array per slot), with the
-// rows grouped by the stored state's goal slot so that every row of a group lines up
-// with the current state by the same shift.
+// the rows are grouped by the stored state's goal slot, so that every row of a group
+// lines up with the current state by the same shift, and each group stores its slot
+// distances column by column (one float array per slot), rows in id order. Changes
+// update the layout in place: an add with a new highest id (the store hands out ids
+// in order) appends one float per column, so the first lookup after a change costs
+// what any lookup costs.
 class CorrectionIndex {
  public:
   // Throws ConfigError if the configuration is invalid.
@@ -42,18 +45,24 @@ class CorrectionIndex {
   // The stored correction most similar to `current` (validated), or nullopt when
   // the index is empty. It has the smallest StateSimilarity::difference (the same
   // value to the last bit), and an equal difference goes to the smallest correction
-  // id. Not thread-safe: the scan layout is rebuilt lazily on the first lookup after
-  // a change.
+  // id. Not thread-safe; const calls may run concurrently with each other.
   [[nodiscard]] std::optional<Match> best_match(const ObservedState& current) const;
 
   struct Best;  // the running best of a lookup
 
  private:
+  // The rows of one goal slot, sorted by id.
   struct Group {
-    std::size_t begin = 0;  // row range in the columns
-    std::size_t end = 0;
+    std::vector<std::vector<float>> columns;  // [slot][row]
+    std::vector<std::uint64_t> ids;           // [row], ascending
   };
-  void rebuild() const;
+  [[nodiscard]] Group& group_of(int goal_slot) {
+    return groups_[static_cast<std::size_t>(goal_slot + 1)];
+  }
+  static void insert_row(Group& group, std::uint64_t id, const std::vector<float>& dist);
+  // Overwrites the row of `id` if `group` holds it; false otherwise.
+  static bool overwrite_row(Group& group, std::uint64_t id, const std::vector<float>& dist);
+  static void erase_row(Group& group, std::uint64_t id);
   void scan_plain(const ObservedState& current, const Group& group, Best& best) const;
   void scan_aligned(const ObservedState& current, int goal_curr, int goal_demo, const Group& group,
                     Best& best) const;
@@ -68,11 +77,8 @@ class CorrectionIndex {
     Choice choice;
   };
   std::unordered_map<std::uint64_t, Row> rows_;
-  // Derived scan layout, rebuilt lazily after changes.
-  mutable bool dirty_ = true;
-  mutable std::vector<std::vector<float>> columns_;  // [slot][row]
-  mutable std::vector<std::uint64_t> row_ids_;
-  mutable std::vector<Group> groups_;  // [goal slot + 1]; group 0 holds goal-behind rows
+  // The scan layout, kept up to date by every change.
+  std::vector<Group> groups_;  // [goal slot + 1]; group 0 holds goal-behind rows
 };
 
 }  // namespace cdemo::core

@@ -136,18 +136,6 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   [[nodiscard]] bool write(const Sample& sample) {
     return writer_->write(const_cast<Sample*>(&sample));
   }
-  // For keys used once (a request, its reply): writes, then unregisters the instance.
-  // Otherwise writer and readers each keep one instance per key for ever, and past
-  // the profile's max_instances writes fail and readers drop samples. The sample
-  // stays in the writer's history until every reader has acknowledged it (the
-  // command writer profile keeps 2 per instance: the sample and the unregistration).
-  // False if either failed; every caller may safely send the sample again.
-  [[nodiscard]] bool write_once(const Sample& sample) {
-    auto* data = const_cast<Sample*>(&sample);
-    if (writer_->write(data) != true) return false;
-    return writer_->unregister_instance(data, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown) ==
-           ReturnCode_t::RETCODE_OK;
-  }
   [[nodiscard]] int matched() const { return matched_.load(); }
   [[nodiscard]] eprosima::fastdds::dds::DataWriter* raw() const { return writer_; }
 

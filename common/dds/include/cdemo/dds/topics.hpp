@@ -25,6 +25,8 @@ inline constexpr const char* kCorrectionsReaderProfile = "cdemo_corrections_read
 // Reliable, transient-local, keep-last 1, automatic liveliness with a 3 s lease.
 inline constexpr const char* kStatusWriterProfile = "cdemo_status_writer";
 inline constexpr const char* kStatusReaderProfile = "cdemo_status_reader";
+// The store's status: liveliness asserted by its own writes (deploy/qos/cdemo_qos.xml says why).
+inline constexpr const char* kStoreStatusWriterProfile = "cdemo_store_status_writer";
 
 inline constexpr const char* kLoopbackParticipantProfile = "cdemo_loopback";
 inline constexpr const char* kLanParticipantProfile = "cdemo_lan";

@@ -235,6 +235,7 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   bool dirty_ = false;
   bool stopping_ = false;
   std::uint64_t catch_up_request_ = 0;  // outstanding catch-up request id, 0 if none
+  bool catch_up_more_ = false;          // the last reply was one page of several
   std::atomic<std::uint64_t> catch_ups_{0};
   std::atomic<std::uint64_t> next_request_id_;
 

@@ -16,6 +16,7 @@
 #include "cdemo/core/result.hpp"
 #include "cdemo/dds/participant.hpp"
 #include "cdemo/store/store.hpp"
+#include "cdemo/store_service/admission.hpp"
 
 // The DDS face of the corrections store: submissions in, replies and committed
 // corrections out, catch-up on request, and a status topic (docs/store.md).
@@ -56,6 +57,11 @@ using SafeCatchUpType = SafePubSubType<cdemo::msg::CatchUpRequestPubSubType>;
 struct ServiceOptions {
   std::size_t max_batch = 2048;  // submissions per transaction at most
   std::chrono::milliseconds status_period{500};
+  // A catch-up answers with at most this many versions, then says "more": one
+  // page always fits the command writer's history (4096), so none is overwritten
+  // before the client has it, and one request cannot make the store send millions.
+  std::size_t catch_up_page = 1000;
+  AdmissionOptions admission;
   void validate() const;  // throws std::invalid_argument naming the field
 };
 
@@ -67,6 +73,7 @@ struct ServiceCounters {
   std::uint64_t batches = 0;
   std::uint64_t catch_ups = 0;
   std::uint64_t storage_errors = 0;
+  std::uint64_t refused = 0;          // not queued: over a writer's rate or quota
   std::uint64_t largest_batch = 0;    // submissions in the largest transaction
   std::uint64_t commit_ns_total = 0;  // time inside the store's transactions
   std::uint64_t reply_ns_total = 0;   // time publishing versions and replies
@@ -106,7 +113,13 @@ class StoreService {
     std::uint64_t revision = 0;                  // the revision it told
   };
 
-  void enqueue(Item item);
+  // Queues `item` if its writer is within its limits; otherwise answers (at a
+  // bounded rate) "retry later" with the reason.
+  // `make()` converts the sample; it runs only for an admitted request.
+  template <typename MakeItem>
+  void enqueue(const WriterId& writer, RequestKind kind, std::uint32_t client_id,
+               std::uint64_t request_id, MakeItem&& make);
+  void refuse(std::uint32_t client_id, std::uint64_t request_id, Admission why);
   // The commit thread: publish everything, then serve the queue in batches.
   void run();
   void publish_everything();
@@ -126,7 +139,8 @@ class StoreService {
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;
-  std::deque<Item> queue_;
+  FairQueue<Item> queue_;
+  std::uint64_t refused_since_report_ = 0;
   bool stopping_ = false;
   ServiceCounters counters_;
   bool degraded_ = false;
