@@ -1,5 +1,5 @@
 # Thin DDS adapters: participant ownership, typed readers/writers, conversions.
-add_library(cdemo_dds STATIC src/participant.cpp src/convert.cpp)
+add_library(cdemo_dds STATIC src/participant.cpp src/convert.cpp src/identity.cpp)
 target_include_directories(cdemo_dds PUBLIC include)
 target_link_libraries(cdemo_dds PUBLIC cdemo_msgs cdemo_core fastrtps PRIVATE cdemo_warnings)
 target_compile_definitions(cdemo_dds PRIVATE

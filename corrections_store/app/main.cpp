@@ -13,6 +13,7 @@
 #include <string>
 
 #include "cdemo/dds/convert.hpp"
+#include "cdemo/dds/identity.hpp"
 #include "cdemo/dds/participant.hpp"
 #include "cdemo/formats/config_files.hpp"
 #include "cdemo/formats/json_formats.hpp"
@@ -129,7 +130,7 @@ int list(const Options& o) {
   if (!live) return fail(live.error().message);
   const std::uint64_t at = o.as_of ? std::min(*o.as_of, db.revision()) : db.revision();
   if (o.json) {
-    formats::CorrectionsFile file{at, live.value()};
+    formats::CorrectionsFile file{at, live.value(), db.store_uuid()};
     std::cout << formats::corrections_to_text(file);
     return 0;
   }
@@ -190,7 +191,7 @@ int export_file(const Options& o) {
   auto live = db.live_at(o.as_of);
   if (!live) return fail(live.error().message);
   formats::CorrectionsFile file{o.as_of ? std::min(*o.as_of, db.revision()) : db.revision(),
-                                live.value()};
+                                live.value(), db.store_uuid()};
   if (auto written = formats::write_corrections_file(o.file, file); !written) {
     return fail(written.error().message);
   }
@@ -203,12 +204,13 @@ int stats(const Options& o) {
   auto opened = open_store(o, false);
   if (!opened) return fail(opened.error().message);
   const auto s = opened.value()->stats();
-  std::cout << "store id        " << s.store_id << "\nschema version  " << s.schema_version
-            << "\nrevision        " << s.revision << "\ncorrections     " << s.corrections
-            << "\nlive            " << s.live << " (action " << s.live_action << ", dribble "
-            << s.live_dribble << ")\nretracted       " << s.retracted << "\nrequests        "
-            << s.requests << "\nconflict pairs  " << s.conflict_pairs << "\nfile bytes      "
-            << s.file_bytes << '\n';
+  std::cout << "store id        " << s.store_id << "\nstore uuid      " << std::hex << s.store_uuid
+            << std::dec << "\nschema version  " << s.schema_version << "\nrevision        "
+            << s.revision << "\ncorrections     " << s.corrections << "\nlive            " << s.live
+            << " (action " << s.live_action << ", dribble " << s.live_dribble
+            << ")\nretracted       " << s.retracted << "\nrequests        " << s.requests
+            << "\nconflict pairs  " << s.conflict_pairs << "\nfile bytes      " << s.file_bytes
+            << '\n';
   return 0;
 }
 
@@ -227,14 +229,16 @@ int check(const Options& o) {
 int write(const Options& o, std::vector<store::ChangeRequest> requests) {
   auto lock = store::FileLock::try_acquire(o.db);
   if (!lock) return fail(lock.error().message);
-  const std::uint64_t first_request = cdemo::dds::wall_clock_ns() / 1000;
+  // The CLI on the file is one more client: its own incarnation, ids counted in it.
+  const std::uint64_t incarnation = cdemo::dds::random_incarnation();
   std::vector<store::ChangeOutcome> outcomes;
   if (lock.value()) {
     auto opened = open_store(o, true);
     if (!opened) return fail(opened.error().message);
     for (std::size_t i = 0; i < requests.size(); ++i) {
-      requests[i].client_id = 1;  // the CLI on the file; ids from the clock never repeat
-      requests[i].request_id = first_request + i;
+      requests[i].client_id = 1;
+      requests[i].incarnation = incarnation;
+      requests[i].request_id = i + 1;
     }
     outcomes = opened.value()->commit(requests);
     opened.value()->checkpoint();
@@ -244,9 +248,8 @@ int write(const Options& o, std::vector<store::ChangeRequest> requests) {
     auto config = decision_config(o);
     if (!config) return fail(config.error().message);
     cdemo::dds::Participant participant(o.dds, "corrections_store_cli");
-    const auto client_id =
-        static_cast<std::uint32_t>(0x40000000U | static_cast<unsigned>(getpid()));
-    cdemo::store_client::StoreClient client(participant, client_id, config.value());
+    cdemo::store_client::StoreClient client(participant, cdemo::dds::random_client_id(),
+                                            config.value());
     if (!client.wait_for_store(std::chrono::milliseconds(o.timeout_ms))) {
       return fail("the store holds " + o.db + ".lock but is not reachable on DDS domain " +
                   std::to_string(o.dds.domain_id));

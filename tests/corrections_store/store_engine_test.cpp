@@ -246,5 +246,73 @@ TEST_F(StoreEngineTest, AnOlderSchemaIsMigrated) {
   EXPECT_EQ(out[0].revision, 4U);
 }
 
+// Schema 3: the idempotence key is (incarnation, request_id); client_id is only the
+// reply address (docs/topics.md, "Identities").
+TEST_F(StoreEngineTest, RequestsAreKnownByIncarnationAndRequestIdNotByClientId) {
+  auto db = open_store();
+  ASSERT_TRUE(db);
+  auto first = add(random_state(rng_, config_), core::Action::kShoot);
+  first.incarnation = 0x1111;
+  first.request_id = 1;
+  // Another life of a client: the same counter value, another incarnation.
+  auto second = add(random_state(rng_, config_), core::Action::kShoot);
+  second.incarnation = 0x2222;
+  second.request_id = 1;
+  auto out = db->commit({first, second});
+  ASSERT_EQ(out[0].status, ChangeOutcome::Status::kCommitted) << out[0].reason;
+  ASSERT_EQ(out[1].status, ChangeOutcome::Status::kCommitted) << out[1].reason;
+  // A robot's outbox resubmits after a restart from another reply address.
+  auto again = first;
+  again.client_id = 99;
+  db.reset();
+  db = open_store();
+  ASSERT_TRUE(db);
+  auto repeat = db->commit({again});
+  EXPECT_EQ(repeat[0].status, ChangeOutcome::Status::kDuplicate);
+  EXPECT_EQ(repeat[0].revision, out[0].revision);
+  EXPECT_EQ(db->revision(), 2U);
+  EXPECT_TRUE(db->check().empty());
+}
+
+TEST_F(StoreEngineTest, ASchema2FileIsMigratedAndItsRequestsStillAnswerDuplicate) {
+  std::vector<core::Correction> old;
+  for (std::uint64_t id = 1; id <= 2; ++id) {
+    core::Correction c;
+    c.id = id;
+    c.state = random_state(rng_, config_);
+    c.choice = core::Choice{core::Action::kShoot, -1};
+    old.push_back(c);
+  }
+  // The helper commits them as client 1, requests 1 and 2, without an incarnation.
+  ASSERT_TRUE(store_test::write_schema_file(dir_.file("c.db"), old, 2).ok());
+  auto db = open_store();
+  ASSERT_TRUE(db);
+  EXPECT_EQ(db->stats().schema_version, kSchemaVersion);
+  const auto uuid = db->store_uuid();
+  EXPECT_NE(uuid, 0U);  // drawn by the migration
+  auto repeat = add(random_state(rng_, config_), core::Action::kShoot);
+  repeat.client_id = 1;
+  repeat.request_id = 2;
+  auto out = db->commit({repeat});
+  EXPECT_EQ(out[0].status, ChangeOutcome::Status::kDuplicate);
+  EXPECT_EQ(out[0].revision, 2U);
+  EXPECT_TRUE(db->check().empty());
+  db.reset();
+  db = open_store();
+  ASSERT_TRUE(db);
+  EXPECT_EQ(db->store_uuid(), uuid);  // kept in meta, not drawn again
+}
+
+TEST_F(StoreEngineTest, EveryNewDatabaseHasItsOwnStoreUuid) {
+  auto a = open_store();
+  ASSERT_TRUE(a);
+  StoreOptions other;
+  other.db_path = dir_.file("other.db");
+  auto b = CorrectionStore::open(other);
+  ASSERT_TRUE(b.ok());
+  EXPECT_NE(a->store_uuid(), 0U);
+  EXPECT_NE(a->store_uuid(), b.value()->store_uuid());
+}
+
 }  // namespace
 }  // namespace cdemo::store

@@ -10,13 +10,40 @@
 #include "cdemo/core/types.hpp"
 #include "cdemo/store/store.hpp"
 
-// For migration tests: a schema-1 file (the first released layout), made by adding the
-// corrections through the engine and then undoing the engine's 1 -> 2 migration
-// (store.cpp, kMigrateV1ToV2). Fails if the file exists.
+// For migration tests: a schema-1 file (the first released layout) or a schema-2 one,
+// made by adding the corrections through the engine and then undoing the engine's
+// migrations (store.cpp, kMigrateV1ToV2 and kMigrateV2ToV3; 3 also drew the
+// store_uuid). Fails if the file exists.
 namespace cdemo::store_test {
 
-inline Result<void> write_schema_v1_file(const std::string& path,
-                                         const std::vector<core::Correction>& corrections) {
+// Takes a schema-3 file back to schema `version` (1 or 2). Request rows keep their
+// client_id (the helpers below write them with incarnation 0).
+inline Result<void> undo_migrations(const std::string& path, int version) {
+  std::string sql =
+      "BEGIN; DELETE FROM meta WHERE key = 'store_uuid'; "
+      "CREATE TABLE requests_v2(client_id INTEGER NOT NULL, request_id INTEGER NOT NULL, "
+      "revision INTEGER NOT NULL, correction_id INTEGER NOT NULL, conflicts TEXT NOT NULL "
+      "DEFAULT '', PRIMARY KEY(client_id, request_id)) WITHOUT ROWID; "
+      "INSERT INTO requests_v2 SELECT client_id, request_id, revision, correction_id, "
+      "conflicts FROM requests; DROP TABLE requests; "
+      "ALTER TABLE requests_v2 RENAME TO requests; ";
+  if (version == 1) {
+    sql += "DROP INDEX versions_by_correction; ALTER TABLE requests DROP COLUMN conflicts; ";
+  }
+  sql += "PRAGMA user_version = " + std::to_string(version) + "; COMMIT";
+  sqlite3* db = nullptr;
+  Result<void> result = ok_result();
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK ||
+      sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr) != SQLITE_OK) {
+    result = Error{path + ": " + sqlite3_errmsg(db)};
+  }
+  sqlite3_close_v2(db);
+  return result;
+}
+
+inline Result<void> write_schema_file(const std::string& path,
+                                      const std::vector<core::Correction>& corrections,
+                                      int version) {
   if (std::filesystem::exists(path)) return Error{path + ": already exists"};
   {
     store::StoreOptions options;
@@ -35,17 +62,12 @@ inline Result<void> write_schema_v1_file(const std::string& path,
     }
     opened.value()->checkpoint();
   }
-  sqlite3* db = nullptr;
-  Result<void> result = ok_result();
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK ||
-      sqlite3_exec(db,
-                   "BEGIN; DROP INDEX versions_by_correction; "
-                   "ALTER TABLE requests DROP COLUMN conflicts; PRAGMA user_version = 1; COMMIT",
-                   nullptr, nullptr, nullptr) != SQLITE_OK) {
-    result = Error{path + ": " + sqlite3_errmsg(db)};
-  }
-  sqlite3_close_v2(db);
-  return result;
+  return undo_migrations(path, version);
+}
+
+inline Result<void> write_schema_v1_file(const std::string& path,
+                                         const std::vector<core::Correction>& corrections) {
+  return write_schema_file(path, corrections, 1);
 }
 
 }  // namespace cdemo::store_test

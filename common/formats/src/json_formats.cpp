@@ -1,6 +1,12 @@
 #include "cdemo/formats/json_formats.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -228,7 +234,9 @@ Result<CorrectionsFile> parse_corrections(const std::string& text,
   json j = json::parse(text, nullptr, false);
   if (j.is_discarded()) return Error{"not valid JSON"};
   if (!j.is_object()) return Error{"top level must be an object"};
-  if (auto keys = check_keys(j, {"format", "version", "revision", "corrections"}, "file"); !keys) {
+  if (auto keys =
+          check_keys(j, {"format", "version", "revision", "store_uuid", "corrections"}, "file");
+      !keys) {
     return keys.error();
   }
   auto format = get_string(j, "format", true, "", 64);
@@ -247,6 +255,9 @@ Result<CorrectionsFile> parse_corrections(const std::string& text,
   auto revision = get_unsigned(j, "revision", false, 0);
   if (!revision) return revision.error();
   file.revision = revision.value();
+  auto store_uuid = get_unsigned(j, "store_uuid", false, 0);
+  if (!store_uuid) return store_uuid.error();
+  file.store_uuid = store_uuid.value();
   const auto list = j.find("corrections");
   if (list == j.end() || !list->is_array()) return Error{"corrections: missing or not an array"};
   std::set<std::uint64_t> seen;
@@ -278,22 +289,43 @@ std::string corrections_to_text(const CorrectionsFile& file) {
          {"version", kCorrectionsVersion},
          {"revision", file.revision},
          {"corrections", list}};
+  if (file.store_uuid != 0) j["store_uuid"] = file.store_uuid;
   return j.dump(2) + "\n";
 }
 
-Result<void> write_corrections_file(const std::string& path, const CorrectionsFile& file) {
+Result<void> write_text_file_durably(const std::string& path, const std::string& text) {
   const std::string temp = path + ".tmp";
-  {
-    std::ofstream out(temp, std::ios::trunc);
-    if (!out) return Error{temp + ": cannot open for writing"};
-    out << corrections_to_text(file);
-    out.flush();
-    if (!out) return Error{temp + ": write failed"};
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return Error{temp + ": cannot open for writing: " + std::strerror(errno)};
+  std::size_t written = 0;
+  while (written < text.size()) {
+    const auto n = ::write(fd, text.data() + written, text.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      return Error{temp + ": write failed: " + why};
+    }
+    written += static_cast<std::size_t>(n);
   }
+  const bool synced = ::fsync(fd) == 0;
+  ::close(fd);
+  if (!synced) return Error{temp + ": fsync failed: " + std::strerror(errno)};
   if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    return Error{path + ": cannot replace with " + temp};
+    return Error{path + ": cannot replace with " + temp + ": " + std::strerror(errno)};
+  }
+  // The rename is durable only once the folder is.
+  auto folder = std::filesystem::path(path).parent_path();
+  if (folder.empty()) folder = ".";
+  if (const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dir >= 0) {
+    (void)::fsync(dir);
+    ::close(dir);
   }
   return ok_result();
+}
+
+Result<void> write_corrections_file(const std::string& path, const CorrectionsFile& file) {
+  return write_text_file_durably(path, corrections_to_text(file));
 }
 
 json decision_to_json(const core::Decision& d) {

@@ -15,6 +15,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/core/similarity.hpp"
@@ -170,10 +171,47 @@ ALTER TABLE requests ADD COLUMN conflicts TEXT NOT NULL DEFAULT '';
 CREATE INDEX versions_by_correction ON versions(correction_id, revision);
 )sql";
 
+// Schema 3 keys a request by (incarnation, request_id), so that request ids can be a
+// counter within a random client incarnation (docs/topics.md, "Identities"). A
+// request with an incarnation is stored with client_id 0, since the reply address
+// is not part of its identity (a restarted robot resubmits its outbox from another
+// address); schema-2 rows keep their client_id under incarnation 0 and still answer
+// repeats of incarnation-less requests.
+const char* const kMigrateV2ToV3 = R"sql(
+CREATE TABLE requests_v3(
+  incarnation INTEGER NOT NULL,
+  client_id INTEGER NOT NULL,
+  request_id INTEGER NOT NULL,
+  revision INTEGER NOT NULL,
+  correction_id INTEGER NOT NULL,
+  conflicts TEXT NOT NULL DEFAULT '',
+  PRIMARY KEY(incarnation, client_id, request_id)) WITHOUT ROWID;
+INSERT INTO requests_v3
+  SELECT 0, client_id, request_id, revision, correction_id, conflicts FROM requests;
+DROP TABLE requests;
+ALTER TABLE requests_v3 RENAME TO requests;
+)sql";
+
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
+}
+
+// Random, not clock- or pid-seeded: two databases created at once must differ.
+std::uint64_t random_store_uuid() {
+  std::random_device device;
+  for (;;) {
+    const auto uuid =
+        (static_cast<std::uint64_t>(device()) << 32U) ^ static_cast<std::uint64_t>(device());
+    if (uuid != 0) return uuid;
+  }
+}
+
+// meta('store_uuid') of a file created before schema 3 is drawn when it is migrated.
+std::string insert_store_uuid_sql() {
+  return "INSERT OR IGNORE INTO meta VALUES('store_uuid', '" + std::to_string(random_store_uuid()) +
+         "')";
 }
 
 std::string encode_ids(const std::vector<std::uint64_t>& ids) {
@@ -438,6 +476,8 @@ Result<void> create_schema(const Db& db, const std::string& path) {
   if (auto r = db.exec("BEGIN IMMEDIATE"); !r) return Error{path + ": " + r.error().message};
   auto created = create_schema_v1(db);
   if (created) created = db.exec(kMigrateV1ToV2);
+  if (created) created = db.exec(kMigrateV2ToV3);
+  if (created) created = db.exec(insert_store_uuid_sql());
   if (created) created = db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   if (created) {
     std::mt19937_64 rng(static_cast<std::uint64_t>(now_ns()) ^
@@ -458,12 +498,15 @@ Result<void> migrate_if_old(const Db& db, const std::string& path) {
   auto version = pragma_int(db, "PRAGMA user_version");
   if (!version || version.value() >= kSchemaVersion) return ok_result();
   if (auto r = db.exec("BEGIN IMMEDIATE"); !r) return Error{path + ": " + r.error().message};
-  auto migrated = db.exec(kMigrateV1ToV2);
+  auto migrated = version.value() < 2 ? db.exec(kMigrateV1ToV2) : ok_result();
+  if (migrated) migrated = db.exec(kMigrateV2ToV3);
+  if (migrated) migrated = db.exec(insert_store_uuid_sql());
   if (migrated) migrated = db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   if (migrated) migrated = db.exec("COMMIT");
   if (!migrated) {
     (void)db.exec("ROLLBACK");
-    return Error{path + ": migration from schema 1 failed: " + migrated.error().message};
+    return Error{path + ": migration from schema " + std::to_string(version.value()) +
+                 " failed: " + migrated.error().message};
   }
   return ok_result();
 }
@@ -483,8 +526,8 @@ Result<void> CorrectionStore::prepare_statements() {
                 .c_str());
     impl.insert_request = std::make_unique<Stmt>(
         db,
-        "INSERT INTO requests(client_id, request_id, revision, correction_id, conflicts) "
-        "VALUES(?1,?2,?3,?4,?5)");
+        "INSERT INTO requests(client_id, request_id, revision, correction_id, conflicts, "
+        "incarnation) VALUES(?1,?2,?3,?4,?5,?6)");
   } catch (const std::exception& e) {
     return Error{options_.db_path + ": " + e.what()};
   }
@@ -526,6 +569,10 @@ Result<void> CorrectionStore::load() {
       Stmt s(db, "SELECT value FROM meta WHERE key = 'store_id'");
       if (s.step()) store_id_ = static_cast<std::uint32_t>(std::stoul(s.text(0)));
     }
+    {
+      Stmt s(db, "SELECT value FROM meta WHERE key = 'store_uuid'");
+      if (s.step()) store_uuid_ = std::stoull(s.text(0));
+    }
     Stmt s(db,
            (std::string("SELECT ") + kVersionColumns + " FROM versions ORDER BY revision").c_str());
     std::uint64_t expected = 1;
@@ -554,9 +601,13 @@ Result<void> CorrectionStore::load() {
     for (const auto& [id, c] : newest_) {
       if (c.live) index_.upsert(c);
     }
-    Stmt r(db, "SELECT client_id, request_id, revision, correction_id, conflicts FROM requests");
+    Stmt r(db,
+           "SELECT incarnation, client_id, request_id, revision, correction_id, conflicts FROM "
+           "requests");
     while (r.step()) {
-      requests_[r.u64(0)][r.u64(1)] = RequestRecord{r.u64(2), r.u64(3), decode_ids(r.text(4))};
+      const std::pair<std::uint64_t, std::uint32_t> requester{r.u64(0),
+                                                              static_cast<std::uint32_t>(r.u64(1))};
+      requests_[requester][r.u64(2)] = RequestRecord{r.u64(3), r.u64(4), decode_ids(r.text(5))};
     }
   } catch (const std::exception& e) {
     return Error{std::string("cannot load: ") + e.what()};
@@ -570,7 +621,8 @@ struct CorrectionStore::Batch {
   explicit Batch(const CorrectionStore& store)
       : revision(store.revision_), next_id(store.next_id_), similarity(store.options_.decision) {}
   std::unordered_map<std::uint64_t, core::Correction> overlay;
-  std::map<std::pair<std::uint32_t, std::uint64_t>, std::size_t> requests;  // key -> index
+  std::map<std::tuple<std::uint64_t, std::uint32_t, std::uint64_t>, std::size_t>
+      requests;  // request_key -> index
   std::uint64_t revision;
   std::uint64_t next_id;
   bool wrote = false;
@@ -605,10 +657,25 @@ std::vector<std::uint64_t> CorrectionStore::live_conflicts(const Batch& batch,
   return out;
 }
 
+namespace {
+
+// Who made a request: its incarnation, or (an incarnation-less, older client) its
+// client id under incarnation 0.
+std::pair<std::uint64_t, std::uint32_t> requester_of(const ChangeRequest& r) {
+  return {r.incarnation, r.incarnation != 0 ? 0U : r.client_id};
+}
+
+std::tuple<std::uint64_t, std::uint32_t, std::uint64_t> request_key(const ChangeRequest& r) {
+  const auto [incarnation, client] = requester_of(r);
+  return {incarnation, client, r.request_id};
+}
+
+}  // namespace
+
 bool CorrectionStore::answer_duplicate(Batch& batch, const ChangeRequest& r, std::size_t i,
                                        std::vector<ChangeOutcome>& outcomes) const {
   ChangeOutcome& out = outcomes[i];
-  const auto key = std::make_pair(r.client_id, r.request_id);
+  const auto key = request_key(r);
   if (auto b = batch.requests.find(key); b != batch.requests.end()) {
     const auto& original = outcomes[b->second];
     out = original;
@@ -618,7 +685,7 @@ bool CorrectionStore::answer_duplicate(Batch& batch, const ChangeRequest& r, std
     }
     return true;
   }
-  if (auto c = requests_.find(r.client_id); c != requests_.end()) {
+  if (auto c = requests_.find(requester_of(r)); c != requests_.end()) {
     if (auto q = c->second.find(r.request_id); q != c->second.end()) {
       out.status = ChangeOutcome::Status::kDuplicate;
       out.revision = q->second.revision;
@@ -791,11 +858,12 @@ void CorrectionStore::write(Batch& batch, const ChangeRequest& r,
     out.conflicts = live_conflicts(batch, versions.back());
   }
   impl_->insert_request->reset()
-      .bind(1, static_cast<std::int64_t>(r.client_id))
+      .bind(1, static_cast<std::int64_t>(requester_of(r).second))
       .bind_u(2, r.request_id)
       .bind_u(3, out.revision)
       .bind_u(4, out.correction_id)
-      .bind(5, encode_ids(out.conflicts));
+      .bind(5, encode_ids(out.conflicts))
+      .bind_u(6, r.incarnation);
   impl_->insert_request->step();
   out.versions = std::move(versions);
   batch.wrote = true;
@@ -842,8 +910,8 @@ void CorrectionStore::make_visible(const Batch& batch, const std::vector<ChangeR
   for (std::size_t i = 0; i < requests.size(); ++i) {
     const auto& out = outcomes[i];
     if (out.status != ChangeOutcome::Status::kCommitted || out.revision == 0) continue;
-    if (batch.requests.at({requests[i].client_id, requests[i].request_id}) != i) continue;
-    requests_[requests[i].client_id][requests[i].request_id] =
+    if (batch.requests.at(request_key(requests[i])) != i) continue;
+    requests_[requester_of(requests[i])][requests[i].request_id] =
         RequestRecord{out.revision, out.correction_id, out.conflicts};
   }
   for (const auto& [id, c] : batch.overlay) {
@@ -987,6 +1055,7 @@ StoreStats CorrectionStore::stats() const {
   if (live) s.conflict_pairs = conflict_pairs(live.value()).size();
   s.schema_version = kSchemaVersion;
   s.store_id = store_id_;
+  s.store_uuid = store_uuid_;
   std::error_code ec;
   s.file_bytes = fs::file_size(options_.db_path, ec);
   return s;

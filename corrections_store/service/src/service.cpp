@@ -58,6 +58,7 @@ Result<store::ChangeRequest> from_msg(const msg::CorrectionSubmit& s,
   store::ChangeRequest r;
   r.client_id = s.client_id();
   r.request_id = s.request_id();
+  r.incarnation = s.incarnation();
   auto op = from_msg(s.op());
   if (!op) return op.error();
   r.op = op.value();
@@ -83,10 +84,11 @@ Result<store::ChangeRequest> from_msg(const msg::CorrectionSubmit& s,
 }
 
 msg::CorrectionReply to_reply(std::uint32_t client_id, std::uint64_t request_id,
-                              const store::ChangeOutcome& outcome) {
+                              std::uint64_t incarnation, const store::ChangeOutcome& outcome) {
   msg::CorrectionReply reply;
   reply.client_id(client_id);
   reply.request_id(request_id);
+  reply.incarnation(incarnation);
   reply.status(to_msg(outcome.status));
   reply.revision(outcome.revision);
   reply.correction_id(outcome.correction_id);
@@ -113,13 +115,14 @@ StoreService::StoreService(dds::Participant& participant, store::CorrectionStore
       status_(participant, dds::kStoreStatusTopic, dds::kStatusWriterProfile),
       submissions_(participant, dds::kCorrectionSubmitTopic, dds::kCommandReaderProfile,
                    [this](const msg::CorrectionSubmit& s, const auto& /*info*/) {
-                     enqueue(Submission{s.client_id(), s.request_id(),
+                     enqueue(Submission{s.client_id(), s.request_id(), s.incarnation(),
                                         from_msg(s, store_.decision_config())});
                    }),
-      catch_ups_(participant, dds::kCatchUpTopic, dds::kCommandReaderProfile,
-                 [this](const msg::CatchUpRequest& c, const auto& /*info*/) {
-                   enqueue(CatchUp{c.client_id(), c.request_id(), c.from_revision()});
-                 }) {
+      catch_ups_(
+          participant, dds::kCatchUpTopic, dds::kCommandReaderProfile,
+          [this](const msg::CatchUpRequest& c, const auto& /*info*/) {
+            enqueue(CatchUp{c.client_id(), c.request_id(), c.incarnation(), c.from_revision()});
+          }) {
   options_.validate();
   thread_ = std::thread([this] { run(); });
 }
@@ -149,8 +152,15 @@ void StoreService::enqueue(Item item) {
   wake_.notify_one();
 }
 
+msg::Correction StoreService::versioned_msg(const core::Correction& correction) const {
+  auto sample = dds::to_msg(correction);
+  // A cache holding this version can then tell which database it came from.
+  sample.store_uuid(store_.store_uuid());
+  return sample;
+}
+
 void StoreService::publish(const core::Correction& correction) {
-  if (!corrections_.write(dds::to_msg(correction))) {
+  if (!corrections_.write(versioned_msg(correction))) {
     spdlog::error("correction {} (revision {}) could not be published", correction.id,
                   correction.revision);
   }
@@ -159,6 +169,7 @@ void StoreService::publish(const core::Correction& correction) {
 void StoreService::publish_status(msg::StoreHealth health) {
   msg::StoreStatus status;
   status.store_id(store_.store_id());
+  status.store_uuid(store_.store_uuid());
   status.revision(store_.revision());
   status.live_count(static_cast<std::uint32_t>(store_.live_count()));
   status.health(health);
@@ -213,7 +224,8 @@ void StoreService::commit_and_reply(const std::vector<store::ChangeRequest>& req
     count(out, requests[i], delta);
     // No reply for a storage error: the client retries with the same request id.
     if (out.status == store::ChangeOutcome::Status::kRetryLater) continue;
-    if (!replies_.write_once(to_reply(requests[i].client_id, requests[i].request_id, out))) {
+    if (!replies_.write_once(to_reply(requests[i].client_id, requests[i].request_id,
+                                      requests[i].incarnation, out))) {
       spdlog::warn("reply to {}/{} not written", requests[i].client_id, requests[i].request_id);
     }
   }
@@ -236,7 +248,8 @@ void StoreService::answer_catch_up(const CatchUp& c, ServiceCounters& delta) {
     sample.client_id(c.client_id);
     sample.revision(v.revision);
     sample.request_id(c.request_id);
-    sample.version(dds::to_msg(v));
+    sample.incarnation(c.incarnation);
+    sample.version(versioned_msg(v));
     if (!catch_up_corrections_.write_once(sample)) {
       spdlog::error("correction {} (revision {}) not sent to client {} for its catch-up", v.id,
                     v.revision, c.client_id);
@@ -246,7 +259,7 @@ void StoreService::answer_catch_up(const CatchUp& c, ServiceCounters& delta) {
   done.status = store::ChangeOutcome::Status::kCommitted;
   done.revision = store_.revision();
   done.reason = "catch-up: " + std::to_string(changes.size()) + " corrections";
-  if (!replies_.write_once(to_reply(c.client_id, c.request_id, done))) {
+  if (!replies_.write_once(to_reply(c.client_id, c.request_id, c.incarnation, done))) {
     spdlog::warn("catch-up reply not written");
   }
   ++delta.catch_ups;
@@ -265,7 +278,7 @@ ServiceCounters StoreService::serve(const std::vector<Item>& items) {
       } else {
         store::ChangeOutcome bad;
         bad.reason = s->request.error().message;
-        early_replies.push_back(to_reply(s->client_id, s->request_id, bad));
+        early_replies.push_back(to_reply(s->client_id, s->request_id, s->incarnation, bad));
         spdlog::debug("submission {}/{} rejected: {}", s->client_id, s->request_id, bad.reason);
       }
     } else {

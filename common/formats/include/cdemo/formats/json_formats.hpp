@@ -20,6 +20,9 @@ inline constexpr int kCorrectionsVersion = 1;
 struct CorrectionsFile {
   std::uint64_t revision = 0;  // store revision the file was exported at, 0 if unknown
   std::vector<core::Correction> corrections;
+  // StoreStatus.store_uuid of the database the revision belongs to, 0 if unknown
+  // (written only when known, so files without it read as before).
+  std::uint64_t store_uuid = 0;
 };
 
 // Parses and validates (validate_state) an observed state object.
@@ -37,9 +40,13 @@ struct CorrectionsFile {
 [[nodiscard]] Result<CorrectionsFile> read_corrections_file(const std::string& path,
                                                             const core::DecisionConfig& config);
 [[nodiscard]] std::string corrections_to_text(const CorrectionsFile& file);
-// Writes to a temporary file and renames it, so a crash never leaves half a file.
+// Atomic and durable (write_text_file_durably): a crash leaves the old or the new file.
 [[nodiscard]] Result<void> write_corrections_file(const std::string& path,
                                                   const CorrectionsFile& file);
+// Writes `text` to "<path>.tmp", fsyncs it, renames it over `path` and fsyncs the
+// folder. One writer per path at a time (the temporary name is fixed).
+[[nodiscard]] Result<void> write_text_file_durably(const std::string& path,
+                                                   const std::string& text);
 
 [[nodiscard]] nlohmann::json choice_to_json(core::DecisionPoint point, const core::Choice& choice);
 [[nodiscard]] nlohmann::json decision_to_json(const core::Decision& decision);

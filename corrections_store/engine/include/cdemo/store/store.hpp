@@ -20,7 +20,7 @@
 // sources.
 namespace cdemo::store {
 
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 // PRAGMA application_id of our files: "CDCS".
 inline constexpr std::int32_t kApplicationId = 0x43444353;
 inline constexpr const char* kDefaultDbPath = "data/corrections.db";
@@ -30,8 +30,12 @@ enum class ChangeOp : std::uint8_t { kAdd, kSupersede, kRetract, kRevert };
 
 // A change asked of the store, as received (not validated yet).
 struct ChangeRequest {
-  std::uint32_t client_id = 0;
+  std::uint32_t client_id = 0;  // the reply address
   std::uint64_t request_id = 0;
+  // The client's random incarnation (docs/topics.md, "Identities"). The idempotence
+  // key is (incarnation, request_id); 0 (an older client) falls back to
+  // (client_id, request_id), the key of schema 2.
+  std::uint64_t incarnation = 0;
   ChangeOp op = ChangeOp::kAdd;
   std::uint64_t target_id = 0;        // kSupersede, kRetract
   std::uint64_t target_revision = 0;  // kRevert: the revision to go back to;
@@ -82,6 +86,7 @@ struct StoreStats {
   std::uint64_t conflict_pairs = 0;
   int schema_version = 0;
   std::uint32_t store_id = 0;
+  std::uint64_t store_uuid = 0;
   std::uint64_t file_bytes = 0;
 };
 
@@ -110,6 +115,9 @@ class CorrectionStore {
   [[nodiscard]] std::uint64_t revision() const { return revision_; }
   [[nodiscard]] std::size_t live_count() const { return index_.size(); }
   [[nodiscard]] std::uint32_t store_id() const { return store_id_; }
+  // Random 64-bit identity drawn when the database was created (or, for an older
+  // file, when it was first opened for writing): a recreated database has another.
+  [[nodiscard]] std::uint64_t store_uuid() const { return store_uuid_; }
   [[nodiscard]] int schema_version() const { return kSchemaVersion; }
   [[nodiscard]] const core::DecisionConfig& decision_config() const { return options_.decision; }
 
@@ -175,6 +183,7 @@ class CorrectionStore {
   std::uint64_t revision_ = 0;
   std::uint64_t next_id_ = 1;
   std::uint32_t store_id_ = 0;
+  std::uint64_t store_uuid_ = 0;
   std::unordered_map<std::uint64_t, core::Correction> newest_;
   std::map<std::uint64_t, std::uint64_t> newest_by_revision_;  // revision -> id
   struct RequestRecord {
@@ -182,7 +191,10 @@ class CorrectionStore {
     std::uint64_t correction_id = 0;
     std::vector<std::uint64_t> conflicts;
   };
-  std::unordered_map<std::uint64_t, std::unordered_map<std::uint64_t, RequestRecord>> requests_;
+  // By requester (request_key) and request id.
+  std::map<std::pair<std::uint64_t, std::uint32_t>,
+           std::unordered_map<std::uint64_t, RequestRecord>>
+      requests_;
   ConflictIndex index_;
 };
 

@@ -51,6 +51,7 @@ using SafeCatchUpType = SafePubSubType<cdemo::msg::CatchUpRequestPubSubType>;
                                                     const core::DecisionConfig& config);
 [[nodiscard]] cdemo::msg::CorrectionReply to_reply(std::uint32_t client_id,
                                                    std::uint64_t request_id,
+                                                   std::uint64_t incarnation,
                                                    const store::ChangeOutcome& outcome);
 
 struct ServiceOptions {
@@ -92,11 +93,13 @@ class StoreService {
   struct Submission {
     std::uint32_t client_id = 0;
     std::uint64_t request_id = 0;
+    std::uint64_t incarnation = 0;
     Result<store::ChangeRequest> request;
   };
   struct CatchUp {
     std::uint32_t client_id = 0;
     std::uint64_t request_id = 0;
+    std::uint64_t incarnation = 0;
     std::uint64_t from_revision = 0;
   };
   using Item = std::variant<Submission, CatchUp>;
@@ -119,6 +122,8 @@ class StoreService {
   void add_locked(const ServiceCounters& delta);
   void publish_status(cdemo::msg::StoreHealth health);
   void publish(const core::Correction& correction);
+  // The sample of a version, with this store's store_uuid.
+  [[nodiscard]] cdemo::msg::Correction versioned_msg(const core::Correction& correction) const;
 
   store::CorrectionStore& store_;
   ServiceOptions options_;
