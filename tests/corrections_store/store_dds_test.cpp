@@ -1,5 +1,6 @@
 // The store binary as a child process, its clients in this process, over DDS on loopback.
 #include <gtest/gtest.h>
+#include <signal.h>
 
 #include <atomic>
 #include <cmath>
@@ -234,6 +235,159 @@ TEST_F(StoreDdsTest, AsyncSubmissionsSurviveAStoreRestart) {
   EXPECT_EQ(live.size(), 10U);
   ASSERT_TRUE(test::wait_until([&] { return monitor.revision() == 10; }, 5s));
   EXPECT_EQ(monitor.live_count(), 10U);
+}
+
+// A wall clock that tests set and step back.
+class SteppedClock final : public store_client::WallClock {
+ public:
+  explicit SteppedClock(std::int64_t start) : now_(start) {}
+  [[nodiscard]] std::int64_t now_ns() const override { return now_.load(); }
+  void set(std::int64_t ns) { now_.store(ns); }
+
+ private:
+  std::atomic<std::int64_t> now_;
+};
+
+// A Nao without a real-time clock boots with the same wall-clock time every time:
+// a client restarted with its clock stepped back must not reuse its past ids. With
+// ids drawn from the clock (the old scheme), the second life's first submission
+// came back DUPLICATE of the first life's and was never stored.
+TEST_F(StoreDdsTest, AClientRestartedWithItsClockSteppedBackStillStoresANewCorrection) {
+  constexpr std::int64_t kBoot = 1'000'000'000'000'000'000;
+  auto clock = std::make_shared<SteppedClock>(kBoot);
+  store_client::ClientOptions options;
+  options.clock = clock;
+  std::uint64_t first_life = 0;
+  {
+    StoreClient robot(*participant_, 51, config_, options);
+    ASSERT_TRUE(robot.wait_for_store(10s));
+    first_life = robot.incarnation();
+    for (int i = 0; i < 3; ++i) {
+      clock->set(kBoot + i * 1000);
+      const auto out = robot.add(core::DecisionPoint::kAction, random_state(rng_, config_),
+                                 core::Choice{core::Action::kShoot, -1}, 5, "t", 5s);
+      ASSERT_EQ(out.status, Status::kCommitted) << out.reason;
+    }
+  }
+  clock->set(kBoot);  // the same client id, its clock back where it started
+  StoreClient again(*participant_, 51, config_, options);
+  ASSERT_TRUE(again.wait_for_store(10s));
+  EXPECT_NE(again.incarnation(), first_life);
+  const auto out = again.add(core::DecisionPoint::kAction, random_state(rng_, config_),
+                             core::Choice{core::Action::kShoot, -1}, 5, "t", 5s);
+  EXPECT_EQ(out.status, Status::kCommitted) << to_string(out.status) << " " << out.reason;
+  EXPECT_EQ(out.revision, 4U);
+  LiveCorrectionSet live(*participant_, 52, config_, "");
+  ASSERT_TRUE(live.wait_for_revision(4, 5s)) << live.revision();
+  EXPECT_EQ(live.size(), 4U);
+}
+
+// The robot's cache is tied to the identity of the store it came from: a recreated
+// database (new store_uuid) wins over it, even where its revisions are lower.
+TEST_F(StoreDdsTest, ARobotWithACacheFromAnOldStoreEndsWithExactlyTheNewStoresSet) {
+  const std::string cache = dir_.file("robot/cache.json");
+  std::filesystem::create_directories(dir_.file("robot"));
+  for (int i = 0; i < 5; ++i)
+    ASSERT_TRUE(add(random_state(rng_, config_), core::Action::kShoot).accepted());
+  std::uint64_t old_uuid = 0;
+  {
+    LiveCorrectionSet robot(*participant_, 61, config_, cache);
+    ASSERT_TRUE(robot.wait_for_revision(5, 5s));
+    ASSERT_TRUE(test::wait_until([&] { return robot.store_uuid() != 0; }, 5s));
+    old_uuid = robot.store_uuid();
+  }
+  ASSERT_EQ(formats::read_corrections_file(cache, config_).value().store_uuid, old_uuid);
+
+  // The store's database is recreated: a new file, two other corrections.
+  EXPECT_EQ(store_->process().stop(SIGTERM, 5s), 0);
+  store_ = std::make_unique<StoreProcess>(dir_, dir_.file("data/recreated.db"), "store2");
+  ASSERT_TRUE(client_->wait_for_store(10s));
+  std::vector<core::ObservedState> fresh;
+  for (int i = 0; i < 2; ++i) {
+    fresh.push_back(random_state(rng_, config_));
+    ASSERT_TRUE(add(fresh.back(), core::Action::kDribble).accepted());
+  }
+
+  LiveCorrectionSet robot(*participant_, 62, config_, cache);
+  ASSERT_TRUE(test::wait_until(
+      [&] { return robot.store_uuid() != old_uuid && robot.size() == 2 && robot.revision() == 2; },
+      10s))
+      << "size " << robot.size() << ", revision " << robot.revision();
+  std::this_thread::sleep_for(300ms);  // nothing of the old store comes back
+  const auto held = robot.snapshot();
+  ASSERT_EQ(held.size(), 2U);
+  for (std::size_t i = 0; i < held.size(); ++i) {
+    EXPECT_EQ(held[i].choice.action, core::Action::kDribble);
+    EXPECT_EQ(held[i].state.slot_dist, fresh[i].slot_dist);
+  }
+  ASSERT_TRUE(robot.flush_cache().ok());
+  const auto rewritten = formats::read_corrections_file(cache, config_);
+  ASSERT_TRUE(rewritten.ok());
+  EXPECT_EQ(rewritten.value().store_uuid, robot.store_uuid());
+  EXPECT_EQ(rewritten.value().corrections.size(), 2U);
+  EXPECT_EQ(rewritten.value().revision, 2U);
+}
+
+// A robot's submissions journaled in its outbox reach the store once, across a
+// restart of the robot: what the store already has is answered DUPLICATE.
+TEST_F(StoreDdsTest, OutboxEntriesAreResubmittedUnderTheirOriginalIdsAndStoredOnce) {
+  const std::string outbox = dir_.file("robot/outbox.jsonl");
+  std::filesystem::create_directories(dir_.file("robot"));
+  store_client::ClientOptions options;
+  options.outbox_path = outbox;
+  EXPECT_EQ(store_->process().stop(SIGTERM, 5s), 0);
+  store_.reset();
+  {
+    StoreClient robot(*participant_, 71, config_, options);
+    for (int i = 0; i < 4; ++i) {
+      robot.add_async(core::DecisionPoint::kAction, random_state(rng_, config_),
+                      core::Choice{core::Action::kShoot, -1}, 7, "robot");
+    }
+    EXPECT_EQ(robot.pending(), 4U);
+  }  // the robot exits with the store down
+  const std::string copy = dir_.file("robot/outbox_copy.jsonl");
+  std::filesystem::copy_file(outbox, copy);
+  store_ = std::make_unique<StoreProcess>(dir_, db_, "store2");
+  {
+    StoreClient robot(*participant_, 72, config_, options);
+    ASSERT_TRUE(robot.wait_idle(20s)) << robot.pending();
+  }
+  {
+    // As if the robot had died after the store committed, before the journal said so.
+    std::filesystem::copy_file(copy, outbox, std::filesystem::copy_options::overwrite_existing);
+    StoreClient robot(*participant_, 73, config_, options);
+    ASSERT_TRUE(robot.wait_idle(20s)) << robot.pending();
+  }
+  StoreClient reopened(*participant_, 74, config_, options);
+  EXPECT_EQ(reopened.pending(), 0U);
+  LiveCorrectionSet live(*participant_, 75, config_, "");
+  ASSERT_TRUE(live.wait_for_revision(4, 5s)) << live.revision();
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(live.revision(), 4U);
+  EXPECT_EQ(live.size(), 4U);
+}
+
+// Issue 14: a monitor next to a running robot_agent never saw the store go. Another
+// participant with an AUTOMATIC-liveliness writer (a robot's status) kept the frozen
+// store's status writer "alive"; alone, the monitor saw it after the 3 s lease.
+TEST_F(StoreDdsTest, AFrozenStoreIsUnreachableEvenWithAnotherStatusWriterAround) {
+  dds::Participant robot(dds_options(), "robot_like");
+  dds::Writer<msg::RobotStatusPubSubType> robot_status(robot, dds::kRobotStatusTopic,
+                                                       dds::kStatusWriterProfile);
+  msg::RobotStatus sample;
+  sample.robot_id(1);
+  ASSERT_TRUE(robot_status.write(sample));
+  store_client::StoreStatusMonitor monitor(*participant_);
+  ASSERT_TRUE(monitor.wait_reachable(10s));
+  const auto before = monitor.incarnations();
+  const int pid = store_->process().pid();
+  ASSERT_EQ(::kill(pid, SIGSTOP), 0);
+  const bool noticed = test::wait_until([&] { return !monitor.reachable(); }, 8s);
+  ASSERT_EQ(::kill(pid, SIGCONT), 0);
+  EXPECT_TRUE(noticed) << "the store was stopped for 8 s and still looked reachable";
+  // Continued: reachable again, and counted as a store coming up (live sets catch up).
+  ASSERT_TRUE(monitor.wait_reachable(10s));
+  EXPECT_GT(monitor.incarnations(), before);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -168,6 +170,51 @@ TEST(DemoSession, StoreDownRobotsGoOnFromTheirCacheAndCatchUpWhenItIsBack) {
   ASSERT_GT(t.teacher_answers, 0);
   EXPECT_EQ(live_count_when_settled(static_cast<std::uint32_t>(t.teacher_answers)),
             static_cast<std::uint32_t>(t.teacher_answers));
+}
+
+std::size_t lines_in(const std::string& path) {
+  std::ifstream in(path);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) n += line.empty() ? 0 : 1;
+  return n;
+}
+
+// The robot's outbox (issue 14): a robot taught while the store is down exits with
+// its revisions on disk; restarted with the store up, it delivers each exactly once,
+// also when it runs again with a journal that missed the store's acknowledgements.
+TEST(DemoSession, RevisionsTaughtWhileTheStoreIsDownReachItExactlyOnceAfterARestart) {
+  test::TempDir dir;
+  auto station = start_station(dir, "revise-all");
+  const std::vector<std::string> outbox{"--outbox", dir.file("outbox1.jsonl"), "--wait-store-ms",
+                                        "300"};
+  auto away = start_robot(dir, 1, "demo", 1, outbox);
+  ASSERT_EQ(away->wait(90s), 0) << away->stderr_text();
+  const int taught_away = totals(*away).teacher_answers;
+  ASSERT_GT(taught_away, 0);
+  EXPECT_NE(away->stderr_text().find("kept in " + dir.file("outbox1.jsonl")), std::string::npos)
+      << away->stderr_text();
+  EXPECT_EQ(lines_in(dir.file("outbox1.jsonl")), static_cast<std::size_t>(taught_away));
+  std::filesystem::copy_file(dir.file("outbox1.jsonl"), dir.file("outbox_at_exit.jsonl"));
+
+  auto store = start_store(dir, "1");
+  auto back = start_robot(dir, 1, "demo", 1, outbox);
+  ASSERT_EQ(back->wait(90s), 0) << back->stderr_text();
+  const int taught_back = totals(*back).teacher_answers;
+  EXPECT_NE(back->stderr_text().find(std::to_string(taught_away) +
+                                     " corrections pending from earlier runs"),
+            std::string::npos)
+      << back->stderr_text();
+  EXPECT_EQ(lines_in(dir.file("outbox1.jsonl")), 0U) << "acknowledged entries left the outbox";
+
+  // A run that died after the store committed but before its journal said so.
+  std::filesystem::copy_file(dir.file("outbox_at_exit.jsonl"), dir.file("outbox1.jsonl"),
+                             std::filesystem::copy_options::overwrite_existing);
+  auto resubmit = start_robot(dir, 1, "demo", 1, outbox);
+  ASSERT_EQ(resubmit->wait(90s), 0) << resubmit->stderr_text();
+  const int taught_last = totals(*resubmit).teacher_answers;
+  ASSERT_EQ(store->stop(SIGTERM, 10s), 0) << store->stderr_text();
+  EXPECT_EQ(corrections_in_database(dir),
+            static_cast<std::size_t>(taught_away + taught_back + taught_last));
 }
 
 }  // namespace

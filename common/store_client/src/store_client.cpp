@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "cdemo/dds/convert.hpp"
+#include "cdemo/dds/identity.hpp"
 #include "cdemo/dds/topics.hpp"
 #include "cdemo/formats/json_formats.hpp"
 
@@ -15,7 +16,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::uint64_t clock_based_request_id() { return dds::wall_clock_ns() / 1000; }
+class SystemWallClock final : public WallClock {
+ public:
+  [[nodiscard]] std::int64_t now_ns() const override {
+    return static_cast<std::int64_t>(dds::wall_clock_ns());
+  }
+};
 
 SubmitOutcome outcome_from(const msg::CorrectionReply& reply) {
   SubmitOutcome out;
@@ -25,6 +31,9 @@ SubmitOutcome outcome_from(const msg::CorrectionReply& reply) {
       break;
     case msg::REPLY_DUPLICATE:
       out.status = SubmitOutcome::Status::kDuplicate;
+      break;
+    case msg::REPLY_RETRY_LATER:
+      out.status = SubmitOutcome::Status::kRetryLater;
       break;
     default:
       out.status = SubmitOutcome::Status::kRejected;
@@ -57,6 +66,8 @@ std::string_view to_string(SubmitOutcome::Status status) {
       return "rejected";
     case SubmitOutcome::Status::kTimeout:
       return "timeout";
+    case SubmitOutcome::Status::kRetryLater:
+      return "retry later";
   }
   return "unknown";
 }
@@ -80,10 +91,10 @@ void LiveSetOptions::validate() const {
 StoreClient::StoreClient(dds::Participant& participant, std::uint32_t client_id,
                          const core::DecisionConfig& config, ClientOptions options)
     : client_id_(client_id),
+      incarnation_(options.incarnation != 0 ? options.incarnation : dds::random_incarnation()),
       config_(config),
-      options_(options),
-      next_request_id_(options.first_request_id != 0 ? options.first_request_id
-                                                     : clock_based_request_id()),
+      options_(std::move(options)),
+      next_request_id_(options_.first_request_id != 0 ? options_.first_request_id : 1),
       writer_(participant, dds::kCorrectionSubmitTopic, dds::kCommandWriterProfile),
       // Only this client's replies; the writer filters, so others' never arrive.
       reader_(
@@ -93,7 +104,29 @@ StoreClient::StoreClient(dds::Participant& participant, std::uint32_t client_id,
   if (client_id == 0) throw std::invalid_argument("client_id must not be 0");
   config_.validate();
   options_.validate();
+  if (!options_.clock) options_.clock = std::make_shared<SystemWallClock>();
+  if (!options_.outbox_path.empty()) resubmit_outbox();
   async_thread_ = std::thread([this] { async_loop(); });
+}
+
+// What an earlier run left unanswered goes out again under its ORIGINAL
+// (incarnation, request_id): the store answers DUPLICATE for what it has.
+void StoreClient::resubmit_outbox() {
+  auto opened = Outbox::open(options_.outbox_path, config_);
+  if (!opened) throw std::runtime_error(opened.error().message);
+  outbox_.emplace(std::move(opened).value());
+  const auto pending = outbox_->pending();
+  spdlog::info("outbox {}: {} corrections pending from earlier runs{}", outbox_->path(),
+               pending.size(), pending.empty() ? "" : "; resubmitting them");
+  const auto now = Clock::now();
+  for (const auto& e : pending) {
+    auto sample = make_add(e.point, e.state, e.choice, e.author_robot, e.teacher);
+    sample.client_id(client_id_);
+    sample.incarnation(e.incarnation);
+    sample.request_id(e.request_id);
+    async_.emplace(RequestKey{e.incarnation, e.request_id},
+                   AsyncEntry{std::move(sample), now, options_.retry_interval});
+  }
 }
 
 StoreClient::~StoreClient() {
@@ -104,7 +137,10 @@ StoreClient::~StoreClient() {
   }
   changed_.notify_all();
   async_thread_.join();
-  if (!async_.empty()) {
+  if (!async_.empty() && outbox_) {
+    spdlog::warn("store client {}: {} corrections not yet acknowledged by the store; kept in {}",
+                 client_id_, async_.size(), outbox_->path());
+  } else if (!async_.empty()) {
     spdlog::warn("store client {}: {} asynchronous submissions were never answered", client_id_,
                  async_.size());
   }
@@ -121,25 +157,50 @@ bool StoreClient::wait_for_store(std::chrono::milliseconds timeout) const {
   return true;
 }
 
+// Matched on (incarnation, request_id): a reply for another process that drew the
+// same client id, or for an earlier life of this one, matches nothing here.
 void StoreClient::on_reply(const msg::CorrectionReply& reply) {
   if (reply.client_id() != client_id_) return;
-  std::lock_guard lock(mutex_);
-  if (auto it = waiting_.find(reply.request_id()); it != waiting_.end()) {
-    if (!it->second->outcome) {
-      it->second->outcome = outcome_from(reply);
-      it->second->answered.notify_one();
+  {
+    std::lock_guard lock(mutex_);
+    const RequestKey key{reply.incarnation(), reply.request_id()};
+    if (auto it = waiting_.find(key); it != waiting_.end()) {
+      // RETRY_LATER is no answer: the caller's retries go on until its timeout.
+      if (!it->second->outcome && reply.status() != msg::REPLY_RETRY_LATER) {
+        it->second->outcome = outcome_from(reply);
+        it->second->answered.notify_one();
+      }
+      return;
     }
-    return;
   }
-  if (auto async = async_.find(reply.request_id()); async != async_.end()) {
-    const auto outcome = outcome_from(reply);
-    if (!outcome.accepted()) {
-      spdlog::warn("store client {}: asynchronous submission {} rejected: {}", client_id_,
+  on_async_reply(reply);
+}
+
+// An entry leaves the queue (and the outbox) only once the store has answered it
+// for good; RETRY_LATER keeps it for the next retry.
+void StoreClient::on_async_reply(const msg::CorrectionReply& reply) {
+  const RequestKey key{reply.incarnation(), reply.request_id()};
+  const auto outcome = outcome_from(reply);
+  {
+    std::lock_guard lock(mutex_);
+    if (async_.count(key) == 0) return;
+    if (outcome.status == SubmitOutcome::Status::kRetryLater) {
+      spdlog::info("store client {}: submission {} to be retried: {}", client_id_,
                    reply.request_id(), outcome.reason);
+      return;
     }
-    async_.erase(async);
-  } else {
-    return;
+    if (!outcome.accepted()) {
+      spdlog::error("store client {}: asynchronous submission {} rejected: {}", client_id_,
+                    reply.request_id(), outcome.reason);
+    }
+    if (outbox_) {
+      if (auto done = outbox_->done(key.first, key.second, std::string(to_string(outcome.status)));
+          !done) {
+        // Kept in the journal: the next run resubmits it and gets DUPLICATE.
+        spdlog::error("{}", done.error().message);
+      }
+    }
+    async_.erase(key);
   }
   changed_.notify_all();
 }
@@ -147,10 +208,12 @@ void StoreClient::on_reply(const msg::CorrectionReply& reply) {
 SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::milliseconds timeout) {
   sample.client_id(client_id_);
   if (sample.request_id() == 0) sample.request_id(next_request_id());
+  if (sample.incarnation() == 0) sample.incarnation(incarnation_);
   const std::uint64_t request_id = sample.request_id();
+  const RequestKey key{sample.incarnation(), request_id};
   auto waiter = std::make_shared<Waiter>();
   std::unique_lock lock(mutex_);
-  waiting_[request_id] = waiter;
+  waiting_[key] = waiter;
   const auto deadline = Clock::now() + timeout;
   auto interval = options_.retry_interval;
   while (!waiter->outcome) {
@@ -165,7 +228,7 @@ SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::mil
     if (waiter->outcome || stopping_ || Clock::now() >= deadline) break;
     interval = std::min(interval * 2, options_.max_retry_interval);
   }
-  waiting_.erase(request_id);
+  waiting_.erase(key);
   if (waiter->outcome) return *waiter->outcome;
   SubmitOutcome timed_out;
   timed_out.reason = "no reply from the store within " + std::to_string(timeout.count()) + " ms";
@@ -226,10 +289,23 @@ void StoreClient::add_async(core::DecisionPoint point, const core::ObservedState
                             const std::string& teacher) {
   auto sample = make_add(point, state, choice, author_robot, teacher);
   sample.client_id(client_id_);
+  sample.incarnation(incarnation_);
   sample.request_id(next_request_id());
+  if (outbox_) {
+    const OutboxEntry entry{incarnation_,
+                            sample.request_id(),
+                            options_.clock->now_ns(),
+                            point,
+                            state,
+                            choice,
+                            author_robot,
+                            teacher};
+    // On disk before the caller goes on (and the robot executes the revision).
+    if (auto added = outbox_->add(entry); !added) spdlog::error("{}", added.error().message);
+  }
   {
     std::lock_guard lock(mutex_);
-    async_.emplace(sample.request_id(),
+    async_.emplace(RequestKey{sample.incarnation(), sample.request_id()},
                    AsyncEntry{std::move(sample), Clock::now(), options_.retry_interval});
   }
   changed_.notify_all();
@@ -280,19 +356,37 @@ StoreStatusMonitor::StoreStatusMonitor(dds::Participant& participant)
           [this](const msg::StoreStatus& status, const auto& /*info*/) {
             {
               std::lock_guard lock(mutex_);
+              const auto now = Clock::now();
+              // Back after a silence (a store stopped and continued, or cut off and
+              // reconnected, without its writer ever being declared lost): a store
+              // "becomes alive" again, so that live sets catch up.
+              if (last_ && now - last_received_ > kStatusFreshness && alive_.load() > 0) {
+                incarnations_.fetch_add(1);
+              }
               last_ = status;
+              last_received_ = now;
             }
             changed_.notify_all();
           },
           [this](const eprosima::fastdds::dds::LivelinessChangedStatus& status) {
-            alive_.store(status.alive_count);
-            if (status.alive_count_change > 0) incarnations_.fetch_add(1);
+            // Under the mutex: wait_reachable checks alive_ under it, so a change made
+            // between its check and its sleep would otherwise be a lost wakeup.
+            {
+              std::lock_guard lock(mutex_);
+              alive_.store(status.alive_count);
+              if (status.alive_count_change > 0) incarnations_.fetch_add(1);
+            }
             changed_.notify_all();
           }) {}
 
+bool StoreStatusMonitor::fresh_locked() const {
+  return last_.has_value() && alive_.load() > 0 &&
+         Clock::now() - last_received_ <= kStatusFreshness;
+}
+
 bool StoreStatusMonitor::reachable() const {
   std::lock_guard lock(mutex_);
-  return last_.has_value() && alive_.load() > 0;
+  return fresh_locked();
 }
 
 std::uint64_t StoreStatusMonitor::revision() const {
@@ -308,6 +402,11 @@ std::uint32_t StoreStatusMonitor::live_count() const {
 std::uint32_t StoreStatusMonitor::store_id() const {
   std::lock_guard lock(mutex_);
   return last_ ? last_->store_id() : 0;
+}
+
+std::uint64_t StoreStatusMonitor::store_uuid() const {
+  std::lock_guard lock(mutex_);
+  return last_ ? last_->store_uuid() : 0;
 }
 
 std::string StoreStatusMonitor::health() const {
@@ -328,7 +427,7 @@ std::string StoreStatusMonitor::health() const {
 
 bool StoreStatusMonitor::wait_reachable(std::chrono::milliseconds timeout) const {
   std::unique_lock lock(mutex_);
-  return changed_.wait_for(lock, timeout, [&] { return last_.has_value() && alive_.load() > 0; });
+  return changed_.wait_for(lock, timeout, [&] { return fresh_locked(); });
 }
 
 // ---------------------------------------------------------------- LiveCorrectionSet
@@ -337,11 +436,11 @@ LiveCorrectionSet::LiveCorrectionSet(dds::Participant& participant, std::uint32_
                                      const core::DecisionConfig& config, std::string cache_path,
                                      LiveSetOptions options)
     : client_id_(client_id),
+      incarnation_(dds::random_incarnation()),
       config_(config),
       cache_path_(std::move(cache_path)),
       options_(options),
       db_(config),
-      next_request_id_(clock_based_request_id()),
       status_(participant),
       catch_up_writer_(participant, dds::kCatchUpTopic, dds::kCommandWriterProfile),
       catch_up_reader_(
@@ -359,24 +458,33 @@ LiveCorrectionSet::LiveCorrectionSet(dds::Participant& participant, std::uint32_
           [this](const msg::Correction& sample, const auto& /*info*/) { on_correction(sample); }) {
   if (client_id == 0) throw std::invalid_argument("client_id must not be 0");
   options_.validate();
-  if (!cache_path_.empty()) {
-    auto cached = formats::read_corrections_file(cache_path_, config_);
-    if (cached) {
-      std::lock_guard lock(mutex_);
-      for (const auto& c : cached.value().corrections) {
-        // Samples may already have arrived; the newest version wins.
-        if (auto it = newest_.find(c.id); it == newest_.end() || it->second.revision < c.revision) {
-          apply_locked(c);
-        }
-      }
-      if (cached.value().revision > revision_.load()) revision_.store(cached.value().revision);
-      spdlog::info("corrections cache {}: {} corrections at revision {}", cache_path_,
-                   cached.value().corrections.size(), cached.value().revision);
-    } else {
-      spdlog::warn("corrections cache not used: {}", cached.error().message);
+  if (!cache_path_.empty()) load_cache();
+  thread_ = std::thread([this] { background_loop(); });
+}
+
+void LiveCorrectionSet::load_cache() {
+  auto cached = formats::read_corrections_file(cache_path_, config_);
+  if (!cached) {
+    spdlog::warn("corrections cache not used: {}", cached.error().message);
+    return;
+  }
+  std::lock_guard lock(mutex_);
+  // Samples may already have arrived. From another store: they win, the cache goes.
+  if (!newest_.empty() && store_uuid_ != cached.value().store_uuid) {
+    spdlog::info("corrections cache {} is of store {:x}, not {:x}: not used", cache_path_,
+                 cached.value().store_uuid, store_uuid_);
+    return;
+  }
+  store_uuid_ = cached.value().store_uuid;
+  for (const auto& c : cached.value().corrections) {
+    // The newest version wins.
+    if (auto it = newest_.find(c.id); it == newest_.end() || it->second.revision < c.revision) {
+      (void)apply_locked(c);
     }
   }
-  thread_ = std::thread([this] { background_loop(); });
+  if (cached.value().revision > revision_.load()) revision_.store(cached.value().revision);
+  spdlog::info("corrections cache {}: {} corrections at revision {} of store {:x}", cache_path_,
+               cached.value().corrections.size(), cached.value().revision, store_uuid_);
 }
 
 LiveCorrectionSet::~LiveCorrectionSet() {
@@ -385,20 +493,52 @@ LiveCorrectionSet::~LiveCorrectionSet() {
     stopping_ = true;
   }
   changed_.notify_all();
-  thread_.join();
-  if (!cache_path_.empty()) {
-    if (auto written = flush_cache(); !written) {
-      spdlog::error("corrections cache: {}", written.error().message);
-    }
-  }
+  thread_.join();  // it writes the cache one last time
 }
 
-void LiveCorrectionSet::apply_locked(const core::Correction& correction) {
-  newest_[correction.id] = correction;
+std::uint64_t LiveCorrectionSet::store_uuid() const {
+  std::lock_guard lock(mutex_);
+  return store_uuid_;
+}
+
+bool LiveCorrectionSet::apply_locked(const core::Correction& correction) {
   if (auto applied = db_.apply(correction); !applied) {
     spdlog::warn("correction {} not applied: {}", correction.id, applied.error().message);
+    return false;
   }
+  newest_[correction.id] = correction;
   if (correction.revision > revision_.load()) revision_.store(correction.revision);
+  dirty_ = true;
+  return true;
+}
+
+bool LiveCorrectionSet::accepts_version_locked(std::uint64_t uuid) {
+  if (uuid == 0 || uuid == store_uuid_) return true;  // 0: a store older than store_uuid
+  if (store_uuid_ == 0 && newest_.empty() && revision_.load() == 0) {
+    store_uuid_ = uuid;  // nothing held yet: this is the store to follow
+    return true;
+  }
+  // Another store's version: only its status makes this set switch (and then
+  // catch up from 0), so that a stray old version cannot flip it back and forth.
+  return false;
+}
+
+void LiveCorrectionSet::follow_store_locked(std::uint64_t uuid) {
+  if (uuid == 0 || uuid == store_uuid_) return;
+  if (store_uuid_ == 0 && newest_.empty() && revision_.load() == 0) {
+    store_uuid_ = uuid;
+    return;
+  }
+  spdlog::warn(
+      "store identity {:x} is not {:x}, whose {} corrections up to revision {} this set holds: "
+      "dropping them and catching up from revision 0",
+      uuid, store_uuid_, newest_.size(), revision_.load());
+  newest_.clear();
+  db_.clear();
+  revision_.store(0);
+  store_uuid_ = uuid;
+  catch_up_from_zero_ = true;
+  catch_up_request_ = 0;  // an answer to an older request no longer counts
   dirty_ = true;
 }
 
@@ -412,11 +552,12 @@ void LiveCorrectionSet::on_correction(const msg::Correction& sample) {
   std::function<void(const core::Correction&)> hook;
   {
     std::lock_guard lock(mutex_);
+    if (!accepts_version_locked(sample.store_uuid())) return;
     if (auto it = newest_.find(correction.id);
         it != newest_.end() && it->second.revision >= correction.revision) {
       return;  // a republished or older version
     }
-    apply_locked(correction);
+    if (!apply_locked(correction)) return;
     hook = hook_;
   }
   // The hook first: whoever waits for this revision then sees what the hook did.
@@ -425,7 +566,7 @@ void LiveCorrectionSet::on_correction(const msg::Correction& sample) {
 }
 
 void LiveCorrectionSet::on_reply(const msg::CorrectionReply& reply) {
-  if (reply.client_id() != client_id_) return;
+  if (reply.client_id() != client_id_ || reply.incarnation() != incarnation_) return;
   {
     std::lock_guard lock(mutex_);
     if (reply.request_id() != catch_up_request_) return;
@@ -436,60 +577,80 @@ void LiveCorrectionSet::on_reply(const msg::CorrectionReply& reply) {
   changed_.notify_all();
 }
 
+void LiveCorrectionSet::send_catch_up_locked(std::unique_lock<std::mutex>& lock) {
+  msg::CatchUpRequest request;
+  request.client_id(client_id_);
+  request.incarnation(incarnation_);
+  request.request_id(next_request_id_.fetch_add(1));
+  request.from_revision(catch_up_from_zero_ ? 0 : revision_.load());
+  catch_up_from_zero_ = false;
+  catch_up_request_ = request.request_id();
+  catch_up_sent_ = Clock::now();
+  lock.unlock();
+  if (!catch_up_writer_.write_once(request)) spdlog::debug("catch-up request not written");
+  lock.lock();
+}
+
+// Only the background thread calls this: one writer, so "<cache>.tmp" is never
+// written by two threads at once.
+void LiveCorrectionSet::write_cache_locked(std::unique_lock<std::mutex>& lock) {
+  formats::CorrectionsFile file;
+  file.revision = revision_.load();
+  file.store_uuid = store_uuid_;
+  for (const auto& [id, c] : newest_) {
+    if (c.live) file.corrections.push_back(c);
+  }
+  dirty_ = false;
+  lock.unlock();
+  auto written = formats::write_corrections_file(cache_path_, file);
+  if (!written) spdlog::error("corrections cache: {}", written.error().message);
+  lock.lock();
+  last_write_error_ = written ? std::nullopt : std::optional<Error>(written.error());
+}
+
 void LiveCorrectionSet::background_loop() {
   std::uint64_t seen_incarnations = 0;
   auto last_cache_write = Clock::now() - options_.cache_write_interval;
-  auto catch_up_sent = Clock::now();
   std::unique_lock lock(mutex_);
-  while (!stopping_) {
+  for (;;) {
     changed_.wait_for(lock, std::chrono::milliseconds(50));
-    if (stopping_) break;
     const auto now = Clock::now();
-    // A store came up (first start or restart): ask for every change we missed.
-    const std::uint64_t incarnations = status_.incarnations();
-    const bool new_store = incarnations != seen_incarnations && status_.reachable();
-    const bool retry = catch_up_request_ != 0 && now - catch_up_sent >= options_.catch_up_retry;
-    if ((new_store || retry) && catch_up_writer_.matched() > 0) {
-      seen_incarnations = incarnations;
-      msg::CatchUpRequest request;
-      request.client_id(client_id_);
-      request.request_id(next_request_id_.fetch_add(1));
-      request.from_revision(revision_.load());
-      catch_up_request_ = request.request_id();
-      catch_up_sent = now;
-      lock.unlock();
-      if (!catch_up_writer_.write_once(request)) spdlog::debug("catch-up request not written");
-      lock.lock();
-    }
-    if (dirty_ && !cache_path_.empty() && now - last_cache_write >= options_.cache_write_interval) {
-      formats::CorrectionsFile file;
-      file.revision = revision_.load();
-      for (const auto& [id, c] : newest_) {
-        if (c.live) file.corrections.push_back(c);
+    const bool stopping = stopping_;
+    if (!stopping) {
+      // The status names the store even when it holds no correction to send.
+      if (status_.reachable()) follow_store_locked(status_.store_uuid());
+      // A store came up (first start or restart): ask for every change we missed.
+      const std::uint64_t incarnations = status_.incarnations();
+      const bool new_store = incarnations != seen_incarnations && status_.reachable();
+      const bool retry = catch_up_request_ != 0 && now - catch_up_sent_ >= options_.catch_up_retry;
+      if ((new_store || retry || catch_up_from_zero_) && catch_up_writer_.matched() > 0) {
+        seen_incarnations = incarnations;
+        send_catch_up_locked(lock);
       }
-      dirty_ = false;
+    }
+    const std::uint64_t flush = flush_requested_;
+    const bool due = dirty_ && now - last_cache_write >= options_.cache_write_interval;
+    if (!cache_path_.empty() && (due || flush != flush_done_ || stopping)) {
+      write_cache_locked(lock);
       last_cache_write = now;
-      lock.unlock();
-      if (auto written = formats::write_corrections_file(cache_path_, file); !written) {
-        spdlog::error("corrections cache: {}", written.error().message);
-      }
-      lock.lock();
     }
+    flush_done_ = flush;
+    if (flush != 0) changed_.notify_all();
+    if (stopping) break;
   }
 }
 
 Result<void> LiveCorrectionSet::flush_cache() {
   if (cache_path_.empty()) return Error{"no cache path configured"};
-  formats::CorrectionsFile file;
-  {
-    std::lock_guard lock(mutex_);
-    file.revision = revision_.load();
-    for (const auto& [id, c] : newest_) {
-      if (c.live) file.corrections.push_back(c);
-    }
-    dirty_ = false;
+  std::unique_lock lock(mutex_);
+  const std::uint64_t ticket = ++flush_requested_;
+  changed_.notify_all();
+  if (!changed_.wait_for(lock, std::chrono::seconds(10),
+                         [&] { return flush_done_ >= ticket || stopping_; })) {
+    return Error{"corrections cache: not written within 10 s"};
   }
-  return formats::write_corrections_file(cache_path_, file);
+  if (last_write_error_) return *last_write_error_;
+  return ok_result();
 }
 
 std::optional<core::Match> LiveCorrectionSet::best_match(core::DecisionPoint point,

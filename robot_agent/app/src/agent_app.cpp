@@ -12,16 +12,17 @@
 
 #include "cdemo/agent/report.hpp"
 #include "cdemo/agent/trial_runner.hpp"
+#include "cdemo/dds/identity.hpp"
 #include "cdemo/formats/config_files.hpp"
 #include "cdemo/formats/json_formats.hpp"
 #include "cdemo/plot/trajectory_plot.hpp"
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/teacher_link/robot_status_publisher.hpp"
 #include "cdemo/teacher_link/teacher_decision_maker.hpp"
-#include "world_truth_publisher.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
 #include "trial_result_publisher.hpp"
+#include "world_truth_publisher.hpp"
 
 namespace cdemo::agent {
 namespace {
@@ -32,8 +33,7 @@ using namespace std::chrono_literals;
 // decision, then asks the real decision maker.
 class TruthPublishingDecisionMaker : public behavior::DecisionMaker {
  public:
-  TruthPublishingDecisionMaker(behavior::DecisionMaker& inner,
-                               WorldTruthPublisher& publisher,
+  TruthPublishingDecisionMaker(behavior::DecisionMaker& inner, WorldTruthPublisher& publisher,
                                const TrialRunner*& runner)
       : inner_(inner), publisher_(publisher), runner_(runner) {}
 
@@ -156,9 +156,9 @@ void connect(const AgentOptions& options, const core::DecisionConfig& decision, 
   }
   if (!options.needs_dds()) return;
   parts.store_status = std::make_unique<store_client::StoreStatusMonitor>(*parts.participant);
-  // The live set's own client id must differ from the submitting client's.
+  // A random reply address; the live set's incarnation tells its replies apart.
   parts.live_set = std::make_unique<store_client::LiveCorrectionSet>(
-      *parts.participant, 0x40000000U + options.robot_id, decision, options.cache_path);
+      *parts.participant, dds::random_client_id(), decision, options.cache_path);
   auto* live_set = parts.live_set.get();
   parts.lookup = std::shared_ptr<const core::CorrectionLookup>(live_set, [](auto*) {});
   if (options.wait_store_ms > 0) {
@@ -233,8 +233,10 @@ bool make_teacher_decisions(const AgentOptions& options, const core::DecisionCon
   link.demo_fallback = demo_fallback.value();
   link.ask_fallback = ask_fallback.value();
   link.ask_band = options.ask_band;
-  parts.store =
-      std::make_unique<store_client::StoreClient>(*parts.participant, options.robot_id, decision);
+  store_client::ClientOptions client_options;
+  client_options.outbox_path = options.outbox_path;
+  parts.store = std::make_unique<store_client::StoreClient>(
+      *parts.participant, dds::random_client_id(), decision, client_options);
   auto* store = parts.store.get();
   const auto robot_id = options.robot_id;
   auto maker = std::make_unique<teacher_link::TeacherDecisionMaker>(
@@ -400,10 +402,15 @@ void write_outputs(const AgentOptions& options, const sim::Scenario& scenario,
 }
 
 // Corrections given in demo mode must reach the store before we go.
-void finish(AgentParts& parts) {
+void finish(const AgentOptions& options, AgentParts& parts) {
   if (parts.store && !parts.store->wait_idle(10s)) {
-    spdlog::error("{} corrections not yet acknowledged by the store at exit",
-                  parts.store->pending());
+    if (options.outbox_path.empty()) {
+      spdlog::error("{} corrections not yet acknowledged by the store at exit; lost",
+                    parts.store->pending());
+    } else {
+      spdlog::warn("{} corrections not yet acknowledged by the store at exit; kept in {}",
+                   parts.store->pending(), options.outbox_path);
+    }
   }
   if (parts.teacher != nullptr) parts.teacher->shutdown();
   if (parts.live_set) (void)parts.live_set->flush_cache();
@@ -451,7 +458,7 @@ int run_agent(const AgentOptions& options) {
   const auto records = run_trials(options, scenario.value().name, runner, parts, decisions_out);
   const bool interrupted = util::StopSignal::requested();
   write_outputs(options, scenario.value(), records);
-  finish(parts);
+  finish(options, parts);
   parts.runner = nullptr;
   if (interrupted) {
     spdlog::warn("stopped by signal {} after {} trials", util::StopSignal::signal_number(),

@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
   app.add_option("--corrections", o.corrections_path,
                  "ha+cd without a store: a corrections file (JSON)");
   app.add_option("--cache", o.cache_path, "local cache of the live correction set (JSON)");
+  app.add_option("--outbox", o.outbox_path,
+                 "demo/ask: journal of corrections not yet acknowledged by the store (JSON "
+                 "lines, fsync'd); resubmitted at the next start");
   app.add_option("--deadline-ms", o.deadline_ms, "demo/ask: time the teacher has to answer")
       ->capture_default_str();
   app.add_option("--demo-fallback", o.demo_fallback,

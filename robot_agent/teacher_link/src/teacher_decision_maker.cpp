@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "cdemo/dds/convert.hpp"
+#include "cdemo/dds/identity.hpp"
 #include "cdemo/dds/topics.hpp"
 
 namespace cdemo::teacher_link {
@@ -35,6 +36,7 @@ TeacherDecisionMaker::TeacherDecisionMaker(
     const core::DecisionConfig& decision_config, const TeacherLinkConfig& config,
     std::shared_ptr<const core::CorrectionLookup> corrections, CorrectionSink sink)
     : robot_id_(robot_id),
+      incarnation_(dds::random_incarnation()),
       mode_(mode),
       decision_config_(decision_config),
       config_(config),
@@ -116,6 +118,7 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
   msg::DecisionRequest request;
   request.robot_id(robot_id_);
   request.request_id(context.request_id);
+  request.incarnation(incarnation_);
   request.point(dds::to_msg(context.point));
   request.state(dds::to_msg(context.state));
   request.proposal(dds::to_msg(proposal));
@@ -211,6 +214,15 @@ void TeacherDecisionMaker::on_feedback(const msg::TeacherFeedback& feedback) {
     ++stats_.foreign_answers;
     spdlog::debug("robot {}: ignored an answer addressed to robot {} (request {})", robot_id_,
                   feedback.robot_id(), feedback.request_id());
+    return;
+  }
+  if (feedback.incarnation() != 0 && feedback.incarnation() != incarnation_) {
+    // An answer to an earlier life of this robot (same robot id, maybe the same
+    // request id). 0: a station that does not echo the incarnation yet.
+    std::lock_guard lock(mutex_);
+    ++stats_.foreign_answers;
+    spdlog::debug("robot {}: ignored an answer for incarnation {:x} (request {})", robot_id_,
+                  feedback.incarnation(), feedback.request_id());
     return;
   }
   std::unique_lock lock(mutex_);

@@ -21,6 +21,7 @@
 #include "cdemo/core/reuse.hpp"
 #include "cdemo/core/types.hpp"
 #include "cdemo/dds/participant.hpp"
+#include "cdemo/store_client/outbox.hpp"
 
 // Client side of the corrections store (docs/store.md): submitting changes, following
 // the live correction set, and watching the store's status. Every class here is
@@ -29,7 +30,8 @@
 namespace cdemo::store_client {
 
 struct SubmitOutcome {
-  enum class Status { kCommitted, kDuplicate, kRejected, kTimeout };
+  // kRetryLater: the store could not do it now (REPLY_RETRY_LATER); submit it again.
+  enum class Status { kCommitted, kDuplicate, kRejected, kTimeout, kRetryLater };
   Status status = Status::kTimeout;
   std::uint64_t revision = 0;            // revision of the change (the original one for kDuplicate)
   std::uint64_t correction_id = 0;       // the correction added or changed
@@ -45,25 +47,43 @@ struct SubmitOutcome {
 
 [[nodiscard]] std::string_view to_string(SubmitOutcome::Status status);
 
+// Where a client reads wall-clock time. Nothing that identifies a request is drawn
+// from it, so a clock that steps back (a Nao without a real-time clock) changes no id.
+class WallClock {
+ public:
+  virtual ~WallClock() = default;
+  [[nodiscard]] virtual std::int64_t now_ns() const = 0;
+};
+
 struct ClientOptions {
   // An unanswered submission is sent again (same request id) after this, doubling up
   // to max_retry_interval: a reply lost, or the store not matched yet, costs one retry.
   std::chrono::milliseconds retry_interval{200};
   std::chrono::milliseconds max_retry_interval{1000};
-  // Request ids count up from here. 0: from the wall clock in microseconds, so that
-  // a restarted client with the same client id never reuses an id of its past life.
+  // Request ids count up from here within this client's incarnation (0: from 1).
+  // They need not differ from a past life's: the incarnation does (docs/topics.md,
+  // "Identities").
   std::uint64_t first_request_id = 0;
+  // This client's incarnation; 0: a random one (dds::random_incarnation).
+  std::uint64_t incarnation = 0;
+  // add_async journals every submission here, fsync'd, before it is sent, and
+  // resubmits what an earlier run left pending (Outbox). Empty: memory only.
+  std::string outbox_path;
+  // The wall clock the client reads (the time an outbox entry was queued); tests
+  // inject one that steps back. Null: the system clock.
+  std::shared_ptr<const WallClock> clock;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
 
-// Submits changes to the store and waits for the replies, matched by request id.
-// Request ids are unique per client; an unanswered submission is retried with the
-// SAME request id until answered or the timeout passes, which the store answers
-// idempotently (kDuplicate with the original revision).
+// Submits changes to the store and waits for the replies, matched by (incarnation,
+// request_id). An unanswered submission is retried with the SAME ids until answered
+// or the timeout passes, which the store answers idempotently (kDuplicate with the
+// original revision). client_id is only the reply address (first-member filter).
 class StoreClient {
  public:
-  // Throws std::invalid_argument for client_id 0 or an invalid config/options.
+  // Throws std::invalid_argument for client_id 0 or an invalid config/options, and
+  // std::runtime_error for an outbox that cannot be opened.
   StoreClient(dds::Participant& participant, std::uint32_t client_id,
               const core::DecisionConfig& config, ClientOptions options = {});
   ~StoreClient();
@@ -86,16 +106,20 @@ class StoreClient {
                                      std::chrono::milliseconds timeout);
 
   // Fire-and-forget for robots: queued and retried in the background until the store
-  // answers (across store restarts, as long as this object lives); never blocks.
+  // answers (across store restarts, as long as this object lives; with an outbox,
+  // across restarts of the robot too). Blocks only for the outbox's fsync: when it
+  // returns, the submission is on disk.
   void add_async(core::DecisionPoint point, const core::ObservedState& state, core::Choice choice,
                  std::uint32_t author_robot, const std::string& teacher);
-  // Asynchronous submissions not answered yet.
+  // Asynchronous submissions not answered yet (with an outbox: also those of
+  // earlier runs, which are resubmitted under their original ids).
   [[nodiscard]] std::size_t pending() const;
   // Waits until pending() is 0; false on timeout.
   bool wait_idle(std::chrono::milliseconds timeout) const;
 
   // Lower level, for tools and tests: sends `submit` as it is (client_id is set to
-  // ours; request_id is assigned when 0) and waits for the reply.
+  // ours; request_id is assigned when 0, incarnation set to ours when 0) and waits
+  // for the reply.
   [[nodiscard]] SubmitOutcome submit(cdemo::msg::CorrectionSubmit submit,
                                      std::chrono::milliseconds timeout);
   // The samples the calls above send (client and request ids left 0). Throw
@@ -113,6 +137,7 @@ class StoreClient {
                                                                 const std::string& teacher);
   [[nodiscard]] std::uint64_t next_request_id();
   [[nodiscard]] std::uint32_t client_id() const { return client_id_; }
+  [[nodiscard]] std::uint64_t incarnation() const { return incarnation_; }
   // True once the store's submission reader has been discovered.
   bool wait_for_store(std::chrono::milliseconds timeout) const;
 
@@ -128,18 +153,23 @@ class StoreClient {
     std::chrono::steady_clock::time_point next_send;
     std::chrono::milliseconds interval;
   };
+  using RequestKey = std::pair<std::uint64_t, std::uint64_t>;  // (incarnation, request_id)
   void on_reply(const cdemo::msg::CorrectionReply& reply);
+  void on_async_reply(const cdemo::msg::CorrectionReply& reply);
+  void resubmit_outbox();
   void async_loop();
 
   std::uint32_t client_id_;
+  std::uint64_t incarnation_;
   core::DecisionConfig config_;
   ClientOptions options_;
   std::atomic<std::uint64_t> next_request_id_;
+  std::optional<Outbox> outbox_;
 
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
-  std::unordered_map<std::uint64_t, std::shared_ptr<Waiter>> waiting_;
-  std::map<std::uint64_t, AsyncEntry> async_;  // by request id
+  std::map<RequestKey, std::shared_ptr<Waiter>> waiting_;
+  std::map<RequestKey, AsyncEntry> async_;
   bool stopping_ = false;
 
   dds::Writer<cdemo::msg::CorrectionSubmitPubSubType> writer_;
@@ -154,11 +184,21 @@ class StoreStatusMonitor {
   StoreStatusMonitor(const StoreStatusMonitor&) = delete;
   StoreStatusMonitor& operator=(const StoreStatusMonitor&) = delete;
 
-  // A status sample was received and its writer is within its liveliness lease.
+  // A status sample arrived within the last kStatusFreshness and its writer is
+  // within its liveliness lease. The sample's age is needed as well: Fast DDS 2.9
+  // asserts the liveliness of every remote AUTOMATIC writer whenever any remote
+  // participant asserts its own (LivelinessManager::assert_liveliness(kind) has no
+  // participant scope), so with another process that has a status writer on the
+  // network (a robot_agent's RobotStatus), a frozen or cut-off store stays "alive".
   [[nodiscard]] bool reachable() const;
+  // The store publishes its status every 500 ms; this is the 3 s liveliness lease.
+  static constexpr std::chrono::milliseconds kStatusFreshness{3000};
   [[nodiscard]] std::uint64_t revision() const;
   [[nodiscard]] std::uint32_t live_count() const;
   [[nodiscard]] std::uint32_t store_id() const;
+  // The database's identity (StoreStatus.store_uuid); 0 before a status or from an
+  // older store.
+  [[nodiscard]] std::uint64_t store_uuid() const;
   // "healthy", "degraded", "stopping" or "unknown".
   [[nodiscard]] std::string health() const;
   // Grows by one whenever a store writer becomes alive (a start or a restart).
@@ -166,9 +206,12 @@ class StoreStatusMonitor {
   bool wait_reachable(std::chrono::milliseconds timeout) const;
 
  private:
+  [[nodiscard]] bool fresh_locked() const;
+
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   std::optional<cdemo::msg::StoreStatus> last_;
+  std::chrono::steady_clock::time_point last_received_;
   std::atomic<int> alive_{0};
   std::atomic<std::uint64_t> incarnations_{0};
   dds::Reader<cdemo::msg::StoreStatusPubSubType> reader_;
@@ -186,11 +229,16 @@ struct LiveSetOptions {
 // (TRANSIENT_LOCAL history), changes arrive within milliseconds, and whenever a store
 // comes up this set asks it to republish every change after revision(). With a cache
 // path, the set is loaded from that file (a cdemo::formats corrections file holding
-// the revision) at start and rewritten as it changes, so that a robot works with no
-// store reachable. Bad samples are logged and dropped.
+// the revision and the store's store_uuid) at start and rewritten as it changes, so
+// that a robot works with no store reachable. The cache belongs to one database: on
+// meeting a store with another identity (or a cache of unknown identity), the set
+// drops what it holds and catches up from revision 0, so the store's set wins.
+// Versions from another store than the one followed are dropped. Bad samples are
+// logged and dropped. One thread (the background one) writes the cache.
 class LiveCorrectionSet : public core::CorrectionLookup {
  public:
   // cache_path empty: no cache. A cache that cannot be read is logged and ignored.
+  // client_id is the reply address (any non-zero value; dds::random_client_id).
   LiveCorrectionSet(dds::Participant& participant, std::uint32_t client_id,
                     const core::DecisionConfig& config, std::string cache_path,
                     LiveSetOptions options = {});
@@ -202,6 +250,8 @@ class LiveCorrectionSet : public core::CorrectionLookup {
       core::DecisionPoint point, const core::ObservedState& state) const override;
   // The newest store revision this set reflects.
   [[nodiscard]] std::uint64_t revision() const { return revision_.load(); }
+  // The identity of the store whose set this is; 0 while unknown.
+  [[nodiscard]] std::uint64_t store_uuid() const;
   [[nodiscard]] std::size_t size() const;
   [[nodiscard]] std::size_t size(core::DecisionPoint point) const;
   bool wait_for_revision(std::uint64_t revision, std::chrono::milliseconds timeout) const;
@@ -209,7 +259,7 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   [[nodiscard]] std::vector<core::Correction> snapshot() const;
   // Called (on a DDS thread) with every version applied, live or retracted.
   void on_change(std::function<void(const core::Correction&)> hook);
-  // Writes the cache now (also done in the background and at destruction).
+  // Has the background thread write the cache now and waits for it (at most 10 s).
   [[nodiscard]] Result<void> flush_cache();
   // Catch-up requests answered by a store so far.
   [[nodiscard]] std::uint64_t catch_ups() const { return catch_ups_.load(); }
@@ -218,10 +268,21 @@ class LiveCorrectionSet : public core::CorrectionLookup {
  private:
   void on_correction(const cdemo::msg::Correction& sample);
   void on_reply(const cdemo::msg::CorrectionReply& reply);
-  void apply_locked(const core::Correction& correction);
+  void load_cache();
+  // False (logged) when the version cannot be applied; it is then not remembered,
+  // so that a later copy of it is applied.
+  bool apply_locked(const core::Correction& correction);
+  // Whether a version committed in store `uuid` belongs to the set held.
+  bool accepts_version_locked(std::uint64_t uuid);
+  // The status names the store now serving: if it is not the one whose set is held
+  // (or that set's store is unknown), drop the set and catch up from revision 0.
+  void follow_store_locked(std::uint64_t uuid);
+  void send_catch_up_locked(std::unique_lock<std::mutex>& lock);
+  void write_cache_locked(std::unique_lock<std::mutex>& lock);
   void background_loop();
 
   std::uint32_t client_id_;
+  std::uint64_t incarnation_;
   core::DecisionConfig config_;
   std::string cache_path_;
   LiveSetOptions options_;
@@ -229,14 +290,20 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   mutable core::CorrectionDatabase db_;
-  std::map<std::uint64_t, core::Correction> newest_;  // newest version seen per id
+  std::map<std::uint64_t, core::Correction> newest_;  // newest version applied per id
   std::atomic<std::uint64_t> revision_{0};
+  std::uint64_t store_uuid_ = 0;  // the store newest_ belongs to; 0: unknown
   std::function<void(const core::Correction&)> hook_;
   bool dirty_ = false;
   bool stopping_ = false;
+  bool catch_up_from_zero_ = false;  // the store changed: ask for everything
+  std::uint64_t flush_requested_ = 0;
+  std::uint64_t flush_done_ = 0;
+  std::optional<Error> last_write_error_;
   std::uint64_t catch_up_request_ = 0;  // outstanding catch-up request id, 0 if none
+  std::chrono::steady_clock::time_point catch_up_sent_;
   std::atomic<std::uint64_t> catch_ups_{0};
-  std::atomic<std::uint64_t> next_request_id_;
+  std::atomic<std::uint64_t> next_request_id_{1};
 
   StoreStatusMonitor status_;
   dds::Writer<cdemo::msg::CatchUpRequestPubSubType> catch_up_writer_;

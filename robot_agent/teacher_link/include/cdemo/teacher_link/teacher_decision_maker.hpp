@@ -83,6 +83,7 @@ class TeacherDecisionMaker : public behavior::DecisionMaker {
   void remember(std::uint64_t request_id, Outcome outcome);
 
   std::uint32_t robot_id_;
+  std::uint64_t incarnation_;  // random per run: tells this life's answers from an earlier one's
   TeacherMode mode_;
   core::DecisionConfig decision_config_;
   TeacherLinkConfig config_;
