@@ -204,7 +204,13 @@ TEST(DemoSession, RevisionsTaughtWhileTheStoreIsDownReachItExactlyOnceAfterARest
                                      " corrections pending from earlier runs"),
             std::string::npos)
       << back->stderr_text();
-  EXPECT_EQ(lines_in(dir.file("outbox1.jsonl")), 0U) << "acknowledged entries left the outbox";
+  EXPECT_EQ(back->stderr_text().find("not yet acknowledged"), std::string::npos)
+      << back->stderr_text();
+  {
+    auto journal = store_client::Outbox::open(dir.file("outbox1.jsonl"), core::DecisionConfig{});
+    ASSERT_TRUE(journal.ok()) << journal.error().message;
+    EXPECT_EQ(journal.value().pending_count(), 0U) << "acknowledged entries left the outbox";
+  }
 
   // A run that died after the store committed but before its journal said so.
   std::filesystem::copy_file(dir.file("outbox_at_exit.jsonl"), dir.file("outbox1.jsonl"),
