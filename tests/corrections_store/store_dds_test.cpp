@@ -4,6 +4,8 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <thread>
@@ -371,20 +373,32 @@ TEST_F(StoreDdsTest, OutboxEntriesAreResubmittedUnderTheirOriginalIdsAndStoredOn
 // participant with an AUTOMATIC-liveliness writer (a robot's status) kept the frozen
 // store's status writer "alive"; alone, the monitor saw it after the 3 s lease.
 TEST_F(StoreDdsTest, AFrozenStoreIsUnreachableEvenWithAnotherStatusWriterAround) {
-  dds::Participant robot(dds_options(), "robot_like");
-  dds::Writer<msg::RobotStatusPubSubType> robot_status(robot, dds::kRobotStatusTopic,
-                                                       dds::kStatusWriterProfile);
+  auto robot = std::make_unique<dds::Participant>(dds_options(), "robot_like");
+  auto robot_status = std::make_unique<dds::Writer<msg::RobotStatusPubSubType>>(
+      *robot, dds::kRobotStatusTopic, dds::kStatusWriterProfile);
   msg::RobotStatus sample;
   sample.robot_id(1);
-  ASSERT_TRUE(robot_status.write(sample));
+  ASSERT_TRUE(robot_status->write(sample));
+  if (std::getenv("CDEMO_TEST_ALONE") != nullptr) {  // the control: the monitor alone
+    robot_status.reset();
+    robot.reset();
+  }
   store_client::StoreStatusMonitor monitor(*participant_);
   ASSERT_TRUE(monitor.wait_reachable(10s));
   const auto before = monitor.incarnations();
   const int pid = store_->process().pid();
   ASSERT_EQ(::kill(pid, SIGSTOP), 0);
+  const auto stopped = std::chrono::steady_clock::now();
+  // The 3 s lease, plus slack for a loaded machine; the participant lease (4 s) is
+  // not what should tell.
   const bool noticed = test::wait_until([&] { return !monitor.reachable(); }, 8s);
+  const auto noticed_after = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::steady_clock::now() - stopped);
   ASSERT_EQ(::kill(pid, SIGCONT), 0);
   EXPECT_TRUE(noticed) << "the store was stopped for 8 s and still looked reachable";
+  EXPECT_LT(noticed_after, 3800ms) << "noticed after " << noticed_after.count() << " ms";
+  std::printf("frozen store noticed after %lld ms\n",
+              static_cast<long long>(noticed_after.count()));
   // Continued: reachable again, and counted as a store coming up (live sets catch up).
   ASSERT_TRUE(monitor.wait_reachable(10s));
   EXPECT_GT(monitor.incarnations(), before);
