@@ -216,7 +216,9 @@ TEST_F(StoreCliTest, TheStoreMigratesAnOlderSchemaAtStart) {
     EXPECT_EQ(store.process().stop(SIGTERM, 5s), 0);
   }
   auto r = cli({"stats"});
-  EXPECT_NE(r.out.find("schema version  2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("schema version  " + std::to_string(store::kSchemaVersion)),
+            std::string::npos)
+      << r.out;
   EXPECT_EQ(cli({"check"}).exit_code, 0);
 }
 
