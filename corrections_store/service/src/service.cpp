@@ -60,6 +60,7 @@ Result<store::ChangeRequest> from_msg(const msg::CorrectionSubmit& s,
   store::ChangeRequest r;
   r.client_id = s.client_id();
   r.request_id = s.request_id();
+  r.incarnation = s.incarnation();
   auto op = from_msg(s.op());
   if (!op) return op.error();
   r.op = op.value();
@@ -85,10 +86,11 @@ Result<store::ChangeRequest> from_msg(const msg::CorrectionSubmit& s,
 }
 
 msg::CorrectionReply to_reply(std::uint32_t client_id, std::uint64_t request_id,
-                              const store::ChangeOutcome& outcome) {
+                              std::uint64_t incarnation, const store::ChangeOutcome& outcome) {
   msg::CorrectionReply reply;
   reply.client_id(client_id);
   reply.request_id(request_id);
+  reply.incarnation(incarnation);
   reply.status(to_msg(outcome.status));
   reply.revision(outcome.revision);
   reply.correction_id(outcome.correction_id);
@@ -120,8 +122,8 @@ WriterId writer_of(const eprosima::fastdds::dds::SampleInfo& info) {
 }  // namespace
 
 template <typename MakeItem>
-void StoreService::enqueue(const WriterId& writer, RequestKind kind, std::uint32_t client_id,
-                           std::uint64_t request_id, MakeItem&& make) {
+void StoreService::enqueue(const WriterId& writer, RequestKind kind, const Addressee& from,
+                           MakeItem&& make) {
   AdmissionVerdict verdict;
   {
     std::lock_guard lock(mutex_);
@@ -135,7 +137,7 @@ void StoreService::enqueue(const WriterId& writer, RequestKind kind, std::uint32
   if (verdict.admission == Admission::kQueued) {
     wake_.notify_one();
   } else if (verdict.answer) {
-    refuse(client_id, request_id, verdict.admission);
+    refuse(from, verdict.admission);
   }
 }
 
@@ -149,19 +151,21 @@ StoreService::StoreService(dds::Participant& participant, store::CorrectionStore
       replies_(participant, dds::kCorrectionReplyTopic, dds::kCommandWriterProfile),
       catch_up_corrections_(participant, dds::kCatchUpCorrectionsTopic, dds::kCommandWriterProfile),
       status_(participant, dds::kStoreStatusTopic, dds::kStoreStatusWriterProfile),
-      submissions_(
-          participant, dds::kCorrectionSubmitTopic, dds::kCommandReaderProfile,
-          [this](const msg::CorrectionSubmit& s, const auto& info) {
-            enqueue(writer_of(info), RequestKind::kSubmission, s.client_id(), s.request_id(), [&] {
-              return Item{
-                  Submission{s.client_id(), s.request_id(), from_msg(s, store_.decision_config())}};
-            });
-          }),
+      submissions_(participant, dds::kCorrectionSubmitTopic, dds::kCommandReaderProfile,
+                   [this](const msg::CorrectionSubmit& s, const auto& info) {
+                     enqueue(writer_of(info), RequestKind::kSubmission,
+                             Addressee{s.client_id(), s.request_id(), s.incarnation()}, [&] {
+                               return Item{Submission{s.client_id(), s.request_id(),
+                                                      s.incarnation(),
+                                                      from_msg(s, store_.decision_config())}};
+                             });
+                   }),
       catch_ups_(participant, dds::kCatchUpTopic, dds::kCommandReaderProfile,
                  [this](const msg::CatchUpRequest& c, const auto& info) {
-                   enqueue(writer_of(info), RequestKind::kCatchUp, c.client_id(), c.request_id(),
-                           [&] {
-                             return Item{CatchUp{c.client_id(), c.request_id(), c.from_revision()}};
+                   enqueue(writer_of(info), RequestKind::kCatchUp,
+                           Addressee{c.client_id(), c.request_id(), c.incarnation()}, [&] {
+                             return Item{CatchUp{c.client_id(), c.request_id(), c.incarnation(),
+                                                 c.from_revision()}};
                            });
                  }) {
   thread_ = std::thread([this] { run(); });
@@ -184,18 +188,26 @@ ServiceCounters StoreService::counters() const {
   return counters_;
 }
 
-void StoreService::refuse(std::uint32_t client_id, std::uint64_t request_id, Admission why) {
+void StoreService::refuse(const Addressee& to, Admission why) {
   msg::CorrectionReply reply;
-  reply.client_id(client_id);
-  reply.request_id(request_id);
+  reply.client_id(to.client_id);
+  reply.request_id(to.request_id);
+  reply.incarnation(to.incarnation);
   reply.status(msg::REPLY_RETRY_LATER);
   reply.revision(store_.revision());
   reply.reason(std::string("retry later: ") + describe(why));
   if (!replies_.write(reply)) spdlog::debug("refusal not written");
 }
 
+msg::Correction StoreService::versioned_msg(const core::Correction& correction) const {
+  auto sample = dds::to_msg(correction);
+  // A cache holding this version can then tell which database it came from.
+  sample.store_uuid(store_.store_uuid());
+  return sample;
+}
+
 void StoreService::publish(const core::Correction& correction) {
-  if (!corrections_.write(dds::to_msg(correction))) {
+  if (!corrections_.write(versioned_msg(correction))) {
     spdlog::error("correction {} (revision {}) could not be published", correction.id,
                   correction.revision);
   }
@@ -204,6 +216,7 @@ void StoreService::publish(const core::Correction& correction) {
 void StoreService::publish_status(msg::StoreHealth health) {
   msg::StoreStatus status;
   status.store_id(store_.store_id());
+  status.store_uuid(store_.store_uuid());
   status.revision(store_.revision());
   status.live_count(static_cast<std::uint32_t>(store_.live_count()));
   status.health(health);
@@ -258,7 +271,8 @@ void StoreService::commit_and_reply(const std::vector<store::ChangeRequest>& req
     count(out, requests[i], delta);
     // No reply for a storage error: the client retries with the same request id.
     if (out.status == store::ChangeOutcome::Status::kRetryLater) continue;
-    if (!replies_.write(to_reply(requests[i].client_id, requests[i].request_id, out))) {
+    if (!replies_.write(to_reply(requests[i].client_id, requests[i].request_id,
+                                 requests[i].incarnation, out))) {
       spdlog::warn("reply to {}/{} not written", requests[i].client_id, requests[i].request_id);
     }
   }
@@ -283,7 +297,8 @@ void StoreService::answer_catch_up(const CatchUp& c, ServiceCounters& delta) {
     sample.client_id(c.client_id);
     sample.revision(v.revision);
     sample.request_id(c.request_id);
-    sample.version(dds::to_msg(v));
+    sample.incarnation(c.incarnation);
+    sample.version(versioned_msg(v));
     if (!catch_up_corrections_.write(sample)) {
       spdlog::error("correction {} (revision {}) not sent to client {} for its catch-up", v.id,
                     v.revision, c.client_id);
@@ -294,7 +309,7 @@ void StoreService::answer_catch_up(const CatchUp& c, ServiceCounters& delta) {
   done.revision = more ? changes.back().revision : store_.revision();
   done.reason = "catch-up: " + std::to_string(changes.size()) + " corrections" +
                 (more ? ", more after revision " + std::to_string(done.revision) : "");
-  auto reply = to_reply(c.client_id, c.request_id, done);
+  auto reply = to_reply(c.client_id, c.request_id, c.incarnation, done);
   reply.more(more);
   if (!replies_.write(reply)) {
     spdlog::warn("catch-up reply not written");
@@ -315,7 +330,7 @@ ServiceCounters StoreService::serve(const std::vector<Item>& items) {
       } else {
         store::ChangeOutcome bad;
         bad.reason = s->request.error().message;
-        early_replies.push_back(to_reply(s->client_id, s->request_id, bad));
+        early_replies.push_back(to_reply(s->client_id, s->request_id, s->incarnation, bad));
         spdlog::debug("submission {}/{} rejected: {}", s->client_id, s->request_id, bad.reason);
       }
     } else {

@@ -52,6 +52,7 @@ using SafeCatchUpType = SafePubSubType<cdemo::msg::CatchUpRequestPubSubType>;
                                                     const core::DecisionConfig& config);
 [[nodiscard]] cdemo::msg::CorrectionReply to_reply(std::uint32_t client_id,
                                                    std::uint64_t request_id,
+                                                   std::uint64_t incarnation,
                                                    const store::ChangeOutcome& outcome);
 
 struct ServiceOptions {
@@ -99,11 +100,13 @@ class StoreService {
   struct Submission {
     std::uint32_t client_id = 0;
     std::uint64_t request_id = 0;
+    std::uint64_t incarnation = 0;
     Result<store::ChangeRequest> request;
   };
   struct CatchUp {
     std::uint32_t client_id = 0;
     std::uint64_t request_id = 0;
+    std::uint64_t incarnation = 0;
     std::uint64_t from_revision = 0;
   };
   using Item = std::variant<Submission, CatchUp>;
@@ -115,11 +118,16 @@ class StoreService {
 
   // Queues `item` if its writer is within its limits; otherwise answers (at a
   // bounded rate) "retry later" with the reason.
+  // Who a reply goes to: the ids of the request it answers.
+  struct Addressee {
+    std::uint32_t client_id = 0;
+    std::uint64_t request_id = 0;
+    std::uint64_t incarnation = 0;
+  };
   // `make()` converts the sample; it runs only for an admitted request.
   template <typename MakeItem>
-  void enqueue(const WriterId& writer, RequestKind kind, std::uint32_t client_id,
-               std::uint64_t request_id, MakeItem&& make);
-  void refuse(std::uint32_t client_id, std::uint64_t request_id, Admission why);
+  void enqueue(const WriterId& writer, RequestKind kind, const Addressee& from, MakeItem&& make);
+  void refuse(const Addressee& to, Admission why);
   // The commit thread: publish everything, then serve the queue in batches.
   void run();
   void publish_everything();
@@ -132,6 +140,8 @@ class StoreService {
   void add_locked(const ServiceCounters& delta);
   void publish_status(cdemo::msg::StoreHealth health);
   void publish(const core::Correction& correction);
+  // The sample of a version, with this store's store_uuid.
+  [[nodiscard]] cdemo::msg::Correction versioned_msg(const core::Correction& correction) const;
 
   store::CorrectionStore& store_;
   ServiceOptions options_;
