@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(CdemoOptions)
 include(CdemoDependencies)
 
@@ -28,3 +29,5 @@ endif()
 if(CDEMO_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+# install() rules, and the Debian packages of each role (deploy/package.sh).
+include(CdemoInstall)

@@ -14,6 +14,7 @@ PACKAGES=(
   libsqlite3-dev sqlite3
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libboost-dev
   tmux procps
+  openssl dpkg-dev
 )
 
 missing=()

@@ -334,6 +334,12 @@ int main(int argc, char** argv) {
                  "Fast DDS XML profiles (default: deploy/qos/cdemo_qos.xml)");
   app.add_option("--participant-profile", o.dds.participant_profile, "participant profile")
       ->capture_default_str();
+  app.add_option("--interface", o.dds.interface,
+                 "network interface for DDS: an IPv4 address or a name (eth0)");
+  app.add_option("--security-dir", o.dds.security_dir,
+                 "DDS Security: folder with this identity's ca.pem, identity.pem, identity.key, "
+                 "governance.p7s, permissions.p7s");
+  app.set_config("--settings", "", "read these options from a TOML/INI file");
   app.add_option("--max-batch", o.max_batch, "most submissions per transaction")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));

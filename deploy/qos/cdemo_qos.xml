@@ -73,6 +73,36 @@
       </rtps>
     </participant>
 
+    <!-- Through a Fast DDS discovery server, for networks without multicast (many Wi-Fi
+         setups, VPNs): cdemo-discovery.service runs `fast-discovery-server -i 0 -l ADDRESS
+         -p 11811`. Server id 0 has the GUID prefix below (id N: the third byte is N in
+         hex); Fast DDS refuses a RemoteServer without it. The address is the server's on
+         one host; on a network copy this profile with the server's address, or run
+         cdemo_lan with ROS_DISCOVERY_SERVER=ADDRESS:11811 (docs/deployment.md). -->
+    <participant profile_name="cdemo_ds_client">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>cdemo_udp_lan</transport_id>
+        </userTransports>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <discoveryServersList>
+              <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+                <metatrafficUnicastLocatorList>
+                  <locator><udpv4><address>127.0.0.1</address><port>11811</port></udpv4></locator>
+                </metatrafficUnicastLocatorList>
+              </RemoteServer>
+            </discoveryServersList>
+            <clientAnnouncementPeriod><nanosec>250000000</nanosec></clientAnnouncementPeriod>
+            <leaseDuration><sec>4</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
     <!-- Requests, answers, submissions, replies: every key is a new request. Writers keep 2
          per instance: the sample and its unregistration (Writer::write_once), so the
          sample is not dropped from history before every reader has acknowledged it. -->

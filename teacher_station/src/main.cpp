@@ -44,12 +44,18 @@ struct StationOptions {
 };
 
 void add_options(CLI::App& app, StationOptions& o) {
+  app.set_config("--settings", "", "read these options from a TOML/INI file");
   app.add_option("--domain", o.dds.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--qos-file", o.dds.qos_file, "Fast DDS XML profiles file");
   app.add_option("--participant-profile", o.dds.participant_profile,
                  "participant profile in the QoS file")
       ->capture_default_str();
   app.add_option("--partition", o.dds.partition, "DDS partition");
+  app.add_option("--interface", o.dds.interface,
+                 "network interface for DDS: an IPv4 address or a name (eth0)");
+  app.add_option("--security-dir", o.dds.security_dir,
+                 "DDS Security: folder with this identity's ca.pem, identity.pem, identity.key, "
+                 "governance.p7s, permissions.p7s");
   app.add_option("--teacher-id", o.teacher_id, "who the answers and corrections come from")
       ->capture_default_str();
   app.add_option("--client-id", o.client_id,

@@ -1,5 +1,11 @@
 #include "cdemo/dds/participant.hpp"
 
+#include <arpa/inet.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+#include <spdlog/spdlog.h>
+
 #include <cstdlib>
 #include <cstring>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -7,6 +13,7 @@
 #include <fastdds/dds/topic/IContentFilter.hpp>
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <filesystem>
+#include <system_error>
 
 namespace cdemo::dds {
 
@@ -26,7 +33,33 @@ void validate(const DdsOptions& options) {
 std::string resolve_qos_file(const DdsOptions& options) {
   if (!options.qos_file.empty()) return options.qos_file;
   if (const char* env = std::getenv("CDEMO_QOS_FILE"); env != nullptr && *env != '\0') return env;
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed =
+        exe.parent_path().parent_path() / CDEMO_INSTALL_DATADIR / "cdemo/qos/cdemo_qos.xml";
+    if (std::filesystem::exists(installed, ec)) return installed.lexically_normal().string();
+  }
   return CDEMO_DEFAULT_QOS_FILE;
+}
+
+Result<std::string> resolve_interface(const std::string& interface) {
+  in_addr address{};
+  if (inet_pton(AF_INET, interface.c_str(), &address) == 1) return interface;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return Error{"cannot list the network interfaces"};
+  std::string found;
+  for (const ifaddrs* i = list; i != nullptr && found.empty(); i = i->ifa_next) {
+    if (i->ifa_addr == nullptr || i->ifa_addr->sa_family != AF_INET || interface != i->ifa_name) {
+      continue;
+    }
+    char text[INET_ADDRSTRLEN] = {};
+    const auto* in = reinterpret_cast<const sockaddr_in*>(i->ifa_addr);
+    if (inet_ntop(AF_INET, &in->sin_addr, text, sizeof text) != nullptr) found = text;
+  }
+  freeifaddrs(list);
+  if (found.empty()) return Error{"no IPv4 interface or address '" + interface + "'"};
+  return found;
 }
 
 std::optional<std::uint32_t> first_uint32(const unsigned char* data, std::size_t length) {
@@ -106,21 +139,78 @@ void load_profiles(const std::string& path) {
     throw std::runtime_error("cannot load QoS profiles from " + path);
   }
   g_loaded_profiles = path;
+  spdlog::debug("QoS profiles from {}", path);
+}
+
+// Limits every UDPv4 transport of the profile to `address`; a profile on the
+// built-in transports gets one UDPv4 transport like the shipped ones.
+void restrict_to_interface(fdds::DomainParticipantQos& qos, const std::string& address) {
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+  auto& transports = qos.transport().user_transports;
+  bool restricted = false;
+  for (auto& transport : transports) {
+    const auto* udp = dynamic_cast<const UDPv4TransportDescriptor*>(transport.get());
+    if (udp == nullptr) continue;
+    auto copy = std::make_shared<UDPv4TransportDescriptor>(*udp);
+    copy->interfaceWhiteList = {address};
+    transport = copy;
+    restricted = true;
+  }
+  if (restricted) return;
+  auto udp = std::make_shared<UDPv4TransportDescriptor>();
+  udp->receiveBufferSize = 4U << 20U;
+  udp->interfaceWhiteList = {address};
+  transports.push_back(udp);
+  qos.transport().use_builtin_transports = false;
+}
+
+void add_security(fdds::DomainParticipantQos& qos, const std::string& dir) {
+  std::string files[std::size(kSecurityFiles)];
+  for (std::size_t i = 0; i < std::size(kSecurityFiles); ++i) {
+    const auto path = std::filesystem::absolute(std::filesystem::path(dir) / kSecurityFiles[i]);
+    if (!std::filesystem::exists(path)) {
+      throw std::runtime_error("security file not found: " + path.string());
+    }
+    files[i] = "file://" + path.string();
+  }
+  auto& p = qos.properties().properties();
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back(auth + "identity_ca", files[0]);
+  p.emplace_back(auth + "identity_certificate", files[1]);
+  p.emplace_back(auth + "private_key", files[2]);
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back(access + "permissions_ca", files[0]);
+  p.emplace_back(access + "governance", files[3]);
+  p.emplace_back(access + "permissions", files[4]);
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
 }  // namespace
+
+fdds::DomainParticipantQos participant_qos(const DdsOptions& options) {
+  fdds::DomainParticipantQos qos;
+  if (fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
+          options.participant_profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("unknown participant profile '" + options.participant_profile +
+                             "' in " + resolve_qos_file(options));
+  }
+  if (!options.interface.empty()) {
+    auto address = resolve_interface(options.interface);
+    if (!address) throw std::runtime_error("--interface: " + address.error().message);
+    restrict_to_interface(qos, address.value());
+  }
+  if (!options.security_dir.empty()) add_security(qos, options.security_dir);
+  return qos;
+}
 
 Participant::Participant(const DdsOptions& options, const std::string& name)
     : domain_id_(options.domain_id) {
   validate(options);
   load_profiles(resolve_qos_file(options));
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  fdds::DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile(options.participant_profile, qos) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error("unknown participant profile '" + options.participant_profile +
-                             "' in " + resolve_qos_file(options));
-  }
+  fdds::DomainParticipantQos qos = participant_qos(options);
   qos.name(name);
   participant_ = factory->create_participant(options.domain_id, qos);
   if (participant_ == nullptr) {

@@ -67,6 +67,11 @@ int main(int argc, char** argv) {
                  "participant profile: cdemo_loopback (one host) or cdemo_lan")
       ->capture_default_str();
   app.add_option("--partition", o.dds.partition, "DDS partition (keeps teams apart)");
+  app.add_option("--interface", o.dds.interface,
+                 "network interface for DDS: an IPv4 address or a name (eth0)");
+  app.add_option("--security-dir", o.dds.security_dir,
+                 "DDS Security: folder with this identity's ca.pem, identity.pem, identity.key, "
+                 "governance.p7s, permissions.p7s");
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 

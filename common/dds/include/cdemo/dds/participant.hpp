@@ -7,6 +7,7 @@
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -32,12 +33,24 @@ namespace cdemo::dds {
 // Where a process joins DDS. Defaults work on one host.
 struct DdsOptions {
   int domain_id = 0;
-  // Fast DDS XML profiles; empty: $CDEMO_QOS_FILE, else the copy in this source tree.
+  // Fast DDS XML profiles; empty: resolve_qos_file's search.
   std::string qos_file;
   std::string participant_profile = "cdemo_loopback";
   // Optional DDS partition, to keep parallel tests or teams apart on one domain.
   std::string partition;
+  // Optional network interface, an IPv4 address or a name (eth0): the profile's UDP
+  // transports are limited to it (an interface whitelist). Empty: the profile's.
+  std::string interface;
+  // Optional DDS Security: a folder holding this participant's identity, with the
+  // names of kSecurityFiles (deploy/security/make-certs.sh makes them). Empty: none.
+  std::string security_dir;
 };
+
+// The files of a security folder, in the order of the DDS Security properties: the
+// identity CA (also the permissions CA), the identity certificate, its private key,
+// the signed governance and the signed permissions.
+inline constexpr const char* kSecurityFiles[] = {"ca.pem", "identity.pem", "identity.key",
+                                                 "governance.p7s", "permissions.p7s"};
 
 // Throws std::invalid_argument naming the bad field.
 void validate(const DdsOptions& options);
@@ -55,8 +68,19 @@ inline constexpr const char* kFirstFieldFilterClass = "CDEMO_FIRST_UINT32";
 
 class FirstFieldFilterFactory;
 
-// The profiles file that `options` resolves to.
+// The profiles file that `options` resolves to: options.qos_file, else
+// $CDEMO_QOS_FILE, else <dir of this executable>/../share/cdemo/qos/cdemo_qos.xml when
+// it exists (an installed tree), else the copy in the source tree (a build tree).
 [[nodiscard]] std::string resolve_qos_file(const DdsOptions& options);
+
+// The IPv4 address of `interface`: itself when it is one, else the first IPv4 address
+// of the interface of that name. Error when there is none.
+[[nodiscard]] Result<std::string> resolve_interface(const std::string& interface);
+
+// The participant QoS of options.participant_profile (profiles must be loaded), with
+// options.interface and options.security_dir applied. Throws std::runtime_error.
+[[nodiscard]] eprosima::fastdds::dds::DomainParticipantQos participant_qos(
+    const DdsOptions& options);
 
 // Owns a DomainParticipant with one publisher and one subscriber, created in order
 // and deleted in reverse in the destructor. Writers and readers made from it must

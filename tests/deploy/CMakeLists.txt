@@ -1,0 +1,12 @@
+# Deployment: the installed tree works without the source tree (label deploy).
+add_test(NAME deploy_install_tree
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_tree_test.sh ${PROJECT_BINARY_DIR} 221)
+set_tests_properties(deploy_install_tree PROPERTIES LABELS deploy TIMEOUT 240
+  SKIP_RETURN_CODE 77)
+
+# DDS Security with real processes: who may read, submit and answer (label security).
+add_test(NAME deploy_security
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+    222)
+set_tests_properties(deploy_security PROPERTIES LABELS "security;deploy" TIMEOUT 300
+  SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
