@@ -22,6 +22,7 @@
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
+#include "status.hpp"
 
 namespace {
 
@@ -374,6 +375,12 @@ int main(int argc, char** argv) {
   revert_cmd->add_option("--teacher", o.teacher, "teacher id")->capture_default_str();
   auto* stats_cmd = app.add_subcommand("stats", "counts and sizes");
   auto* check_cmd = app.add_subcommand("check", "integrity check of the file and its history");
+  double status_timeout_s = 5.0;
+  auto* status_cmd = app.add_subcommand(
+      "status", "health of the store serving the domain, over DDS (exit 0 healthy, 1 not, 2 none)");
+  status_cmd->add_option("--timeout", status_timeout_s, "seconds to wait for the store's status")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 600.0));
 
   CLI11_PARSE(app, argc, argv);
   if (auto logging = cdemo::util::init_logging("corrections_store", o.log_level); !logging) {
@@ -389,6 +396,10 @@ int main(int argc, char** argv) {
     if (import_cmd->parsed()) return import_file(o);
     if (stats_cmd->parsed()) return stats(o);
     if (check_cmd->parsed()) return check(o);
+    if (status_cmd->parsed()) {
+      return cdemo::store_app::print_status(
+          o.dds, std::chrono::milliseconds(static_cast<long>(status_timeout_s * 1000)));
+    }
     if (retract_cmd->parsed()) {
       store::ChangeRequest r;
       r.op = store::ChangeOp::kRetract;

@@ -10,3 +10,15 @@ add_test(NAME deploy_security
     222)
 set_tests_properties(deploy_security PROPERTIES LABELS "security;deploy" TIMEOUT 300
   SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# The shipped discovery-server client profile with the real fast-discovery-server.
+add_test(NAME deploy_discovery_server
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server_test.sh ${PROJECT_BINARY_DIR}
+    ${PROJECT_SOURCE_DIR} 224 18811)
+set_tests_properties(deploy_discovery_server PROPERTIES LABELS deploy TIMEOUT 120
+  SKIP_RETURN_CODE 77)
+
+# corrections_store status: exit 0 healthy, 2 unreachable.
+add_test(NAME deploy_store_status
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/store_status_test.sh ${PROJECT_BINARY_DIR} 225)
+set_tests_properties(deploy_store_status PROPERTIES LABELS deploy TIMEOUT 120)
