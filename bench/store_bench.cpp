@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -26,6 +27,20 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 int bench_domain() { return 20 + static_cast<int>((getpid() + 101) % 200); }
+
+// With $CDEMO_BENCH_PKI (a make-certs.sh folder with store and robot-1), every
+// participant runs DDS Security: the cost of security (docs/security.md).
+std::string bench_security_dir(const char* identity) {
+  const char* pki = std::getenv("CDEMO_BENCH_PKI");
+  return pki == nullptr ? std::string() : std::string(pki) + "/" + identity;
+}
+
+cdemo::dds::DdsOptions bench_dds_options() {
+  cdemo::dds::DdsOptions options;
+  options.domain_id = bench_domain();
+  options.security_dir = bench_security_dir("robot-1");
+  return options;
+}
 
 class Child {
  public:
@@ -74,16 +89,15 @@ struct Fixture {
     dir = base / ("cdemo_store_bench_" + std::to_string(getpid()) + name);
     fs::remove_all(dir);
     fs::create_directories(dir);
-    store = std::make_unique<Child>(
-        CDEMO_STORE_BINARY,
-        std::vector<std::string>{
-            "--db", (dir / "bench.db").string(), "--domain", std::to_string(bench_domain()),
-            "--log-level",
-            std::getenv("BENCH_STORE_LOG") ? std::getenv("BENCH_STORE_LOG") : "warn"},
-        (dir / "store.log").string());
-    cdemo::dds::DdsOptions options;
-    options.domain_id = bench_domain();
-    participant = std::make_unique<cdemo::dds::Participant>(options, "store_bench");
+    std::vector<std::string> args{
+        "--db",        (dir / "bench.db").string(),
+        "--domain",    std::to_string(bench_domain()),
+        "--log-level", std::getenv("BENCH_STORE_LOG") ? std::getenv("BENCH_STORE_LOG") : "warn"};
+    if (const auto sec = bench_security_dir("store"); !sec.empty()) {
+      args.insert(args.end(), {"--security-dir", sec});
+    }
+    store = std::make_unique<Child>(CDEMO_STORE_BINARY, args, (dir / "store.log").string());
+    participant = std::make_unique<cdemo::dds::Participant>(bench_dds_options(), "store_bench");
     client = std::make_unique<cdemo::store_client::StoreClient>(*participant, 77,
                                                                 cdemo::core::DecisionConfig{});
     if (!client->wait_for_store(10s)) throw std::runtime_error("store not reachable");
@@ -151,10 +165,8 @@ void shared_client(benchmark::State& state, const fs::path& base) {
 // One DDS participant and client per submitter, as robots or teacher stations have.
 void own_clients(benchmark::State& state, const fs::path& base) {
   if (state.thread_index() == 0) g_fixture = std::make_unique<Fixture>("own_clients", base);
-  cdemo::dds::DdsOptions options;
-  options.domain_id = bench_domain();
   auto participant = std::make_unique<cdemo::dds::Participant>(
-      options, "submitter" + std::to_string(state.thread_index()));
+      bench_dds_options(), "submitter" + std::to_string(state.thread_index()));
   auto client = std::make_unique<cdemo::store_client::StoreClient>(
       *participant, static_cast<std::uint32_t>(100 + state.thread_index()),
       cdemo::core::DecisionConfig{});

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -28,6 +29,15 @@ class Station {
     if (pid_ < 0) throw std::runtime_error("fork failed");
     if (pid_ == 0) {
       const std::string domain_text = std::to_string(domain);
+      // With $CDEMO_BENCH_PKI (make-certs.sh with robot-1 and teacher-bench), both
+      // ends run DDS Security: the cost of security (docs/security.md).
+      const char* pki = std::getenv("CDEMO_BENCH_PKI");
+      const std::string sec = pki == nullptr ? "" : std::string(pki) + "/teacher-bench";
+      if (pki != nullptr) {
+        execl(CDEMO_TEACHER_STATION, CDEMO_TEACHER_STATION, "--auto", "approve-all", "--domain",
+              domain_text.c_str(), "--log-level", "warn", "--security-dir", sec.c_str(),
+              static_cast<char*>(nullptr));
+      }
       execl(CDEMO_TEACHER_STATION, CDEMO_TEACHER_STATION, "--auto", "approve-all", "--domain",
             domain_text.c_str(), "--log-level", "warn", static_cast<char*>(nullptr));
       _exit(127);
@@ -61,6 +71,9 @@ void BM_TeacherRoundTrip(benchmark::State& state) {
   const int domain = 225 + static_cast<int>(getpid() % 7);
   cdemo::dds::DdsOptions options;
   options.domain_id = domain;
+  if (const char* pki = std::getenv("CDEMO_BENCH_PKI"); pki != nullptr) {
+    options.security_dir = std::string(pki) + "/robot-1";
+  }
   Station station(domain);
   cdemo::dds::Participant participant(options, "bench_robot");
   cdemo::teacher_link::TeacherLinkConfig config;

@@ -18,9 +18,8 @@ trap 'umount "$root/proc" 2>/dev/null || true' EXIT
 rm -rf "$root/tmp/debs" && mkdir -p "$root/tmp/debs"
 cp "$debs"/cdemo-*.deb "$root/tmp/debs/"
 chroot "$root" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
-chroot "$root" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
-  /tmp/debs/cdemo-common_*.deb /tmp/debs/cdemo-store_*.deb /tmp/debs/cdemo-robot_*.deb \
-  /tmp/debs/cdemo-station_*.deb /tmp/debs/cdemo-discovery_*.deb >/dev/null
+chroot "$root" bash -c 'cd /tmp/debs && DEBIAN_FRONTEND=noninteractive \
+  apt-get install -y -qq ./cdemo-*.deb' >/dev/null
 # %i of robot_agent@1, and the loopback profile for this one-host check.
 exec_start() {
   sed -n 's/^ExecStart=//p' "$root/usr/lib/systemd/system/$1" | sed "s/%i/1/g"

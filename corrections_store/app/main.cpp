@@ -382,8 +382,11 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0.1, 600.0));
 
+  std::string log_file;
+  app.add_option("--log-file", log_file, "append the log to this file instead of stderr");
   CLI11_PARSE(app, argc, argv);
-  if (auto logging = cdemo::util::init_logging("corrections_store", o.log_level); !logging) {
+  if (auto logging = cdemo::util::init_logging("corrections_store", o.log_level, log_file);
+      !logging) {
     std::fprintf(stderr, "corrections_store: %s\n", logging.error().message.c_str());
     return 2;
   }

@@ -73,9 +73,11 @@ int main(int argc, char** argv) {
                  "DDS Security: folder with this identity's ca.pem, identity.pem, identity.key, "
                  "governance.p7s, permissions.p7s");
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
+  std::string log_file;
+  app.add_option("--log-file", log_file, "append the log to this file instead of stderr");
   CLI11_PARSE(app, argc, argv);
 
-  if (auto logging = cdemo::util::init_logging("robot_agent", o.log_level); !logging) {
+  if (auto logging = cdemo::util::init_logging("robot_agent", o.log_level, log_file); !logging) {
     std::cerr << logging.error().message << "\n";
     return 2;
   }
