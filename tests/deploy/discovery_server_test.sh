@@ -20,8 +20,9 @@ fi
 store_bin=$build/corrections_store/corrections_store
 work=$(mktemp -d /tmp/cdemo_ds_test.XXXXXX)
 pids=()
+# SIGINT: fast-discovery-server removes its shared-memory segments only on SIGINT.
 cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
   rm -rf "$work"
 }
@@ -47,7 +48,7 @@ timeout 30 "$store_bin" "${dds[@]}" status --timeout 10 >"$work/status.log" 2>&1
 grep -q "healthy" "$work/status.log" || fail "status did not print the store's health"
 echo "ok: store reached through the discovery server"
 
-kill "$server_pid"
+kill -INT "$server_pid"
 wait "$server_pid" 2>/dev/null || true
 set +e
 timeout 30 "$store_bin" "${dds[@]}" status --timeout 3 >"$work/status_no_server.log" 2>&1
