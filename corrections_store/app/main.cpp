@@ -24,6 +24,7 @@
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
+#include "status.hpp"
 
 namespace {
 
@@ -351,6 +352,12 @@ int main(int argc, char** argv) {
                  "Fast DDS XML profiles (default: deploy/qos/cdemo_qos.xml)");
   app.add_option("--participant-profile", o.dds.participant_profile, "participant profile")
       ->capture_default_str();
+  app.add_option("--interface", o.dds.interface,
+                 "network interface for DDS: an IPv4 address or a name (eth0)");
+  app.add_option("--security-dir", o.dds.security_dir,
+                 "DDS Security: folder with this identity's ca.pem, identity.pem, identity.key, "
+                 "governance.p7s, permissions.p7s");
+  app.set_config("--settings", "", "read these options from a TOML/INI file");
   app.add_option("--max-batch", o.max_batch, "most submissions per transaction")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
@@ -393,9 +400,18 @@ int main(int argc, char** argv) {
   revert_cmd->add_option("--teacher", o.teacher, "teacher id")->capture_default_str();
   auto* stats_cmd = app.add_subcommand("stats", "counts and sizes");
   auto* check_cmd = app.add_subcommand("check", "integrity check of the file and its history");
+  double status_timeout_s = 5.0;
+  auto* status_cmd = app.add_subcommand(
+      "status", "health of the store serving the domain, over DDS (exit 0 healthy, 1 not, 2 none)");
+  status_cmd->add_option("--timeout", status_timeout_s, "seconds to wait for the store's status")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 600.0));
 
+  std::string log_file;
+  app.add_option("--log-file", log_file, "append the log to this file instead of stderr");
   CLI11_PARSE(app, argc, argv);
-  if (auto logging = cdemo::util::init_logging("corrections_store", o.log_level); !logging) {
+  if (auto logging = cdemo::util::init_logging("corrections_store", o.log_level, log_file);
+      !logging) {
     std::fprintf(stderr, "corrections_store: %s\n", logging.error().message.c_str());
     return 2;
   }
@@ -408,6 +424,10 @@ int main(int argc, char** argv) {
     if (import_cmd->parsed()) return import_file(o);
     if (stats_cmd->parsed()) return stats(o);
     if (check_cmd->parsed()) return check(o);
+    if (status_cmd->parsed()) {
+      return cdemo::store_app::print_status(
+          o.dds, std::chrono::milliseconds(static_cast<long>(status_timeout_s * 1000)));
+    }
     if (retract_cmd->parsed()) {
       store::ChangeRequest r;
       r.op = store::ChangeOp::kRetract;
