@@ -46,6 +46,16 @@ struct Options {
   std::uint64_t from = 0;
   std::uint64_t to = 0;
   std::string file;
+  std::size_t limit = 0;
+  bool create = false;
+  std::uint64_t disk_reserve_mb = 16;
+};
+
+// How a command opens the file.
+enum class Access {
+  kRead,    // read-only: never changes the file; missing or empty is an error
+  kWrite,   // an existing database only
+  kCreate,  // may create it (serving; import --create), not its folder unless serving
 };
 
 Result<core::DecisionConfig> decision_config(const Options& o) {
@@ -53,13 +63,17 @@ Result<core::DecisionConfig> decision_config(const Options& o) {
   return formats::load_decision_config(o.config);
 }
 
-Result<std::unique_ptr<store::CorrectionStore>> open_store(const Options& o, bool create) {
+Result<std::unique_ptr<store::CorrectionStore>> open_store(const Options& o, Access access,
+                                                           bool make_folder = false) {
   auto config = decision_config(o);
   if (!config) return config.error();
   store::StoreOptions so;
   so.db_path = o.db;
   so.decision = config.value();
-  so.create_if_missing = create;
+  so.read_only = access == Access::kRead;
+  so.create_if_missing = access == Access::kCreate;
+  so.create_folder = make_folder;
+  so.disk_reserve_bytes = o.disk_reserve_mb << 20;
   return store::CorrectionStore::open(so);
 }
 
@@ -80,7 +94,7 @@ int serve(const Options& o) {
   if (!lock) return fail(lock.error().message);
   if (!lock.value())
     return fail("another corrections_store is serving " + o.db + " (" + o.db + ".lock is held)");
-  auto opened = open_store(o, true);
+  auto opened = open_store(o, Access::kCreate, true);
   if (!opened) return fail("cannot open the store: " + opened.error().message);
   auto& db = *opened.value();
   spdlog::info("store {} at {}: revision {}, {} live corrections, schema {}", db.store_id(), o.db,
@@ -116,16 +130,32 @@ int serve(const Options& o) {
           static_cast<double>(c.reply_ns_total) / 1e3 / static_cast<double>(c.batches));
     }
   }
-  db.checkpoint();
+  if (auto checkpointed = db.checkpoint(); !checkpointed) {
+    spdlog::error("final checkpoint failed: {}", checkpointed.error().message);
+    spdlog::info("stopped at revision {} (not checkpointed)", db.revision());
+    return 1;
+  }
   spdlog::info("stopped at revision {}", db.revision());
   return 0;
 }
 
+// The conflicting pairs among `live`: now, from the store's conflicts table (only
+// those of the listed ones); as of an older revision, worked out from that live set.
+Result<std::vector<std::pair<std::uint64_t, std::uint64_t>>> conflicts_of(
+    const store::CorrectionStore& db, const Options& o, const std::vector<core::Correction>& live) {
+  if (o.as_of && *o.as_of < db.revision()) return db.conflict_pairs(live);
+  if (o.limit == 0) return db.live_conflict_pairs();
+  std::vector<std::uint64_t> ids;
+  for (const auto& c : live) ids.push_back(c.id);
+  if (ids.empty()) return std::vector<std::pair<std::uint64_t, std::uint64_t>>{};
+  return db.live_conflict_pairs(ids);
+}
+
 int list(const Options& o) {
-  auto opened = open_store(o, false);
+  auto opened = open_store(o, Access::kRead);
   if (!opened) return fail(opened.error().message);
   auto& db = *opened.value();
-  auto live = db.live_at(o.as_of);
+  auto live = db.live_at(o.as_of, o.limit);
   if (!live) return fail(live.error().message);
   const std::uint64_t at = o.as_of ? std::min(*o.as_of, db.revision()) : db.revision();
   if (o.json) {
@@ -133,14 +163,20 @@ int list(const Options& o) {
     std::cout << formats::corrections_to_text(file);
     return 0;
   }
-  const auto pairs = db.conflict_pairs(live.value());
+  auto pairs = conflicts_of(db, o, live.value());
+  if (!pairs) return fail(pairs.error().message);
   std::map<std::uint64_t, std::set<std::uint64_t>> conflicts;
-  for (const auto& [a, b] : pairs) {
+  for (const auto& [a, b] : pairs.value()) {
     conflicts[a].insert(b);
     conflicts[b].insert(a);
   }
-  std::cout << "revision " << at << ": " << live.value().size() << " live corrections, "
-            << pairs.size() << " conflicting pairs\n";
+  const bool now = !o.as_of || *o.as_of >= db.revision();
+  const std::size_t live_total = now ? db.live_count() : live.value().size();
+  const std::size_t pair_total = now ? db.stats().conflict_pairs : pairs.value().size();
+  std::cout << "revision " << at << ": " << live_total << " live corrections, " << pair_total
+            << " conflicting pairs";
+  if (live.value().size() < live_total) std::cout << " (first " << live.value().size() << " shown)";
+  std::cout << '\n';
   for (const auto& c : live.value()) {
     std::cout << describe(c);
     if (auto it = conflicts.find(c.id); it != conflicts.end()) {
@@ -153,7 +189,7 @@ int list(const Options& o) {
 }
 
 int show(const Options& o) {
-  auto opened = open_store(o, false);
+  auto opened = open_store(o, Access::kRead);
   if (!opened) return fail(opened.error().message);
   auto history = opened.value()->history(o.id);
   if (!history) return fail(history.error().message);
@@ -165,7 +201,7 @@ int show(const Options& o) {
 }
 
 int diff(const Options& o) {
-  auto opened = open_store(o, false);
+  auto opened = open_store(o, Access::kRead);
   if (!opened) return fail(opened.error().message);
   auto entries = opened.value()->diff(o.from, o.to);
   if (!entries) return fail(entries.error().message);
@@ -184,7 +220,7 @@ int diff(const Options& o) {
 }
 
 int export_file(const Options& o) {
-  auto opened = open_store(o, false);
+  auto opened = open_store(o, Access::kRead);
   if (!opened) return fail(opened.error().message);
   auto& db = *opened.value();
   auto live = db.live_at(o.as_of);
@@ -200,7 +236,7 @@ int export_file(const Options& o) {
 }
 
 int stats(const Options& o) {
-  auto opened = open_store(o, false);
+  auto opened = open_store(o, Access::kRead);
   if (!opened) return fail(opened.error().message);
   const auto s = opened.value()->stats();
   std::cout << "store id        " << s.store_id << "\nschema version  " << s.schema_version
@@ -208,12 +244,12 @@ int stats(const Options& o) {
             << "\nlive            " << s.live << " (action " << s.live_action << ", dribble "
             << s.live_dribble << ")\nretracted       " << s.retracted << "\nrequests        "
             << s.requests << "\nconflict pairs  " << s.conflict_pairs << "\nfile bytes      "
-            << s.file_bytes << '\n';
+            << s.file_bytes << "\nwal bytes       " << s.wal_bytes << '\n';
   return 0;
 }
 
 int check(const Options& o) {
-  auto opened = open_store(o, false);
+  auto opened = open_store(o, Access::kRead);
   if (!opened) return fail(opened.error().message);
   const auto problems = opened.value()->check();
   for (const auto& p : problems) std::cout << "problem: " << p << '\n';
@@ -230,14 +266,22 @@ int write(const Options& o, std::vector<store::ChangeRequest> requests) {
   const std::uint64_t first_request = cdemo::dds::wall_clock_ns() / 1000;
   std::vector<store::ChangeOutcome> outcomes;
   if (lock.value()) {
-    auto opened = open_store(o, true);
-    if (!opened) return fail(opened.error().message);
+    auto opened = open_store(o, o.create ? Access::kCreate : Access::kWrite);
+    if (!opened) {
+      return fail(opened.error().message +
+                  (o.create ? std::string()
+                            : "; give --create to make a new database there, or run this on the "
+                              "host of the running store"));
+    }
     for (std::size_t i = 0; i < requests.size(); ++i) {
       requests[i].client_id = 1;  // the CLI on the file; ids from the clock never repeat
       requests[i].request_id = first_request + i;
     }
     outcomes = opened.value()->commit(requests);
-    opened.value()->checkpoint();
+    if (auto checkpointed = opened.value()->checkpoint(); !checkpointed) {
+      spdlog::error("{}", checkpointed.error().message);
+      return 1;
+    }
     spdlog::info("wrote {} directly (no store running)", o.db);
   } else {
     spdlog::info("a store is serving {}; writing through it on domain {}", o.db, o.dds.domain_id);
@@ -340,6 +384,9 @@ int main(int argc, char** argv) {
   app.add_option("--timeout-ms", o.timeout_ms, "wait this long for the store's replies (writes)")
       ->capture_default_str()
       ->check(CLI::Range(1, 600000));
+  app.add_option("--disk-reserve-mb", o.disk_reserve_mb,
+                 "refuse new work (retry later) when less than this is free beside the WAL")
+      ->capture_default_str();
   app.require_subcommand(0, 1);
   app.fallthrough();
 
@@ -347,6 +394,8 @@ int main(int argc, char** argv) {
   auto* list_cmd = app.add_subcommand("list", "list the live corrections and their conflicts");
   list_cmd->add_option("--as-of", o.as_of, "as of this revision");
   list_cmd->add_flag("--json", o.json, "print a corrections file instead");
+  list_cmd->add_option("--limit", o.limit, "only the first N live corrections (by id); 0: all")
+      ->capture_default_str();
   auto* show_cmd = app.add_subcommand("show", "one correction with its history");
   show_cmd->add_option("id", o.id, "correction id")->required();
   auto* diff_cmd = app.add_subcommand("diff", "what changed between two revisions");
@@ -359,6 +408,8 @@ int main(int argc, char** argv) {
       app.add_subcommand("import", "add every live correction of a corrections file");
   import_cmd->add_option("file", o.file, "input JSON file")->required()->check(CLI::ExistingFile);
   import_cmd->add_option("--teacher", o.teacher, "teacher id for the log")->capture_default_str();
+  import_cmd->add_flag("--create", o.create,
+                       "create the database when none exists at --db (its folder must exist)");
   auto* retract_cmd = app.add_subcommand("retract", "retract one correction");
   retract_cmd->add_option("id", o.id, "correction id")->required();
   retract_cmd->add_option("--teacher", o.teacher, "teacher id")->capture_default_str();

@@ -67,7 +67,7 @@ TEST_F(StoreCliTest, ImportExportRevertAndAsOfListRoundTripOnTheFile) {
   const auto file = sample_file(6);
   const std::string in = dir_.file("in.json");
   ASSERT_TRUE(formats::write_corrections_file(in, file).ok());
-  auto r = cli({"import", in});
+  auto r = cli({"import", in, "--create"});
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   r = cli({"retract", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
@@ -145,7 +145,7 @@ TEST_F(StoreCliTest, WritesGoThroughTheRunningStoreSoRobotsSeeThem) {
   // Reads work on the file while the store serves it.
   r = cli({"list", "--as-of", "4"});
   EXPECT_NE(r.out.find("revision 4: 2 live"), std::string::npos) << r.out;
-  EXPECT_EQ(store.process().stop(SIGTERM, 5s), 0);
+  EXPECT_EQ(store.process().stop(SIGTERM, 5s), 0) << store.process().stderr_text();
 }
 
 TEST_F(StoreCliTest, FilesThatAreNotOursAreRefusedUnchanged) {
@@ -188,7 +188,7 @@ TEST_F(StoreCliTest, ACorruptedFileIsRefusedUnchanged) {
       batch.push_back(r);
     }
     ASSERT_EQ(db.value()->commit(batch).back().status, store::ChangeOutcome::Status::kCommitted);
-    db.value()->checkpoint();
+    ASSERT_TRUE(db.value()->checkpoint().ok());
   }
   ASSERT_GT(std::filesystem::file_size(db_), 5U * 4096U);
   {
@@ -216,7 +216,7 @@ TEST_F(StoreCliTest, TheStoreMigratesAnOlderSchemaAtStart) {
     EXPECT_EQ(store.process().stop(SIGTERM, 5s), 0);
   }
   auto r = cli({"stats"});
-  EXPECT_NE(r.out.find("schema version  2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("schema version  3"), std::string::npos) << r.out;
   EXPECT_EQ(cli({"check"}).exit_code, 0);
 }
 

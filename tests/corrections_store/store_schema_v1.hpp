@@ -11,8 +11,8 @@
 #include "cdemo/store/store.hpp"
 
 // For migration tests: a schema-1 file (the first released layout), made by adding the
-// corrections through the engine and then undoing the engine's 1 -> 2 migration
-// (store.cpp, kMigrateV1ToV2). Fails if the file exists.
+// corrections through the engine and then undoing its 1 -> 2 and 2 -> 3 migrations
+// (store.cpp: kMigrateV1ToV2, kMigrateV2ToV3, the counters in meta). Fails if the file exists.
 namespace cdemo::store_test {
 
 inline Result<void> write_schema_v1_file(const std::string& path,
@@ -33,13 +33,14 @@ inline Result<void> write_schema_v1_file(const std::string& path,
     for (const auto& out : opened.value()->commit(adds)) {
       if (out.status != store::ChangeOutcome::Status::kCommitted) return Error{out.reason};
     }
-    opened.value()->checkpoint();
+    if (auto done = opened.value()->checkpoint(); !done) return done.error();
   }
   sqlite3* db = nullptr;
   Result<void> result = ok_result();
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK ||
       sqlite3_exec(db,
-                   "BEGIN; DROP INDEX versions_by_correction; "
+                   "BEGIN; DROP TABLE conflicts; DELETE FROM meta WHERE key LIKE 'count_%'; "
+                   "DROP INDEX versions_by_correction; "
                    "ALTER TABLE requests DROP COLUMN conflicts; PRAGMA user_version = 1; COMMIT",
                    nullptr, nullptr, nullptr) != SQLITE_OK) {
     result = Error{path + ": " + sqlite3_errmsg(db)};

@@ -27,29 +27,30 @@ double StateSimilarity::difference(const ObservedState& current, const ObservedS
   const int goal_demo = goal_slot(demo, fan_, config_.goal_slot_rule);
   // Printed rule: with the current goal behind, compare slot by slot from the
   // rightmost. We do the same when the stored goal is behind (no goal slot to align).
-  if (goal_curr < 0 || goal_demo < 0) return plain_difference(current, demo);
-  return aligned_difference(current, demo, goal_curr, goal_demo);
+  return difference(current, goal_curr, demo.slot_dist.data(), goal_demo);
 }
 
-double StateSimilarity::plain_difference(const ObservedState& current,
-                                         const ObservedState& demo) const {
+double StateSimilarity::difference(const ObservedState& current, int goal_curr,
+                                   const float* demo_slots, int goal_demo) const {
+  if (goal_curr < 0 || goal_demo < 0) return plain_difference(current.slot_dist.data(), demo_slots);
+  return aligned_difference(current.slot_dist.data(), demo_slots, goal_curr, goal_demo);
+}
+
+double StateSimilarity::plain_difference(const float* current, const float* demo) const {
   const auto n = static_cast<std::size_t>(fan_.count());
   float acc = 0.0F;
-  for (std::size_t i = 0; i < n; ++i) acc += std::fabs(current.slot_dist[i] - demo.slot_dist[i]);
+  for (std::size_t i = 0; i < n; ++i) acc += std::fabs(current[i] - demo[i]);
   return static_cast<double>(acc) / static_cast<double>(n);
 }
 
 // Algorithm 3's two loops walk up and down from the goal slots; together they visit
 // every slot s1 of the current state that has a partner s1 - shift in the stored one,
 // with the goal slot in both loops.
-double StateSimilarity::aligned_difference(const ObservedState& current, const ObservedState& demo,
-                                           int goal_curr, int goal_demo) const {
+double StateSimilarity::aligned_difference(const float* current, const float* demo, int goal_curr,
+                                           int goal_demo) const {
   const int n = fan_.count();
   const int shift = goal_curr - goal_demo;
-  const auto term = [&](int s1) {
-    return std::fabs(current.slot_dist[static_cast<std::size_t>(s1)] -
-                     demo.slot_dist[static_cast<std::size_t>(s1 - shift)]);
-  };
+  const auto term = [&](int s1) { return std::fabs(current[s1] - demo[s1 - shift]); };
   float acc = 0.0F;
   int num = 0;
   for (int s1 = std::max(0, shift); s1 <= std::min(n - 1, n - 1 + shift); ++s1, ++num)

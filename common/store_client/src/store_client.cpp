@@ -26,6 +26,9 @@ SubmitOutcome outcome_from(const msg::CorrectionReply& reply) {
     case msg::REPLY_DUPLICATE:
       out.status = SubmitOutcome::Status::kDuplicate;
       break;
+    case msg::REPLY_RETRY_LATER:
+      out.status = SubmitOutcome::Status::kRetryLater;
+      break;
     default:
       out.status = SubmitOutcome::Status::kRejected;
       break;
@@ -57,6 +60,8 @@ std::string_view to_string(SubmitOutcome::Status status) {
       return "rejected";
     case SubmitOutcome::Status::kTimeout:
       return "timeout";
+    case SubmitOutcome::Status::kRetryLater:
+      return "retry later";
   }
   return "unknown";
 }
@@ -133,6 +138,12 @@ void StoreClient::on_reply(const msg::CorrectionReply& reply) {
   }
   if (auto async = async_.find(reply.request_id()); async != async_.end()) {
     const auto outcome = outcome_from(reply);
+    if (outcome.status == SubmitOutcome::Status::kRetryLater) {
+      // Nothing was stored: keep it; async_loop sends it again at its next (backed-off) turn.
+      spdlog::debug("store client {}: asynchronous submission {}: {}", client_id_,
+                    reply.request_id(), outcome.reason);
+      return;
+    }
     if (!outcome.accepted()) {
       spdlog::warn("store client {}: asynchronous submission {} rejected: {}", client_id_,
                    reply.request_id(), outcome.reason);
@@ -153,6 +164,7 @@ SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::mil
   waiting_[request_id] = waiter;
   const auto deadline = Clock::now() + timeout;
   auto interval = options_.retry_interval;
+  std::optional<SubmitOutcome> retry_later;  // the last retry-later answer, if any
   while (!waiter->outcome) {
     lock.unlock();
     // A write fails only when the history is full; the retry below covers that too.
@@ -162,11 +174,19 @@ SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::mil
     const auto next = std::min(deadline, Clock::now() + interval);
     waiter->answered.wait_until(lock, next,
                                 [&] { return waiter->outcome.has_value() || stopping_; });
+    if (waiter->outcome && waiter->outcome->status == SubmitOutcome::Status::kRetryLater) {
+      // Not stored: send the same request again after the interval, until the deadline.
+      retry_later = std::move(waiter->outcome);
+      waiter->outcome.reset();
+      waiter->answered.wait_until(lock, std::min(deadline, Clock::now() + interval),
+                                  [&] { return stopping_; });
+    }
     if (waiter->outcome || stopping_ || Clock::now() >= deadline) break;
     interval = std::min(interval * 2, options_.max_retry_interval);
   }
   waiting_.erase(request_id);
   if (waiter->outcome) return *waiter->outcome;
+  if (retry_later) return *retry_later;
   SubmitOutcome timed_out;
   timed_out.reason = "no reply from the store within " + std::to_string(timeout.count()) + " ms";
   return timed_out;

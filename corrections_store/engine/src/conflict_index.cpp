@@ -46,14 +46,16 @@ void ConflictIndex::upsert(const core::Correction& correction) {
   }
   group.ids.push_back(correction.id);
   group.choices.push_back(correction.choice);
-  where_[correction.id] = Where{point, goal + 1, group.ids.size() - 1};
-  states_[correction.id] = correction.state;
+  if (correction.id >= where_.size()) where_.resize(correction.id + 1);
+  where_[correction.id] =
+      Where{static_cast<std::uint32_t>(group.ids.size() - 1), static_cast<std::uint8_t>(point),
+            static_cast<std::uint8_t>(goal + 1), true};
+  ++size_;
 }
 
 bool ConflictIndex::erase(std::uint64_t id) {
-  const auto it = where_.find(id);
-  if (it == where_.end()) return false;
-  const Where w = it->second;
+  if (id >= where_.size() || !where_[id].present) return false;
+  const Where w = where_[id];
   auto& group = groups_[static_cast<std::size_t>(w.point)][static_cast<std::size_t>(w.group)];
   const std::size_t last = group.ids.size() - 1;
   if (w.row != last) {
@@ -65,8 +67,8 @@ bool ConflictIndex::erase(std::uint64_t id) {
   for (auto& column : group.columns) column.pop_back();
   group.ids.pop_back();
   group.choices.pop_back();
-  where_.erase(it);
-  states_.erase(id);
+  where_[id] = Where{};
+  --size_;
   return true;
 }
 
@@ -81,6 +83,7 @@ std::vector<std::uint64_t> ConflictIndex::conflicts(core::DecisionPoint point,
   std::vector<std::uint32_t> candidates;
   std::vector<const float*> columns;
   std::vector<float> values;
+  std::vector<float> stored(static_cast<std::size_t>(n));
   for (int g = 0; g <= n; ++g) {
     const Group& group = per_point[static_cast<std::size_t>(g)];
     if (group.ids.empty()) continue;
@@ -109,8 +112,9 @@ std::vector<std::uint64_t> ConflictIndex::conflicts(core::DecisionPoint point,
                          static_cast<float>(bound), candidates);
     for (const auto r : candidates) {
       if (group.choices[r] == choice || group.ids[r] == self_id) continue;
-      const auto& stored = states_.at(group.ids[r]);
-      if (similarity_.similarity(state, stored) > config_.tau) out.push_back(group.ids[r]);
+      for (std::size_t s = 0; s < stored.size(); ++s) stored[s] = group.columns[s][r];
+      const double diff = similarity_.difference(state, goal_now, stored.data(), goal_stored);
+      if (similarity_.similarity_from_difference(diff) > config_.tau) out.push_back(group.ids[r]);
     }
   }
   std::sort(out.begin(), out.end());

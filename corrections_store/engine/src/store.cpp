@@ -3,9 +3,11 @@
 #include <fcntl.h>
 #include <sqlite3.h>
 #include <sys/file.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -107,7 +109,7 @@ class Stmt {
     const int rc = sqlite3_step(stmt_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    throw std::runtime_error(db_->message());
+    throw std::runtime_error(db_->message() + " (" + sqlite3_errstr(rc) + ")");
   }
   [[nodiscard]] std::int64_t i64(int c) const { return sqlite3_column_int64(stmt_, c); }
   [[nodiscard]] std::uint64_t u64(int c) const { return static_cast<std::uint64_t>(i64(c)); }
@@ -169,6 +171,30 @@ const char* const kMigrateV1ToV2 = R"sql(
 ALTER TABLE requests ADD COLUMN conflicts TEXT NOT NULL DEFAULT '';
 CREATE INDEX versions_by_correction ON versions(correction_id, revision);
 )sql";
+
+// Schema 3 keeps the conflicting pairs of the live set (so that `list` marks them
+// without a scan) and the store's counters in meta (so that `stats` reads them), both
+// updated in the transaction of every change.
+const char* const kMigrateV2ToV3 = R"sql(
+CREATE TABLE conflicts(
+  low INTEGER NOT NULL,
+  high INTEGER NOT NULL,
+  PRIMARY KEY(low, high)) WITHOUT ROWID;
+CREATE INDEX conflicts_by_high ON conflicts(high, low);
+)sql";
+
+constexpr std::array<const char*, 5> kCounterKeys{"count_corrections", "count_live_action",
+                                                  "count_live_dribble", "count_requests",
+                                                  "count_conflict_pairs"};
+
+std::array<std::uint64_t*, 5> counter_fields(StoreCounters& c) {
+  return {&c.corrections, &c.live_action, &c.live_dribble, &c.requests, &c.conflict_pairs};
+}
+
+// The newest version of every correction, as of ?1.
+constexpr const char* kNewestAsOf =
+    " FROM versions v WHERE v.revision = (SELECT MAX(w.revision) FROM versions w "
+    "WHERE w.correction_id = v.correction_id AND w.revision <= ?1)";
 
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -347,6 +373,10 @@ Result<void> validate_request(const ChangeRequest& r, const core::DecisionConfig
 
 void StoreOptions::validate() const {
   if (db_path.empty()) throw std::invalid_argument("db_path must not be empty");
+  if (wal_checkpoint_pages < 1) throw std::invalid_argument("wal_checkpoint_pages must be >= 1");
+  if (journal_size_limit_bytes < 0) {
+    throw std::invalid_argument("journal_size_limit_bytes must not be negative");
+  }
   decision.validate();
 }
 
@@ -357,6 +387,12 @@ struct CorrectionStore::Impl {
   std::unique_ptr<Stmt> rollback;
   std::unique_ptr<Stmt> insert_version;
   std::unique_ptr<Stmt> insert_request;
+  std::unique_ptr<Stmt> find_request;
+  std::unique_ptr<Stmt> by_revision;
+  std::unique_ptr<Stmt> insert_conflict;
+  std::unique_ptr<Stmt> delete_conflicts;
+  std::unique_ptr<Stmt> set_counter;
+  int wal_pages = 0;  // pages in the WAL after the last commit (sqlite3_wal_hook)
 };
 
 CorrectionStore::CorrectionStore(StoreOptions options)
@@ -369,6 +405,11 @@ CorrectionStore::~CorrectionStore() {
     impl_->rollback.reset();
     impl_->insert_version.reset();
     impl_->insert_request.reset();
+    impl_->find_request.reset();
+    impl_->by_revision.reset();
+    impl_->insert_conflict.reset();
+    impl_->delete_conflicts.reset();
+    impl_->set_counter.reset();
   }
 }
 
@@ -377,12 +418,22 @@ namespace {
 // Whether `path` is to be a new database; an Error for a file that is not ours to open.
 Result<bool> inspect_file(const StoreOptions& options) {
   const std::string& path = options.db_path;
+  if (path == ":memory:") return true;
   std::error_code ec;
   const bool exists = fs::exists(path, ec);
+  const auto parent = fs::path(path).parent_path();
   if (!exists) {
-    if (!options.create_if_missing) return Error{path + ": no such file"};
-    const auto parent = fs::path(path).parent_path();
-    if (!parent.empty()) {
+    if (options.read_only || !options.create_if_missing) {
+      if (!parent.empty() && !fs::is_directory(parent, ec)) {
+        return Error{path + ": no database exists here (the folder " + parent.string() +
+                     " does not exist)"};
+      }
+      return Error{path + ": no database exists here (no such file)"};
+    }
+    if (!parent.empty() && !fs::is_directory(parent, ec)) {
+      if (!options.create_folder) {
+        return Error{path + ": the folder " + parent.string() + " does not exist"};
+      }
       fs::create_directories(parent, ec);
       if (ec) return Error{parent.string() + ": cannot create folder: " + ec.message()};
     }
@@ -391,7 +442,13 @@ Result<bool> inspect_file(const StoreOptions& options) {
   if (!fs::is_regular_file(path, ec)) return Error{path + ": not a regular file"};
   const auto size = fs::file_size(path, ec);
   if (ec) return Error{path + ": " + ec.message()};
-  if (size == 0) return true;  // SQLite's own reading of an empty file: a new database
+  if (size == 0) {
+    // SQLite would take an empty file for a new database; only a writer may make one.
+    if (options.read_only || !options.create_if_missing) {
+      return Error{path + ": empty file (0 bytes), not a corrections database"};
+    }
+    return true;
+  }
   // Look at the header ourselves first: SQLite must not touch a foreign file.
   std::ifstream in(path, std::ios::binary);
   char header[16] = {};
@@ -402,8 +459,7 @@ Result<bool> inspect_file(const StoreOptions& options) {
   return false;
 }
 
-// Only reads until the file is known to be ours and sound.
-Result<void> check_existing(const Db& db, const std::string& path) {
+Result<void> check_schema(const Db& db, const std::string& path) {
   auto app = pragma_int(db, "PRAGMA application_id");
   if (!app) return Error{path + ": cannot read: " + app.error().message};
   auto user_version = pragma_int(db, "PRAGMA user_version");
@@ -420,6 +476,12 @@ Result<void> check_existing(const Db& db, const std::string& path) {
   if (user_version.value() < 1) {
     return Error{path + ": unknown schema version " + std::to_string(user_version.value())};
   }
+  return ok_result();
+}
+
+// Only reads until the file is known to be ours and sound.
+Result<void> check_existing(const Db& db, const std::string& path) {
+  if (auto schema = check_schema(db, path); !schema) return schema;
   try {
     Stmt check(db, "PRAGMA quick_check");
     std::string problems;
@@ -434,10 +496,46 @@ Result<void> check_existing(const Db& db, const std::string& path) {
   return ok_result();
 }
 
+// A file: URI for `path` (SQLite's URI syntax: '?', '#' and '%' escaped).
+std::string file_uri(const std::string& path, const char* query) {
+  std::string uri = "file:";
+  for (const char c : path) {
+    if (c == '?' || c == '#' || c == '%') {
+      char buf[4];
+      std::snprintf(buf, sizeof(buf), "%%%02X", static_cast<unsigned char>(c));
+      uri += buf;
+    } else {
+      uri += c;
+    }
+  }
+  return uri + "?" + query;
+}
+
+// Read-only, never writing: `mode=ro`. A WAL database read by a user who may not
+// write its folder cannot make the -shm; when there is no -wal with data to miss,
+// `immutable=1` reads the main file without any shared memory. With a non-empty -wal
+// that we cannot share, we refuse rather than show stale data.
+Result<void> open_file_read_only(Db& db, const std::string& path) {
+  const int flags = SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX;
+  if (auto opened = db.open(file_uri(path, "mode=ro"), flags); !opened) return opened.error();
+  auto schema = check_schema(db, path);
+  if (schema) return ok_result();
+  db.close();
+  std::error_code ec;
+  const auto wal = fs::file_size(path + "-wal", ec);
+  if (!ec && wal > 0) {
+    return Error{schema.error().message + " (reading a WAL database needs " + path +
+                 "-shm: run as a user who may write its folder, or while the store runs)"};
+  }
+  if (auto opened = db.open(file_uri(path, "immutable=1"), flags); !opened) return opened.error();
+  return check_schema(db, path);
+}
+
 Result<void> create_schema(const Db& db, const std::string& path) {
   if (auto r = db.exec("BEGIN IMMEDIATE"); !r) return Error{path + ": " + r.error().message};
   auto created = create_schema_v1(db);
   if (created) created = db.exec(kMigrateV1ToV2);
+  if (created) created = db.exec(kMigrateV2ToV3);
   if (created) created = db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   if (created) {
     std::mt19937_64 rng(static_cast<std::uint64_t>(now_ns()) ^
@@ -445,6 +543,9 @@ Result<void> create_schema(const Db& db, const std::string& path) {
     const auto id = static_cast<std::uint32_t>(rng() % 0xFFFFFFFEULL) + 1;
     created = db.exec("INSERT INTO meta VALUES('store_id', '" + std::to_string(id) +
                       "'), ('created_ns', '" + std::to_string(now_ns()) + "')");
+  }
+  for (const char* key : kCounterKeys) {
+    if (created) created = db.exec(std::string("INSERT INTO meta VALUES('") + key + "', 0)");
   }
   if (created) created = db.exec("COMMIT");
   if (!created) {
@@ -454,18 +555,26 @@ Result<void> create_schema(const Db& db, const std::string& path) {
   return ok_result();
 }
 
-Result<void> migrate_if_old(const Db& db, const std::string& path) {
+// The tables of a migration; the counters and conflict pairs of schema 3 are filled
+// in by CorrectionStore::open in the same transaction, once the rows are loaded.
+Result<bool> begin_migration(const Db& db, const std::string& path) {
   auto version = pragma_int(db, "PRAGMA user_version");
-  if (!version || version.value() >= kSchemaVersion) return ok_result();
+  if (!version) return Error{path + ": " + version.error().message};
+  if (version.value() >= kSchemaVersion) return false;
   if (auto r = db.exec("BEGIN IMMEDIATE"); !r) return Error{path + ": " + r.error().message};
-  auto migrated = db.exec(kMigrateV1ToV2);
-  if (migrated) migrated = db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
-  if (migrated) migrated = db.exec("COMMIT");
+  auto migrated = version.value() < 2 ? db.exec(kMigrateV1ToV2) : ok_result();
+  if (migrated) migrated = db.exec(kMigrateV2ToV3);
   if (!migrated) {
     (void)db.exec("ROLLBACK");
-    return Error{path + ": migration from schema 1 failed: " + migrated.error().message};
+    return Error{path + ": migration from schema " + std::to_string(version.value()) +
+                 " failed: " + migrated.error().message};
   }
-  return ok_result();
+  return true;
+}
+
+int on_wal_commit(void* pages, sqlite3* /*db*/, const char* /*name*/, int wal_pages) {
+  *static_cast<int*>(pages) = wal_pages;
+  return SQLITE_OK;
 }
 
 }  // namespace
@@ -474,6 +583,10 @@ Result<void> CorrectionStore::prepare_statements() {
   auto& impl = *impl_;
   const Db& db = impl.db;
   try {
+    impl.by_revision = std::make_unique<Stmt>(
+        db,
+        (std::string("SELECT ") + kVersionColumns + " FROM versions WHERE revision = ?1").c_str());
+    if (options_.read_only) return ok_result();
     impl.begin = std::make_unique<Stmt>(db, "BEGIN IMMEDIATE");
     impl.commit = std::make_unique<Stmt>(db, "COMMIT");
     impl.rollback = std::make_unique<Stmt>(db, "ROLLBACK");
@@ -485,6 +598,15 @@ Result<void> CorrectionStore::prepare_statements() {
         db,
         "INSERT INTO requests(client_id, request_id, revision, correction_id, conflicts) "
         "VALUES(?1,?2,?3,?4,?5)");
+    impl.find_request = std::make_unique<Stmt>(
+        db,
+        "SELECT revision, correction_id, conflicts FROM requests WHERE client_id = ?1 AND "
+        "request_id = ?2");
+    impl.insert_conflict =
+        std::make_unique<Stmt>(db, "INSERT OR IGNORE INTO conflicts(low, high) VALUES(?1, ?2)");
+    impl.delete_conflicts =
+        std::make_unique<Stmt>(db, "DELETE FROM conflicts WHERE low = ?1 OR high = ?1");
+    impl.set_counter = std::make_unique<Stmt>(db, "UPDATE meta SET value = ?2 WHERE key = ?1");
   } catch (const std::exception& e) {
     return Error{options_.db_path + ": " + e.what()};
   }
@@ -502,21 +624,135 @@ Result<std::unique_ptr<CorrectionStore>> CorrectionStore::open(const StoreOption
   if (!inspected) return inspected.error();
   const bool fresh = inspected.value();
   std::unique_ptr<CorrectionStore> store(new CorrectionStore(options));
+  if (options.read_only) {
+    if (auto opened = store->open_read_only(); !opened) return opened.error();
+    return store;
+  }
   Db& db = store->impl_->db;
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX | (fresh ? SQLITE_OPEN_CREATE : 0);
   if (auto opened = db.open(path, flags); !opened) return opened.error();
   if (!fresh) {
     if (auto checked = check_existing(db, path); !checked) return checked.error();
   }
-  if (auto r = db.exec("PRAGMA journal_mode=WAL"); !r)
-    return Error{path + ": " + r.error().message};
-  if (auto r = db.exec("PRAGMA synchronous=FULL"); !r)
-    return Error{path + ": " + r.error().message};
-  auto schema = fresh ? create_schema(db, path) : migrate_if_old(db, path);
-  if (!schema) return schema.error();
+  for (const std::string& pragma :
+       {std::string("PRAGMA journal_mode=WAL"), std::string("PRAGMA synchronous=FULL"),
+        "PRAGMA journal_size_limit=" + std::to_string(options.journal_size_limit_bytes),
+        std::string("PRAGMA wal_autocheckpoint=0")}) {
+    if (auto r = db.exec(pragma); !r) return Error{path + ": " + r.error().message};
+  }
+  sqlite3_wal_hook(db.raw(), on_wal_commit, &store->impl_->wal_pages);
+  if (fresh) {
+    if (auto schema = create_schema(db, path); !schema) return schema.error();
+  }
+  auto migrating = fresh ? Result<bool>(false) : begin_migration(db, path);
+  if (!migrating) return migrating.error();
   if (auto prepared = store->prepare_statements(); !prepared) return prepared.error();
-  if (auto loaded = store->load(); !loaded) return Error{path + ": " + loaded.error().message};
+  if (auto loaded = store->load(); !loaded) {
+    if (migrating.value()) (void)db.exec("ROLLBACK");
+    return Error{path + ": " + loaded.error().message};
+  }
+  if (migrating.value()) {
+    if (auto done = store->finish_migration(); !done) {
+      (void)db.exec("ROLLBACK");
+      return Error{path + ": migration to schema " + std::to_string(kSchemaVersion) +
+                   " failed: " + done.error().message};
+    }
+  }
   return store;
+}
+
+Result<void> CorrectionStore::open_read_only() {
+  const std::string& path = options_.db_path;
+  if (auto opened = open_file_read_only(impl_->db, path); !opened) return opened.error();
+  auto version = pragma_int(impl_->db, "PRAGMA user_version");
+  if (!version) return Error{path + ": " + version.error().message};
+  if (version.value() < kSchemaVersion) {
+    return Error{path + ": schema version " + std::to_string(version.value()) +
+                 " is older than this program's " + std::to_string(kSchemaVersion) +
+                 "; the store migrates it when it next starts (or run any write command)"};
+  }
+  if (auto prepared = prepare_statements(); !prepared) return prepared.error();
+  try {
+    Stmt id(impl_->db, "SELECT value FROM meta WHERE key = 'store_id'");
+    if (id.step()) store_id_ = static_cast<std::uint32_t>(std::stoul(id.text(0)));
+    Stmt max(impl_->db, "SELECT COALESCE(MAX(revision), 0) FROM versions");
+    if (max.step()) revision_ = max.u64(0);
+  } catch (const std::exception& e) {
+    return Error{path + ": cannot read: " + e.what()};
+  }
+  if (auto counters = load_counters(); !counters)
+    return Error{path + ": " + counters.error().message};
+  return ok_result();
+}
+
+Result<void> CorrectionStore::load_counters() {
+  try {
+    StoreCounters read;
+    const auto fields = counter_fields(read);
+    for (std::size_t i = 0; i < kCounterKeys.size(); ++i) {
+      Stmt s(impl_->db, "SELECT CAST(value AS INTEGER) FROM meta WHERE key = ?1");
+      s.bind(1, std::string(kCounterKeys[i]));
+      if (!s.step()) return Error{std::string("meta has no ") + kCounterKeys[i]};
+      *fields[i] = s.u64(0);
+    }
+    counters_ = read;
+  } catch (const std::exception& e) {
+    return Error{std::string("cannot read the counters: ") + e.what()};
+  }
+  return ok_result();
+}
+
+// Schema 3's derived data, from the rows just loaded: the counters and the conflicting
+// pairs of the live set. Still inside the migration's transaction.
+Result<void> CorrectionStore::finish_migration() {
+  const Db& db = impl_->db;
+  try {
+    for (const char* key : kCounterKeys) {
+      if (auto r = db.exec(std::string("INSERT OR REPLACE INTO meta VALUES('") + key + "', 0)");
+          !r) {
+        return r;
+      }
+    }
+    Stmt requests(db, "SELECT COUNT(*) FROM requests");
+    if (requests.step()) counters_.requests = requests.u64(0);
+    std::set<std::pair<std::uint64_t, std::uint64_t>> pairs;
+    each_newest_after(0, [&](const core::Correction& c) {
+      if (!c.live) return;
+      for (auto other : index_.conflicts(c.point, c.state, c.choice, c.id)) {
+        pairs.insert({std::min(c.id, other), std::max(c.id, other)});
+      }
+    });
+    for (const auto& [low, high] : pairs) {
+      impl_->insert_conflict->reset().bind_u(1, low).bind_u(2, high).step();
+    }
+    counters_.conflict_pairs = pairs.size();
+    write_counters(counters_);
+  } catch (const std::exception& e) {
+    return Error{e.what()};
+  }
+  if (auto r = db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion)); !r) return r;
+  return db.exec("COMMIT");
+}
+
+CorrectionStore::Head CorrectionStore::head_of(const core::Correction& c) {
+  Head h;
+  h.revision = c.revision;
+  h.version = c.version;
+  h.slot = static_cast<std::int16_t>(c.choice.slot);
+  h.point = static_cast<std::uint8_t>(c.point);
+  h.live_action = static_cast<std::uint8_t>((c.live ? 1 : 0) |
+                                            (c.choice.action == core::Action::kDribble ? 2 : 0));
+  return h;
+}
+
+const CorrectionStore::Head* CorrectionStore::head(std::uint64_t id) const {
+  if (id == 0 || id > heads_.size() || heads_[id - 1].revision == 0) return nullptr;
+  return &heads_[id - 1];
+}
+
+void CorrectionStore::set_head(const core::Correction& c) {
+  if (c.id > heads_.size()) heads_.resize(c.id);
+  heads_[c.id - 1] = head_of(c);
 }
 
 Result<void> CorrectionStore::load() {
@@ -537,29 +773,59 @@ Result<void> CorrectionStore::load() {
         return Error{"revision " + std::to_string(expected) + " is missing (found " +
                      std::to_string(correction.revision) + ")"};
       }
+      // Each id starts with its own revision, so no id can be above the revision.
+      if (correction.id == 0 || correction.id > expected) {
+        return Error{"revision " + std::to_string(expected) + ": correction id " +
+                     std::to_string(correction.id) + " is out of range"};
+      }
       ++expected;
-      auto it = newest_.find(correction.id);
-      const std::uint32_t want = it == newest_.end() ? 1 : it->second.version + 1;
+      const Head* h = head(correction.id);
+      const std::uint32_t want = h == nullptr ? 1 : h->version + 1;
       if (correction.version != want) {
         return Error{"correction " + std::to_string(correction.id) + ": version " +
                      std::to_string(correction.version) + " follows version " +
                      std::to_string(want - 1)};
       }
-      if (it != newest_.end()) newest_by_revision_.erase(it->second.revision);
-      newest_by_revision_[correction.revision] = correction.id;
       next_id_ = std::max(next_id_, correction.id + 1);
-      newest_[correction.id] = correction;
+      set_head(correction);
+      if (correction.live) {
+        index_.upsert(correction);
+      } else {
+        index_.erase(correction.id);
+      }
     }
     revision_ = expected - 1;
-    for (const auto& [id, c] : newest_) {
-      if (c.live) index_.upsert(c);
-    }
-    Stmt r(db, "SELECT client_id, request_id, revision, correction_id, conflicts FROM requests");
-    while (r.step()) {
-      requests_[r.u64(0)][r.u64(1)] = RequestRecord{r.u64(2), r.u64(3), decode_ids(r.text(4))};
-    }
+    heads_.shrink_to_fit();
   } catch (const std::exception& e) {
     return Error{std::string("cannot load: ") + e.what()};
+  }
+  return load_checked_counters();
+}
+
+// The counters of meta, checked against the rows just loaded (they are written in the
+// same transaction as the rows, so a difference is damage, not a crash).
+Result<void> CorrectionStore::load_checked_counters() {
+  StoreCounters seen;
+  for (const auto& h : heads_) {
+    if (h.revision == 0) continue;
+    ++seen.corrections;
+    if ((h.live_action & 1) != 0) {
+      (h.point == static_cast<std::uint8_t>(core::DecisionPoint::kAction) ? seen.live_action
+                                                                          : seen.live_dribble) += 1;
+    }
+  }
+  auto version = pragma_int(impl_->db, "PRAGMA user_version");
+  if (version && version.value() < kSchemaVersion) {
+    counters_ = seen;  // migrating: finish_migration() adds the rest
+    return ok_result();
+  }
+  if (auto read = load_counters(); !read) return read;
+  if (counters_.corrections != seen.corrections || counters_.live_action != seen.live_action ||
+      counters_.live_dribble != seen.live_dribble) {
+    return Error{"the counters in meta (" + std::to_string(counters_.corrections) +
+                 " corrections, " + std::to_string(live_count()) +
+                 " live) disagree with the rows (" + std::to_string(seen.corrections) + ", " +
+                 std::to_string(seen.live_action + seen.live_dribble) + ")"};
   }
   return ok_result();
 }
@@ -568,32 +834,61 @@ Result<void> CorrectionStore::load() {
 // the same batch, and published only once the transaction is durable.
 struct CorrectionStore::Batch {
   explicit Batch(const CorrectionStore& store)
-      : revision(store.revision_), next_id(store.next_id_), similarity(store.options_.decision) {}
+      : revision(store.revision_),
+        next_id(store.next_id_),
+        counters(store.counters_),
+        similarity(store.options_.decision) {}
   std::unordered_map<std::uint64_t, core::Correction> overlay;
   std::map<std::pair<std::uint32_t, std::uint64_t>, std::size_t> requests;  // key -> index
   std::uint64_t revision;
   std::uint64_t next_id;
+  StoreCounters counters;
   bool wrote = false;
   core::StateSimilarity similarity;
 };
 
-const core::Correction* CorrectionStore::newest_in(const Batch& batch, std::uint64_t id) const {
-  if (auto it = batch.overlay.find(id); it != batch.overlay.end()) return &it->second;
-  if (auto it = newest_.find(id); it != newest_.end()) return &it->second;
-  return nullptr;
+std::optional<core::Correction> CorrectionStore::read_revision(std::uint64_t revision) const {
+  auto& s = impl_->by_revision->reset().bind_u(1, revision);
+  if (!s.step()) return std::nullopt;
+  auto c = read_version(s, options_.decision);
+  s.reset();  // an active statement would hold its read snapshot (and block checkpoints)
+  if (!c) throw std::runtime_error(c.error().message);
+  return std::move(c).value();
 }
+
+std::optional<core::Correction> CorrectionStore::newest_in(const Batch& batch,
+                                                           std::uint64_t id) const {
+  if (auto it = batch.overlay.find(id); it != batch.overlay.end()) return it->second;
+  if (const Head* h = head(id)) return read_revision(h->revision);
+  return std::nullopt;
+}
+
+namespace {
+
+bool head_live(std::uint8_t live_action) { return (live_action & 1) != 0; }
+
+core::Choice head_choice(std::uint8_t live_action, std::int16_t slot) {
+  return core::Choice{(live_action & 2) != 0 ? core::Action::kDribble : core::Action::kShoot, slot};
+}
+
+}  // namespace
 
 std::vector<std::uint64_t> CorrectionStore::live_conflicts(const Batch& batch,
                                                            const core::Correction& c) const {
   std::vector<std::uint64_t> out;
   for (auto id : index_.conflicts(c.point, c.state, c.choice, c.id)) {
-    const auto* current = newest_in(batch, id);
-    if (current != nullptr && current->live && !(current->choice == c.choice)) out.push_back(id);
+    if (auto it = batch.overlay.find(id); it != batch.overlay.end()) {
+      if (it->second.live && !(it->second.choice == c.choice)) out.push_back(id);
+    } else if (const Head* h = head(id); h != nullptr && head_live(h->live_action) &&
+                                         !(head_choice(h->live_action, h->slot) == c.choice)) {
+      out.push_back(id);
+    }
   }
   // Changes earlier in this batch are not in the index yet.
   for (const auto& [id, other] : batch.overlay) {
     if (id == c.id || !other.live || other.point != c.point || other.choice == c.choice) continue;
-    if (newest_.count(id) != 0 && newest_.at(id).live && newest_.at(id).choice == other.choice) {
+    if (const Head* h = head(id); h != nullptr && head_live(h->live_action) &&
+                                  head_choice(h->live_action, h->slot) == other.choice) {
       continue;  // unchanged in the index; already considered
     }
     if (batch.similarity.similarity(c.state, other.state) > options_.decision.tau) {
@@ -618,14 +913,17 @@ bool CorrectionStore::answer_duplicate(Batch& batch, const ChangeRequest& r, std
     }
     return true;
   }
-  if (auto c = requests_.find(r.client_id); c != requests_.end()) {
-    if (auto q = c->second.find(r.request_id); q != c->second.end()) {
-      out.status = ChangeOutcome::Status::kDuplicate;
-      out.revision = q->second.revision;
-      out.correction_id = q->second.correction_id;
-      out.conflicts = q->second.conflicts;
-      return true;
-    }
+  // The requests table is the record (a B-tree probe); nothing of it is kept in memory.
+  auto& find = impl_->find_request->reset()
+                   .bind(1, static_cast<std::int64_t>(r.client_id))
+                   .bind_u(2, r.request_id);
+  if (find.step()) {
+    out.status = ChangeOutcome::Status::kDuplicate;
+    out.revision = find.u64(0);
+    out.correction_id = find.u64(1);
+    out.conflicts = decode_ids(find.text(2));
+    find.reset();
+    return true;
   }
   batch.requests[key] = i;
   return false;
@@ -651,10 +949,11 @@ std::vector<core::Correction> CorrectionStore::added(Batch& batch, const ChangeR
   return {std::move(c)};
 }
 
-const core::Correction* CorrectionStore::live_target(const Batch& batch, const ChangeRequest& r,
-                                                     std::string& reason) const {
-  const auto* current = newest_in(batch, r.target_id);
-  if (current == nullptr) {
+std::optional<core::Correction> CorrectionStore::live_target(const Batch& batch,
+                                                             const ChangeRequest& r,
+                                                             std::string& reason) const {
+  auto current = newest_in(batch, r.target_id);
+  if (!current) {
     reason = "target_id: no correction " + std::to_string(r.target_id);
   } else if (!current->live) {
     reason = "target_id: correction " + std::to_string(r.target_id) + " is retracted";
@@ -662,7 +961,8 @@ const core::Correction* CorrectionStore::live_target(const Batch& batch, const C
     reason = "target_revision: correction " + std::to_string(r.target_id) + " is at revision " +
              std::to_string(current->revision) + ", not " + std::to_string(r.target_revision);
   }
-  return reason.empty() ? current : nullptr;
+  if (!reason.empty()) return std::nullopt;
+  return current;
 }
 
 // The next version of `c`, made now by the request's teacher (or c's when none).
@@ -679,8 +979,8 @@ std::vector<core::Correction> CorrectionStore::superseded(const Batch& batch,
                                                           const ChangeRequest& r,
                                                           std::int64_t created,
                                                           std::string& reason) const {
-  const auto* current = live_target(batch, r, reason);
-  if (current == nullptr) return {};
+  const auto current = live_target(batch, r, reason);
+  if (!current) return {};
   core::Correction c = next_version(*current, r, created);
   core::Choice choice = r.choice;
   if (c.point == core::DecisionPoint::kAction) {
@@ -704,8 +1004,8 @@ std::vector<core::Correction> CorrectionStore::superseded(const Batch& batch,
 std::vector<core::Correction> CorrectionStore::retracted(const Batch& batch, const ChangeRequest& r,
                                                          std::int64_t created,
                                                          std::string& reason) const {
-  const auto* current = live_target(batch, r, reason);
-  if (current == nullptr) return {};
+  const auto current = live_target(batch, r, reason);
+  if (!current) return {};
   core::Correction c = next_version(*current, r, created);
   c.live = false;
   return {std::move(c)};
@@ -714,15 +1014,12 @@ std::vector<core::Correction> CorrectionStore::retracted(const Batch& batch, con
 std::unordered_map<std::uint64_t, core::Correction> CorrectionStore::live_set_at(
     std::uint64_t revision) const {
   std::unordered_map<std::uint64_t, core::Correction> then;
-  Stmt s(impl_->db, (std::string("SELECT ") + kVersionColumns +
-                     " FROM versions v WHERE revision = (SELECT MAX(revision) FROM versions w "
-                     "WHERE w.correction_id = v.correction_id AND w.revision <= ?1)")
-                        .c_str());
+  Stmt s(impl_->db, (std::string("SELECT ") + kVersionColumns + kNewestAsOf).c_str());
   s.bind_u(1, revision);
   while (s.step()) {
     auto c = read_version(s, options_.decision);
     if (!c) throw std::runtime_error(c.error().message);
-    then[c.value().id] = std::move(c).value();
+    if (c.value().live) then[c.value().id] = std::move(c).value();
   }
   return then;
 }
@@ -737,22 +1034,25 @@ std::vector<core::Correction> CorrectionStore::reverted(const Batch& batch, cons
   }
   // The live set at the target revision, from the history.
   const auto then = live_set_at(r.target_revision);
-  std::set<std::uint64_t> ids;
-  for (const auto& [id, c] : newest_) ids.insert(id);
-  for (const auto& [id, c] : batch.overlay) ids.insert(id);
   std::vector<core::Correction> versions;
-  for (auto id : ids) {
-    const core::Correction* now = newest_in(batch, id);
+  for (std::uint64_t id = 1; id < batch.next_id; ++id) {
+    const auto overlaid = batch.overlay.find(id);
+    const Head* h = head(id);
+    if (overlaid == batch.overlay.end() && h == nullptr) continue;
+    const bool live_now =
+        overlaid != batch.overlay.end() ? overlaid->second.live : head_live(h->live_action);
+    const core::Choice choice_now = overlaid != batch.overlay.end()
+                                        ? overlaid->second.choice
+                                        : head_choice(h->live_action, h->slot);
     const auto past = then.find(id);
-    const bool live_then = past != then.end() && past->second.live;
-    if (live_then) {
-      if (now->live && now->choice == past->second.choice) continue;
-      core::Correction c = next_version(*now, r, created);
+    if (past != then.end()) {
+      if (live_now && choice_now == past->second.choice) continue;
+      core::Correction c = next_version(*newest_in(batch, id), r, created);
       c.live = true;
       c.choice = past->second.choice;
       versions.push_back(std::move(c));
-    } else if (now->live) {
-      core::Correction c = next_version(*now, r, created);
+    } else if (live_now) {
+      core::Correction c = next_version(*newest_in(batch, id), r, created);
       c.live = false;
       versions.push_back(std::move(c));
     }
@@ -776,20 +1076,47 @@ std::vector<core::Correction> CorrectionStore::versions_for(Batch& batch, const 
   return {};
 }
 
+// Keeps the conflicts table and the counters true for version `v`, written in this
+// batch: the pairs of its previous live version go, those of a live `v` come.
+std::vector<std::uint64_t> CorrectionStore::record_conflicts(Batch& batch,
+                                                             const core::Correction& v) {
+  auto& n = batch.counters;
+  const auto before = newest_in(batch, v.id);
+  if (!before) {
+    ++n.corrections;
+  } else if (before->live) {
+    (before->point == core::DecisionPoint::kAction ? n.live_action : n.live_dribble) -= 1;
+    impl_->delete_conflicts->reset().bind_u(1, v.id).step();
+    n.conflict_pairs -= static_cast<std::uint64_t>(sqlite3_changes(impl_->db.raw()));
+  }
+  if (!v.live) return {};
+  (v.point == core::DecisionPoint::kAction ? n.live_action : n.live_dribble) += 1;
+  auto conflicts = live_conflicts(batch, v);
+  for (auto other : conflicts) {
+    impl_->insert_conflict->reset()
+        .bind_u(1, std::min(v.id, other))
+        .bind_u(2, std::max(v.id, other))
+        .step();
+    n.conflict_pairs += static_cast<std::uint64_t>(sqlite3_changes(impl_->db.raw()));
+  }
+  return conflicts;
+}
+
 void CorrectionStore::write(Batch& batch, const ChangeRequest& r,
                             std::vector<core::Correction> versions, ChangeOutcome& out) {
+  std::vector<std::uint64_t> conflicts;
   for (auto& v : versions) {
     v.revision = ++batch.revision;
     bind_version(*impl_->insert_version, v, r.op);
     impl_->insert_version->step();
+    conflicts = record_conflicts(batch, v);
     batch.overlay[v.id] = v;
   }
   out.status = ChangeOutcome::Status::kCommitted;
   out.revision = batch.revision;
   if (!versions.empty()) out.correction_id = versions.back().id;
-  if (r.op == ChangeOp::kAdd || r.op == ChangeOp::kSupersede) {
-    out.conflicts = live_conflicts(batch, versions.back());
-  }
+  // The conflicts of the (one) version an add or supersede writes.
+  if (r.op == ChangeOp::kAdd || r.op == ChangeOp::kSupersede) out.conflicts = std::move(conflicts);
   impl_->insert_request->reset()
       .bind(1, static_cast<std::int64_t>(r.client_id))
       .bind_u(2, r.request_id)
@@ -797,8 +1124,20 @@ void CorrectionStore::write(Batch& batch, const ChangeRequest& r,
       .bind_u(4, out.correction_id)
       .bind(5, encode_ids(out.conflicts));
   impl_->insert_request->step();
+  ++batch.counters.requests;
   out.versions = std::move(versions);
   batch.wrote = true;
+}
+
+void CorrectionStore::write_counters(const StoreCounters& counters) {
+  StoreCounters copy = counters;
+  const auto fields = counter_fields(copy);
+  for (std::size_t i = 0; i < kCounterKeys.size(); ++i) {
+    impl_->set_counter->reset()
+        .bind(1, std::string(kCounterKeys[i]))
+        .bind(2, static_cast<std::int64_t>(*fields[i]))
+        .step();
+  }
 }
 
 void CorrectionStore::apply(Batch& batch, const std::vector<ChangeRequest>& requests, std::size_t i,
@@ -819,99 +1158,167 @@ void CorrectionStore::apply(Batch& batch, const std::vector<ChangeRequest>& requ
   write(batch, r, std::move(versions), out);
 }
 
-void CorrectionStore::roll_back(const std::exception& e, std::vector<ChangeOutcome>& outcomes) {
-  impl_->rollback->reset();
-  try {
-    impl_->rollback->step();
-  } catch (const std::exception&) {
-    // Already rolled back by SQLite (e.g. after an I/O error).
+// Nothing of a failed transaction stands: every request of the batch, whatever it
+// would have been answered, is to be sent again (the same request id).
+void CorrectionStore::roll_back(const std::string& reason, std::vector<ChangeOutcome>& outcomes) {
+  if (impl_->rollback) {
+    impl_->rollback->reset();
+    try {
+      impl_->rollback->step();
+    } catch (const std::exception&) {
+      // Already rolled back by SQLite (e.g. after an I/O error), or never begun.
+    }
   }
   for (auto& out : outcomes) {
-    if (out.status == ChangeOutcome::Status::kCommitted) {
-      out = ChangeOutcome{};
-      out.status = ChangeOutcome::Status::kRetryLater;
-      out.reason = std::string("storage error: ") + e.what();
-    }
+    out = ChangeOutcome{};
+    out.status = ChangeOutcome::Status::kRetryLater;
+    out.reason = "retry later: " + reason;
   }
 }
 
-void CorrectionStore::make_visible(const Batch& batch, const std::vector<ChangeRequest>& requests,
-                                   const std::vector<ChangeOutcome>& outcomes) {
+void CorrectionStore::make_visible(const Batch& batch,
+                                   const std::vector<ChangeRequest>& /*requests*/,
+                                   const std::vector<ChangeOutcome>& /*outcomes*/) {
   revision_ = batch.revision;
   next_id_ = batch.next_id;
-  for (std::size_t i = 0; i < requests.size(); ++i) {
-    const auto& out = outcomes[i];
-    if (out.status != ChangeOutcome::Status::kCommitted || out.revision == 0) continue;
-    if (batch.requests.at({requests[i].client_id, requests[i].request_id}) != i) continue;
-    requests_[requests[i].client_id][requests[i].request_id] =
-        RequestRecord{out.revision, out.correction_id, out.conflicts};
-  }
+  counters_ = batch.counters;
   for (const auto& [id, c] : batch.overlay) {
-    if (auto it = newest_.find(id); it != newest_.end())
-      newest_by_revision_.erase(it->second.revision);
-    newest_by_revision_[c.revision] = id;
+    set_head(c);
     if (c.live) {
       index_.upsert(c);
     } else {
       index_.erase(id);
     }
-    newest_[id] = c;
   }
+}
+
+Result<void> CorrectionStore::check_disk_space(std::size_t requests) const {
+  if (options_.db_path == ":memory:") return ok_result();
+  auto folder = fs::path(options_.db_path).parent_path();
+  if (folder.empty()) folder = ".";
+  struct statvfs fsinfo {};
+  if (statvfs(folder.c_str(), &fsinfo) != 0) {
+    return Error{folder.string() + ": statvfs: " + std::strerror(errno)};
+  }
+  const auto free_bytes = static_cast<std::uint64_t>(fsinfo.f_bavail) * fsinfo.f_frsize;
+  std::error_code ec;
+  const auto wal = fs::file_size(options_.db_path + "-wal", ec);
+  // A checkpoint may grow the main file by what the WAL holds; a batch writes about
+  // kBytesPerRequest per request into the WAL (docs/store.md, "Disk use").
+  const std::uint64_t need = options_.disk_reserve_bytes + (ec ? 0 : wal) + kBytesPerBatch +
+                             static_cast<std::uint64_t>(requests) * kBytesPerRequest;
+  if (free_bytes < need) {
+    return Error{"disk nearly full: " + std::to_string(free_bytes) + " bytes free, need " +
+                 std::to_string(need) + " (reserve " + std::to_string(options_.disk_reserve_bytes) +
+                 ")"};
+  }
+  return ok_result();
+}
+
+void CorrectionStore::checkpoint_if_large() {
+  if (impl_->wal_pages < options_.wal_checkpoint_pages) return;
+  int log = 0;
+  int done = 0;
+  const int rc =
+      sqlite3_wal_checkpoint_v2(impl_->db.raw(), nullptr, SQLITE_CHECKPOINT_PASSIVE, &log, &done);
+  // A PASSIVE checkpoint that could not finish (a reader) is retried after the next
+  // commit; an error is the next commit's to report.
+  if (rc == SQLITE_OK && log == done) impl_->wal_pages = 0;
 }
 
 std::vector<ChangeOutcome> CorrectionStore::commit(const std::vector<ChangeRequest>& requests) {
   std::vector<ChangeOutcome> outcomes(requests.size());
+  if (options_.read_only) {
+    roll_back(options_.db_path + " is open read-only", outcomes);
+    return outcomes;
+  }
+  if (auto space = check_disk_space(requests.size()); !space) {
+    roll_back(space.error().message, outcomes);
+    return outcomes;
+  }
   Batch batch(*this);
   try {
     impl_->begin->reset();
     impl_->begin->step();
     for (std::size_t i = 0; i < requests.size(); ++i) apply(batch, requests, i, outcomes);
+    if (batch.wrote) write_counters(batch.counters);
     impl_->commit->reset();
     impl_->commit->step();
   } catch (const std::exception& e) {
-    roll_back(e, outcomes);
+    roll_back(std::string("storage error: ") + e.what(), outcomes);
     return outcomes;
   }
   // Durable: make it visible.
   if (batch.wrote) make_visible(batch, requests, outcomes);
+  checkpoint_if_large();
   return outcomes;
+}
+
+void CorrectionStore::each_newest_after(
+    std::uint64_t after_revision, const std::function<void(const core::Correction&)>& visit) const {
+  Stmt s(impl_->db, (std::string("SELECT ") + kVersionColumns +
+                     " FROM versions v WHERE v.revision > ?1 AND NOT EXISTS (SELECT 1 FROM "
+                     "versions w WHERE w.correction_id = v.correction_id AND w.revision > "
+                     "v.revision) ORDER BY v.revision")
+                        .c_str());
+  s.bind_u(1, after_revision);
+  while (s.step()) {
+    auto c = read_version(s, options_.decision);
+    if (!c) throw std::runtime_error(c.error().message);
+    visit(c.value());
+  }
 }
 
 std::vector<core::Correction> CorrectionStore::newest_after(std::uint64_t after_revision) const {
   std::vector<core::Correction> out;
-  for (auto it = newest_by_revision_.upper_bound(after_revision); it != newest_by_revision_.end();
-       ++it) {
-    out.push_back(newest_.at(it->second));
-  }
+  each_newest_after(after_revision, [&](const core::Correction& c) { out.push_back(c); });
   return out;
 }
 
 Result<std::vector<core::Correction>> CorrectionStore::live_at(
-    std::optional<std::uint64_t> revision) const {
+    std::optional<std::uint64_t> revision, std::size_t limit) const {
   std::vector<core::Correction> out;
-  if (!revision || *revision >= revision_) {
-    for (const auto& [rev, id] : newest_by_revision_) {
-      const auto& c = newest_.at(id);
-      if (c.live) out.push_back(c);
+  try {
+    // Walks versions_by_correction in id order, so a limit stops early.
+    Stmt s(impl_->db, (std::string("SELECT ") + kVersionColumns +
+                       " FROM versions v INDEXED BY versions_by_correction WHERE v.live = 1 AND "
+                       "v.revision = (SELECT MAX(w.revision) FROM versions w WHERE "
+                       "w.correction_id = v.correction_id AND w.revision <= ?1) "
+                       "ORDER BY v.correction_id LIMIT ?2")
+                          .c_str());
+    s.bind_u(1, revision ? std::min(*revision, revision_) : revision_);
+    s.bind(2, limit == 0 ? std::int64_t{-1} : static_cast<std::int64_t>(limit));
+    while (s.step()) {
+      auto c = read_version(s, options_.decision);
+      if (!c) return c.error();
+      out.push_back(std::move(c).value());
     }
-  } else {
-    try {
-      Stmt s(impl_->db, (std::string("SELECT ") + kVersionColumns +
-                         " FROM versions v WHERE revision = (SELECT MAX(revision) FROM versions w "
-                         "WHERE w.correction_id = v.correction_id AND w.revision <= ?1)")
-                            .c_str());
-      s.bind_u(1, *revision);
-      while (s.step()) {
-        auto c = read_version(s, options_.decision);
-        if (!c) return c.error();
-        if (c.value().live) out.push_back(std::move(c).value());
-      }
-    } catch (const std::exception& e) {
-      return Error{e.what()};
-    }
+  } catch (const std::exception& e) {
+    return Error{e.what()};
   }
-  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
   return out;
+}
+
+Result<std::vector<std::pair<std::uint64_t, std::uint64_t>>> CorrectionStore::live_conflict_pairs(
+    const std::vector<std::uint64_t>& ids) const {
+  std::set<std::pair<std::uint64_t, std::uint64_t>> pairs;
+  try {
+    if (ids.empty()) {
+      Stmt all(impl_->db, "SELECT low, high FROM conflicts ORDER BY low, high");
+      while (all.step()) pairs.insert({all.u64(0), all.u64(1)});
+    } else {
+      Stmt of(impl_->db,
+              "SELECT low, high FROM conflicts WHERE low = ?1 UNION SELECT low, high FROM "
+              "conflicts WHERE high = ?1");
+      for (auto id : ids) {
+        of.reset().bind_u(1, id);
+        while (of.step()) pairs.insert({of.u64(0), of.u64(1)});
+      }
+    }
+  } catch (const std::exception& e) {
+    return Error{e.what()};
+  }
+  return std::vector<std::pair<std::uint64_t, std::uint64_t>>(pairs.begin(), pairs.end());
 }
 
 Result<std::vector<core::Correction>> CorrectionStore::history(std::uint64_t id) const {
@@ -973,23 +1380,43 @@ std::vector<std::pair<std::uint64_t, std::uint64_t>> CorrectionStore::conflict_p
 StoreStats CorrectionStore::stats() const {
   StoreStats s;
   s.revision = revision_;
-  s.corrections = newest_.size();
-  for (const auto& [id, c] : newest_) {
-    if (c.live) {
-      ++s.live;
-      (c.point == core::DecisionPoint::kAction ? s.live_action : s.live_dribble) += 1;
-    } else {
-      ++s.retracted;
-    }
-  }
-  for (const auto& [client, per_client] : requests_) s.requests += per_client.size();
-  auto live = live_at();
-  if (live) s.conflict_pairs = conflict_pairs(live.value()).size();
+  s.corrections = counters_.corrections;
+  s.live_action = counters_.live_action;
+  s.live_dribble = counters_.live_dribble;
+  s.live = counters_.live_action + counters_.live_dribble;
+  s.retracted = s.corrections - s.live;
+  s.requests = counters_.requests;
+  s.conflict_pairs = counters_.conflict_pairs;
   s.schema_version = kSchemaVersion;
   s.store_id = store_id_;
   std::error_code ec;
   s.file_bytes = fs::file_size(options_.db_path, ec);
+  const auto wal = fs::file_size(options_.db_path + "-wal", ec);
+  s.wal_bytes = ec ? 0 : wal;
   return s;
+}
+
+// The counters in meta against the rows (schema 3 writes both in one transaction).
+void CorrectionStore::check_counters(std::vector<std::string>& problems) const {
+  Stmt newest(impl_->db,
+              "SELECT COUNT(*), COALESCE(SUM(live = 1 AND point = 0), 0), COALESCE(SUM(live = 1 "
+              "AND point = 1), 0) FROM versions v WHERE NOT EXISTS (SELECT 1 FROM versions w "
+              "WHERE w.correction_id = v.correction_id AND w.revision > v.revision)");
+  Stmt requests(impl_->db, "SELECT COUNT(*) FROM requests");
+  Stmt pairs(impl_->db, "SELECT COUNT(*) FROM conflicts");
+  if (!newest.step() || !requests.step() || !pairs.step()) return;
+  const StoreCounters rows{newest.u64(0), newest.u64(1), newest.u64(2), requests.u64(0),
+                           pairs.u64(0)};
+  if (!(rows == counters_)) {
+    problems.push_back(
+        "the counters in meta (" + std::to_string(counters_.corrections) + " corrections, " +
+        std::to_string(counters_.live_action) + "+" + std::to_string(counters_.live_dribble) +
+        " live, " + std::to_string(counters_.requests) + " requests, " +
+        std::to_string(counters_.conflict_pairs) + " conflict pairs) disagree with the rows (" +
+        std::to_string(rows.corrections) + ", " + std::to_string(rows.live_action) + "+" +
+        std::to_string(rows.live_dribble) + ", " + std::to_string(rows.requests) + ", " +
+        std::to_string(rows.conflict_pairs) + ")");
+  }
 }
 
 std::vector<std::string> CorrectionStore::check() const {
@@ -1021,6 +1448,7 @@ std::vector<std::string> CorrectionStore::check() const {
       problems.push_back("request " + std::to_string(orphans.u64(0)) + "/" +
                          std::to_string(orphans.u64(1)) + " points at a missing revision");
     }
+    check_counters(problems);
     Stmt all(impl_->db, (std::string("SELECT ") + kVersionColumns + " FROM versions").c_str());
     while (all.step()) {
       if (auto c = read_version(all, options_.decision); !c) problems.push_back(c.error().message);
@@ -1031,7 +1459,31 @@ std::vector<std::string> CorrectionStore::check() const {
   return problems;
 }
 
-void CorrectionStore::checkpoint() { (void)impl_->db.exec("PRAGMA wal_checkpoint(TRUNCATE)"); }
+Result<void> CorrectionStore::checkpoint() {
+  if (options_.read_only) return ok_result();
+  int log = 0;
+  int done = 0;
+  const int rc =
+      sqlite3_wal_checkpoint_v2(impl_->db.raw(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, &log, &done);
+  if (rc != SQLITE_OK) {
+    return Error{options_.db_path + ": WAL checkpoint failed: " + impl_->db.message() + " (" +
+                 sqlite3_errstr(rc) + "); the committed data is still in " + options_.db_path +
+                 "-wal"};
+  }
+  impl_->wal_pages = 0;
+  return ok_result();
+}
+
+Result<void> CorrectionStore::probe_writable() {
+  if (options_.read_only) return Error{options_.db_path + " is open read-only"};
+  if (auto space = check_disk_space(1); !space) return space;
+  // A real write that is rolled back: fails as a commit would on a read-only file.
+  auto probed = impl_->db.exec("BEGIN IMMEDIATE");
+  if (probed) probed = impl_->db.exec("UPDATE meta SET value = value WHERE key = 'store_id'");
+  (void)impl_->db.exec("ROLLBACK");
+  if (!probed) return Error{"storage error: " + probed.error().message};
+  return ok_result();
+}
 
 Result<std::optional<FileLock>> FileLock::try_acquire(const std::string& db_path) {
   const std::string path = db_path + ".lock";

@@ -50,6 +50,7 @@ msg::ChangeOp to_msg(store::ChangeOp op) {
 msg::ReplyStatus to_msg(store::ChangeOutcome::Status status) {
   if (status == store::ChangeOutcome::Status::kCommitted) return msg::REPLY_COMMITTED;
   if (status == store::ChangeOutcome::Status::kDuplicate) return msg::REPLY_DUPLICATE;
+  if (status == store::ChangeOutcome::Status::kRetryLater) return msg::REPLY_RETRY_LATER;
   return msg::REPLY_REJECTED;
 }
 
@@ -158,6 +159,7 @@ void StoreService::publish(const core::Correction& correction) {
 
 void StoreService::publish_status(msg::StoreHealth health) {
   msg::StoreStatus status;
+  if (health == msg::STORE_UNHEALTHY) status.reason(unhealthy_reason_.substr(0, 128));
   status.store_id(store_.store_id());
   status.revision(store_.revision());
   status.live_count(static_cast<std::uint32_t>(store_.live_count()));
@@ -169,11 +171,32 @@ void StoreService::publish_status(msg::StoreHealth health) {
 }
 
 void StoreService::publish_everything() {
-  const auto everything = store_.newest_after(0);
-  for (const auto& c : everything) publish(c);
-  spdlog::info("published {} corrections at revision {} ({} live)", everything.size(),
-               store_.revision(), store_.live_count());
-  publish_status(msg::STORE_HEALTHY);
+  std::size_t published = 0;
+  try {
+    store_.each_newest_after(0, [&](const core::Correction& c) {
+      publish(c);
+      ++published;
+    });
+  } catch (const std::exception& e) {
+    set_unhealthy(std::string("cannot read the corrections to publish: ") + e.what());
+  }
+  spdlog::info("published {} corrections at revision {} ({} live)", published, store_.revision(),
+               store_.live_count());
+  publish_status(unhealthy_ ? msg::STORE_UNHEALTHY : msg::STORE_HEALTHY);
+}
+
+// Hysteresis: unhealthy from the first storage error until a commit or a probe
+// succeeds, logged once each way, so the status does not flap while storage fails.
+void StoreService::set_unhealthy(const std::string& reason) {
+  if (!unhealthy_) spdlog::error("store UNHEALTHY: {}", reason);
+  unhealthy_ = true;
+  unhealthy_reason_ = reason;
+}
+
+void StoreService::set_healthy(const char* how) {
+  if (unhealthy_) spdlog::info("store HEALTHY again ({})", how);
+  unhealthy_ = false;
+  unhealthy_reason_.clear();
 }
 
 void StoreService::count(const store::ChangeOutcome& out, const store::ChangeRequest& request,
@@ -208,11 +231,16 @@ void StoreService::commit_and_reply(const std::vector<store::ChangeRequest>& req
   delta.commit_ns_total += elapsed_ns(commit_start, commit_end);
   delta.largest_batch = requests.size();
   ++delta.batches;
+  bool committed = false;
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     const auto& out = outcomes[i];
     count(out, requests[i], delta);
-    // No reply for a storage error: the client retries with the same request id.
-    if (out.status == store::ChangeOutcome::Status::kRetryLater) continue;
+    if (out.status == store::ChangeOutcome::Status::kRetryLater) {
+      set_unhealthy(out.reason);
+    } else {
+      committed = true;
+    }
+    // A retry-later reply too: the client then sends the same request id again.
     if (!replies_.write_once(to_reply(requests[i].client_id, requests[i].request_id, out))) {
       spdlog::warn("reply to {}/{} not written", requests[i].client_id, requests[i].request_id);
     }
@@ -222,8 +250,9 @@ void StoreService::commit_and_reply(const std::vector<store::ChangeRequest>& req
     for (const auto& v : out.versions) publish(v);
   }
   delta.reply_ns_total += elapsed_ns(commit_end, std::chrono::steady_clock::now());
+  if (committed) set_healthy("a commit succeeded");
   if (delta.storage_errors > 0) {
-    spdlog::error("{} submissions not committed: {}", delta.storage_errors,
+    spdlog::debug("{} submissions answered retry later: {}", delta.storage_errors,
                   outcomes.empty() ? "" : outcomes.back().reason);
   }
 }
@@ -283,14 +312,22 @@ ServiceCounters StoreService::serve(const std::vector<Item>& items) {
   return delta;
 }
 
-void StoreService::report_status(const ServiceCounters& delta, StatusClock& clock) {
+void StoreService::report_status(const ServiceCounters& /*delta*/, StatusClock& clock) {
   const auto now = std::chrono::steady_clock::now();
-  const bool degraded = delta.storage_errors > 0;
-  if (now - clock.last >= options_.status_period ||
+  const bool period_over = now - clock.last >= options_.status_period;
+  // While unhealthy and idle, find out whether storage works again.
+  if (unhealthy_ && period_over) {
+    if (auto probe = store_.probe_writable(); probe) {
+      set_healthy("a probe write succeeded");
+    } else {
+      set_unhealthy(probe.error().message);
+    }
+  }
+  if (period_over ||
       (store_.revision() != clock.revision && now - clock.last >= options_.status_period / 5) ||
-      degraded != degraded_) {
-    degraded_ = degraded;
-    publish_status(degraded_ ? msg::STORE_DEGRADED : msg::STORE_HEALTHY);
+      unhealthy_ != reported_unhealthy_) {
+    reported_unhealthy_ = unhealthy_;
+    publish_status(unhealthy_ ? msg::STORE_UNHEALTHY : msg::STORE_HEALTHY);
     if (store_.revision() != clock.revision) {
       spdlog::info("revision {} ({} live)", store_.revision(), store_.live_count());
     }

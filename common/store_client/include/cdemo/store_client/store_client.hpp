@@ -29,11 +29,14 @@
 namespace cdemo::store_client {
 
 struct SubmitOutcome {
-  enum class Status { kCommitted, kDuplicate, kRejected, kTimeout };
+  // kRetryLater: the store could not commit (storage error, disk nearly full); nothing
+  // was stored and the same request may be sent again. submit() retries it until its
+  // deadline and add_async() until answered otherwise.
+  enum class Status { kCommitted, kDuplicate, kRejected, kTimeout, kRetryLater };
   Status status = Status::kTimeout;
   std::uint64_t revision = 0;            // revision of the change (the original one for kDuplicate)
   std::uint64_t correction_id = 0;       // the correction added or changed
-  std::string reason;                    // why it was rejected; empty otherwise
+  std::string reason;                    // why it was rejected or is to be retried
   std::vector<std::uint64_t> conflicts;  // live corrections this one conflicts with
 
   // Committed now or earlier: the change is durable in the store. kDuplicate can

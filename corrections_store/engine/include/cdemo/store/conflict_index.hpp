@@ -2,7 +2,6 @@
 
 #include <array>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "cdemo/core/decision_config.hpp"
@@ -16,6 +15,10 @@ namespace cdemo::store {
 // different choice, and Algorithm 3 similarity above tau. Rows are kept column by
 // column per (point, stored goal slot) so that one query is a vectorised scan; the
 // scan yields a float bound and every candidate is confirmed with StateSimilarity.
+// Only what the check needs is kept (docs/store.md, "Memory"): the slot distances of
+// a row live in its group's columns and its goal slot is its group, so a live
+// correction costs about 4 * slot_count + 24 bytes. Ids index a flat table: they are
+// the store's, dense from 1.
 class ConflictIndex {
  public:
   // Throws ConfigError for an invalid configuration.
@@ -24,7 +27,7 @@ class ConflictIndex {
   // Adds or replaces (same id). The correction must be validated.
   void upsert(const core::Correction& correction);
   bool erase(std::uint64_t id);
-  [[nodiscard]] std::size_t size() const { return where_.size(); }
+  [[nodiscard]] std::size_t size() const { return size_; }
 
   // Ids (ascending) of stored corrections other than `self_id` that conflict.
   [[nodiscard]] std::vector<std::uint64_t> conflicts(core::DecisionPoint point,
@@ -39,9 +42,10 @@ class ConflictIndex {
     std::vector<core::Choice> choices;
   };
   struct Where {
-    int point = 0;
-    int group = 0;
-    std::size_t row = 0;
+    std::uint32_t row = 0;
+    std::uint8_t point = 0;
+    std::uint8_t group = 0;
+    bool present = false;
   };
 
   core::DecisionConfig config_;
@@ -49,8 +53,8 @@ class ConflictIndex {
   core::StateSimilarity similarity_;
   double max_difference_;  // largest mean slot difference whose similarity is above tau
   std::array<std::vector<Group>, 2> groups_;  // [point][goal slot + 1]
-  std::unordered_map<std::uint64_t, Where> where_;
-  std::unordered_map<std::uint64_t, core::ObservedState> states_;
+  std::vector<Where> where_;                  // by id
+  std::size_t size_ = 0;
 };
 
 }  // namespace cdemo::store

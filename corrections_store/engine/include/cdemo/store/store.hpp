@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <exception>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -20,10 +21,15 @@
 // sources.
 namespace cdemo::store {
 
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 // PRAGMA application_id of our files: "CDCS".
 inline constexpr std::int32_t kApplicationId = 0x43444353;
 inline constexpr const char* kDefaultDbPath = "data/corrections.db";
+// What a transaction may add to the WAL, for the free-space check: a few pages per
+// transaction (b-tree roots, meta, the commit frame) and at most about one page per
+// request (docs/store.md, "Disk use", has the measured figures).
+inline constexpr std::uint64_t kBytesPerBatch = 64ULL << 10;
+inline constexpr std::uint64_t kBytesPerRequest = 4ULL << 10;
 
 enum class ChangeOp : std::uint8_t { kAdd, kSupersede, kRetract, kRevert };
 [[nodiscard]] std::string_view to_string(ChangeOp op);
@@ -68,6 +74,20 @@ struct StoreOptions {
   std::string db_path = kDefaultDbPath;
   core::DecisionConfig decision;
   bool create_if_missing = true;
+  // With create_if_missing: also make the database's folder when it is missing (the
+  // server's default path). Without it a missing folder is an error.
+  bool create_folder = true;
+  // Reading only (list, stats, show, ...): SQLITE_OPEN_READONLY, no journal-mode
+  // change, no migration, nothing loaded into memory; a missing or empty file is an
+  // error. commit() answers kRetryLater.
+  bool read_only = false;
+  // Refuse new work (kRetryLater "disk nearly full") when the database's file system
+  // has less than this free beside the WAL and the batch (room left to checkpoint).
+  std::uint64_t disk_reserve_bytes = 16ULL << 20;
+  // PASSIVE checkpoint after a commit once the WAL holds this many pages; the WAL is
+  // truncated to journal_size_limit afterwards.
+  int wal_checkpoint_pages = 256;
+  std::int64_t journal_size_limit_bytes = 4LL << 20;
   void validate() const;  // throws std::invalid_argument naming the field
 };
 
@@ -83,6 +103,18 @@ struct StoreStats {
   int schema_version = 0;
   std::uint32_t store_id = 0;
   std::uint64_t file_bytes = 0;
+  std::uint64_t wal_bytes = 0;
+};
+
+// The store's counters, kept in `meta` and updated in the transaction of every change
+// (so `stats` reads them instead of scanning).
+struct StoreCounters {
+  std::uint64_t corrections = 0;
+  std::uint64_t live_action = 0;
+  std::uint64_t live_dribble = 0;
+  std::uint64_t requests = 0;
+  std::uint64_t conflict_pairs = 0;
+  friend bool operator==(const StoreCounters&, const StoreCounters&) = default;
 };
 
 struct DiffEntry {
@@ -108,17 +140,29 @@ class CorrectionStore {
   [[nodiscard]] std::vector<ChangeOutcome> commit(const std::vector<ChangeRequest>& requests);
 
   [[nodiscard]] std::uint64_t revision() const { return revision_; }
-  [[nodiscard]] std::size_t live_count() const { return index_.size(); }
+  [[nodiscard]] std::size_t live_count() const {
+    return counters_.live_action + counters_.live_dribble;
+  }
+  [[nodiscard]] bool read_only() const { return options_.read_only; }
   [[nodiscard]] std::uint32_t store_id() const { return store_id_; }
   [[nodiscard]] int schema_version() const { return kSchemaVersion; }
   [[nodiscard]] const core::DecisionConfig& decision_config() const { return options_.decision; }
 
   // The newest version of every correction whose newest revision is above
   // `after_revision` (retracted ones included), in revision order.
+  // Read from the file, one row at a time (so that republishing a million does not
+  // hold them all in memory); throws std::runtime_error on a storage error.
+  void each_newest_after(std::uint64_t after_revision,
+                         const std::function<void(const core::Correction&)>& visit) const;
   [[nodiscard]] std::vector<core::Correction> newest_after(std::uint64_t after_revision) const;
-  // The live corrections at `revision` (default: now), by id.
+  // The live corrections at `revision` (default: now), by id; the first `limit`
+  // (0: all), read through the versions_by_correction index.
   [[nodiscard]] Result<std::vector<core::Correction>> live_at(
-      std::optional<std::uint64_t> revision = std::nullopt) const;
+      std::optional<std::uint64_t> revision = std::nullopt, std::size_t limit = 0) const;
+  // The recorded conflicting pairs (a < b) of the current live set that involve one of
+  // `ids` (all pairs when `ids` is empty), from the conflicts table.
+  [[nodiscard]] Result<std::vector<std::pair<std::uint64_t, std::uint64_t>>> live_conflict_pairs(
+      const std::vector<std::uint64_t>& ids = {}) const;
   // Every version of one correction, oldest first; an error if the id is unknown.
   [[nodiscard]] Result<std::vector<core::Correction>> history(std::uint64_t id) const;
   // Corrections whose live version differs between the two revisions.
@@ -130,8 +174,14 @@ class CorrectionStore {
   // PRAGMA integrity_check plus the store's invariants (contiguous revisions and
   // versions, one request row per change). Empty when all is well.
   [[nodiscard]] std::vector<std::string> check() const;
-  // Copies the WAL into the main file (on clean shutdown).
-  void checkpoint();
+  // Copies the WAL into the main file and truncates it (on clean shutdown); an Error
+  // with SQLite's message when it cannot (the data is then still in the -wal).
+  [[nodiscard]] Result<void> checkpoint();
+  // Whether the file takes writes now (free space, a write lock and an update that is
+  // rolled back); the service probes with it while unhealthy.
+  [[nodiscard]] Result<void> probe_writable();
+  // Free bytes on the database's file system, and what a batch of `requests` needs.
+  [[nodiscard]] Result<void> check_disk_space(std::size_t requests) const;
 
  private:
   struct Impl;
@@ -139,6 +189,11 @@ class CorrectionStore {
   explicit CorrectionStore(StoreOptions options);
   [[nodiscard]] Result<void> prepare_statements();
   [[nodiscard]] Result<void> load();
+  [[nodiscard]] Result<void> load_counters();
+  [[nodiscard]] Result<void> load_checked_counters();
+  [[nodiscard]] Result<void> open_read_only();
+  [[nodiscard]] Result<void> finish_migration();
+  void check_counters(std::vector<std::string>& problems) const;
 
   // commit(), by step: duplicates, the versions each operation writes, the write,
   // and (once durable) the in-memory view.
@@ -157,16 +212,21 @@ class CorrectionStore {
                                           std::int64_t created, std::string& reason) const;
   std::vector<core::Correction> reverted(const Batch& batch, const ChangeRequest& r,
                                          std::int64_t created, std::string& reason) const;
-  const core::Correction* live_target(const Batch& batch, const ChangeRequest& r,
-                                      std::string& reason) const;
+  std::optional<core::Correction> live_target(const Batch& batch, const ChangeRequest& r,
+                                              std::string& reason) const;
   static core::Correction next_version(const core::Correction& c, const ChangeRequest& r,
                                        std::int64_t created);
   std::unordered_map<std::uint64_t, core::Correction> live_set_at(std::uint64_t revision) const;
-  const core::Correction* newest_in(const Batch& batch, std::uint64_t id) const;
+  // The newest version of `id` (this batch's, else the file's); nullopt if unknown.
+  std::optional<core::Correction> newest_in(const Batch& batch, std::uint64_t id) const;
+  std::optional<core::Correction> read_revision(std::uint64_t revision) const;
   std::vector<std::uint64_t> live_conflicts(const Batch& batch, const core::Correction& c) const;
   void write(Batch& batch, const ChangeRequest& r, std::vector<core::Correction> versions,
              ChangeOutcome& out);
-  void roll_back(const std::exception& e, std::vector<ChangeOutcome>& outcomes);
+  std::vector<std::uint64_t> record_conflicts(Batch& batch, const core::Correction& v);
+  void write_counters(const StoreCounters& counters);
+  void roll_back(const std::string& reason, std::vector<ChangeOutcome>& outcomes);
+  void checkpoint_if_large();
   void make_visible(const Batch& batch, const std::vector<ChangeRequest>& requests,
                     const std::vector<ChangeOutcome>& outcomes);
 
@@ -175,14 +235,20 @@ class CorrectionStore {
   std::uint64_t revision_ = 0;
   std::uint64_t next_id_ = 1;
   std::uint32_t store_id_ = 0;
-  std::unordered_map<std::uint64_t, core::Correction> newest_;
-  std::map<std::uint64_t, std::uint64_t> newest_by_revision_;  // revision -> id
-  struct RequestRecord {
-    std::uint64_t revision = 0;
-    std::uint64_t correction_id = 0;
-    std::vector<std::uint64_t> conflicts;
+  // What the change logic needs of the newest version of each correction, by id - 1
+  // (ids are dense from 1); the rest of a version is read from the file when needed.
+  struct Head {
+    std::uint64_t revision = 0;  // 0: no such correction
+    std::uint32_t version = 0;
+    std::int16_t slot = -1;
+    std::uint8_t point = 0;
+    std::uint8_t live_action = 0;  // bit 0: live, bit 1: action is dribble
   };
-  std::unordered_map<std::uint64_t, std::unordered_map<std::uint64_t, RequestRecord>> requests_;
+  [[nodiscard]] static Head head_of(const core::Correction& c);
+  [[nodiscard]] const Head* head(std::uint64_t id) const;
+  void set_head(const core::Correction& c);
+  std::vector<Head> heads_;
+  StoreCounters counters_;
   ConflictIndex index_;
 };
 

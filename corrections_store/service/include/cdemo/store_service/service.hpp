@@ -9,6 +9,7 @@
 #include <deque>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
 #include <variant>
 #include <vector>
@@ -41,7 +42,7 @@ using SafeCatchUpType = SafePubSubType<cdemo::msg::CatchUpRequestPubSubType>;
 // The store's enumerations on the wire; an unknown wire value gets an Error.
 [[nodiscard]] Result<store::ChangeOp> from_msg(cdemo::msg::ChangeOp op);
 [[nodiscard]] cdemo::msg::ChangeOp to_msg(store::ChangeOp op);
-// kRejected and kRetryLater are both REPLY_REJECTED (a storage error gets no reply).
+// kRetryLater (a storage error: nothing committed) is REPLY_RETRY_LATER.
 [[nodiscard]] cdemo::msg::ReplyStatus to_msg(store::ChangeOutcome::Status status);
 
 // Turns a wire sample into a change request. Checked here: the enumerations (an
@@ -118,6 +119,8 @@ class StoreService {
   void report_status(const ServiceCounters& delta, StatusClock& clock);
   void add_locked(const ServiceCounters& delta);
   void publish_status(cdemo::msg::StoreHealth health);
+  void set_unhealthy(const std::string& reason);
+  void set_healthy(const char* how);
   void publish(const core::Correction& correction);
 
   store::CorrectionStore& store_;
@@ -129,7 +132,10 @@ class StoreService {
   std::deque<Item> queue_;
   bool stopping_ = false;
   ServiceCounters counters_;
-  bool degraded_ = false;
+  // Commit thread only.
+  bool unhealthy_ = false;
+  bool reported_unhealthy_ = false;
+  std::string unhealthy_reason_;
 
   dds::Writer<cdemo::msg::CorrectionPubSubType> corrections_;
   dds::Writer<cdemo::msg::CorrectionReplyPubSubType> replies_;
