@@ -12,6 +12,12 @@ target_compile_definitions(store_bench PRIVATE
   CDEMO_STORE_BINARY="$<TARGET_FILE:corrections_store>"
   CDEMO_STORE_BENCH_ROBOT="$<TARGET_FILE:store_bench_robot>")
 add_dependencies(store_bench corrections_store store_bench_robot)
+# The soak of issue 13 (a million additions through a running store); not a ctest.
+add_executable(store_soak store_soak.cpp)
+target_link_libraries(store_soak PRIVATE cdemo_store_client cdemo_util SQLite::SQLite3 CLI11::CLI11
+  cdemo_warnings)
+target_compile_definitions(store_soak PRIVATE CDEMO_STORE_BINARY="$<TARGET_FILE:corrections_store>")
+add_dependencies(store_soak corrections_store)
 # Simulator: ground-truth free space and the oracle's rollouts.
 add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE cdemo_sim benchmark::benchmark cdemo_warnings)

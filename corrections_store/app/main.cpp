@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -261,6 +262,13 @@ int check(const Options& o) {
 // A write: on the file when no store serves it, else through the store so that every
 // robot sees it.
 int write(const Options& o, std::vector<store::ChangeRequest> requests) {
+  // Never a new folder (issue 12: an import on the wrong host made a database there).
+  if (const auto folder = std::filesystem::path(o.db).parent_path();
+      !folder.empty() && !std::filesystem::is_directory(folder)) {
+    return fail(o.db + ": no database exists here: the folder " + folder.string() +
+                " does not exist (run this on the host of the running store, or give the "
+                "right --db)");
+  }
   auto lock = store::FileLock::try_acquire(o.db);
   if (!lock) return fail(lock.error().message);
   const std::uint64_t first_request = cdemo::dds::wall_clock_ns() / 1000;

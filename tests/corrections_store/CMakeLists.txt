@@ -8,6 +8,8 @@ cdemo_add_test(NAME store_dds_test SOURCES store_dds_test.cpp
   LIBS cdemo_store_client cdemo_store_engine cdemo_formats LABELS store TIMEOUT 120)
 cdemo_add_test(NAME store_cli_test SOURCES store_cli_test.cpp
   LIBS cdemo_store_client cdemo_store_engine cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 120)
+cdemo_add_test(NAME store_storage_test SOURCES store_storage_test.cpp
+  LIBS cdemo_store_client cdemo_store_engine cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 180)
 cdemo_add_test(NAME store_crash_test SOURCES store_crash_test.cpp
   LIBS cdemo_store_engine cdemo_store_client LABELS store TIMEOUT 180)
 cdemo_add_test(NAME store_fuzz_replay_test SOURCES store_fuzz_replay_test.cpp
@@ -15,6 +17,6 @@ cdemo_add_test(NAME store_fuzz_replay_test SOURCES store_fuzz_replay_test.cpp
 target_compile_definitions(store_fuzz_replay_test PRIVATE
   STORE_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus")
 # The programs the tests start.
-foreach(t store_dds_test store_cli_test store_crash_test)
+foreach(t store_dds_test store_cli_test store_storage_test store_crash_test)
   add_dependencies(${t} corrections_store store_test_client)
 endforeach()

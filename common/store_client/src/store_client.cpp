@@ -346,6 +346,11 @@ std::string StoreStatusMonitor::health() const {
   return "unknown";
 }
 
+std::string StoreStatusMonitor::reason() const {
+  std::lock_guard lock(mutex_);
+  return last_ ? last_->reason().to_string() : std::string();
+}
+
 bool StoreStatusMonitor::wait_reachable(std::chrono::milliseconds timeout) const {
   std::unique_lock lock(mutex_);
   return changed_.wait_for(lock, timeout, [&] { return last_.has_value() && alive_.load() > 0; });

@@ -162,8 +162,10 @@ class StoreStatusMonitor {
   [[nodiscard]] std::uint64_t revision() const;
   [[nodiscard]] std::uint32_t live_count() const;
   [[nodiscard]] std::uint32_t store_id() const;
-  // "healthy", "degraded", "stopping" or "unknown".
+  // "healthy", "degraded", "stopping", "unhealthy" or "unknown".
   [[nodiscard]] std::string health() const;
+  // Why the store is unhealthy (StoreStatus.reason); empty otherwise.
+  [[nodiscard]] std::string reason() const;
   // Grows by one whenever a store writer becomes alive (a start or a restart).
   [[nodiscard]] std::uint64_t incarnations() const { return incarnations_.load(); }
   bool wait_reachable(std::chrono::milliseconds timeout) const;
