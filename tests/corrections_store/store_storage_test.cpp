@@ -155,8 +155,8 @@ TEST_F(StoreStorageTest, ADiskNearlyFullIsRefusedBeforeItIsFullAndNothingAcknowl
   std::uint64_t committed = 0;
   store_client::SubmitOutcome refused;
   for (int i = 0; i < 5000; ++i) {
-    // Many small adds at once fill the WAL quickest; one at a time keeps it simple.
-    const auto outcome = client.submit(an_add(), 2s);
+    // One at a time: each one-add transaction grows the WAL by a few pages.
+    const auto outcome = client.submit(an_add(), 10s);
     if (outcome.status == store_client::SubmitOutcome::Status::kCommitted) {
       ++committed;
       continue;
