@@ -10,13 +10,13 @@
 #include "cdemo/core/types.hpp"
 #include "cdemo/store/store.hpp"
 
-// For migration tests: a schema-1 file (the first released layout) or a schema-2 one,
-// made by adding the corrections through the engine and then undoing the engine's
-// migrations (store.cpp, kMigrateV1ToV2 and kMigrateV2ToV3; 3 also drew the
-// store_uuid). Fails if the file exists.
+// For migration tests: a file of an older schema (1, 2 or 3; 1 is the first released
+// layout), made by adding the corrections through the engine and then undoing the
+// engine's migrations (store.cpp: kMigrateV1ToV2, kMigrateV2ToV3 with the counters in
+// meta, kMigrateV3ToV4 with the store_uuid). Fails if the file exists.
 namespace cdemo::store_test {
 
-// Takes a schema-3 file back to schema `version` (1 or 2). Request rows keep their
+// Takes a current file back to schema `version` (1, 2 or 3). Request rows keep their
 // client_id (the helpers below write them with incarnation 0).
 inline Result<void> undo_migrations(const std::string& path, int version) {
   std::string sql =
@@ -27,6 +27,7 @@ inline Result<void> undo_migrations(const std::string& path, int version) {
       "INSERT INTO requests_v2 SELECT client_id, request_id, revision, correction_id, "
       "conflicts FROM requests; DROP TABLE requests; "
       "ALTER TABLE requests_v2 RENAME TO requests; ";
+  if (version <= 2) sql += "DROP TABLE conflicts; DELETE FROM meta WHERE key LIKE 'count_%'; ";
   if (version == 1) {
     sql += "DROP INDEX versions_by_correction; ALTER TABLE requests DROP COLUMN conflicts; ";
   }
@@ -60,7 +61,7 @@ inline Result<void> write_schema_file(const std::string& path,
     for (const auto& out : opened.value()->commit(adds)) {
       if (out.status != store::ChangeOutcome::Status::kCommitted) return Error{out.reason};
     }
-    opened.value()->checkpoint();
+    if (auto done = opened.value()->checkpoint(); !done) return done.error();
   }
   return undo_migrations(path, version);
 }

@@ -165,8 +165,9 @@ void StoreClient::on_reply(const msg::CorrectionReply& reply) {
     std::lock_guard lock(mutex_);
     const RequestKey key{reply.incarnation(), reply.request_id()};
     if (auto it = waiting_.find(key); it != waiting_.end()) {
-      // RETRY_LATER is no answer: the caller's retries go on until its timeout.
-      if (!it->second->outcome && reply.status() != msg::REPLY_RETRY_LATER) {
+      // RETRY_LATER is no final answer: submit() keeps it as the reason to give if
+      // its retries run out, and sends the request again.
+      if (!it->second->outcome) {
         it->second->outcome = outcome_from(reply);
         it->second->answered.notify_one();
       }
@@ -216,6 +217,7 @@ SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::mil
   waiting_[key] = waiter;
   const auto deadline = Clock::now() + timeout;
   auto interval = options_.retry_interval;
+  std::optional<SubmitOutcome> retry_later;  // the last retry-later answer, if any
   while (!waiter->outcome) {
     lock.unlock();
     // A write fails only when the history is full; the retry below covers that too.
@@ -224,11 +226,19 @@ SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::mil
     const auto next = std::min(deadline, Clock::now() + interval);
     waiter->answered.wait_until(lock, next,
                                 [&] { return waiter->outcome.has_value() || stopping_; });
+    if (waiter->outcome && waiter->outcome->status == SubmitOutcome::Status::kRetryLater) {
+      // Not stored: send the same request again after the interval, until the deadline.
+      retry_later = std::move(waiter->outcome);
+      waiter->outcome.reset();
+      waiter->answered.wait_until(lock, std::min(deadline, Clock::now() + interval),
+                                  [&] { return stopping_; });
+    }
     if (waiter->outcome || stopping_ || Clock::now() >= deadline) break;
     interval = std::min(interval * 2, options_.max_retry_interval);
   }
   waiting_.erase(key);
   if (waiter->outcome) return *waiter->outcome;
+  if (retry_later) return *retry_later;
   SubmitOutcome timed_out;
   timed_out.reason = "no reply from the store within " + std::to_string(timeout.count()) + " ms";
   return timed_out;
@@ -421,6 +431,11 @@ std::string StoreStatusMonitor::health() const {
       return "unhealthy";
   }
   return "unknown";
+}
+
+std::string StoreStatusMonitor::reason() const {
+  std::lock_guard lock(mutex_);
+  return last_ ? last_->reason().to_string() : std::string();
 }
 
 bool StoreStatusMonitor::wait_reachable(std::chrono::milliseconds timeout) const {

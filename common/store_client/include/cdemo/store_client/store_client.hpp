@@ -30,12 +30,14 @@
 namespace cdemo::store_client {
 
 struct SubmitOutcome {
-  // kRetryLater: the store could not do it now (REPLY_RETRY_LATER); submit it again.
+  // kRetryLater: the store could not commit (storage error, disk nearly full); nothing
+  // was stored and the same request may be sent again. submit() retries it until its
+  // deadline and add_async() until answered otherwise.
   enum class Status { kCommitted, kDuplicate, kRejected, kTimeout, kRetryLater };
   Status status = Status::kTimeout;
   std::uint64_t revision = 0;            // revision of the change (the original one for kDuplicate)
   std::uint64_t correction_id = 0;       // the correction added or changed
-  std::string reason;                    // why it was rejected; empty otherwise
+  std::string reason;                    // why it was rejected or is to be retried
   std::vector<std::uint64_t> conflicts;  // live corrections this one conflicts with
 
   // Committed now or earlier: the change is durable in the store. kDuplicate can
@@ -199,8 +201,10 @@ class StoreStatusMonitor {
   // The database's identity (StoreStatus.store_uuid); 0 before a status or from an
   // older store.
   [[nodiscard]] std::uint64_t store_uuid() const;
-  // "healthy", "degraded", "stopping" or "unknown".
+  // "healthy", "degraded", "stopping", "unhealthy" or "unknown".
   [[nodiscard]] std::string health() const;
+  // Why the store is unhealthy (StoreStatus.reason); empty otherwise.
+  [[nodiscard]] std::string reason() const;
   // Grows by one whenever a store writer becomes alive (a start or a restart).
   [[nodiscard]] std::uint64_t incarnations() const { return incarnations_.load(); }
   bool wait_reachable(std::chrono::milliseconds timeout) const;
