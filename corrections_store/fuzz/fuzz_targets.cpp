@@ -71,7 +71,8 @@ SubmitResult replay_submit(const std::uint8_t* data, std::size_t size) {
   payload.length = static_cast<std::uint32_t>(size);
   store_service::SafeSubmitType type;
   msg::CorrectionSubmit sample;
-  if (!type.deserialize(&payload, &sample)) return SubmitResult::kNotDecoded;
+  std::string why;
+  if (!type.decode(&payload, &sample, why)) return SubmitResult::kNotDecoded;
   auto request = store_service::from_msg(sample, config());
   if (!request) {
     require(!request.error().message.empty(), "from_msg names the field");

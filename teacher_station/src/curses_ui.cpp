@@ -1,8 +1,13 @@
 #include "curses_ui.hpp"
 
 #include <curses.h>
+#include <term.h>
+#include <termios.h>
+#include <unistd.h>
 
+#include <array>
 #include <csignal>
+#include <cstring>
 #include <type_traits>
 
 #include "cdemo/dds/convert.hpp"
@@ -15,18 +20,54 @@ namespace {
 
 volatile std::sig_atomic_t g_curses_active = 0;
 
-// A crash must not leave the terminal raw and invisible: restore it, then let the
-// signal do what it would have done.
+// What a crash handler needs to give the terminal back, prepared before ncurses
+// starts: the terminal modes as they were, and the escape sequences that leave the
+// alternate screen, show the cursor and reset attributes. endwin() is not
+// async-signal-safe (it allocates and writes through stdio); tcsetattr() and write()
+// are.
+struct CrashRestore {
+  termios modes{};
+  bool have_modes = false;
+  std::array<char, 256> reset{};
+  std::size_t reset_length = 0;
+};
+CrashRestore g_restore;
+
+void append_reset(const char* sequence) {
+  if (sequence == nullptr || sequence == reinterpret_cast<const char*>(-1)) return;
+  const std::size_t n = std::strlen(sequence);
+  if (g_restore.reset_length + n > g_restore.reset.size()) return;
+  std::memcpy(g_restore.reset.data() + g_restore.reset_length, sequence, n);
+  g_restore.reset_length += n;
+}
+
+// Called once ncurses knows the terminal, so that its own strings are used.
+void prepare_reset_sequence() {
+  g_restore.reset_length = 0;
+  append_reset(tigetstr(const_cast<char*>("sgr0")));
+  append_reset(tigetstr(const_cast<char*>("cnorm")));
+  append_reset(tigetstr(const_cast<char*>("rmkx")));
+  append_reset(tigetstr(const_cast<char*>("rmcup")));
+  if (g_restore.reset_length == 0) append_reset("\033[0m\033[?25h\033[?1049l");  // ANSI
+  append_reset("\r\n");
+}
+
+// A crash must not leave the terminal raw and invisible: restore it with
+// async-signal-safe calls only, then let the signal do what it would have done.
 extern "C" void on_crash_signal(int signal) {
   if (g_curses_active != 0) {
     g_curses_active = 0;
-    endwin();
+    if (g_restore.reset_length > 0) {
+      (void)!write(STDOUT_FILENO, g_restore.reset.data(), g_restore.reset_length);
+    }
+    if (g_restore.have_modes) (void)tcsetattr(STDIN_FILENO, TCSANOW, &g_restore.modes);
   }
-  std::signal(signal, SIG_DFL);
-  std::raise(signal);
+  // SA_RESETHAND has put the default action back; raise it again.
+  (void)raise(signal);
 }
 
 void install_crash_handlers() {
+  g_restore.have_modes = tcgetattr(STDIN_FILENO, &g_restore.modes) == 0;
   for (int signal : {SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL}) {
     struct sigaction action {};
     action.sa_handler = on_crash_signal;
@@ -120,6 +161,7 @@ class Terminal {
   Terminal() {
     install_crash_handlers();
     initscr();
+    prepare_reset_sequence();
     g_curses_active = 1;
     cbreak();  // Ctrl-C stays a signal, caught by StopSignal
     noecho();

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "cdemo/dds/convert.hpp"
+#include "cdemo/station/truth_buffer.hpp"
 #include "cdemo/util/signals.hpp"
 
 namespace cdemo::station_app {
@@ -117,9 +118,8 @@ class HeadlessTeacher {
     const Key key{request.robot_id, request.request_id};
     if (!policy_.wants_truth()) {
       answer(request, nullptr);
-    } else if (auto it = truths_.find(key); it != truths_.end()) {
-      answer(request, &it->second);
-      truths_.erase(it);
+    } else if (auto truth = truths_.take(request.robot_id, request.request_id)) {
+      answer(request, &*truth);
     } else {
       waiting_[key] = Waiting{request, std::chrono::steady_clock::now() + options_.truth_wait};
     }
@@ -131,9 +131,8 @@ class HeadlessTeacher {
       answer(it->second.request, &truth);
       waiting_.erase(it);
     } else if (policy_.wants_truth()) {
-      truths_[key] = truth;
-      // The truth normally comes just before its request; old ones are orphans.
-      while (truths_.size() > 256) truths_.erase(truths_.begin());
+      // The truth normally comes just before its request.
+      truths_.add(truth);
     }
   }
 
@@ -142,7 +141,7 @@ class HeadlessTeacher {
   const HeadlessOptions& options_;
   std::mutex mutex_;  // counters_ and the policy, shared with the DDS thread
   Counters counters_;
-  std::map<Key, station::TruthView> truths_;
+  station::TruthBuffer truths_;
   std::map<Key, Waiting> waiting_;
 };
 

@@ -5,11 +5,11 @@ target_link_libraries(store_test_client PRIVATE cdemo_store_client CLI11::CLI11 
 cdemo_add_test(NAME store_engine_test SOURCES store_engine_test.cpp
   LIBS cdemo_store_engine cdemo_store_client cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 60)
 cdemo_add_test(NAME store_dds_test SOURCES store_dds_test.cpp
-  LIBS cdemo_store_client cdemo_store_engine cdemo_formats LABELS store TIMEOUT 120)
+  LIBS cdemo_store_client cdemo_store_engine cdemo_formats LABELS store multiprocess TIMEOUT 120)
 cdemo_add_test(NAME store_cli_test SOURCES store_cli_test.cpp
-  LIBS cdemo_store_client cdemo_store_engine cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 120)
+  LIBS cdemo_store_client cdemo_store_engine cdemo_formats SQLite::SQLite3 LABELS store multiprocess TIMEOUT 120)
 cdemo_add_test(NAME store_crash_test SOURCES store_crash_test.cpp
-  LIBS cdemo_store_engine cdemo_store_client LABELS store TIMEOUT 180)
+  LIBS cdemo_store_engine cdemo_store_client LABELS store multiprocess TIMEOUT 180)
 cdemo_add_test(NAME store_fuzz_replay_test SOURCES store_fuzz_replay_test.cpp
   LIBS cdemo_store_fuzz_targets LABELS store TIMEOUT 120)
 target_compile_definitions(store_fuzz_replay_test PRIVATE

@@ -1,5 +1,5 @@
 cdemo_add_test(NAME experiment_test SOURCES experiment_test.cpp
-  LIBS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 300)
+  LIBS nlohmann_json::nlohmann_json LABELS integration multiprocess TIMEOUT 300)
 add_dependencies(experiment_test cdemo_experiment robot_agent corrections_store teacher_station)
 # The experiment's statistics and verdict rule, and the exact quantiles under them.
 cdemo_add_test(NAME tables_test SOURCES tables_test.cpp

@@ -6,7 +6,7 @@ cdemo_add_test(NAME fsm_test SOURCES fsm_test.cpp LIBS cdemo_behavior LABELS rob
 cdemo_add_test(NAME trial_runner_test SOURCES trial_runner_test.cpp LIBS cdemo_agent
   LABELS robot_agent)
 cdemo_add_test(NAME robot_agent_cli_test SOURCES robot_agent_cli_test.cpp
-  LIBS cdemo_agent cdemo_formats nlohmann_json::nlohmann_json LABELS robot_agent)
+  LIBS cdemo_agent cdemo_formats nlohmann_json::nlohmann_json LABELS robot_agent multiprocess)
 add_dependencies(robot_agent_cli_test robot_agent)
 
 # Robot-side code builds and links without the simulator (issue 15). fsm_test is a binary

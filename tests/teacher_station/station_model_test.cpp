@@ -5,6 +5,7 @@
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/station/policy.hpp"
 #include "cdemo/station/screen.hpp"
+#include "cdemo/station/truth_buffer.hpp"
 
 namespace cdemo::station {
 namespace {
@@ -230,6 +231,51 @@ TEST(Screen, SaysSoWhenTheTerminalIsTooSmall) {
   StationModel model("alice", 15);
   const Canvas canvas = render(model, 60, 20, kNow);
   EXPECT_NE(canvas.to_string().find("terminal too small"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cdemo::station
+
+namespace cdemo::station {
+namespace {
+
+TruthView truth_for(std::uint32_t robot, std::uint64_t request) {
+  TruthView t;
+  t.robot_id = robot;
+  t.request_id = request;
+  return t;
+}
+
+// Issue 14: an ask-mode robot 2 publishes a truth before every decision, also the
+// ones it does not ask about; robot 1's truth, with the smaller key, must still be
+// there when robot 1's request comes.
+TEST(TruthBuffer, AChattyRobotDoesNotPushOutAnotherRobotsTruth) {
+  TruthBuffer buffer(16);
+  buffer.add(truth_for(1, 5));
+  for (std::uint64_t i = 1; i <= 1000; ++i) buffer.add(truth_for(2, i));
+  buffer.add(truth_for(1, 6));
+  for (std::uint64_t i = 1001; i <= 2000; ++i) buffer.add(truth_for(2, i));
+  ASSERT_TRUE(buffer.take(1, 6).has_value());
+  ASSERT_TRUE(buffer.take(1, 5).has_value());
+  EXPECT_FALSE(buffer.take(1, 5).has_value()) << "taken once";
+  // Each robot keeps its newest truths only, dropped oldest first.
+  EXPECT_EQ(buffer.size(2), 16U);
+  EXPECT_FALSE(buffer.take(2, 1984).has_value());
+  EXPECT_TRUE(buffer.take(2, 2000).has_value());
+  EXPECT_TRUE(buffer.take(2, 1985).has_value());
+  EXPECT_EQ(buffer.size(), 14U);
+}
+
+TEST(TruthBuffer, ASecondTruthForOneRequestReplacesTheFirst) {
+  TruthBuffer buffer(4);
+  auto t = truth_for(3, 9);
+  t.ball_x = 1.0;
+  buffer.add(t);
+  t.ball_x = 2.0;
+  buffer.add(t);
+  EXPECT_EQ(buffer.size(3), 1U);
+  EXPECT_DOUBLE_EQ(buffer.take(3, 9)->ball_x, 2.0);
+  EXPECT_THROW(TruthBuffer(0), std::invalid_argument);
 }
 
 }  // namespace

@@ -5,7 +5,9 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -335,6 +337,44 @@ TEST(TeacherDecisionMaker, LateAnswersAreLoggedAndIgnored) {
   EXPECT_TRUE(test::wait_until([&] { return maker.stats().late_answers == 1; }, 5s));
   EXPECT_TRUE(log.contains("late answer"));
   EXPECT_EQ(sink.size(), 0U);
+}
+
+// Issue 14, "answers stall for about 3 s": in the first session after a station
+// started, an answer sometimes came 2.96-2.99 s late, the heartbeat period of the
+// command writer then: a sample written while two endpoints were still matching was
+// dropped by the reader and repaired only at the next heartbeat. Fresh station, fresh
+// robot, first answers at once, as robot_agent does (it asks as soon as a teacher
+// has matched): every answer well under a second.
+TEST(TeacherDecisionMaker, FirstAnswersAfterAStationStartsAreNotStalled) {
+  constexpr int kStarts = 6;
+  constexpr int kAsksPerStart = 4;
+  std::vector<double> first_ms;
+  double worst_ms = 0.0;
+  for (int start = 0; start < kStarts; ++start) {
+    test::TempDir dir;
+    auto station = start_station(dir, "approve-all");
+    dds::Participant participant(options(), "robot");
+    Sink sink;
+    TeacherDecisionMaker maker(participant, 20 + static_cast<std::uint32_t>(start),
+                               TeacherMode::kDemo, {}, link_config(3000ms), nullptr, sink.fn());
+    ASSERT_TRUE(test::wait_until([&] { return maker.teachers_matched() > 0; }, 10s));
+    for (int ask = 1; ask <= kAsksPerStart; ++ask) {
+      const auto before = std::chrono::steady_clock::now();
+      const auto decision = maker.decide(action_context(
+          20 + static_cast<std::uint32_t>(start), static_cast<std::uint64_t>(start * 100 + ask)));
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - before)
+              .count();
+      EXPECT_EQ(decision.source, core::DecisionSource::kTeacher) << decision.reason;
+      if (ask == 1) first_ms.push_back(ms);
+      worst_ms = std::max(worst_ms, ms);
+    }
+  }
+  std::string figures;
+  for (double ms : first_ms) figures += std::to_string(static_cast<int>(ms)) + " ";
+  std::printf("first-answer latency per station start (ms): %s; worst of all answers %.1f ms\n",
+              figures.c_str(), worst_ms);
+  EXPECT_LT(worst_ms, 1000.0) << "first answers (ms): " << figures;
 }
 
 TEST(TeacherDecisionMaker, RejectsBadConstructorArguments) {

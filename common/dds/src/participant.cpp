@@ -1,5 +1,8 @@
 #include "cdemo/dds/participant.hpp"
 
+#include <spdlog/spdlog.h>
+
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -7,10 +10,51 @@
 #include <fastdds/dds/topic/IContentFilter.hpp>
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <filesystem>
+#include <sstream>
+#include <unordered_map>
 
 namespace cdemo::dds {
 
 namespace fdds = eprosima::fastdds::dds;
+
+namespace detail {
+
+std::string& deserialize_failure() {
+  thread_local std::string failure;
+  return failure;
+}
+
+void report_refused(const std::string& topic, const eprosima::fastrtps::rtps::GUID_t& writer,
+                    const std::string& why) {
+  // A peer that sends garbage may send a lot of it: one line per topic per second,
+  // and how many were refused since the last line.
+  struct Window {
+    std::chrono::steady_clock::time_point last{};
+    std::uint64_t left_out = 0;
+  };
+  static std::mutex mutex;
+  static std::unordered_map<std::string, Window> windows;
+  const auto now = std::chrono::steady_clock::now();
+  std::uint64_t left_out = 0;
+  {
+    std::lock_guard lock(mutex);
+    Window& window = windows[topic];
+    if (window.last != std::chrono::steady_clock::time_point{} &&
+        now - window.last < std::chrono::seconds(1)) {
+      ++window.left_out;
+      return;
+    }
+    window.last = now;
+    left_out = std::exchange(window.left_out, 0);
+  }
+  std::ostringstream who;
+  who << writer;
+  spdlog::warn("refused a sample on {} from writer {}: {}{}", topic, who.str(), why,
+               left_out == 0 ? std::string()
+                             : " (and " + std::to_string(left_out) + " more in the last second)");
+}
+
+}  // namespace detail
 
 void validate(const DdsOptions& options) {
   // Fast DDS derives UDP ports from the domain id; above 232 they overflow 65535.
@@ -173,10 +217,24 @@ fdds::ContentFilteredTopic* Participant::make_filtered_topic(fdds::Topic* relate
 }
 
 fdds::Topic* Participant::make_topic(const std::string& name, fdds::TypeSupport& type) {
-  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
-    // Already registered under this name is fine; anything else surfaces at create_topic.
+  const std::string type_name = type.get_type_name();
+  if (auto it = topics_.find(name); it != topics_.end()) {
+    if (it->second->get_type_name() != type_name) {
+      throw std::logic_error("topic " + name + " has type " + it->second->get_type_name() +
+                             ", not " + type_name);
+    }
+    return it->second;
   }
-  auto* topic = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  // Fast DDS keeps the first registration of a type name and answers OK to a later
+  // one it deems equal (same name, size and key), so a type registered by other code
+  // would silently stand in for the safe one: check what is registered.
+  (void)type.register_type(participant_);
+  const fdds::TypeSupport registered = participant_->find_type(type_name);
+  if (registered.empty() || dynamic_cast<const SafeType*>(registered.get()) == nullptr) {
+    throw std::logic_error("type " + type_name +
+                           " is registered with a type that does not refuse malformed samples");
+  }
+  auto* topic = participant_->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
   if (topic == nullptr) throw std::runtime_error("cannot create topic " + name);
   topics_[name] = topic;
   return topic;

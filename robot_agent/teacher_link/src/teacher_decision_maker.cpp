@@ -149,9 +149,14 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
   }
   pending_ = Pending{context.request_id, context.point, offered, false, false, {}, {}};
   ++stats_.requests;
-  // Written under the lock so that an answer cannot arrive before it is awaited;
-  // a synchronous write on loopback does not wait for the reader.
-  if (!request_writer_->write_once(request)) {
+  // pending_ is in place before the write, so an answer that arrives before the wait
+  // below is kept (it sets pending_->answered). The write itself is outside the lock:
+  // a DDS write can block (a full history, a slow transport), and the feedback
+  // callback and stats() must not wait for it. Only the FSM thread calls decide().
+  lock.unlock();
+  const bool written = request_writer_->write_once(request);
+  lock.lock();
+  if (!written) {
     pending_.reset();
     ++stats_.deadline_misses;
     remember(context.request_id, Outcome::kExpired);

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <stdexcept>
+#include <utility>
 
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/topics.hpp"
@@ -31,17 +32,17 @@ StationLink::StationLink(dds::Participant& participant, const core::DecisionConf
           push(Notice{true, "ignored " + request.error().message});
           return;
         }
-        RequestHandler handler;
-        {
-          std::lock_guard lock(mutex_);
-          handler = request_handler_;
-        }
-        if (handler && handler(request.value())) return;
+        if (call_request_handler(request.value())) return;
         push(std::move(request).value());
       });
   status_reader_ = std::make_unique<dds::Reader<msg::RobotStatusPubSubType>>(
       participant, dds::kRobotStatusTopic, dds::kStatusReaderProfile,
       [this](const msg::RobotStatus& sample, const eprosima::fastdds::dds::SampleInfo& info) {
+        auto view = robot_from_msg(sample);
+        if (!view) {
+          spdlog::warn("ignored {}", view.error().message);
+          return;
+        }
         {
           std::lock_guard lock(mutex_);
           bool known = false;
@@ -53,7 +54,7 @@ StationLink::StationLink(dds::Participant& participant, const core::DecisionConf
           }
           if (!known) writers_.emplace_back(info.publication_handle, sample.robot_id());
         }
-        push(robot_from_msg(sample));
+        push(std::move(view).value());
       },
       [this](const eprosima::fastdds::dds::LivelinessChangedStatus& status) {
         on_status_liveliness(status);
@@ -127,8 +128,33 @@ void StationLink::on_status_liveliness(
 }
 
 void StationLink::set_request_handler(RequestHandler handler) {
-  std::lock_guard lock(mutex_);
-  request_handler_ = std::move(handler);
+  RequestHandler previous;
+  std::unique_lock lock(mutex_);
+  previous = std::exchange(request_handler_, std::move(handler));
+  // The caller may destroy what the old handler uses as soon as this returns, so wait
+  // until no DDS thread is still inside a copy of it.
+  handler_idle_.wait(lock, [&] { return handler_calls_ == 0; });
+}
+
+bool StationLink::call_request_handler(const station::RequestView& request) {
+  RequestHandler handler;
+  {
+    std::lock_guard lock(mutex_);
+    if (!request_handler_) return false;
+    handler = request_handler_;
+    ++handler_calls_;
+  }
+  struct Leave {
+    StationLink& link;
+    ~Leave() {
+      {
+        std::lock_guard lock(link.mutex_);
+        --link.handler_calls_;
+      }
+      link.handler_idle_.notify_all();
+    }
+  } leave{*this};
+  return handler(request);
 }
 
 std::vector<Event> StationLink::drain() {

@@ -34,6 +34,10 @@ Result<station::RequestView> request_from_msg(const msg::DecisionRequest& reques
   }
   out.deadline_ns = request.deadline_ns();
   out.mode = request.mode().to_string();
+  if (request.offered_slots().size() > dds::kMaxOfferedSlots) {
+    return Error{where + std::to_string(request.offered_slots().size()) +
+                 " offered slots, more than the bound " + std::to_string(dds::kMaxOfferedSlots)};
+  }
   for (auto slot : request.offered_slots()) {
     if (slot < 0 || slot >= config.slot_count) {
       return Error{where + "offered slot " + std::to_string(slot) + " outside [0, " +
@@ -48,7 +52,13 @@ Result<station::RequestView> request_from_msg(const msg::DecisionRequest& reques
   return out;
 }
 
-station::RobotView robot_from_msg(const msg::RobotStatus& status) {
+Result<station::RobotView> robot_from_msg(const msg::RobotStatus& status) {
+  const std::string where = "robot status R" + std::to_string(status.robot_id()) + ": ";
+  if (status.robot_id() == 0) return Error{where + "robot_id 0"};
+  for (const float v : {status.pose_x(), status.pose_y(), status.pose_heading(), status.ball_x(),
+                        status.ball_y()}) {
+    if (!std::isfinite(v)) return Error{where + "a pose or ball value is not finite"};
+  }
   station::RobotView out;
   out.robot_id = status.robot_id();
   out.mode = status.mode().to_string();
@@ -84,6 +94,10 @@ Result<station::TruthView> truth_from_msg(const msg::WorldTruth& truth) {
   out.elapsed_s = truth.elapsed_s();
   out.time_limit_s = truth.time_limit_s();
   out.seed = truth.seed();
+  if (truth.defender_x().size() > dds::kMaxDefenders) {
+    return Error{where + std::to_string(truth.defender_x().size()) +
+                 " defenders, more than the bound " + std::to_string(dds::kMaxDefenders)};
+  }
   if (truth.defender_x().size() != truth.defender_y().size()) {
     return Error{where + "defender_x and defender_y differ in length"};
   }

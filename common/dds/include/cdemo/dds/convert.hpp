@@ -37,6 +37,12 @@ namespace cdemo::dds {
 inline constexpr std::size_t kMaxTeacherIdLength = 64;
 inline constexpr std::size_t kMaxModeLength = 16;
 inline constexpr std::size_t kMaxReasonLength = 256;
+// Upper bounds of the IDL sequences. The generated code does not check them when it
+// decodes, so every converter from the wire does.
+inline constexpr std::size_t kMaxSlots = 32;         // ObservedState.slot_dist, goal_flags
+inline constexpr std::size_t kMaxOfferedSlots = 32;  // DecisionRequest.offered_slots
+inline constexpr std::size_t kMaxDefenders = 8;      // WorldTruth.defender_x, defender_y
+inline constexpr std::size_t kMaxConflicts = 32;     // CorrectionReply.conflicts
 
 // Nanoseconds on the system clock, the time base of deadlines across hosts.
 [[nodiscard]] std::uint64_t wall_clock_ns();

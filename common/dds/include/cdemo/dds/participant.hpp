@@ -24,6 +24,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "cdemo/core/result.hpp"
 
@@ -55,6 +56,66 @@ inline constexpr const char* kFirstFieldFilterClass = "CDEMO_FIRST_UINT32";
 
 class FirstFieldFilterFactory;
 
+// Marks a type registration that never lets a malformed sample escape (SafePubSubType):
+// Participant registers nothing else, and refuses a type name already registered as
+// anything else.
+class SafeType {
+ public:
+  virtual ~SafeType() = default;
+};
+
+namespace detail {
+// Why the last deserialize() on this thread failed; empty when it did not. Reader
+// clears it before each take and reads it after, on the same DDS thread.
+std::string& deserialize_failure();
+// Logs a refused sample (at most one line per topic per second, with a count of the
+// ones left out), naming the topic and the writer.
+void report_refused(const std::string& topic, const eprosima::fastrtps::rtps::GUID_t& writer,
+                    const std::string& why);
+}  // namespace detail
+
+// A generated PubSubType whose deserialize() never throws and never fails in a way
+// the DDS layer could act on: Fast CDR throws BadParamException for a boolean byte
+// other than 0/1 (and the generated code only catches NotEnoughMemoryException), and
+// an exception escaping into the DDS thread ends the process. A sample that does not
+// decode is handed up as a default sample with the reason noted in
+// detail::deserialize_failure(), so that the Reader, which knows the topic and the
+// writer, refuses it with a log line (a failed deserialize() would be dropped by Fast
+// DDS with no word of who sent it).
+template <typename Base>
+class SafePubSubType : public Base, public SafeType {
+ public:
+  using type = typename Base::type;
+
+  // False, with the reason in `why`, if the payload does not decode; never throws.
+  bool decode(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data,
+              std::string& why) {
+    try {
+      if (Base::deserialize(payload, data)) return true;
+      why = "truncated sample";
+    } catch (const std::exception& e) {
+      why = e.what();
+    } catch (...) {
+      why = "unknown exception";
+    }
+    if (why.empty()) why = "malformed sample";
+    return false;
+  }
+
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    std::string why;
+    if (decode(payload, data, why)) return true;
+    *static_cast<type*>(data) = type{};
+    detail::deserialize_failure() = why;
+    return true;
+  }
+};
+
+// The safe registration of `TopicType`: itself if it is one already.
+template <typename TopicType>
+using SafeTypeOf = std::conditional_t<std::is_base_of_v<SafeType, TopicType>, TopicType,
+                                      SafePubSubType<TopicType>>;
+
 // The profiles file that `options` resolves to.
 [[nodiscard]] std::string resolve_qos_file(const DdsOptions& options);
 
@@ -69,12 +130,13 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  // The topic named `name` of type `TopicType` (a fastddsgen PubSubType), created once.
+  // The topic named `name` of type `TopicType` (a fastddsgen PubSubType), created once,
+  // always with the type's SafePubSubType. Throws std::logic_error if the topic exists
+  // with another type, or the type name is registered with a type that is not safe.
   template <typename TopicType>
   eprosima::fastdds::dds::Topic* topic(const std::string& name) {
+    eprosima::fastdds::dds::TypeSupport type(new SafeTypeOf<TopicType>());
     std::lock_guard lock(mutex_);
-    if (auto it = topics_.find(name); it != topics_.end()) return it->second;
-    eprosima::fastdds::dds::TypeSupport type(new TopicType());
     return make_topic(name, type);
   }
 
@@ -93,6 +155,7 @@ class Participant {
   [[nodiscard]] int domain_id() const { return domain_id_; }
 
  private:
+  // Called with mutex_ held.
   eprosima::fastdds::dds::Topic* make_topic(const std::string& name,
                                             eprosima::fastdds::dds::TypeSupport& type);
   eprosima::fastdds::dds::ContentFilteredTopic* make_filtered_topic(
@@ -164,6 +227,9 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
 };
 
 // A typed DataReader that hands every valid sample to a callback on the DDS thread.
+// Nothing from the network can end the process through it: the type is always a
+// SafePubSubType, a sample that does not decode is refused, and an exception thrown
+// by a callback is caught; each is logged (rate-limited) with the topic and the writer.
 template <typename TopicType>
 class Reader : private eprosima::fastdds::dds::DataReaderListener {
  public:
@@ -177,6 +243,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
          OnSample on_sample, OnLiveliness on_liveliness = {},
          std::optional<std::uint32_t> only_first_field = std::nullopt)
       : participant_(participant),
+        topic_name_(topic_name),
         on_sample_(std::move(on_sample)),
         on_liveliness_(std::move(on_liveliness)) {
     eprosima::fastdds::dds::TopicDescription* topic =
@@ -209,8 +276,23 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     Sample sample;
     eprosima::fastdds::dds::SampleInfo info;
-    while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data && on_sample_) on_sample_(sample, info);
+    std::string& failure = detail::deserialize_failure();
+    for (;;) {
+      failure.clear();
+      if (reader->take_next_sample(&sample, &info) != ReturnCode_t::RETCODE_OK) break;
+      const auto writer = info.sample_identity.writer_guid();
+      if (!failure.empty()) {
+        detail::report_refused(topic_name_, writer, "malformed sample: " + failure);
+        continue;
+      }
+      if (!info.valid_data || !on_sample_) continue;
+      try {
+        on_sample_(sample, info);
+      } catch (const std::exception& e) {
+        detail::report_refused(topic_name_, writer, std::string("callback threw: ") + e.what());
+      } catch (...) {
+        detail::report_refused(topic_name_, writer, "callback threw a non-standard exception");
+      }
     }
   }
   void on_subscription_matched(
@@ -221,10 +303,19 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   void on_liveliness_changed(
       eprosima::fastdds::dds::DataReader* /*reader*/,
       const eprosima::fastdds::dds::LivelinessChangedStatus& status) override {
-    if (on_liveliness_) on_liveliness_(status);
+    if (!on_liveliness_) return;
+    try {
+      on_liveliness_(status);
+    } catch (const std::exception& e) {
+      detail::report_refused(topic_name_, {},
+                             std::string("liveliness callback threw: ") + e.what());
+    } catch (...) {
+      detail::report_refused(topic_name_, {}, "liveliness callback threw");
+    }
   }
 
   Participant& participant_;
+  std::string topic_name_;
   OnSample on_sample_;
   OnLiveliness on_liveliness_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;

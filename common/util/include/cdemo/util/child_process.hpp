@@ -1,5 +1,7 @@
 #pragma once
 
+#include <sys/types.h>
+
 #include <chrono>
 #include <string>
 #include <vector>
@@ -8,7 +10,11 @@ namespace cdemo::util {
 
 // A child process with stdout and stderr sent to files (or inherited, for a program
 // that needs the terminal). Stopped (SIGTERM, then SIGKILL) and reaped in the
-// destructor, so that no process outlives its owner.
+// destructor, so that no process outlives its owner. If the owner dies without a
+// destructor (SIGKILL, a crash), the child gets SIGTERM (PR_SET_PDEATHSIG): Linux
+// sends it when the *thread* that started the child ends, so start children from a
+// thread that lives as long as they should. The child inherits no file descriptor but
+// stdin, stdout and stderr.
 class ChildProcess {
  public:
   struct Options {
@@ -40,6 +46,10 @@ class ChildProcess {
 
  private:
   int exit_status() const;
+  // In the child after fork: only async-signal-safe calls. Never returns.
+  [[noreturn]] void start_child(const std::string& program, std::vector<char*>& argv,
+                                std::vector<char*>& envp, const Options& options, pid_t parent);
+  static void close_descriptors_from(int lowest);
 
   int pid_ = -1;
   int status_ = 0;

@@ -21,22 +21,10 @@
 // corrections out, catch-up on request, and a status topic (docs/store.md).
 namespace cdemo::store_service {
 
-// A generated PubSubType whose deserialize() turns every exception into "not a valid
-// sample": Fast CDR throws BadParamException for a boolean byte other than 0/1, and
-// the generated code lets it escape into the DDS thread, which would end the store.
-template <typename Base>
-class SafePubSubType : public Base {
- public:
-  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
-    try {
-      return Base::deserialize(payload, data);
-    } catch (...) {
-      return false;
-    }
-  }
-};
-using SafeSubmitType = SafePubSubType<cdemo::msg::CorrectionSubmitPubSubType>;
-using SafeCatchUpType = SafePubSubType<cdemo::msg::CatchUpRequestPubSubType>;
+// Every dds::Reader decodes through dds::SafePubSubType (a malformed sample is
+// refused with a log line, never thrown into the DDS thread); the aliases name it.
+using SafeSubmitType = dds::SafePubSubType<cdemo::msg::CorrectionSubmitPubSubType>;
+using SafeCatchUpType = dds::SafePubSubType<cdemo::msg::CatchUpRequestPubSubType>;
 
 // The store's enumerations on the wire; an unknown wire value gets an Error.
 [[nodiscard]] Result<store::ChangeOp> from_msg(cdemo::msg::ChangeOp op);

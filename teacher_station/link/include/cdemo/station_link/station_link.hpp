@@ -66,7 +66,9 @@ class StationLink {
 
   // Handles requests on the DDS thread as they arrive, before any queue: for
   // headless policies that answer at once, it saves a thread hand-off per request.
-  // Returning false queues the request as usual. Set it before requests flow.
+  // Returning false queues the request as usual. Set it before requests flow. Setting
+  // another (or an empty one) waits until no DDS thread is inside the previous one, so
+  // its captures may be destroyed once this returns; never call it from the handler.
   using RequestHandler = std::function<bool(const station::RequestView&)>;
   void set_request_handler(RequestHandler handler);
 
@@ -75,6 +77,8 @@ class StationLink {
 
  private:
   void push(Event event);
+  // Runs the request handler outside the lock; false if there is none or it declined.
+  bool call_request_handler(const station::RequestView& request);
   void on_status_liveliness(const eprosima::fastdds::dds::LivelinessChangedStatus& status);
   void worker_loop();
 
@@ -85,6 +89,8 @@ class StationLink {
   std::condition_variable changed_;
   std::vector<Event> events_;
   RequestHandler request_handler_;
+  int handler_calls_ = 0;  // DDS threads inside a copy of a request handler
+  std::condition_variable handler_idle_;
   // Which robot each status writer speaks for, to name the one whose liveliness lapsed.
   std::vector<std::pair<eprosima::fastrtps::rtps::InstanceHandle_t, std::uint32_t>> writers_;
 

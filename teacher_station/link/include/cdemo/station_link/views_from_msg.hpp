@@ -12,7 +12,7 @@ namespace cdemo::station_link {
 
 [[nodiscard]] Result<station::RequestView> request_from_msg(const msg::DecisionRequest& request,
                                                             const core::DecisionConfig& config);
-[[nodiscard]] station::RobotView robot_from_msg(const msg::RobotStatus& status);
+[[nodiscard]] Result<station::RobotView> robot_from_msg(const msg::RobotStatus& status);
 [[nodiscard]] Result<station::TruthView> truth_from_msg(const msg::WorldTruth& truth);
 [[nodiscard]] msg::TeacherFeedback feedback_to_msg(const station::Answer& answer,
                                                    const std::string& teacher_id);

@@ -1,0 +1,70 @@
+// StationLink in this process, with a hand-written robot on another participant.
+#include "cdemo/station_link/station_link.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "cdemo/core/free_space.hpp"
+#include "cdemo/dds/convert.hpp"
+#include "cdemo/dds/topics.hpp"
+#include "support/test_support.hpp"
+
+namespace cdemo {
+namespace {
+
+using namespace std::chrono_literals;
+
+msg::DecisionRequest request(std::uint64_t id) {
+  core::DecisionConfig config;
+  msg::DecisionRequest r;
+  r.robot_id(3);
+  r.request_id(id);
+  r.point(msg::DECISION_ACTION);
+  r.state(dds::to_msg(core::make_open_state(config, 0.1F, 2.0F)));
+  r.proposal(dds::to_msg(core::Choice{core::Action::kShoot, -1}));
+  r.match_choice(dds::to_msg(core::Choice{}));
+  r.deadline_ns(dds::wall_clock_ns() + 10'000'000'000ULL);
+  r.mode("demo");
+  return r;
+}
+
+// Issue 14, "use after return": run_headless clears the handler and returns, and the
+// teacher its handler uses goes away. Clearing must wait for a DDS thread still inside
+// the old handler, or that thread would use what the caller destroys next.
+TEST(StationLink, ClearingTheRequestHandlerWaitsForACallInFlight) {
+  dds::DdsOptions options;
+  options.domain_id = test::unique_domain_id();
+  dds::Participant station_side(options, "station");
+  dds::Participant robot_side(options, "robot");
+  station_link::StationLink link(station_side, {}, "scripted", 0x40000123U);
+  std::atomic<bool> entered{false};
+  std::atomic<bool> finished{false};
+  link.set_request_handler([&](const station::RequestView& /*request*/) {
+    entered = true;
+    std::this_thread::sleep_for(300ms);
+    finished = true;
+    return true;
+  });
+  dds::Writer<msg::DecisionRequestPubSubType> writer(robot_side, dds::kDecisionRequestTopic,
+                                                     dds::kCommandWriterProfile);
+  ASSERT_TRUE(test::wait_until([&] { return writer.matched() > 0; }, 10s));
+  ASSERT_TRUE(writer.write(request(1)));
+  ASSERT_TRUE(test::wait_until([&] { return entered.load(); }, 10s));
+  link.set_request_handler({});
+  EXPECT_TRUE(finished.load()) << "set_request_handler returned while the old handler ran";
+  // Without a handler, requests are queued as events again.
+  ASSERT_TRUE(writer.write(request(2)));
+  EXPECT_TRUE(test::wait_until(
+      [&] {
+        for (const auto& event : link.drain()) {
+          if (std::holds_alternative<station::RequestView>(event)) return true;
+        }
+        return false;
+      },
+      10s));
+}
+
+}  // namespace
+}  // namespace cdemo
