@@ -82,6 +82,15 @@
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <!-- A sample that reaches a reader before the reader has matched this writer is
+           dropped, and repaired only at the next heartbeat: at the default 3 s period
+           the first answers after a station started came 3 s late (issue 14). A
+           heartbeat is sent only while a sample is unacknowledged. -->
+      <times>
+        <initialHeartbeatDelay><nanosec>5000000</nanosec></initialHeartbeatDelay>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><nanosec>2000000</nanosec></nackResponseDelay>
+      </times>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos>
         <resourceLimitsQos>
@@ -97,6 +106,11 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
+      <!-- Answer a heartbeat that shows a gap at once (default 5 ms), ask early (70 ms). -->
+      <times>
+        <initialAcknackDelay><nanosec>5000000</nanosec></initialAcknackDelay>
+        <heartbeatResponseDelay><nanosec>1000000</nanosec></heartbeatResponseDelay>
+      </times>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>
@@ -152,6 +166,10 @@
           <announcement_period><nanosec>500000000</nanosec></announcement_period>
         </liveliness>
       </qos>
+      <!-- As for commands: a status lost while matching is repaired within 200 ms, not 3 s. -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+      </times>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>

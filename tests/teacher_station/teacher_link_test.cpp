@@ -346,17 +346,18 @@ TEST(TeacherDecisionMaker, LateAnswersAreLoggedAndIgnored) {
 // robot, first answers at once, as robot_agent does (it asks as soon as a teacher
 // has matched): every answer well under a second.
 TEST(TeacherDecisionMaker, FirstAnswersAfterAStationStartsAreNotStalled) {
-  constexpr int kStarts = 6;
+  constexpr int kStarts = 8;
   constexpr int kAsksPerStart = 4;
   std::vector<double> first_ms;
   double worst_ms = 0.0;
   for (int start = 0; start < kStarts; ++start) {
     test::TempDir dir;
-    auto station = start_station(dir, "approve-all");
     dds::Participant participant(options(), "robot");
     Sink sink;
     TeacherDecisionMaker maker(participant, 20 + static_cast<std::uint32_t>(start),
                                TeacherMode::kDemo, {}, link_config(3000ms), nullptr, sink.fn());
+    // The robot is up first and waiting, as in a session whose station starts late.
+    auto station = start_station(dir, "approve-all");
     ASSERT_TRUE(test::wait_until([&] { return maker.teachers_matched() > 0; }, 10s));
     for (int ask = 1; ask <= kAsksPerStart; ++ask) {
       const auto before = std::chrono::steady_clock::now();

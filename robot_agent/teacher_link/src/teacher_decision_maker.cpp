@@ -72,7 +72,12 @@ TeacherLinkStats TeacherDecisionMaker::stats() const {
   return stats_;
 }
 
-int TeacherDecisionMaker::teachers_matched() const { return request_writer_->matched(); }
+int TeacherDecisionMaker::teachers_matched() const {
+  // Both ways: a station whose answers this robot cannot hear yet is not there. An
+  // answer that arrives before the reader has matched the station's writer is dropped
+  // and repaired only at the writer's next heartbeat.
+  return std::min(request_writer_->matched(), feedback_reader_->matched());
+}
 
 bool TeacherDecisionMaker::should_ask(const core::Decision& corrected) const {
   if (mode_ == TeacherMode::kDemo) return true;

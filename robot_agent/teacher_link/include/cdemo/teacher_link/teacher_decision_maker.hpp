@@ -60,7 +60,8 @@ class TeacherDecisionMaker : public behavior::DecisionMaker {
   void shutdown();
 
   [[nodiscard]] TeacherLinkStats stats() const;
-  // Teacher stations currently subscribed to this robot's requests.
+  // Teacher stations currently subscribed to this robot's requests and publishing
+  // answers this robot hears (the smaller of the two matched counts).
   [[nodiscard]] int teachers_matched() const;
   [[nodiscard]] TeacherMode mode() const { return mode_; }
 
