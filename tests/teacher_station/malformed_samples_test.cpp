@@ -3,6 +3,7 @@
 // topic they read (a boolean byte other than 0/1, enumerations out of range, NaN,
 // sequences past their bound, truncated payloads, a bad encapsulation), and must go on
 // running and serving each other.
+#include <cdemo/msg/cdemoPubSubTypes.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -365,6 +366,18 @@ class Attacker {
         },
         timeout);
   }
+  // The topics whose writer has no reader yet, for a failure message.
+  [[nodiscard]] std::string unmatched() const {
+    std::string out;
+    for (const auto& batch : batches_) {
+      fdds::PublicationMatchedStatus status;
+      if (batch.writer->get_publication_matched_status(status) != ReturnCode_t::RETCODE_OK ||
+          status.current_count == 0) {
+        out += batch.topic + " ";
+      }
+    }
+    return out;
+  }
   std::size_t send_all() {
     std::size_t sent = 0;
     for (auto& batch : batches_) {
@@ -470,8 +483,9 @@ TEST(MalformedSamples, RobotAndStationSurviveThemAndKeepServingEachOther) {
                                            malformed_robot_status());
   attacker.add<msg::WorldTruthPubSubType>(kWorldTruthTopic, kCommandWriterProfile,
                                           malformed_truth());
-  ASSERT_TRUE(attacker.matched_all(20s)) << "robot or station not up\n"
-                                         << robot.stderr_text() << station.stderr_text();
+  ASSERT_TRUE(attacker.matched_all(20s))
+      << "robot or station not up; no reader on " << attacker.unmatched() << "\n"
+      << robot.stderr_text() << station.stderr_text();
 
   for (int round = 0; round < 3; ++round) {
     EXPECT_GT(attacker.send_all(), 0U);
