@@ -34,8 +34,9 @@ struct RowMin {
 // sum_p |values[p] - columns[p][r]| and its first row. Eight rows at a time with the
 // sums kept in a register across all pairs, and a per-lane running minimum, so every
 // stored float is read exactly once. Cloned for AVX2; the same binary runs anywhere.
+// Not under ASan or TSan: the ifunc resolver runs before the sanitizer is set up.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
+    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 __attribute__((target_clones("avx2", "default")))
 #endif
 RowMin

@@ -24,7 +24,7 @@ bool all_above(const Floats8& acc, float bound) {
 }  // namespace
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
+    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 __attribute__((target_clones("avx2", "default")))
 #endif
 void rows_within_l1(const float* const* columns, const float* values, std::size_t pairs,
