@@ -459,7 +459,6 @@ TEST(MalformedSamples, RobotAndStationSurviveThemAndKeepServingEachOther) {
        "demo", "--robot-id", std::to_string(kRobotId), "--domain", domain, "--no-plot",
        "--no-progress", "--wait-store-ms", "100", "--deadline-ms", "3000"},
       dir.file("robot"));
-  Observer observer(options);
   Attacker attacker(options);
   using namespace dds;
   // What robot_agent reads.
@@ -496,7 +495,9 @@ TEST(MalformedSamples, RobotAndStationSurviveThemAndKeepServingEachOther) {
   EXPECT_TRUE(station.running()) << "teacher_station died:\n" << station.stderr_text();
   ASSERT_TRUE(robot.running() && station.running()) << attacker.summary();
 
-  // Still serving each other: requests asked after the flood are answered.
+  // Still serving each other: requests asked after the flood are answered. The observer
+  // joins only now, so that the flood (volatile) never reaches this process's readers.
+  Observer observer(options);
   observer.start_watching();
   EXPECT_TRUE(test::wait_until([&] { return observer.answered() >= 3; }, 30s))
       << "answers after the flood: " << observer.answered() << "\n"

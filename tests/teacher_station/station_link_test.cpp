@@ -50,10 +50,14 @@ TEST(StationLink, ClearingTheRequestHandlerWaitsForACallInFlight) {
   dds::Writer<msg::DecisionRequestPubSubType> writer(robot_side, dds::kDecisionRequestTopic,
                                                      dds::kCommandWriterProfile);
   ASSERT_TRUE(test::wait_until([&] { return writer.matched() > 0; }, 10s));
-  ASSERT_TRUE(writer.write(request(1)));
-  ASSERT_TRUE(test::wait_until([&] { return entered.load(); }, 10s));
+  // From another thread: a write to a reader in the same process may be delivered on
+  // the writing thread itself, which would make the call finish before write returns.
+  std::thread robot([&] { EXPECT_TRUE(writer.write(request(1))); });
+  const bool in_handler = test::wait_until([&] { return entered.load(); }, 10s);
   link.set_request_handler({});
   EXPECT_TRUE(finished.load()) << "set_request_handler returned while the old handler ran";
+  robot.join();
+  ASSERT_TRUE(in_handler);
   // Without a handler, requests are queued as events again.
   ASSERT_TRUE(writer.write(request(2)));
   EXPECT_TRUE(test::wait_until(
