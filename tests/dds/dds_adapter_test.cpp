@@ -147,5 +147,27 @@ TEST(DdsOptions, RejectsDomainOutOfRange) {
   EXPECT_THROW(dds::validate(o), std::invalid_argument);
 }
 
+// Issue 14: Fast DDS keeps the first registration of a type name and calls a later one
+// "equal", so an unsafe type registered first would silently stand in for the safe
+// one, and a malformed sample would end the process. The Participant refuses.
+TEST(DdsAdapter, AnUnsafeRegistrationOfATypeNameIsRefused) {
+  dds::Participant participant(options(), "p");
+  eprosima::fastdds::dds::TypeSupport unsafe(new msg::CorrectionReplyPubSubType());
+  ASSERT_EQ(unsafe.register_type(participant.raw()), ReturnCode_t::RETCODE_OK);
+  auto make_reader = [&] {
+    dds::Reader<msg::CorrectionReplyPubSubType> reader(
+        participant, dds::kCorrectionReplyTopic, dds::kCommandReaderProfile,
+        [](const msg::CorrectionReply&, const eprosima::fastdds::dds::SampleInfo&) {});
+  };
+  EXPECT_THROW(make_reader(), std::logic_error);
+  // A type registered safely first is the one every topic uses.
+  dds::Participant clean(options(), "q");
+  dds::Reader<msg::CorrectionReplyPubSubType> reader(
+      clean, dds::kCorrectionReplyTopic, dds::kCommandReaderProfile,
+      [](const msg::CorrectionReply&, const eprosima::fastdds::dds::SampleInfo&) {});
+  const auto registered = clean.raw()->find_type("cdemo::msg::CorrectionReply");
+  EXPECT_NE(dynamic_cast<const dds::SafeType*>(registered.get()), nullptr);
+}
+
 }  // namespace
 }  // namespace cdemo
