@@ -199,6 +199,10 @@
           <announcement_period><nanosec>500000000</nanosec></announcement_period>
         </liveliness>
       </qos>
+      <!-- As for commands: a status lost while matching is repaired within 200 ms, not 3 s. -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+      </times>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>

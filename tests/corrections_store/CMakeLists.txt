@@ -5,13 +5,13 @@ target_link_libraries(store_test_client PRIVATE cdemo_store_client CLI11::CLI11 
 cdemo_add_test(NAME store_engine_test SOURCES store_engine_test.cpp
   LIBS cdemo_store_engine cdemo_store_client cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 60)
 cdemo_add_test(NAME store_dds_test SOURCES store_dds_test.cpp
-  LIBS cdemo_store_client cdemo_store_engine cdemo_formats LABELS store TIMEOUT 120)
+  LIBS cdemo_store_client cdemo_store_engine cdemo_formats LABELS store multiprocess TIMEOUT 120)
 cdemo_add_test(NAME store_cli_test SOURCES store_cli_test.cpp
-  LIBS cdemo_store_client cdemo_store_engine cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 120)
+  LIBS cdemo_store_client cdemo_store_engine cdemo_formats SQLite::SQLite3 LABELS store multiprocess TIMEOUT 120)
 cdemo_add_test(NAME store_storage_test SOURCES store_storage_test.cpp
-  LIBS cdemo_store_client cdemo_store_engine cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 180)
+  LIBS cdemo_store_client cdemo_store_engine cdemo_formats SQLite::SQLite3 LABELS store multiprocess TIMEOUT 180)
 cdemo_add_test(NAME store_crash_test SOURCES store_crash_test.cpp
-  LIBS cdemo_store_engine cdemo_store_client LABELS store TIMEOUT 180)
+  LIBS cdemo_store_engine cdemo_store_client LABELS store multiprocess TIMEOUT 180)
 cdemo_add_test(NAME store_fuzz_replay_test SOURCES store_fuzz_replay_test.cpp
   LIBS cdemo_store_fuzz_targets LABELS store TIMEOUT 120)
 target_compile_definitions(store_fuzz_replay_test PRIVATE
@@ -25,7 +25,7 @@ endforeach()
 add_executable(store_flooder store_flooder.cpp)
 target_link_libraries(store_flooder PRIVATE cdemo_dds cdemo_core CLI11::CLI11 cdemo_warnings)
 cdemo_add_test(NAME store_flood_test SOURCES store_flood_test.cpp
-  LIBS cdemo_store_client cdemo_store_engine LABELS store TIMEOUT 240)
+  LIBS cdemo_store_client cdemo_store_engine LABELS store multiprocess TIMEOUT 240)
 add_dependencies(store_flood_test corrections_store store_flooder)
 cdemo_add_test(NAME store_admission_test SOURCES admission_test.cpp
   LIBS cdemo_store_service LABELS store TIMEOUT 30)

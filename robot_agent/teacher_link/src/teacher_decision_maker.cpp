@@ -74,7 +74,12 @@ TeacherLinkStats TeacherDecisionMaker::stats() const {
   return stats_;
 }
 
-int TeacherDecisionMaker::teachers_matched() const { return request_writer_->matched(); }
+int TeacherDecisionMaker::teachers_matched() const {
+  // Both ways: a station whose answers this robot cannot hear yet is not there. An
+  // answer that arrives before the reader has matched the station's writer is dropped
+  // and repaired only at the writer's next heartbeat.
+  return std::min(request_writer_->matched(), feedback_reader_->matched());
+}
 
 bool TeacherDecisionMaker::should_ask(const core::Decision& corrected) const {
   if (mode_ == TeacherMode::kDemo) return true;
@@ -152,9 +157,14 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
   }
   pending_ = Pending{context.request_id, context.point, offered, false, false, {}, {}};
   ++stats_.requests;
-  // Written under the lock so that an answer cannot arrive before it is awaited;
-  // a synchronous write on loopback does not wait for the reader.
-  if (!request_writer_->write(request)) {
+  // pending_ is in place before the write, so an answer that arrives before the wait
+  // below is kept (it sets pending_->answered). The write itself is outside the lock:
+  // a DDS write can block (a full history, a slow transport), and the feedback
+  // callback and stats() must not wait for it. Only the FSM thread calls decide().
+  lock.unlock();
+  const bool written = request_writer_->write(request);
+  lock.lock();
+  if (!written) {
     pending_.reset();
     ++stats_.deadline_misses;
     remember(context.request_id, Outcome::kExpired);
