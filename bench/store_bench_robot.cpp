@@ -8,15 +8,20 @@
 #include <vector>
 
 #include "cdemo/store_client/store_client.hpp"
+#include "cdemo/util/cli_checks.hpp"
 #include "cdemo/util/signals.hpp"
 
 int main(int argc, char** argv) {
+  using cdemo::util::in_range;
+  using cdemo::util::kMaxDomainId;
   CLI::App app{"store_bench_robot: measures correction propagation for store_bench"};
   int domain = 0;
   std::uint32_t robot_id = 1;
   std::string out_path;
-  app.add_option("--domain", domain, "DDS domain")->required();
-  app.add_option("--robot-id", robot_id, "robot id")->required();
+  app.add_option("--domain", domain, "DDS domain")->required()->check(in_range(0, kMaxDomainId));
+  app.add_option("--robot-id", robot_id, "robot id")
+      ->required()
+      ->check(in_range<std::uint32_t>(1, UINT32_MAX));
   app.add_option("--out", out_path, "latency file")->required();
   CLI11_PARSE(app, argc, argv);
   cdemo::util::StopSignal stop;

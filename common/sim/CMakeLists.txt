@@ -7,5 +7,5 @@ add_library(cdemo_sim STATIC
   src/policy.cpp
   src/rollout.cpp)
 target_include_directories(cdemo_sim PUBLIC include)
-target_link_libraries(cdemo_sim PUBLIC Eigen3::Eigen cdemo_geometry cdemo_core PRIVATE yaml-cpp cdemo_warnings)
+target_link_libraries(cdemo_sim PUBLIC Eigen3::Eigen cdemo_geometry cdemo_core PRIVATE cdemo_formats yaml-cpp cdemo_warnings)
 set_target_properties(cdemo_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)

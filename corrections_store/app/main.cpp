@@ -19,6 +19,7 @@
 #include "cdemo/store/store.hpp"
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/store_service/service.hpp"
+#include "cdemo/util/cli_checks.hpp"
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
@@ -129,7 +130,7 @@ int list(const Options& o) {
   if (!live) return fail(live.error().message);
   const std::uint64_t at = o.as_of ? std::min(*o.as_of, db.revision()) : db.revision();
   if (o.json) {
-    formats::CorrectionsFile file{at, live.value()};
+    formats::CorrectionsFile file{at, live.value(), {}};
     std::cout << formats::corrections_to_text(file);
     return 0;
   }
@@ -189,8 +190,8 @@ int export_file(const Options& o) {
   auto& db = *opened.value();
   auto live = db.live_at(o.as_of);
   if (!live) return fail(live.error().message);
-  formats::CorrectionsFile file{o.as_of ? std::min(*o.as_of, db.revision()) : db.revision(),
-                                live.value()};
+  formats::CorrectionsFile file{
+      o.as_of ? std::min(*o.as_of, db.revision()) : db.revision(), live.value(), {}};
   if (auto written = formats::write_corrections_file(o.file, file); !written) {
     return fail(written.error().message);
   }
@@ -306,7 +307,7 @@ int import_file(const Options& o) {
   auto config = decision_config(o);
   if (!config) return fail(config.error().message);
   auto file = formats::read_corrections_file(o.file, config.value());
-  if (!file) return fail(o.file + ": " + file.error().message);
+  if (!file) return fail(file.error().message);  // names the file, line and column
   std::vector<store::ChangeRequest> requests;
   for (const auto& c : file.value().corrections) {
     if (c.live) requests.push_back(store::add_request(c));
@@ -324,47 +325,57 @@ int main(int argc, char** argv) {
       "Without a subcommand it serves the database; the subcommands work on the file\n"
       "directly, or (for writes) through the running store."};
   Options o;
+  using cdemo::util::in_range;
+  using cdemo::util::kMaxDomainId;
+  // Ids and revisions are SQLite's signed 64-bit integers.
+  constexpr auto kMaxStored = static_cast<std::uint64_t>(INT64_MAX);
+  const auto positive_id = in_range<std::uint64_t>(1, kMaxStored);
+  const auto stored_integer = in_range<std::uint64_t>(0, kMaxStored);
   app.add_option("--db", o.db, "database file (created if missing when serving)")
       ->capture_default_str();
   app.add_option("--config", o.config,
                  "decision config YAML (tau, slot count, ...); default: the paper's");
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
-  app.add_option("--domain", o.dds.domain_id, "DDS domain id")->capture_default_str();
+  app.add_option("--domain", o.dds.domain_id, "DDS domain id")
+      ->capture_default_str()
+      ->check(in_range(0, kMaxDomainId));
   app.add_option("--qos-file", o.dds.qos_file,
                  "Fast DDS XML profiles (default: deploy/qos/cdemo_qos.xml)");
   app.add_option("--participant-profile", o.dds.participant_profile, "participant profile")
       ->capture_default_str();
   app.add_option("--max-batch", o.max_batch, "most submissions per transaction")
       ->capture_default_str()
-      ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
+      ->check(in_range(std::size_t{1}, std::size_t{100000}));
   app.add_option("--timeout-ms", o.timeout_ms, "wait this long for the store's replies (writes)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 600000));
+      ->check(in_range(1, 600000));
   app.require_subcommand(0, 1);
   app.fallthrough();
 
   auto* serve_cmd = app.add_subcommand("serve", "serve the database over DDS (the default)");
   auto* list_cmd = app.add_subcommand("list", "list the live corrections and their conflicts");
-  list_cmd->add_option("--as-of", o.as_of, "as of this revision");
+  list_cmd->add_option("--as-of", o.as_of, "as of this revision")->check(stored_integer);
   list_cmd->add_flag("--json", o.json, "print a corrections file instead");
   auto* show_cmd = app.add_subcommand("show", "one correction with its history");
-  show_cmd->add_option("id", o.id, "correction id")->required();
+  show_cmd->add_option("id", o.id, "correction id")->required()->check(positive_id);
   auto* diff_cmd = app.add_subcommand("diff", "what changed between two revisions");
-  diff_cmd->add_option("from", o.from, "first revision")->required();
-  diff_cmd->add_option("to", o.to, "second revision")->required();
+  diff_cmd->add_option("from", o.from, "first revision")->required()->check(stored_integer);
+  diff_cmd->add_option("to", o.to, "second revision")->required()->check(stored_integer);
   auto* export_cmd = app.add_subcommand("export", "write the live set to a corrections file");
   export_cmd->add_option("file", o.file, "output JSON file")->required();
-  export_cmd->add_option("--as-of", o.as_of, "as of this revision");
+  export_cmd->add_option("--as-of", o.as_of, "as of this revision")->check(stored_integer);
   auto* import_cmd =
       app.add_subcommand("import", "add every live correction of a corrections file");
   import_cmd->add_option("file", o.file, "input JSON file")->required()->check(CLI::ExistingFile);
   import_cmd->add_option("--teacher", o.teacher, "teacher id for the log")->capture_default_str();
   auto* retract_cmd = app.add_subcommand("retract", "retract one correction");
-  retract_cmd->add_option("id", o.id, "correction id")->required();
+  retract_cmd->add_option("id", o.id, "correction id")->required()->check(positive_id);
   retract_cmd->add_option("--teacher", o.teacher, "teacher id")->capture_default_str();
   auto* revert_cmd = app.add_subcommand(
       "revert", "make the live set what it was at a revision (as new revisions)");
-  revert_cmd->add_option("revision", o.revision, "revision to go back to")->required();
+  revert_cmd->add_option("revision", o.revision, "revision to go back to")
+      ->required()
+      ->check(stored_integer);
   revert_cmd->add_option("--teacher", o.teacher, "teacher id")->capture_default_str();
   auto* stats_cmd = app.add_subcommand("stats", "counts and sizes");
   auto* check_cmd = app.add_subcommand("check", "integrity check of the file and its history");

@@ -1,7 +1,8 @@
 // Writes the valid seeds of the fuzz corpus (docs/store.md, "Fuzzing"): one
 // CorrectionSubmit per op and decision point, and a corrections file. Without them
 // libFuzzer spends its short CI run rediscovering the CDR layout of a sample.
-// Usage: store_fuzz_make_seeds CORPUS_DIR (writes CORPUS_DIR/{submit,import}/seed_*).
+// Usage: store_fuzz_make_seeds CORPUS_DIR (writes CORPUS_DIR/{submit,import,cli_import,
+// dds}/seed_*; the json and yaml seeds are files of docs/examples and scenarios/).
 #include <cdemo/msg/cdemoPubSubTypes.h>
 
 #include <cstdio>
@@ -39,11 +40,24 @@ void write_file(const std::filesystem::path& path, const std::string& bytes) {
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
-void write_submit(const std::filesystem::path& path, cdemo::msg::CorrectionSubmit sample) {
-  cdemo::msg::CorrectionSubmitPubSubType type;
+template <typename PubSub>
+std::string serialize(typename PubSub::type sample) {
+  PubSub type;
   eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&sample)());
   if (!type.serialize(&sample, &payload)) throw std::runtime_error("cannot serialise a seed");
-  write_file(path, std::string(reinterpret_cast<const char*>(payload.data), payload.length));
+  return std::string(reinterpret_cast<const char*>(payload.data), payload.length);
+}
+
+void write_submit(const std::filesystem::path& path, cdemo::msg::CorrectionSubmit sample) {
+  write_file(path, serialize<cdemo::msg::CorrectionSubmitPubSubType>(std::move(sample)));
+}
+
+// A seed of the dds fuzzer: the type's number (input_fuzz_targets.cpp) then the sample.
+template <typename PubSub>
+void write_dds(const std::filesystem::path& dir, std::uint8_t which, const char* name,
+               typename PubSub::type sample) {
+  write_file(dir / (std::string("dds/seed_") + name + ".bin"),
+             std::string(1, static_cast<char>(which)) + serialize<PubSub>(std::move(sample)));
 }
 
 }  // namespace
@@ -56,7 +70,9 @@ int main(int argc, char** argv) {
   try {
     const std::filesystem::path dir = argv[1];
     std::filesystem::create_directories(dir / "submit");
-    std::filesystem::create_directories(dir / "import");
+    for (const char* sub : {"import", "cli_import", "dds"}) {
+      std::filesystem::create_directories(dir / sub);
+    }
     const cdemo::core::DecisionConfig config;
 
     cdemo::msg::CorrectionSubmit base;
@@ -115,6 +131,30 @@ int main(int argc, char** argv) {
       file.corrections.push_back(c);
     }
     write_file(dir / "import/seed_three.json", cdemo::formats::corrections_to_text(file));
+    write_file(dir / "cli_import/seed_three.json", cdemo::formats::corrections_to_text(file));
+
+    namespace msg = cdemo::msg;
+    write_dds<msg::CorrectionSubmitPubSubType>(dir, 0, "submit_add", add);
+    write_dds<msg::CatchUpRequestPubSubType>(dir, 1, "catch_up_request", {});
+    const auto correction = cdemo::dds::to_msg(file.corrections[1]);
+    write_dds<msg::CorrectionPubSubType>(dir, 2, "correction", correction);
+    msg::CatchUpCorrection catch_up;
+    catch_up.version(correction);
+    write_dds<msg::CatchUpCorrectionPubSubType>(dir, 3, "catch_up_correction", catch_up);
+    write_dds<msg::CorrectionReplyPubSubType>(dir, 4, "reply", {});
+    write_dds<msg::StoreStatusPubSubType>(dir, 5, "store_status", {});
+    msg::DecisionRequest request;
+    request.robot_id(3);
+    request.request_id(9);
+    request.state(cdemo::dds::to_msg(sample_state(config, 0.3F)));
+    request.mode("demo");
+    write_dds<msg::DecisionRequestPubSubType>(dir, 6, "decision_request", request);
+    write_dds<msg::TeacherFeedbackPubSubType>(dir, 7, "feedback", {});
+    write_dds<msg::RobotStatusPubSubType>(dir, 8, "robot_status", {});
+    write_dds<msg::WorldTruthPubSubType>(dir, 9, "world_truth", {});
+    write_dds<msg::TrialResultPubSubType>(dir, 10, "trial_result", {});
+    write_dds<msg::ObservedStatePubSubType>(dir, 11, "state",
+                                            cdemo::dds::to_msg(sample_state(config, 0.3F)));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "store_fuzz_make_seeds: %s\n", e.what());
     return 1;

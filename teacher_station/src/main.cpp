@@ -13,6 +13,7 @@
 #include "cdemo/station/policy.hpp"
 #include "cdemo/station/station_model.hpp"
 #include "cdemo/station_link/station_link.hpp"
+#include "cdemo/util/cli_checks.hpp"
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/signals.hpp"
 #include "curses_ui.hpp"
@@ -44,7 +45,8 @@ struct StationOptions {
 };
 
 void add_options(CLI::App& app, StationOptions& o) {
-  app.add_option("--domain", o.dds.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--domain", o.dds.domain_id, "DDS domain id")
+      ->check(util::in_range(0, util::kMaxDomainId));
   app.add_option("--qos-file", o.dds.qos_file, "Fast DDS XML profiles file");
   app.add_option("--participant-profile", o.dds.participant_profile,
                  "participant profile in the QoS file")
@@ -53,36 +55,41 @@ void add_options(CLI::App& app, StationOptions& o) {
   app.add_option("--teacher-id", o.teacher_id, "who the answers and corrections come from")
       ->capture_default_str();
   app.add_option("--client-id", o.client_id,
-                 "store client id for undo (default: 100000 + process id)");
+                 "store client id for undo (default: 100000 + process id)")
+      ->check(util::in_range<std::uint32_t>(1, UINT32_MAX));
   app.add_option("--auto", o.auto_policy,
                  "answer headless with a scripted teacher: approve-all, revise-all, alternate, "
                  "silent or oracle");
   app.add_option("--config", o.config_path, "decision configuration (YAML)");
   app.add_option("--max-answers", o.headless.max_answers,
-                 "headless: stop after N answers (0: never)");
+                 "headless: stop after N answers (0: never)")
+      ->check(util::in_range<std::uint64_t>(0, 1000000000));
   app.add_option("--silent-after", o.headless.silent_after,
-                 "headless: stop answering after N answers, keep running (0: never)");
+                 "headless: stop answering after N answers, keep running (0: never)")
+      ->check(util::in_range<std::uint64_t>(0, 1000000000));
   app.add_option("--truth-wait-ms", o.truth_wait_ms,
                  "headless: how long the oracle waits for the world truth")
-      ->check(CLI::Range(0L, 60000L))
+      ->check(util::in_range(0L, 60000L))
       ->capture_default_str();
   app.add_option("--rollouts", o.oracle.rollouts,
                  "oracle: screening simulations per candidate choice")
-      ->check(CLI::Range(1, 10000))
+      ->check(util::in_range(1, 10000))
       ->capture_default_str();
   app.add_option("--validation-rollouts", o.oracle.validation_rollouts,
                  "oracle: fresh simulations that confirm a revision against the robot's choice")
-      ->check(CLI::Range(2, 10000))
+      ->check(util::in_range(2, 10000))
       ->capture_default_str();
   app.add_option("--min-gain-s", o.oracle.min_gain_s,
                  "oracle: revise only for a confirmed expected gain of this many seconds")
-      ->check(CLI::Range(0.0, 600.0))
+      ->check(util::in_range(0.0, 600.0))
       ->capture_default_str();
   app.add_option("--max-revisions", o.oracle.max_revisions,
                  "oracle: the session's budget of revisions, then approve (0: no limit)")
-      ->check(CLI::Range(0, 1000000))
+      ->check(util::in_range(0, 1000000))
       ->capture_default_str();
-  app.add_option("--seed", o.oracle.seed, "oracle: seed of its simulations")->capture_default_str();
+  app.add_option("--seed", o.oracle.seed, "oracle: seed of its simulations")
+      ->check(util::in_range<std::uint64_t>(0, UINT64_MAX))
+      ->capture_default_str();
   app.add_option("--log-level", o.log_level, util::kLogLevelHelp)->capture_default_str();
   app.add_option("--log-file", o.log_file,
                  "interactive mode: write logs here (the screen has its own log pane)");

@@ -1,6 +1,6 @@
 # Corrections store: real store processes over DDS on loopback, real SQLite files.
 add_executable(store_test_client store_test_client.cpp)
-target_link_libraries(store_test_client PRIVATE cdemo_store_client CLI11::CLI11 cdemo_warnings)
+target_link_libraries(store_test_client PRIVATE cdemo_store_client cdemo_util CLI11::CLI11 cdemo_warnings)
 
 cdemo_add_test(NAME store_engine_test SOURCES store_engine_test.cpp
   LIBS cdemo_store_engine cdemo_store_client cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 60)

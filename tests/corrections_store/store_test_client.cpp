@@ -9,20 +9,28 @@
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/participant.hpp"
 #include "cdemo/store_client/store_client.hpp"
+#include "cdemo/util/cli_checks.hpp"
 
 int main(int argc, char** argv) {
+  using cdemo::util::in_range;
+  using cdemo::util::kMaxDomainId;
   CLI::App app{"store_test_client: submits a burst of corrections (crash test)"};
   int domain = 0;
   std::uint32_t client_id = 1;
   int count = 100;
   std::string out_path;
   int timeout_ms = 30000;
-  app.add_option("--domain", domain, "DDS domain")->required();
-  app.add_option("--client-id", client_id, "client id")->required();
-  app.add_option("--count", count, "corrections to add")->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain")->required()->check(in_range(0, kMaxDomainId));
+  app.add_option("--client-id", client_id, "client id")
+      ->required()
+      ->check(in_range<std::uint32_t>(1, UINT32_MAX));
+  app.add_option("--count", count, "corrections to add")
+      ->capture_default_str()
+      ->check(in_range(0, 100000000));
   app.add_option("--out", out_path, "acknowledgement log")->required();
   app.add_option("--timeout-ms", timeout_ms, "give up on one submission after this")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1, 3600000));
   CLI11_PARSE(app, argc, argv);
 
   cdemo::dds::DdsOptions options;

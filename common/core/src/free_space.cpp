@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -72,6 +73,11 @@ Result<void> validate_state(const ObservedState& state, const DecisionConfig& co
   if (!std::isfinite(state.goal_dist) || state.goal_dist < 0.0F) {
     return Error{"goal_dist must be finite and non-negative, got " +
                  std::to_string(state.goal_dist)};
+  }
+  // Negative only when an unsigned time of 2^63 or more was cast on the way in.
+  if (state.time_ns < 0) {
+    return Error{"time_ns must be in [0, " + std::to_string(INT64_MAX) + "], got " +
+                 std::to_string(state.time_ns)};
   }
   return ok_result();
 }

@@ -1,7 +1,9 @@
 #include "cdemo/dds/convert.hpp"
 
 #include <chrono>
+#include <cstdint>
 #include <string>
+#include <utility>
 
 #include "cdemo/core/free_space.hpp"
 
@@ -70,8 +72,23 @@ msg::ObservedState to_msg(const core::ObservedState& state) {
   return out;
 }
 
+namespace {
+
+// The 64-bit fields the store keeps in SQLite's signed integers: 2^63 and more would be
+// stored negative, so they are refused where a sample is converted.
+constexpr std::uint64_t kMaxStoredInteger = static_cast<std::uint64_t>(INT64_MAX);
+
+Result<void> check_stored_integer(const char* field, std::uint64_t value) {
+  if (value <= kMaxStoredInteger) return ok_result();
+  return Error{std::string(field) + " must be in [0, " + std::to_string(kMaxStoredInteger) +
+               "], got " + std::to_string(value)};
+}
+
+}  // namespace
+
 Result<core::ObservedState> from_msg(const msg::ObservedState& state,
                                      const core::DecisionConfig& config) {
+  if (auto time = check_stored_integer("time_ns", state.time_ns()); !time) return time.error();
   core::ObservedState out;
   out.robot_id = state.robot_id();
   out.time_ns = static_cast<std::int64_t>(state.time_ns());
@@ -102,6 +119,13 @@ Result<core::Correction> from_msg(const msg::Correction& c, const core::Decision
   core::Correction out;
   out.id = c.correction_id();
   const std::string where = "correction " + std::to_string(out.id) + ": ";
+  for (const auto& [field, value] :
+       {std::pair{"correction_id", c.correction_id()}, std::pair{"created_ns", c.created_ns()},
+        std::pair{"revision", c.revision()}}) {
+    if (auto in_range = check_stored_integer(field, value); !in_range) {
+      return Error{where + in_range.error().message};
+    }
+  }
   auto point = from_msg(c.point());
   if (!point) return Error{where + point.error().message};
   out.point = point.value();

@@ -2,136 +2,149 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <fstream>
-#include <set>
-#include <sstream>
+#include <charconv>
+#include <map>
+#include <optional>
+
+#include "cdemo/formats/yaml_input.hpp"
 
 namespace cdemo::formats {
 namespace {
 
-template <typename T>
-Result<T> scalar(const YAML::Node& node, const std::string& key, const std::string& type) {
+// A failure about one key; `at` gives the line and column.
+struct KeyError {
+  std::string key;
+  std::string reason;
+  YAML::Node at;
+};
+
+Result<double> number(const YAML::Node& node) { return yaml_number(node); }
+
+Result<int> integer(const YAML::Node& node) {
+  const std::string text = node.IsScalar() ? node.Scalar() : std::string();
+  int value = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || ec != std::errc() || ptr != text.data() + text.size()) {
+    return Error{"must be an integer, got '" + text.substr(0, 64) + "'"};
+  }
+  return value;
+}
+
+Result<bool> boolean(const YAML::Node& node) {
   try {
-    return node.as<T>();
+    return node.as<bool>();
   } catch (const YAML::Exception&) {
-    return Error{key + ": must be " + type + ", got '" + YAML::Dump(node) + "'"};
+    return Error{"must be true or false"};
   }
 }
 
 template <typename Enum>
-Result<Enum> choice(const YAML::Node& node, const std::string& key,
+Result<Enum> choice(const YAML::Node& node,
                     std::initializer_list<std::pair<const char*, Enum>> options) {
-  auto text = scalar<std::string>(node, key, "a string");
-  if (!text) return text.error();
+  if (!node.IsScalar()) return Error{"must be a string"};
+  const std::string& text = node.Scalar();
   std::string allowed;
   for (const auto& [name, value] : options) {
-    if (text.value() == name) return value;
+    if (text == name) return value;
     allowed += (allowed.empty() ? "" : ", ") + std::string(name);
   }
-  return Error{key + ": unknown value '" + text.value() + "' (expected " + allowed + ")"};
+  return Error{"unknown value '" + text.substr(0, 64) + "' (expected " + allowed + ")"};
 }
 
-Result<core::DecisionConfig> from_node(const YAML::Node& root) {
+// Stores a parsed value or reports why not.
+template <typename T, typename Target>
+std::optional<KeyError> assign(Result<T> parsed, Target& target, const std::string& key,
+                               const YAML::Node& at) {
+  if (!parsed) return KeyError{key, parsed.error().message, at};
+  target = parsed.value();
+  return std::nullopt;
+}
+
+std::optional<KeyError> apply_key(const std::string& key, const YAML::Node& v,
+                                  core::DecisionConfig& config) {
+  if (key == "gamma") return assign(number(v), config.gamma, key, v);
+  if (key == "k") return assign(number(v), config.k, key, v);
+  if (key == "tau") return assign(number(v), config.tau, key, v);
+  if (key == "max_range_m") return assign(number(v), config.max_range_m, key, v);
+  if (key == "slot_count") return assign(integer(v), config.slot_count, key, v);
+  if (key == "foul_memory") return assign(boolean(v), config.reuse.foul_memory, key, v);
+  if (key == "neighbour_weights") {
+    if (!v.IsSequence() || v.size() != 3) return KeyError{key, "must be a list of 3 numbers", v};
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (auto e = assign(number(v[i]), config.neighbour_weights[i],
+                          key + "[" + std::to_string(i) + "]", v[i])) {
+        return e;
+      }
+    }
+    return std::nullopt;
+  }
+  if (key == "exponent") {
+    return assign(
+        choice<core::SimilarityExponent>(v, {{"squared", core::SimilarityExponent::kSquared},
+                                             {"linear", core::SimilarityExponent::kLinear}}),
+        config.exponent, key, v);
+  }
+  if (key == "goal_slot_counting") {
+    return assign(choice<core::GoalSlotCounting>(v, {{"twice", core::GoalSlotCounting::kTwice},
+                                                     {"once", core::GoalSlotCounting::kOnce}}),
+                  config.goal_slot_counting, key, v);
+  }
+  if (key == "goal_slot_rule") {
+    return assign(choice<core::GoalSlotRule>(
+                      v, {{"contains_goal_centre", core::GoalSlotRule::kContainsGoalCentre},
+                          {"middle_flagged", core::GoalSlotRule::kMiddleFlagged}}),
+                  config.goal_slot_rule, key, v);
+  }
+  if (key == "slot_replay") {
+    return assign(choice<core::SlotReplay>(v, {{"absolute", core::SlotReplay::kAbsolute},
+                                               {"goal_relative", core::SlotReplay::kGoalRelative}}),
+                  config.slot_replay, key, v);
+  }
+  return KeyError{key, "unknown key", v};
+}
+
+Result<core::DecisionConfig> from_node(const YAML::Node& root, const std::string& origin) {
   core::DecisionConfig config;
   if (!root || root.IsNull()) return config;
-  if (!root.IsMap()) return Error{"top level must be a mapping of keys to values"};
-  const std::set<std::string> known{"gamma",
-                                    "k",
-                                    "tau",
-                                    "slot_count",
-                                    "max_range_m",
-                                    "neighbour_weights",
-                                    "exponent",
-                                    "goal_slot_counting",
-                                    "goal_slot_rule",
-                                    "slot_replay",
-                                    "foul_memory"};
+  if (!root.IsMap()) {
+    return Error{yaml_where(origin, root) + ": top level must be a mapping of keys to values"};
+  }
+  std::map<std::string, YAML::Node> key_nodes;
   for (const auto& item : root) {
-    const auto key = item.first.as<std::string>();
-    if (known.count(key) == 0) return Error{key + ": unknown key"};
-    const YAML::Node& v = item.second;
-    if (key == "gamma" || key == "k" || key == "tau" || key == "max_range_m") {
-      auto number = scalar<double>(v, key, "a number");
-      if (!number) return number.error();
-      double& slot = key == "gamma" ? config.gamma
-                     : key == "k"   ? config.k
-                     : key == "tau" ? config.tau
-                                    : config.max_range_m;
-      slot = number.value();
-    } else if (key == "slot_count") {
-      auto number = scalar<int>(v, key, "an integer");
-      if (!number) return number.error();
-      config.slot_count = number.value();
-    } else if (key == "neighbour_weights") {
-      if (!v.IsSequence() || v.size() != 3) return Error{key + ": must be a list of 3 numbers"};
-      for (std::size_t i = 0; i < 3; ++i) {
-        auto w = scalar<double>(v[i], key + "[" + std::to_string(i) + "]", "a number");
-        if (!w) return w.error();
-        config.neighbour_weights[i] = w.value();
-      }
-    } else if (key == "exponent") {
-      auto e = choice<core::SimilarityExponent>(v, key,
-                                                {{"squared", core::SimilarityExponent::kSquared},
-                                                 {"linear", core::SimilarityExponent::kLinear}});
-      if (!e) return e.error();
-      config.exponent = e.value();
-    } else if (key == "goal_slot_counting") {
-      auto e = choice<core::GoalSlotCounting>(
-          v, key,
-          {{"twice", core::GoalSlotCounting::kTwice}, {"once", core::GoalSlotCounting::kOnce}});
-      if (!e) return e.error();
-      config.goal_slot_counting = e.value();
-    } else if (key == "goal_slot_rule") {
-      auto e = choice<core::GoalSlotRule>(
-          v, key,
-          {{"contains_goal_centre", core::GoalSlotRule::kContainsGoalCentre},
-           {"middle_flagged", core::GoalSlotRule::kMiddleFlagged}});
-      if (!e) return e.error();
-      config.goal_slot_rule = e.value();
-    } else if (key == "foul_memory") {
-      auto flag = scalar<bool>(v, key, "true or false");
-      if (!flag) return flag.error();
-      config.reuse.foul_memory = flag.value();
-    } else if (key == "slot_replay") {
-      auto e = choice<core::SlotReplay>(v, key,
-                                        {{"absolute", core::SlotReplay::kAbsolute},
-                                         {"goal_relative", core::SlotReplay::kGoalRelative}});
-      if (!e) return e.error();
-      config.slot_replay = e.value();
+    const std::string key = item.first.IsScalar() ? item.first.Scalar() : "(not a string)";
+    key_nodes[key] = item.first;
+    if (auto e = apply_key(key, item.second, config)) {
+      const YAML::Node& at = e->reason == "unknown key" ? item.first : e->at;
+      return Error{yaml_where(origin, at) + ": " + e->key + ": " + e->reason};
     }
   }
   try {
     config.validate();
   } catch (const core::ConfigError& e) {
-    return Error{e.what()};
+    const auto it = key_nodes.find(e.key());
+    return Error{(it == key_nodes.end() ? origin : yaml_where(origin, it->second)) + ": " +
+                 e.what()};
   }
   return config;
 }
 
 }  // namespace
 
-Result<std::string> read_text_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path + ": cannot open for reading"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return Error{path + ": read failed"};
-  return text.str();
-}
+Result<std::string> read_text_file(const std::string& path) { return read_input_file(path); }
 
 Result<core::DecisionConfig> parse_decision_config(const std::string& text,
                                                    const std::string& origin) {
+  auto root = parse_yaml_text(text, origin, kSmallFileLimits);
+  if (!root) return root.error();
   try {
-    auto config = from_node(YAML::Load(text));
-    if (!config) return Error{origin + ": " + config.error().message};
-    return config;
+    return from_node(root.value(), origin);
   } catch (const YAML::Exception& e) {
-    return Error{origin + ": not valid YAML: " + e.what()};
+    return Error{origin + ": " + e.what()};
   }
 }
 
 Result<core::DecisionConfig> load_decision_config(const std::string& path) {
-  auto text = read_text_file(path);
+  auto text = read_input_file(path, kSmallFileLimits);
   if (!text) return text.error();
   return parse_decision_config(text.value(), path);
 }

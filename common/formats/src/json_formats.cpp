@@ -2,11 +2,13 @@
 
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/formats/config_files.hpp"
+#include "cdemo/formats/input.hpp"
 
 namespace cdemo::formats {
 namespace {
@@ -28,19 +30,29 @@ Result<double> get_number(const json& object, const char* key, bool required, do
   return it->get<double>();
 }
 
+// Integers the store keeps in SQLite (ids, revisions, times) must fit its signed 64 bits:
+// a larger one would be stored as a negative number.
+constexpr std::uint64_t kMaxStoredInteger = static_cast<std::uint64_t>(INT64_MAX);
+
 Result<std::uint64_t> get_unsigned(const json& object, const char* key, bool required,
-                                   std::uint64_t fallback) {
+                                   std::uint64_t fallback,
+                                   std::uint64_t maximum = kMaxStoredInteger) {
   const auto it = object.find(key);
   if (it == object.end()) {
     if (required) return field_error(key, "missing");
     return fallback;
   }
+  std::optional<std::uint64_t> value;
   // nlohmann keeps integers it wrote from signed types as signed; accept those >= 0.
-  if (it->is_number_unsigned()) return it->get<std::uint64_t>();
-  if (it->is_number_integer() && it->get<std::int64_t>() >= 0) {
-    return static_cast<std::uint64_t>(it->get<std::int64_t>());
+  if (it->is_number_unsigned()) value = it->get<std::uint64_t>();
+  if (it->is_number_integer() && !it->is_number_unsigned() && it->get<std::int64_t>() >= 0) {
+    value = static_cast<std::uint64_t>(it->get<std::int64_t>());
   }
-  return field_error(key, "must be a non-negative integer, got " + it->dump());
+  if (!value || *value > maximum) {
+    return field_error(
+        key, "must be an integer in [0, " + std::to_string(maximum) + "], got " + short_dump(*it));
+  }
+  return *value;
 }
 
 Result<std::string> get_string(const json& object, const char* key, bool required,
@@ -84,7 +96,7 @@ Result<core::ObservedState> state_from_json(const json& j, const core::DecisionC
     const auto& v = (*dist)[i];
     if (!v.is_number()) {
       return field_error("slot_dist[" + std::to_string(i) + "]",
-                         "must be a number, got " + v.dump());
+                         "must be a number, got " + short_dump(v));
     }
     state.slot_dist.push_back(v.get<float>());
   }
@@ -99,16 +111,15 @@ Result<core::ObservedState> state_from_json(const json& j, const core::DecisionC
       state.goal_flags.push_back(static_cast<std::uint8_t>(v.get<std::uint64_t>()));
     } else {
       return field_error("goal_flags[" + std::to_string(i) + "]",
-                         "must be true/false or 0/1, got " + v.dump());
+                         "must be true/false or 0/1, got " + short_dump(v));
     }
   }
   auto angle = get_number(j, "goal_angle", true, 0.0);
   if (!angle) return angle.error();
   auto range = get_number(j, "goal_dist", true, 0.0);
   if (!range) return range.error();
-  auto robot = get_unsigned(j, "robot_id", false, 0);
+  auto robot = get_unsigned(j, "robot_id", false, 0, UINT32_MAX);
   if (!robot) return robot.error();
-  if (robot.value() > UINT32_MAX) return field_error("robot_id", "does not fit in 32 bits");
   auto time = get_unsigned(j, "time_ns", false, 0);
   if (!time) return time.error();
   state.goal_angle = static_cast<float>(angle.value());
@@ -169,15 +180,13 @@ Result<core::Correction> correction_from_json(const json& j, const core::Decisio
     if (!slot->is_number_integer() || slot->get<std::int64_t>() < 0 ||
         slot->get<std::int64_t>() >= config.slot_count) {
       return Error{where + ": slot: must be an integer in [0, " +
-                   std::to_string(config.slot_count - 1) + "], got " + slot->dump()};
+                   std::to_string(config.slot_count - 1) + "], got " + short_dump(*slot)};
     }
     c.choice.action = core::Action::kDribble;
     c.choice.slot = slot->get<int>();
   }
-  auto author = get_unsigned(j, "author_robot", false, 0);
-  if (!author || author.value() > UINT32_MAX) {
-    return Error{where + ": author_robot: must be a 32-bit non-negative integer"};
-  }
+  auto author = get_unsigned(j, "author_robot", false, 0, UINT32_MAX);
+  if (!author) return Error{where + ": " + author.error().message};
   c.author_robot = static_cast<std::uint32_t>(author.value());
   auto teacher = get_string(j, "teacher", false, "", 64);
   if (!teacher) return Error{where + ": " + teacher.error().message};
@@ -188,9 +197,10 @@ Result<core::Correction> correction_from_json(const json& j, const core::Decisio
   auto revision = get_unsigned(j, "revision", false, 0);
   if (!revision) return Error{where + ": " + revision.error().message};
   c.revision = revision.value();
-  auto version = get_unsigned(j, "version", false, 1);
-  if (!version || version.value() == 0 || version.value() > UINT32_MAX) {
-    return Error{where + ": version: must be a positive 32-bit integer"};
+  auto version = get_unsigned(j, "version", false, 1, UINT32_MAX);
+  if (!version || version.value() == 0) {
+    return Error{where + ": version: must be an integer in [1, " + std::to_string(UINT32_MAX) +
+                 "]"};
   }
   c.version = static_cast<std::uint32_t>(version.value());
   if (const auto live = j.find("live"); live != j.end()) {
@@ -223,10 +233,9 @@ json correction_to_json(const core::Correction& c) {
   return j;
 }
 
-Result<CorrectionsFile> parse_corrections(const std::string& text,
-                                          const core::DecisionConfig& config) {
-  json j = json::parse(text, nullptr, false);
-  if (j.is_discarded()) return Error{"not valid JSON"};
+namespace {
+
+Result<CorrectionsFile> corrections_header(const json& j) {
   if (!j.is_object()) return Error{"top level must be an object"};
   if (auto keys = check_keys(j, {"format", "version", "revision", "corrections"}, "file"); !keys) {
     return keys.error();
@@ -249,26 +258,52 @@ Result<CorrectionsFile> parse_corrections(const std::string& text,
   file.revision = revision.value();
   const auto list = j.find("corrections");
   if (list == j.end() || !list->is_array()) return Error{"corrections: missing or not an array"};
+  return file;
+}
+
+}  // namespace
+
+Result<CorrectionsFile> parse_corrections(const std::string& text,
+                                          const core::DecisionConfig& config, BadEntries bad,
+                                          const std::string& origin) {
+  const std::string name = origin.empty() ? "(corrections)" : origin;
+  auto parsed = parse_json_text(text, name, kCorrectionsFileLimits);
+  if (!parsed) return parsed.error();
+  const json& j = parsed.value();
+  auto header = corrections_header(j);
+  if (!header) return Error{name + ": " + header.error().message};
+  CorrectionsFile file = std::move(header).value();
+  const json& list = j.at("corrections");
+  std::vector<std::size_t> entry_offsets;  // found only when an entry is bad
   std::set<std::uint64_t> seen;
-  for (std::size_t i = 0; i < list->size(); ++i) {
-    auto c = correction_from_json((*list)[i], config);
-    if (!c) return Error{"corrections[" + std::to_string(i) + "]: " + c.error().message};
-    if (!seen.insert(c.value().id).second) {
-      return Error{"corrections[" + std::to_string(i) + "]: duplicate id " +
-                   std::to_string(c.value().id)};
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    auto c = correction_from_json(list[i], config);
+    std::string problem;
+    if (!c) {
+      problem = c.error().message;
+    } else if (!seen.insert(c.value().id).second) {
+      problem = "duplicate id " + std::to_string(c.value().id);
+    } else {
+      file.corrections.push_back(std::move(c).value());
+      continue;
     }
-    file.corrections.push_back(std::move(c).value());
+    // The entries are the objects at depth 3: file { corrections [ { ...
+    if (entry_offsets.empty()) entry_offsets = json_container_offsets(text, 3);
+    const std::string where = i < entry_offsets.size()
+                                  ? describe_position(name, position_at(text, entry_offsets[i]))
+                                  : name;
+    std::string message = where + ": corrections[" + std::to_string(i) + "]: " + problem;
+    if (bad == BadEntries::kRefuse) return Error{std::move(message)};
+    file.skipped.push_back(std::move(message));
   }
   return file;
 }
 
 Result<CorrectionsFile> read_corrections_file(const std::string& path,
-                                              const core::DecisionConfig& config) {
-  auto text = read_text_file(path);
+                                              const core::DecisionConfig& config, BadEntries bad) {
+  auto text = read_input_file(path, kCorrectionsFileLimits);
   if (!text) return text.error();
-  auto file = parse_corrections(text.value(), config);
-  if (!file) return Error{path + ": " + file.error().message};
-  return file;
+  return parse_corrections(text.value(), config, bad, path);
 }
 
 std::string corrections_to_text(const CorrectionsFile& file) {

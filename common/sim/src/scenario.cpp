@@ -9,17 +9,25 @@
 #include <sstream>
 #include <string_view>
 
+#include "cdemo/formats/yaml_input.hpp"
+
 namespace cdemo::sim {
 namespace {
 
-// Thrown inside the parser only; turned into an Error at the boundary.
+// Longest scenario worth simulating, and the shortest: a trial needs a few steps.
+constexpr double kMinTimeLimitS = 1.0;
+constexpr double kMaxTimeLimitS = 86400.0;
+
+// Thrown inside the parser only; turned into an Error at the boundary. `at` is the
+// node the failure is about, for its line and column.
 struct ParseFailure {
   std::string key;
   std::string reason;
+  YAML::Node at;
 };
 
-[[noreturn]] void fail(std::string key, std::string reason) {
-  throw ParseFailure{std::move(key), std::move(reason)};
+[[noreturn]] void fail(std::string key, std::string reason, const YAML::Node& at = YAML::Node()) {
+  throw ParseFailure{std::move(key), std::move(reason), at};
 }
 
 std::string describe_node(const YAML::Node& node) {
@@ -38,7 +46,8 @@ void reject_unknown_keys(const YAML::Node& map, const std::string& where,
     if (!found) {
       std::string list;
       for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-      fail(where.empty() ? key : where + "." + key, "unknown key (expected one of: " + list + ")");
+      fail(where.empty() ? key : where + "." + key, "unknown key (expected one of: " + list + ")",
+           item.first);
     }
   }
 }
@@ -46,23 +55,17 @@ void reject_unknown_keys(const YAML::Node& map, const std::string& where,
 const YAML::Node require_key(const YAML::Node& map, const std::string& where,
                              const std::string& key) {
   const YAML::Node node = map[key];
-  if (!node.IsDefined() || node.IsNull()) fail(where.empty() ? key : where + "." + key, "missing");
+  if (!node.IsDefined() || node.IsNull()) {
+    fail(where.empty() ? key : where + "." + key, "missing", node.IsDefined() ? node : map);
+  }
   return node;
 }
 
 double to_number(const YAML::Node& node, const std::string& key) {
-  if (!node.IsScalar()) fail(key, "must be a number, got " + describe_node(node));
-  const std::string& text = node.Scalar();
-  double value = 0.0;
-  const char* begin = text.data();
-  const char* end = text.data() + text.size();
-  if (!text.empty() && *begin == '+') ++begin;
-  const auto [ptr, ec] = std::from_chars(begin, end, value);
-  if (ec != std::errc() || ptr != end || text.empty()) {
-    fail(key, "must be a number, got '" + text + "'");
-  }
-  if (!std::isfinite(value)) fail(key, "must be a finite number, got '" + text + "'");
-  return value;
+  if (!node.IsScalar()) fail(key, "must be a number, got " + describe_node(node), node);
+  auto value = formats::yaml_number(node);
+  if (!value) fail(key, value.error().message, node);
+  return value.value();
 }
 
 double number_at(const YAML::Node& map, const std::string& where, const std::string& key) {
@@ -71,7 +74,7 @@ double number_at(const YAML::Node& map, const std::string& where, const std::str
 
 void require_map(const YAML::Node& node, const std::string& key) {
   if (!node.IsMap())
-    fail(key, "must be a mapping like {x: 0.0, y: 0.0}, got " + describe_node(node));
+    fail(key, "must be a mapping like {x: 0.0, y: 0.0}, got " + describe_node(node), node);
 }
 
 Vec2 read_point(const YAML::Node& node, const std::string& key, const FieldGeometry& field,
@@ -84,7 +87,7 @@ Vec2 read_point(const YAML::Node& node, const std::string& key, const FieldGeome
     out << "(" << p.x() << ", " << p.y()
         << ") is off the field (|x| <= " << field.half_length() + field.line_width / 2.0
         << ", |y| <= " << field.half_width() + field.line_width / 2.0 << ")";
-    fail(key, out.str());
+    fail(key, out.str(), node);
   }
   return p;
 }
@@ -97,15 +100,17 @@ std::string fmt_distance(double d) {
 }
 
 Scenario parse_root(const YAML::Node& root, const FieldGeometry& field, const RobotBody& body) {
-  if (!root.IsMap()) fail("(root)", "must be a mapping with name, attacker, ball, defenders, ...");
+  if (!root.IsMap()) {
+    fail("(root)", "must be a mapping with name, attacker, ball, defenders, ...", root);
+  }
   reject_unknown_keys(
       root, "", {"name", "description", "attacker", "ball", "defenders", "time_limit", "seed"});
   Scenario s;
   const YAML::Node name = require_key(root, "", "name");
-  if (!name.IsScalar() || name.Scalar().empty()) fail("name", "must be a non-empty string");
+  if (!name.IsScalar() || name.Scalar().empty()) fail("name", "must be a non-empty string", name);
   s.name = name.Scalar();
   if (const YAML::Node d = root["description"]; d.IsDefined() && !d.IsNull()) {
-    if (!d.IsScalar()) fail("description", "must be a string");
+    if (!d.IsScalar()) fail("description", "must be a string", d);
     s.description = d.Scalar();
   }
 
@@ -116,10 +121,12 @@ Scenario parse_root(const YAML::Node& root, const FieldGeometry& field, const Ro
 
   const YAML::Node defenders = require_key(root, "", "defenders");
   if (!defenders.IsSequence())
-    fail("defenders", "must be a list of {x, y}, got " + describe_node(defenders));
+    fail("defenders", "must be a list of {x, y}, got " + describe_node(defenders), defenders);
   if (defenders.size() > kMaxDefenders) {
-    fail("defenders", "at most " + std::to_string(kMaxDefenders) + " defenders, got " +
-                          std::to_string(defenders.size()));
+    fail("defenders",
+         "at most " + std::to_string(kMaxDefenders) + " defenders, got " +
+             std::to_string(defenders.size()),
+         defenders);
   }
   for (std::size_t i = 0; i < defenders.size(); ++i) {
     s.defenders.push_back(
@@ -127,17 +134,27 @@ Scenario parse_root(const YAML::Node& root, const FieldGeometry& field, const Ro
   }
 
   s.time_limit_s = number_at(root, "", "time_limit");
-  if (s.time_limit_s <= 0.0)
-    fail("time_limit", "must be positive seconds, got " + fmt_distance(s.time_limit_s));
+  if (s.time_limit_s <= 0.0) {
+    fail("time_limit", "must be positive seconds, got " + fmt_distance(s.time_limit_s),
+         root["time_limit"]);
+  }
+  if (s.time_limit_s < kMinTimeLimitS || s.time_limit_s > kMaxTimeLimitS) {
+    fail("time_limit",
+         "must be in [" + fmt_distance(kMinTimeLimitS) + ", " + fmt_distance(kMaxTimeLimitS) +
+             "] seconds, got " + fmt_distance(s.time_limit_s),
+         root["time_limit"]);
+  }
 
   const YAML::Node seed = require_key(root, "", "seed");
-  if (!seed.IsScalar()) fail("seed", "must be a non-negative integer, got " + describe_node(seed));
+  if (!seed.IsScalar()) {
+    fail("seed", "must be a non-negative integer, got " + describe_node(seed), seed);
+  }
   {
     const std::string& text = seed.Scalar();
     std::uint64_t value = 0;
     const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
     if (text.empty() || ec != std::errc() || ptr != text.data() + text.size()) {
-      fail("seed", "must be a non-negative integer, got '" + text + "'");
+      fail("seed", "must be a non-negative integer, got '" + text.substr(0, 64) + "'", seed);
     }
     s.seed = value;
   }
@@ -146,26 +163,33 @@ Scenario parse_root(const YAML::Node& root, const FieldGeometry& field, const Ro
   const double robot_gap = 2.0 * body.radius;
   const double ball_gap = body.radius + kBallRadius;
   if ((s.attacker.position() - s.ball).norm() < ball_gap) {
-    fail("ball", "overlaps the attacker (closer than " + fmt_distance(ball_gap) + " m)");
+    fail("ball", "overlaps the attacker (closer than " + fmt_distance(ball_gap) + " m)",
+         root["ball"]);
   }
   for (std::size_t i = 0; i < s.defenders.size(); ++i) {
     const std::string key = "defenders[" + std::to_string(i) + "]";
     for (std::size_t j = 0; j < i; ++j) {
       const double d = (s.defenders[i] - s.defenders[j]).norm();
       if (d < robot_gap) {
-        fail(key, "overlaps defenders[" + std::to_string(j) + "] (" + fmt_distance(d) +
-                      " m apart, need " + fmt_distance(robot_gap) + ")");
+        fail(key,
+             "overlaps defenders[" + std::to_string(j) + "] (" + fmt_distance(d) +
+                 " m apart, need " + fmt_distance(robot_gap) + ")",
+             defenders[i]);
       }
     }
     const double to_attacker = (s.defenders[i] - s.attacker.position()).norm();
     if (to_attacker < robot_gap) {
-      fail(key, "overlaps the attacker (" + fmt_distance(to_attacker) + " m apart, need " +
-                    fmt_distance(robot_gap) + ")");
+      fail(key,
+           "overlaps the attacker (" + fmt_distance(to_attacker) + " m apart, need " +
+               fmt_distance(robot_gap) + ")",
+           defenders[i]);
     }
     const double to_ball = (s.defenders[i] - s.ball).norm();
     if (to_ball < ball_gap) {
-      fail(key, "overlaps the ball (" + fmt_distance(to_ball) + " m apart, need " +
-                    fmt_distance(ball_gap) + ")");
+      fail(key,
+           "overlaps the ball (" + fmt_distance(to_ball) + " m apart, need " +
+               fmt_distance(ball_gap) + ")",
+           defenders[i]);
     }
   }
   return s;
@@ -175,19 +199,14 @@ Scenario parse_root(const YAML::Node& root, const FieldGeometry& field, const Ro
 
 Result<Scenario> parse_scenario(const std::string& text, const std::string& origin,
                                 const FieldGeometry& field, const RobotBody& body) {
-  YAML::Node root;
+  auto root = formats::parse_yaml_text(text, origin, formats::kSmallFileLimits);
+  if (!root) return root.error();
   try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    return Error{origin + ":" + std::to_string(e.mark.line + 1) + ":" +
-                 std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg};
-  }
-  try {
-    Scenario s = parse_root(root, field, body);
+    Scenario s = parse_root(root.value(), field, body);
     s.origin = origin;
     return s;
   } catch (const ParseFailure& f) {
-    return Error{origin + ": " + f.key + ": " + f.reason};
+    return Error{formats::yaml_where(origin, f.at) + ": " + f.key + ": " + f.reason};
   } catch (const YAML::Exception& e) {
     return Error{origin + ": " + e.what()};
   }
@@ -195,12 +214,9 @@ Result<Scenario> parse_scenario(const std::string& text, const std::string& orig
 
 Result<Scenario> load_scenario(const std::string& path, const FieldGeometry& field,
                                const RobotBody& body) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path + ": cannot open scenario file"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return Error{path + ": read error"};
-  return parse_scenario(text.str(), path, field, body);
+  auto text = formats::read_input_file(path, formats::kSmallFileLimits);
+  if (!text) return text.error();
+  return parse_scenario(text.value(), path, field, body);
 }
 
 WorldState initial_world(const Scenario& scenario, const FieldGeometry& field,

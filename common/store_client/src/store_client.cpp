@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <ctime>
+#include <filesystem>
 #include <stdexcept>
 
 #include "cdemo/dds/convert.hpp"
@@ -359,24 +361,53 @@ LiveCorrectionSet::LiveCorrectionSet(dds::Participant& participant, std::uint32_
           [this](const msg::Correction& sample, const auto& /*info*/) { on_correction(sample); }) {
   if (client_id == 0) throw std::invalid_argument("client_id must not be 0");
   options_.validate();
-  if (!cache_path_.empty()) {
-    auto cached = formats::read_corrections_file(cache_path_, config_);
-    if (cached) {
-      std::lock_guard lock(mutex_);
-      for (const auto& c : cached.value().corrections) {
-        // Samples may already have arrived; the newest version wins.
-        if (auto it = newest_.find(c.id); it == newest_.end() || it->second.revision < c.revision) {
-          apply_locked(c);
-        }
-      }
-      if (cached.value().revision > revision_.load()) revision_.store(cached.value().revision);
-      spdlog::info("corrections cache {}: {} corrections at revision {}", cache_path_,
-                   cached.value().corrections.size(), cached.value().revision);
-    } else {
-      spdlog::warn("corrections cache not used: {}", cached.error().message);
+  if (!cache_path_.empty()) load_cache();
+  thread_ = std::thread([this] { background_loop(); });
+}
+
+namespace {
+
+// Copies a cache that was not read whole before it is rewritten with less; false (and
+// logged) if the copy failed.
+bool keep_refused_cache(const std::string& path) {
+  const std::string kept = path + ".rejected-" + std::to_string(std::time(nullptr));
+  std::error_code ec;
+  std::filesystem::copy_file(path, kept, std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) {
+    spdlog::error(
+        "corrections cache {}: cannot keep a copy as {}: {}; the cache will not be "
+        "written",
+        path, kept, ec.message());
+    return false;
+  }
+  spdlog::warn("corrections cache {}: the file as read is kept as {}", path, kept);
+  return true;
+}
+
+}  // namespace
+
+void LiveCorrectionSet::load_cache() {
+  if (std::error_code ec; !std::filesystem::exists(cache_path_, ec)) return;  // first start
+  auto cached = formats::read_corrections_file(cache_path_, config_, formats::BadEntries::kSkip);
+  if (!cached) {
+    spdlog::warn("corrections cache not used: {}", cached.error().message);
+    if (!keep_refused_cache(cache_path_)) cache_path_.clear();
+    return;
+  }
+  for (const auto& skipped : cached.value().skipped) {
+    spdlog::warn("corrections cache: entry left out: {}", skipped);
+  }
+  if (!cached.value().skipped.empty() && !keep_refused_cache(cache_path_)) cache_path_.clear();
+  std::lock_guard lock(mutex_);
+  for (const auto& c : cached.value().corrections) {
+    // Samples may already have arrived; the newest version wins.
+    if (auto it = newest_.find(c.id); it == newest_.end() || it->second.revision < c.revision) {
+      apply_locked(c);
     }
   }
-  thread_ = std::thread([this] { background_loop(); });
+  if (cached.value().revision > revision_.load()) revision_.store(cached.value().revision);
+  spdlog::info("corrections cache {}: {} corrections at revision {}", cache_path_,
+               cached.value().corrections.size(), cached.value().revision);
 }
 
 LiveCorrectionSet::~LiveCorrectionSet() {

@@ -307,6 +307,13 @@ Result<void> validate_request(const ChangeRequest& r, const core::DecisionConfig
   if (r.teacher.size() > kMaxTeacherLength) {
     return Error{"teacher_id: longer than " + std::to_string(kMaxTeacherLength) + " characters"};
   }
+  // Ids and revisions live in SQLite's signed 64-bit integers.
+  constexpr auto kMaxStored = static_cast<std::uint64_t>(INT64_MAX);
+  if (r.target_id > kMaxStored)
+    return Error{"target_id: must be at most " + std::to_string(kMaxStored)};
+  if (r.target_revision > kMaxStored) {
+    return Error{"target_revision: must be at most " + std::to_string(kMaxStored)};
+  }
   switch (r.op) {
     case ChangeOp::kAdd: {
       if (r.point != core::DecisionPoint::kAction &&

@@ -63,6 +63,13 @@ Result<store::ChangeRequest> from_msg(const msg::CorrectionSubmit& s,
   r.op = op.value();
   r.target_id = s.target_id();
   r.target_revision = s.target_revision();
+  // The store keeps ids and revisions in SQLite's signed 64 bits.
+  constexpr auto kMaxStored = static_cast<std::uint64_t>(INT64_MAX);
+  if (r.target_id > kMaxStored || r.target_revision > kMaxStored) {
+    return Error{std::string(r.target_id > kMaxStored ? "target_id" : "target_revision") +
+                 ": must be in [0, " + std::to_string(kMaxStored) + "], got " +
+                 std::to_string(std::max(r.target_id, r.target_revision))};
+  }
   if (r.op == store::ChangeOp::kAdd) {
     auto point = dds::from_msg(s.point());
     if (!point) return Error{"point: " + point.error().message};

@@ -6,10 +6,13 @@
 #include <iostream>
 
 #include "cdemo/experiment/experiment.hpp"
+#include "cdemo/util/cli_checks.hpp"
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/program.hpp"
 
 int main(int argc, char** argv) {
+  using cdemo::util::in_range;
+  using cdemo::util::kMaxDomainId;
   cdemo::experiment::ExperimentOptions o;
   CLI::App app{
       "cdemo_experiment: starts a corrections store, runs a demonstration session on the paper's "
@@ -24,45 +27,58 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--demo-budget-s", o.demo_budget_s,
                  "paper protocol: simulated demonstration time over all cases")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1.0, 1e6));
   app.add_option("--max-corrections", o.max_corrections,
                  "paper protocol: the oracle teacher's budget of corrections (0: none)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1000000));
   app.add_option("--demo-trials", o.demo_trials,
                  "demonstration trials per case (paper protocol: the most per case)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range<std::uint32_t>(1, 1000000));
   app.add_option("--config", o.decision_config,
                  "decision config (YAML) for every robot and the teacher (default: the paper's)")
       ->check(CLI::ExistingFile);
   app.add_flag("!--no-beyond", o.beyond,
                "do not evaluate the beyond-paper configuration (HA+CD+FM)");
   app.add_option("--eval-trials", o.eval_trials, "evaluation trials per case and mode")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range<std::uint32_t>(1, 1000000));
   app.add_option("--table-rows", o.table_rows, "trials per cell shown in Table I")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range<std::uint32_t>(0, 1000));
   app.add_option("--first-eval-trial", o.first_eval_trial,
                  "trial index (and so seed) of the first evaluation trial")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range<std::uint32_t>(0, 1000000000));
   app.add_option("--teacher", o.teacher,
                  "oracle (simulated expert), tui (you, the ncurses station in this terminal), "
                  "external (you, a station you start elsewhere) or approve-all")
       ->capture_default_str();
   app.add_option("--rollouts", o.oracle_rollouts, "oracle: screening simulations per candidate")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1, 10000));
   app.add_option("--validation-rollouts", o.oracle_validation_rollouts,
                  "oracle: simulations confirming a revision")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(2, 10000));
   app.add_option("--min-gain-s", o.oracle_min_gain_s,
                  "oracle: the least confirmed gain worth a correction")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0.0, 600.0));
   app.add_option("--data-dir", o.data_dir, "where the store's database lives")
       ->capture_default_str();
   app.add_option("--results-dir", o.results_dir, "results folder (default results/<date-time>)");
   app.add_flag("--reuse-db", o.reuse_db, "keep the existing database instead of starting fresh");
-  app.add_option("--jobs", o.jobs, "robot processes evaluated at once")->capture_default_str();
-  app.add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)");
+  app.add_option("--jobs", o.jobs, "robot processes evaluated at once")
+      ->capture_default_str()
+      ->check(in_range(1, 256));
+  app.add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)")
+      ->check(in_range(0, kMaxDomainId));
   app.add_option("--deadline-ms", o.deadline_ms,
-                 "demo: time the teacher has per decision (default 5000, 120000 for tui)");
+                 "demo: time the teacher has per decision (default 5000, 120000 for tui)")
+      ->check(in_range(0, 3600000));
   app.add_option("--bin-dir", o.bin_dir, "build tree with the programs (default: this one's)");
   app.add_flag("!--no-progress", o.progress, "no progress display");
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();

@@ -18,10 +18,11 @@
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/teacher_link/robot_status_publisher.hpp"
 #include "cdemo/teacher_link/teacher_decision_maker.hpp"
-#include "world_truth_publisher.hpp"
+#include "cdemo/util/program.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
 #include "trial_result_publisher.hpp"
+#include "world_truth_publisher.hpp"
 
 namespace cdemo::agent {
 namespace {
@@ -32,8 +33,7 @@ using namespace std::chrono_literals;
 // decision, then asks the real decision maker.
 class TruthPublishingDecisionMaker : public behavior::DecisionMaker {
  public:
-  TruthPublishingDecisionMaker(behavior::DecisionMaker& inner,
-                               WorldTruthPublisher& publisher,
+  TruthPublishingDecisionMaker(behavior::DecisionMaker& inner, WorldTruthPublisher& publisher,
                                const TrialRunner*& runner)
       : inner_(inner), publisher_(publisher), runner_(runner) {}
 
@@ -115,6 +115,11 @@ void AgentOptions::validate() const {
   if (mode != AgentMode::kCorrected && !corrections_path.empty()) {
     throw std::invalid_argument("--corrections is for --mode ha+cd only");
   }
+  // Output files are checked before the trials run, not found unwritable at the end.
+  util::check_writable("--results", results_path);
+  util::check_writable("--decisions", decisions_path);
+  if (!no_plot) util::check_writable("--plot", plot_path);
+  util::check_writable("--cache", cache_path);
   dds::validate(dds);
 }
 
@@ -181,19 +186,23 @@ void connect(const AgentOptions& options, const core::DecisionConfig& decision, 
                live_set->size(core::DecisionPoint::kDribbleDirection));
 }
 
-// ha+cd from a corrections file instead of the store; false (logged) on a bad file.
+// ha+cd from a corrections file instead of the store; false (logged) on a file that
+// cannot be read at all. A bad entry is left out with a warning: the good ones still
+// help, and the robot must not lose them over one.
 bool load_offline_corrections(const AgentOptions& options, const core::DecisionConfig& decision,
                               AgentParts& parts) {
-  auto file = formats::read_corrections_file(options.corrections_path, decision);
+  auto file = formats::read_corrections_file(options.corrections_path, decision,
+                                             formats::BadEntries::kSkip);
   if (!file) {
     spdlog::error("{}", file.error().message);
     return false;
   }
+  for (const auto& skipped : file.value().skipped) spdlog::warn("entry left out: {}", skipped);
   parts.offline = std::make_shared<core::CorrectionDatabase>(decision);
   for (const auto& c : file.value().corrections) {
     if (auto applied = parts.offline->apply(c); !applied) {
-      spdlog::error("{}: {}", options.corrections_path, applied.error().message);
-      return false;
+      spdlog::warn("{}: correction {} left out: {}", options.corrections_path, c.id,
+                   applied.error().message);
     }
   }
   parts.lookup = parts.offline;
@@ -394,7 +403,9 @@ void write_outputs(const AgentOptions& options, const sim::Scenario& scenario,
   if (!options.results_path.empty()) {
     std::ofstream out(options.results_path);
     out << results_to_json(name, mode, options.robot_id, records).dump(2) << "\n";
-    if (!out) spdlog::error("{}: cannot write results", options.results_path);
+    out.flush();
+    // Checked up front too (validate); a failure here (disk full) still fails the run.
+    if (!out) throw std::runtime_error(options.results_path + ": cannot write results");
   }
   if (!options.no_plot && !records.empty()) write_plot(options, scenario, records);
 }

@@ -6,35 +6,46 @@
 #include <stdexcept>
 
 #include "cdemo/agent/agent_app.hpp"
+#include "cdemo/util/cli_checks.hpp"
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/program.hpp"
 
 int main(int argc, char** argv) {
+  using cdemo::util::in_range;
+  using cdemo::util::kMaxDomainId;
   cdemo::agent::AgentOptions o;
   CLI::App app{
       "robot_agent: runs the dribbling behaviour (vision, FSM, selectors) against the simulated "
       "field, camera and motion, and prints Table I style results."};
   app.set_config("--settings", "", "read these options from a TOML/INI file");
   app.add_option("--scenario", o.scenario_path, "scenario file (scenarios/*.yaml)")->required();
-  app.add_option("--trials", o.trials, "number of trials")->capture_default_str();
+  app.add_option("--trials", o.trials, "number of trials")
+      ->capture_default_str()
+      ->check(in_range<std::uint32_t>(1, 1000000));
   app.add_option("--first-trial", o.first_trial, "index of the first trial (seeds follow it)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range<std::uint32_t>(0, 1000000000));
   app.add_option("--time-budget-s", o.time_budget_s,
                  "bound the session in simulated seconds: trials run until their times add up "
                  "to this, the last cut short (0: run --trials trials)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0.0, 1e7));
   app.add_option("--min-trial-s", o.min_trial_s,
                  "with --time-budget-s: start no trial with less than this left")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0.001, 86400.0));
   std::string mode_text(cdemo::agent::to_string(o.mode));
   app.add_option("--mode", mode_text, "ha | ha+cd | demo | ask")->capture_default_str();
-  app.add_option("--robot-id", o.robot_id, "this robot's id")->capture_default_str();
+  app.add_option("--robot-id", o.robot_id, "this robot's id")
+      ->capture_default_str()
+      ->check(in_range<std::uint32_t>(1, UINT32_MAX));
   app.add_option("--config", o.decision_config_path, "decision parameters (YAML)");
   app.add_option("--corrections", o.corrections_path,
                  "ha+cd without a store: a corrections file (JSON)");
   app.add_option("--cache", o.cache_path, "local cache of the live correction set (JSON)");
   app.add_option("--deadline-ms", o.deadline_ms, "demo/ask: time the teacher has to answer")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1, 3600000));
   app.add_option("--demo-fallback", o.demo_fallback,
                  "demo: on a missed deadline use hand-coded | corrected")
       ->capture_default_str();
@@ -42,26 +53,32 @@ int main(int argc, char** argv) {
                  "ask: on a missed deadline use hand-coded | corrected")
       ->capture_default_str();
   app.add_option("--ask-band", o.ask_band, "ask: also ask when |similarity - tau| < band")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0.0, 1.0));
   app.add_option("--wait-store-ms", o.wait_store_ms,
                  "wait this long at start for the correction set to catch up with the store")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 3600000));
   app.add_option("--wait-teacher-ms", o.wait_teacher_ms,
                  "demo/ask: wait this long at start for a teacher station")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 3600000));
   app.add_flag("--json", o.json, "print the results as JSON");
   app.add_option("--plot", o.plot_path,
                  "trajectory PNG (default results/<scenario>_<mode>_robot<id>.png)");
   app.add_flag("--no-plot", o.no_plot, "do not write the trajectory PNG");
   app.add_option("--plot-trials", o.plot_trials, "how many trials the picture draws")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range<std::size_t>(0, 1000000));
   app.add_flag("--publish-results", o.publish_results,
                "publish each trial on the DDS topic cdemo/trial_result");
   app.add_option("--results", o.results_path, "also write the JSON results to this file");
   app.add_option("--decisions", o.decisions_path,
                  "write every decision's state as JSON Lines (input of cdemo_replay)");
   app.add_flag("!--no-progress", o.progress, "no progress display on stderr");
-  app.add_option("--domain", o.dds.domain_id, "DDS domain id")->capture_default_str();
+  app.add_option("--domain", o.dds.domain_id, "DDS domain id")
+      ->capture_default_str()
+      ->check(in_range(0, kMaxDomainId));
   app.add_option("--qos-file", o.dds.qos_file, "Fast DDS XML profiles (default: deploy/qos)");
   app.add_option("--participant-profile", o.dds.participant_profile,
                  "participant profile: cdemo_loopback (one host) or cdemo_lan")

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -60,6 +61,11 @@ int main(int argc, char** argv) {
   std::ifstream file_in;
   std::istream* in = &std::cin;
   if (input != "-") {
+    // A directory opens as a stream that reads nothing: refuse it by name.
+    if (std::error_code ec; std::filesystem::is_directory(input, ec)) {
+      spdlog::error("{}: is a directory", input);
+      return 2;
+    }
     file_in.open(input);
     if (!file_in) {
       spdlog::error("{}: cannot open for reading", input);
@@ -67,7 +73,8 @@ int main(int argc, char** argv) {
     }
     in = &file_in;
   }
-  const auto stats = cdemo::replay::replay_states(*in, std::cout, std::cerr, decider, database);
+  const auto stats = cdemo::replay::replay_states(*in, std::cout, std::cerr, decider, database,
+                                                  input == "-" ? "stdin" : input);
   std::cout.flush();
   if (stats.failed > 0) {
     std::cerr << stats.failed << " of " << stats.lines << " lines failed\n";

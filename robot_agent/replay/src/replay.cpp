@@ -5,6 +5,7 @@
 #include <ostream>
 #include <string>
 
+#include "cdemo/formats/input.hpp"
 #include "cdemo/formats/json_formats.hpp"
 
 namespace cdemo::replay {
@@ -13,7 +14,7 @@ using nlohmann::json;
 
 ReplayStats replay_states(std::istream& in, std::ostream& out, std::ostream& err,
                           const core::CorrectiveDecider& decider,
-                          const core::CorrectionLookup& corrections) {
+                          const core::CorrectionLookup& corrections, const std::string& origin) {
   ReplayStats stats;
   std::string line;
   std::size_t number = 0;
@@ -21,29 +22,32 @@ ReplayStats replay_states(std::istream& in, std::ostream& out, std::ostream& err
     ++number;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     ++stats.lines;
-    const json input = json::parse(line, nullptr, false);
-    if (input.is_discarded()) {
-      err << "line " << number << ": not valid JSON\n";
+    const std::string where = origin + ":" + std::to_string(number);
+    auto parsed = formats::parse_json_text(line, origin, formats::kSmallFileLimits, number);
+    if (!parsed) {
+      err << parsed.error().message << "\n";
       ++stats.failed;
       continue;
     }
+    const json& input = parsed.value();
     auto state = formats::state_from_json(input, decider.config());
     if (!state) {
-      err << "line " << number << ": " << state.error().message << "\n";
+      err << where << ": " << state.error().message << "\n";
       ++stats.failed;
       continue;
     }
     json decisions = json::array();
     if (const auto point = input.find("point"); point != input.end()) {
-      auto parsed = point->is_string() ? core::parse_decision_point(point->get<std::string>())
-                                       : Result<core::DecisionPoint>(Error{"must be a string"});
-      if (!parsed) {
-        err << "line " << number << ": point: " << parsed.error().message << "\n";
+      auto point_parsed = point->is_string()
+                              ? core::parse_decision_point(point->get<std::string>())
+                              : Result<core::DecisionPoint>(Error{"must be a string"});
+      if (!point_parsed) {
+        err << where << ": point: " << point_parsed.error().message << "\n";
         ++stats.failed;
         continue;
       }
-      decisions.push_back(
-          formats::decision_to_json(decider.decide(parsed.value(), state.value(), &corrections)));
+      decisions.push_back(formats::decision_to_json(
+          decider.decide(point_parsed.value(), state.value(), &corrections)));
     } else {
       const auto action = decider.decide(core::DecisionPoint::kAction, state.value(), &corrections);
       decisions.push_back(formats::decision_to_json(action));

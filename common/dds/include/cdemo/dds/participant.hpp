@@ -26,6 +26,7 @@
 #include <string>
 
 #include "cdemo/core/result.hpp"
+#include "cdemo/dds/safe_type.hpp"
 
 namespace cdemo::dds {
 
@@ -74,7 +75,8 @@ class Participant {
   eprosima::fastdds::dds::Topic* topic(const std::string& name) {
     std::lock_guard lock(mutex_);
     if (auto it = topics_.find(name); it != topics_.end()) return it->second;
-    eprosima::fastdds::dds::TypeSupport type(new TopicType());
+    // Every reader of every program: a malformed sample is dropped, never thrown.
+    eprosima::fastdds::dds::TypeSupport type(new SafePubSubType<TopicType>());
     return make_topic(name, type);
   }
 

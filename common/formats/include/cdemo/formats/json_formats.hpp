@@ -20,7 +20,13 @@ inline constexpr int kCorrectionsVersion = 1;
 struct CorrectionsFile {
   std::uint64_t revision = 0;  // store revision the file was exported at, 0 if unknown
   std::vector<core::Correction> corrections;
+  // BadEntries::kSkip only: one message per entry left out, naming where and why.
+  std::vector<std::string> skipped;
 };
+
+// What a bad entry of a corrections file does: refuse the whole file (import, replay),
+// or leave that entry out and keep the good ones (a robot's cache and corrections).
+enum class BadEntries { kRefuse, kSkip };
 
 // Parses and validates (validate_state) an observed state object.
 [[nodiscard]] Result<core::ObservedState> state_from_json(const nlohmann::json& json,
@@ -31,11 +37,15 @@ struct CorrectionsFile {
                                                             const core::DecisionConfig& config);
 [[nodiscard]] nlohmann::json correction_to_json(const core::Correction& correction);
 
-// Parses a whole corrections file; duplicate ids are an error.
+// Parses a whole corrections file (bounded: formats/input.hpp); a duplicate id is a bad
+// entry. Errors start with "origin:line:column:"; origin names the text in them.
 [[nodiscard]] Result<CorrectionsFile> parse_corrections(const std::string& text,
-                                                        const core::DecisionConfig& config);
+                                                        const core::DecisionConfig& config,
+                                                        BadEntries bad = BadEntries::kRefuse,
+                                                        const std::string& origin = "");
 [[nodiscard]] Result<CorrectionsFile> read_corrections_file(const std::string& path,
-                                                            const core::DecisionConfig& config);
+                                                            const core::DecisionConfig& config,
+                                                            BadEntries bad = BadEntries::kRefuse);
 [[nodiscard]] std::string corrections_to_text(const CorrectionsFile& file);
 // Writes to a temporary file and renames it, so a crash never leaves half a file.
 [[nodiscard]] Result<void> write_corrections_file(const std::string& path,

@@ -190,7 +190,10 @@ struct LiveSetOptions {
 // store reachable. Bad samples are logged and dropped.
 class LiveCorrectionSet : public core::CorrectionLookup {
  public:
-  // cache_path empty: no cache. A cache that cannot be read is logged and ignored.
+  // cache_path empty: no cache. A bad entry of the cache is left out (logged); a cache
+  // that cannot be read at all is ignored (logged). Either way the file as it was is
+  // first copied to <cache>.rejected-<unix time>, so that rewriting the cache never
+  // loses what it had; if that copy fails the cache is not written.
   LiveCorrectionSet(dds::Participant& participant, std::uint32_t client_id,
                     const core::DecisionConfig& config, std::string cache_path,
                     LiveSetOptions options = {});
@@ -219,6 +222,7 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   void on_correction(const cdemo::msg::Correction& sample);
   void on_reply(const cdemo::msg::CorrectionReply& reply);
   void apply_locked(const core::Correction& correction);
+  void load_cache();
   void background_loop();
 
   std::uint32_t client_id_;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 namespace cdemo::util {
 
@@ -9,5 +10,10 @@ namespace cdemo::util {
 // exception there is a failure, exit 1). Logging must be set up first.
 [[nodiscard]] int run_program(const std::function<void()>& validate,
                               const std::function<int()>& run);
+
+// Throws std::invalid_argument ("<flag>: <path>: <why>") unless `path` can be written:
+// its folder exists and is writable, and it is not a directory or a read-only file.
+// An empty path (the flag not given) passes.
+void check_writable(const std::string& flag, const std::string& path);
 
 }  // namespace cdemo::util

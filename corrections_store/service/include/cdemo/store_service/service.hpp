@@ -21,20 +21,8 @@
 // corrections out, catch-up on request, and a status topic (docs/store.md).
 namespace cdemo::store_service {
 
-// A generated PubSubType whose deserialize() turns every exception into "not a valid
-// sample": Fast CDR throws BadParamException for a boolean byte other than 0/1, and
-// the generated code lets it escape into the DDS thread, which would end the store.
-template <typename Base>
-class SafePubSubType : public Base {
- public:
-  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
-    try {
-      return Base::deserialize(payload, data);
-    } catch (...) {
-      return false;
-    }
-  }
-};
+// The store's readers, as the fuzz target decodes them (dds/safe_type.hpp).
+using dds::SafePubSubType;
 using SafeSubmitType = SafePubSubType<cdemo::msg::CorrectionSubmitPubSubType>;
 using SafeCatchUpType = SafePubSubType<cdemo::msg::CatchUpRequestPubSubType>;
 

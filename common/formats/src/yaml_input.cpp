@@ -1,0 +1,181 @@
+#include "cdemo/formats/yaml_input.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <vector>
+
+namespace cdemo::formats {
+namespace {
+
+// Most nodes a configuration or scenario may have after aliases are expanded.
+constexpr std::size_t kMaxYamlNodes = 100000;
+
+// Block nesting of one line: the indentation levels open above it plus the compact
+// "- " and "? " indicators that open a collection on the same line.
+class BlockDepth {
+ public:
+  std::size_t line_depth(std::string_view line) {
+    std::size_t indent = 0;
+    while (indent < line.size() && line[indent] == ' ') ++indent;
+    if (indent == line.size() || line[indent] == '#') return indents_.size();
+    while (!indents_.empty() && indents_.back() > indent) indents_.pop_back();
+    if (indents_.empty() || indents_.back() < indent) indents_.push_back(indent);
+    std::size_t compact = 0;
+    for (std::size_t i = indent; i + 1 < line.size(); i += 2) {
+      const bool indicator = line[i] == '-' || line[i] == '?' || line[i] == ':';
+      if (!indicator || (line[i + 1] != ' ' && line[i + 1] != '\t')) break;
+      ++compact;
+      while (i + 2 < line.size() && (line[i + 2] == ' ' || line[i + 2] == '\t')) ++i;
+    }
+    return indents_.size() + compact;
+  }
+
+ private:
+  std::vector<std::size_t> indents_;
+};
+
+// Flow brackets of one line outside quotes and comments; the quote state carries over.
+struct FlowDepth {
+  std::size_t depth = 0;
+  char quote = 0;
+
+  // Returns the deepest level reached on the line and where.
+  std::pair<std::size_t, std::size_t> scan(std::string_view line) {
+    std::size_t deepest = depth;
+    std::size_t where = 0;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (quote != 0) {
+        if (quote == '"' && c == '\\') {
+          ++i;
+        } else if (c == quote) {
+          quote = 0;
+        }
+        continue;
+      }
+      if (c == '#' && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) break;
+      if (c == '"' || c == '\'') {
+        quote = c;
+      } else if (c == '[' || c == '{') {
+        if (++depth > deepest) {
+          deepest = depth;
+          where = i;
+        }
+      } else if ((c == ']' || c == '}') && depth > 0) {
+        --depth;
+      }
+    }
+    return {deepest, where};
+  }
+};
+
+// Walks the tree without recursion, refusing duplicate keys and runaway alias trees.
+Result<void> check_tree(const YAML::Node& root, const std::string& origin) {
+  std::vector<YAML::Node> pending{root};
+  std::size_t visited = 0;
+  while (!pending.empty()) {
+    const YAML::Node node = pending.back();
+    pending.pop_back();
+    if (++visited > kMaxYamlNodes) {
+      return Error{yaml_where(origin, node) + ": more than " + std::to_string(kMaxYamlNodes) +
+                   " nodes (aliases?)"};
+    }
+    if (node.IsSequence()) {
+      for (const auto& item : node) pending.push_back(item);
+    } else if (node.IsMap()) {
+      std::map<std::string, YAML::Mark> seen;
+      for (const auto& item : node) {
+        const std::string key =
+            item.first.IsScalar() ? item.first.Scalar() : YAML::Dump(item.first);
+        if (const auto [it, fresh] = seen.emplace(key, item.first.Mark()); !fresh) {
+          return Error{yaml_where(origin, item.first) + ": duplicate key '" + key.substr(0, 64) +
+                       "' (first at line " + std::to_string(it->second.line + 1) + ")"};
+        }
+        pending.push_back(item.first);
+        pending.push_back(item.second);
+      }
+    }
+  }
+  return ok_result();
+}
+
+}  // namespace
+
+Result<void> check_yaml_depth(std::string_view text, const std::string& origin,
+                              std::size_t max_depth) {
+  BlockDepth block;
+  FlowDepth flow;
+  std::size_t line_start = 0;
+  while (line_start <= text.size()) {
+    auto line_end = text.find('\n', line_start);
+    if (line_end == std::string_view::npos) line_end = text.size();
+    const std::string_view line = text.substr(line_start, line_end - line_start);
+    // Inside a quoted scalar or a flow collection, indentation opens nothing.
+    const std::size_t block_depth =
+        (flow.quote == 0 && flow.depth == 0) ? block.line_depth(line) : 0;
+    const auto [flow_depth, where] = flow.scan(line);
+    if (block_depth + flow_depth > max_depth) {
+      return Error{describe_position(origin, position_at(text, line_start + where)) +
+                   ": nested deeper than " + std::to_string(max_depth) + " levels"};
+    }
+    line_start = line_end + 1;
+  }
+  return ok_result();
+}
+
+std::string yaml_where(const std::string& origin, const YAML::Node& node) {
+  YAML::Mark mark = YAML::Mark::null_mark();
+  try {
+    mark = node.Mark();
+  } catch (const YAML::Exception&) {
+    // A node looked up but absent has no mark.
+  }
+  if (mark.is_null()) return origin;
+  return origin + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+Result<YAML::Node> parse_yaml_text(std::string_view text, const std::string& origin,
+                                   const InputLimits& limits) {
+  if (text.size() > limits.max_bytes) {
+    return Error{origin + ": " + std::to_string(text.size()) + " bytes, more than the limit of " +
+                 std::to_string(limits.max_bytes)};
+  }
+  if (auto depth = check_yaml_depth(text, origin, limits.max_depth); !depth) return depth.error();
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(text));
+  } catch (const YAML::Exception& e) {
+    return Error{origin + ":" + std::to_string(e.mark.line + 1) + ":" +
+                 std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg};
+  }
+  if (auto tree = check_tree(root, origin); !tree) return tree.error();
+  return root;
+}
+
+Result<YAML::Node> parse_yaml_file(const std::string& path, const InputLimits& limits) {
+  auto text = read_input_file(path, limits);
+  if (!text) return text.error();
+  return parse_yaml_text(text.value(), path, limits);
+}
+
+Result<double> yaml_number(const YAML::Node& node) {
+  if (!node.IsScalar()) return Error{"must be a number"};
+  const std::string& text = node.Scalar();
+  const char* begin = text.data();
+  const char* end = text.data() + text.size();
+  if (begin != end && *begin == '+') ++begin;
+  double value = 0.0;
+  const auto [ptr, ec] = std::from_chars(begin, end, value);
+  const std::string shown = "'" + text.substr(0, 64) + (text.size() > 64 ? "...'" : "'");
+  if (text.empty() || ptr != end || (ec != std::errc() && ec != std::errc::result_out_of_range)) {
+    return Error{"must be a number, got " + shown};
+  }
+  if (ec == std::errc::result_out_of_range || !std::isfinite(value) ||
+      std::fpclassify(value) == FP_SUBNORMAL) {
+    return Error{"must be a finite number of ordinary size, got " + shown};
+  }
+  return value;
+}
+
+}  // namespace cdemo::formats

@@ -1,0 +1,238 @@
+#include "input_fuzz_targets.hpp"
+
+#include <cdemo/msg/cdemoPubSubTypes.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "cdemo/core/reuse.hpp"
+#include "cdemo/dds/convert.hpp"
+#include "cdemo/dds/safe_type.hpp"
+#include "cdemo/formats/config_files.hpp"
+#include "cdemo/formats/input.hpp"
+#include "cdemo/formats/json_formats.hpp"
+#include "cdemo/replay/replay.hpp"
+#include "cdemo/sim/scenario.hpp"
+#include "cdemo/station_link/views_from_msg.hpp"
+#include "cdemo/store/store.hpp"
+#include "cdemo/store_service/service.hpp"
+
+namespace cdemo::input_fuzz {
+namespace {
+
+const core::DecisionConfig& config() {
+  static const core::DecisionConfig c;
+  return c;
+}
+
+void require(bool condition, const char* invariant) {
+  if (condition) return;
+  std::fprintf(stderr, "input_fuzz: invariant broken: %s\n", invariant);
+  std::abort();
+}
+
+bool starts_with(const std::string& text, const std::string& prefix) {
+  return text.rfind(prefix, 0) == 0;
+}
+
+// An error names its origin first, and is never empty after it.
+void require_named(const Error& error, const std::string& origin, const char* invariant) {
+  require(starts_with(error.message, origin) && error.message.size() > origin.size() + 1,
+          invariant);
+}
+
+// Every correction a reader hands on must be one the store would take.
+void require_storable(const std::vector<core::Correction>& corrections) {
+  for (const auto& c : corrections) {
+    require(c.state.time_ns >= 0 && c.created_ns >= 0, "no 64-bit field is stored negative");
+    auto r = store::add_request(c);
+    r.client_id = 1;
+    r.request_id = 1;
+    require(store::validate_request(r, config()).ok(), "a parsed correction validates");
+  }
+}
+
+void corrections_both_ways(const std::string& text) {
+  const std::string origin = "fuzz.json";
+  auto strict = formats::parse_corrections(text, config(), formats::BadEntries::kRefuse, origin);
+  auto lenient = formats::parse_corrections(text, config(), formats::BadEntries::kSkip, origin);
+  require(!strict.ok() || lenient.ok(), "skipping bad entries reads whatever strict reads");
+  if (!strict) require_named(strict.error(), origin, "a refused file names itself");
+  if (!lenient) {
+    require_named(lenient.error(), origin, "a refused file names itself");
+    return;
+  }
+  require_storable(lenient.value().corrections);
+  for (const auto& skipped : lenient.value().skipped) {
+    require(starts_with(skipped, origin + ":"), "a skipped entry names file, line and column");
+  }
+  if (strict) {
+    require(lenient.value().skipped.empty() &&
+                lenient.value().corrections.size() == strict.value().corrections.size(),
+            "a file strict accepts has nothing to skip");
+  }
+}
+
+template <typename PubSub>
+bool decode(const std::uint8_t* data, std::size_t size, typename PubSub::type& sample) {
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
+  if (size > 0) std::memcpy(payload.data, data, size);
+  payload.length = static_cast<std::uint32_t>(size);
+  dds::SafePubSubType<PubSub> type;
+  return type.deserialize(&payload, &sample);
+}
+
+template <typename PubSub, typename Convert>
+void decode_then(const std::uint8_t* data, std::size_t size, Convert convert) {
+  typename PubSub::type sample;
+  if (decode<PubSub>(data, size, sample)) convert(sample);
+}
+
+template <typename T>
+void require_error_named(const Result<T>& converted) {
+  if (!converted) require(!converted.error().message.empty(), "a converter names the field");
+}
+
+}  // namespace
+
+int json_readers(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  corrections_both_ways(text);
+  auto any = formats::parse_json_text(text, "any.json");
+  if (!any) require_named(any.error(), "any.json:", "a syntax error names line and column");
+  // The replay tool on the text as a states file.
+  std::istringstream in(text);
+  std::ostringstream out;
+  std::ostringstream err;
+  const core::CorrectiveDecider decider(config());
+  const core::CorrectionDatabase empty(config());
+  const auto stats = replay::replay_states(in, out, err, decider, empty, "states.jsonl");
+  require(stats.decided + stats.failed == stats.lines, "every states line is answered or refused");
+  return 0;
+}
+
+int yaml_readers(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  auto decision = formats::parse_decision_config(text, "decision.yaml");
+  if (!decision) require_named(decision.error(), "decision.yaml", "a config error names the file");
+  if (decision) decision.value().validate();  // throws (a finding) if a bad value got through
+  auto scenario = sim::parse_scenario(text, "scenario.yaml");
+  if (!scenario)
+    require_named(scenario.error(), "scenario.yaml", "a scenario error names the file");
+  if (scenario) {
+    const double limit = scenario.value().time_limit_s;
+    require(limit >= 1.0 && limit <= 86400.0, "a scenario's time limit is in range");
+  }
+  return 0;
+}
+
+int dds_samples(const std::uint8_t* data, std::size_t size) {
+  if (size == 0) return 0;
+  const std::uint8_t which = data[0] % kSampleTypes;
+  ++data;
+  --size;
+  using namespace cdemo::msg;  // NOLINT: the generated type names
+  switch (which) {
+    case 0:  // the store
+      decode_then<CorrectionSubmitPubSubType>(data, size, [](const auto& s) {
+        auto r = store_service::from_msg(s, config());
+        require_error_named(r);
+        if (r) require_error_named(store::validate_request(r.value(), config()));
+      });
+      break;
+    case 1:  // the store
+      decode_then<CatchUpRequestPubSubType>(data, size, [](const auto&) {});
+      break;
+    case 2:  // robots (the live set), teacher station
+      decode_then<CorrectionPubSubType>(data, size, [](const auto& s) {
+        auto c = dds::from_msg(s, config());
+        require_error_named(c);
+        if (c) require_storable({c.value()});
+      });
+      break;
+    case 3:  // robots (catch-up)
+      decode_then<CatchUpCorrectionPubSubType>(data, size, [](const auto& s) {
+        auto c = dds::from_msg(s.version(), config());
+        require_error_named(c);
+        if (c) require_storable({c.value()});
+      });
+      break;
+    case 4:  // robots and the teacher station (store client)
+      decode_then<CorrectionReplyPubSubType>(data, size, [](const auto&) {});
+      break;
+    case 5:  // robots, teacher station, experiment
+      decode_then<StoreStatusPubSubType>(data, size, [](const auto&) {});
+      break;
+    case 6:  // teacher station
+      decode_then<DecisionRequestPubSubType>(data, size, [](const auto& s) {
+        require_error_named(station_link::request_from_msg(s, config()));
+      });
+      break;
+    case 7:  // robots
+      decode_then<TeacherFeedbackPubSubType>(data, size, [](const auto&) {});
+      break;
+    case 8:  // teacher station
+      decode_then<RobotStatusPubSubType>(
+          data, size, [](const auto& s) { (void)station_link::robot_from_msg(s); });
+      break;
+    case 9:  // teacher station (oracle)
+      decode_then<WorldTruthPubSubType>(
+          data, size, [](const auto& s) { require_error_named(station_link::truth_from_msg(s)); });
+      break;
+    case 10:  // experiment
+      decode_then<TrialResultPubSubType>(data, size, [](const auto&) {});
+      break;
+    default:  // inside requests and corrections
+      decode_then<ObservedStatePubSubType>(data, size, [](const auto& s) {
+        auto state = dds::from_msg(s, config());
+        require_error_named(state);
+        if (state) require(state.value().time_ns >= 0, "time_ns is never negative");
+      });
+      break;
+  }
+  return 0;
+}
+
+int cli_import(const std::uint8_t* data, std::size_t size) {
+  // One file per process, rewritten per input, as the CLI reads a file.
+  static const std::string path = (std::filesystem::temp_directory_path() /
+                                   ("cdemo_fuzz_import_" + std::to_string(::getpid()) + ".json"))
+                                      .string();
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  }
+  auto file = formats::read_corrections_file(path, config());
+  if (!file) {
+    require_named(file.error(), path, "import names the file");
+    return 0;
+  }
+  std::vector<store::ChangeRequest> requests;
+  std::uint64_t request_id = 0;
+  for (const auto& c : file.value().corrections) {
+    if (!c.live) continue;
+    auto r = store::add_request(c);
+    r.client_id = 1;
+    r.request_id = ++request_id;
+    requests.push_back(std::move(r));
+  }
+  store::StoreOptions options;
+  options.db_path = ":memory:";
+  auto opened = store::CorrectionStore::open(options);
+  require(opened.ok(), "an in-memory store opens");
+  const auto outcomes = opened.value()->commit(requests);
+  require(outcomes.size() == requests.size(), "one outcome per request");
+  for (const auto& out : outcomes) {
+    require(out.status == store::ChangeOutcome::Status::kCommitted, "every imported add commits");
+  }
+  require(opened.value()->check().empty(), "the store's invariants hold after an import");
+  return 0;
+}
+
+}  // namespace cdemo::input_fuzz
