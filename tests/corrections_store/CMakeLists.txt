@@ -18,3 +18,8 @@ target_compile_definitions(store_fuzz_replay_test PRIVATE
 foreach(t store_dds_test store_cli_test store_crash_test)
   add_dependencies(${t} corrections_store store_test_client)
 endforeach()
+# The input fuzzers' corpora (seeds and findings) through their entry points.
+cdemo_add_test(NAME input_fuzz_replay_test SOURCES input_fuzz_replay_test.cpp
+  LIBS cdemo_input_fuzz_targets LABELS store TIMEOUT 120)
+target_compile_definitions(input_fuzz_replay_test PRIVATE
+  INPUT_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus")

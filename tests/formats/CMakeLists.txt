@@ -1,1 +1,2 @@
-cdemo_add_test(NAME formats_test SOURCES json_formats_test.cpp config_files_test.cpp LIBS cdemo_formats LABELS formats)
+cdemo_add_test(NAME formats_test SOURCES json_formats_test.cpp config_files_test.cpp input_test.cpp
+  LIBS cdemo_formats LABELS formats)

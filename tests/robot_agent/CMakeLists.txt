@@ -62,3 +62,9 @@ add_test(NAME robot_side_links_no_simulator
     "-DSIM_SIDE=$<TARGET_FILE:cdemo_sim_backend>"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/robot_side_check.cmake)
 set_tests_properties(robot_side_links_no_simulator PROPERTIES LABELS robot_agent TIMEOUT 120)
+
+# Hostile input to the real programs (issue 13).
+cdemo_add_test(NAME hostile_input_cli_test SOURCES hostile_input_cli_test.cpp
+  LIBS cdemo_formats LABELS robot_agent TIMEOUT 300)
+add_dependencies(hostile_input_cli_test robot_agent cdemo_replay_tool corrections_store
+  cdemo_experiment)
