@@ -11,6 +11,11 @@
 #include <string>
 #include <vector>
 
+#include <cdemo/msg/cdemoPubSubTypes.h>
+
+#include <algorithm>
+
+#include "cdemo/dds/safe_type.hpp"
 #include "input_fuzz_targets.hpp"
 
 namespace cdemo::input_fuzz {
@@ -39,16 +44,38 @@ TEST(InputFuzzReplay, YamlCorpus) { EXPECT_GT(replay("yaml", yaml_readers), 0U);
 TEST(InputFuzzReplay, DdsCorpus) { EXPECT_GT(replay("dds", dds_samples), 0U); }
 TEST(InputFuzzReplay, CliImportCorpus) { EXPECT_GT(replay("cli_import", cli_import), 0U); }
 
-// A boolean byte other than 0/1 made Fast CDR throw out of every program's readers but
-// the store's (found by store_fuzz_dds): decoded now as "not a sample", for every type.
-TEST(InputFuzzReplay, ABadBooleanByteIsNotASampleForAnyType) {
-  for (std::uint8_t type = 0; type < kSampleTypes; ++type) {
-    std::vector<std::uint8_t> sample(512, 0x07);
-    sample[0] = type;
-    sample[1] = 0x00;
-    sample[2] = 0x01;  // CDR little endian
-    EXPECT_EQ(dds_samples(sample.data(), sample.size()), 0);
-  }
+// A boolean byte other than 0/1 makes Fast CDR throw out of the generated type's
+// deserialize(); only the store's readers caught it, so one such sample ended a robot or
+// the teacher station. Every Participant topic now uses dds::SafePubSubType.
+std::vector<std::uint8_t> serialized(const cdemo::msg::DecisionRequest& request) {
+  cdemo::msg::DecisionRequestPubSubType type;
+  auto sample = request;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&sample)());
+  EXPECT_TRUE(type.serialize(&sample, &payload));
+  return {payload.data, payload.data + payload.length};
+}
+
+TEST(InputFuzzReplay, ABadBooleanByteIsNotASampleInsteadOfAnException) {
+  cdemo::msg::DecisionRequest request;
+  request.has_match(false);
+  auto bytes = serialized(request);
+  request.has_match(true);
+  const auto with_match = serialized(request);
+  ASSERT_EQ(bytes.size(), with_match.size());
+  const auto at = std::mismatch(bytes.begin(), bytes.end(), with_match.begin()).first;
+  ASSERT_NE(at, bytes.end()) << "has_match is not on the wire?";
+  *at = 0x07;  // the boolean has_match, neither 0 nor 1
+  eprosima::fastrtps::rtps::SerializedPayload_t bad(static_cast<std::uint32_t>(bytes.size()));
+  std::copy(bytes.begin(), bytes.end(), bad.data);
+  bad.length = static_cast<std::uint32_t>(bytes.size());
+  cdemo::msg::DecisionRequest decoded;
+  cdemo::msg::DecisionRequestPubSubType plain;
+  EXPECT_ANY_THROW((void)plain.deserialize(&bad, &decoded)) << "Fast CDR no longer throws?";
+  bad.pos = 0;
+  cdemo::dds::SafePubSubType<cdemo::msg::DecisionRequestPubSubType> safe;
+  EXPECT_FALSE(safe.deserialize(&bad, &decoded));
+  bytes.insert(bytes.begin(), 6);  // dds_samples: type 6 is DecisionRequest
+  EXPECT_EQ(dds_samples(bytes.data(), bytes.size()), 0);
 }
 
 }  // namespace

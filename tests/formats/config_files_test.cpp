@@ -2,12 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <regex>
+
 namespace cdemo::formats {
 namespace {
 
+// Without the ":line:column" after the file name (input_test.cpp checks positions).
 std::string error_of(const std::string& text) {
   auto r = parse_decision_config(text, "decision.yaml");
-  return r.ok() ? "" : r.error().message;
+  return r.ok() ? "" : std::regex_replace(r.error().message, std::regex("^([^:]+):[0-9]+:[0-9]+:"), "$1:");
 }
 
 TEST(DecisionConfigFile, EmptyFileKeepsThePaperDefaults) {
@@ -46,8 +49,10 @@ TEST(DecisionConfigFile, ErrorsNameFileAndKey) {
   EXPECT_EQ(error_of("exponent: cubic\n"),
             "decision.yaml: exponent: unknown value 'cubic' (expected squared, linear)");
   EXPECT_NE(error_of("[1, 2").find("decision.yaml: not valid YAML"), std::string::npos);
-  EXPECT_EQ(load_decision_config("/nonexistent/x.yaml").error().message,
-            "/nonexistent/x.yaml: cannot open for reading");
+  EXPECT_EQ(load_decision_config("/nonexistent/x.yaml")
+                .error()
+                .message.rfind("/nonexistent/x.yaml: cannot open for reading", 0),
+            0U);
 }
 
 }  // namespace

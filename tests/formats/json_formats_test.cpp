@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <regex>
+
 #include "cdemo/core/free_space.hpp"
 #include "support/test_support.hpp"
 
@@ -77,11 +79,13 @@ TEST(CorrectionsFile, RoundTripsThroughAFile) {
 }
 
 TEST(CorrectionsFile, ErrorsNameTheEntryAndField) {
+  // The file's name, line and column come first (input_test.cpp checks them).
   auto parse_error = [](const std::string& text) {
-    auto r = parse_corrections(text, config);
-    return r.ok() ? "" : r.error().message;
+    auto r = parse_corrections(text, config, BadEntries::kRefuse, "c.json");
+    const std::string message = r.ok() ? "" : r.error().message;
+    return std::regex_replace(message, std::regex("^c\\.json(:[0-9]+:[0-9]+)?: "), "");
   };
-  EXPECT_EQ(parse_error("not json"), "not valid JSON");
+  EXPECT_EQ(parse_error("not json").rfind("not valid JSON: ", 0), 0U) << parse_error("not json");
   EXPECT_EQ(parse_error(R"({"format":"other","version":1,"corrections":[]})"),
             "format: expected 'cdemo-corrections', got 'other'");
   EXPECT_EQ(parse_error(R"({"format":"cdemo-corrections","version":2,"corrections":[]})"),

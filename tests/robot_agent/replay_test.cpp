@@ -57,9 +57,13 @@ TEST(Replay, ReportsMalformedLinesAndGoesOn) {
                           dir.file("replay"));
   EXPECT_EQ(tool.wait(10s), 1);
   const auto err = tool.stderr_text();
-  EXPECT_NE(err.find("line 2: slot_dist has 14 slots, expected 15"), std::string::npos) << err;
-  EXPECT_NE(err.find("line 3: not valid JSON"), std::string::npos) << err;
-  EXPECT_NE(err.find("line 4: slot_dist[7] is negative"), std::string::npos) << err;
+  EXPECT_NE(err.find("states_with_errors.jsonl:2: slot_dist has 14 slots, expected 15"),
+            std::string::npos)
+      << err;
+  EXPECT_NE(err.find("states_with_errors.jsonl:3:"), std::string::npos) << err;
+  EXPECT_NE(err.find(": not valid JSON: "), std::string::npos) << err;
+  EXPECT_NE(err.find("states_with_errors.jsonl:4: slot_dist[7] is negative"), std::string::npos)
+      << err;
   EXPECT_EQ(lines_of(tool.stdout_text()).size(), 1U);
 }
 
@@ -74,7 +78,7 @@ TEST(Replay, BadCorrectionsFileIsRefusedWithItsName) {
       {"-c", dir.file("bad.json"), test::source_path("docs/examples/states.jsonl")},
       dir.file("replay"));
   EXPECT_EQ(tool.wait(10s), 2);
-  EXPECT_NE(tool.stderr_text().find("bad.json: corrections[0]: correction 1: point: missing"),
+  EXPECT_NE(tool.stderr_text().find("bad.json:1:58: corrections[0]: correction 1: point: missing"),
             std::string::npos)
       << tool.stderr_text();
 }

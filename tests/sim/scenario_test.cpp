@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <regex>
 #include <set>
 #include <string>
 
@@ -29,9 +30,20 @@ std::string replace(std::string text, const std::string& from, const std::string
   return text;
 }
 
+// The message with its position (":line:column" after the origin) left out; the
+// positions are checked on their own below.
+std::string without_position(const std::string& message) {
+  return std::regex_replace(message, std::regex("^([^:]+):[0-9]+:[0-9]+:"), "$1:");
+}
+
 std::string error_of(const std::string& text, const std::string& origin = "scenarios/bad.yaml") {
   const Result<Scenario> r = parse_scenario(text, origin);
   EXPECT_FALSE(r.ok());
+  return r.ok() ? std::string() : without_position(r.error().message);
+}
+
+std::string positioned_error_of(const std::string& text) {
+  const Result<Scenario> r = parse_scenario(text, "scenarios/bad.yaml");
   return r.ok() ? std::string() : r.error().message;
 }
 
@@ -168,6 +180,24 @@ TEST(Scenario, InitialWorldPlacesEverything) {
   EXPECT_EQ(w.defenders.size(), 3U);
   EXPECT_EQ(w.ball_replacement, s.ball);
   EXPECT_DOUBLE_EQ(w.time_s, 0.0);
+}
+
+TEST(ScenarioHostileInput, ErrorsNameLineAndColumnAndAbsurdValuesAreRefused) {
+  const std::string bad_time = replace(kGood, "time_limit: 600", "time_limit: 1e-320");
+  EXPECT_NE(positioned_error_of(bad_time).find(
+                "time_limit: must be a finite number of ordinary size, got '1e-320'"),
+            std::string::npos)
+      << positioned_error_of(bad_time);
+  EXPECT_EQ(std::regex_search(positioned_error_of(bad_time),
+                              std::regex("^scenarios/bad.yaml:[0-9]+:13: time_limit")),
+            true)
+      << positioned_error_of(bad_time);
+  EXPECT_NE(positioned_error_of(replace(kGood, "time_limit: 600", "time_limit: 0.5"))
+                .find("time_limit: must be in [1, 86400] seconds, got 0.5"),
+            std::string::npos);
+  const std::string twice = kGood + "seed: 2\n";
+  EXPECT_NE(positioned_error_of(twice).find("duplicate key 'seed'"), std::string::npos)
+      << positioned_error_of(twice);
 }
 
 }  // namespace
