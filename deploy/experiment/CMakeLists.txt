@@ -4,7 +4,7 @@ add_library(cdemo_experiment_lib STATIC src/experiment.cpp src/tables.cpp)
 target_include_directories(cdemo_experiment_lib PUBLIC include)
 target_link_libraries(cdemo_experiment_lib
   PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE cdemo_store_client cdemo_dds cdemo_util cdemo_core fmt::fmt cdemo_warnings)
+  PRIVATE cdemo_store_client cdemo_dds cdemo_formats cdemo_util cdemo_core fmt::fmt cdemo_warnings)
 
 add_executable(cdemo_experiment src/main.cpp)
 target_link_libraries(cdemo_experiment PRIVATE cdemo_experiment_lib cdemo_util CLI11::CLI11

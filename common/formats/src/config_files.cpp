@@ -112,7 +112,7 @@ Result<core::DecisionConfig> from_node(const YAML::Node& root, const std::string
   std::map<std::string, YAML::Node> key_nodes;
   for (const auto& item : root) {
     const std::string key = item.first.IsScalar() ? item.first.Scalar() : "(not a string)";
-    key_nodes[key] = item.first;
+    key_nodes.emplace(key, item.first);
     if (auto e = apply_key(key, item.second, config)) {
       const YAML::Node& at = e->reason == "unknown key" ? item.first : e->at;
       return Error{yaml_where(origin, at) + ": " + e->key + ": " + e->reason};

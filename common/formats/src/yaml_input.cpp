@@ -35,10 +35,15 @@ class BlockDepth {
   std::vector<std::size_t> indents_;
 };
 
-// Flow brackets of one line outside quotes and comments; the quote state carries over.
+// Flow brackets, counted everywhere: in quotes and comments too. Telling YAML's quoted
+// scalars apart without parsing is not reliable (a quote mid-scalar is text), and a
+// scanner that misjudges one could be made to under-count; counting every bracket only
+// ever over-counts, which a real configuration (a few brackets) never notices. A closing
+// bracket inside a string can still make the depth look lower than it is, so the total
+// number of brackets is bounded too: that bounds yaml-cpp's recursion whatever the text.
 struct FlowDepth {
   std::size_t depth = 0;
-  char quote = 0;
+  std::size_t opened = 0;
 
   // Returns the deepest level reached on the line and where.
   std::pair<std::size_t, std::size_t> scan(std::string_view line) {
@@ -46,18 +51,8 @@ struct FlowDepth {
     std::size_t where = 0;
     for (std::size_t i = 0; i < line.size(); ++i) {
       const char c = line[i];
-      if (quote != 0) {
-        if (quote == '"' && c == '\\') {
-          ++i;
-        } else if (c == quote) {
-          quote = 0;
-        }
-        continue;
-      }
-      if (c == '#' && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) break;
-      if (c == '"' || c == '\'') {
-        quote = c;
-      } else if (c == '[' || c == '{') {
+      if (c == '[' || c == '{') {
+        ++opened;
         if (++depth > deepest) {
           deepest = depth;
           where = i;
@@ -69,6 +64,9 @@ struct FlowDepth {
     return {deepest, where};
   }
 };
+
+// Most brackets a YAML text may hold (see FlowDepth).
+constexpr std::size_t kMaxYamlBrackets = 1024;
 
 // Walks the tree without recursion, refusing duplicate keys and runaway alias trees.
 Result<void> check_tree(const YAML::Node& root, const std::string& origin) {
@@ -111,13 +109,18 @@ Result<void> check_yaml_depth(std::string_view text, const std::string& origin,
     auto line_end = text.find('\n', line_start);
     if (line_end == std::string_view::npos) line_end = text.size();
     const std::string_view line = text.substr(line_start, line_end - line_start);
-    // Inside a quoted scalar or a flow collection, indentation opens nothing.
-    const std::size_t block_depth =
-        (flow.quote == 0 && flow.depth == 0) ? block.line_depth(line) : 0;
+    // Counted on every line, also inside flow collections and quoted scalars, where it
+    // opens nothing: the bracket count cannot tell those apart reliably, and
+    // over-counting is safe.
+    const std::size_t block_depth = block.line_depth(line);
     const auto [flow_depth, where] = flow.scan(line);
     if (block_depth + flow_depth > max_depth) {
       return Error{describe_position(origin, position_at(text, line_start + where)) +
                    ": nested deeper than " + std::to_string(max_depth) + " levels"};
+    }
+    if (flow.opened > kMaxYamlBrackets) {
+      return Error{describe_position(origin, position_at(text, line_start)) + ": more than " +
+                   std::to_string(kMaxYamlBrackets) + " brackets"};
     }
     line_start = line_end + 1;
   }

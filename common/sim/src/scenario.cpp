@@ -139,10 +139,10 @@ Scenario parse_root(const YAML::Node& root, const FieldGeometry& field, const Ro
          root["time_limit"]);
   }
   if (s.time_limit_s < kMinTimeLimitS || s.time_limit_s > kMaxTimeLimitS) {
-    fail("time_limit",
-         "must be in [" + fmt_distance(kMinTimeLimitS) + ", " + fmt_distance(kMaxTimeLimitS) +
-             "] seconds, got " + fmt_distance(s.time_limit_s),
-         root["time_limit"]);
+    std::ostringstream range;
+    range << "must be in [" << kMinTimeLimitS << ", " << kMaxTimeLimitS << "] seconds, got "
+          << s.time_limit_s;
+    fail("time_limit", range.str(), root["time_limit"]);
   }
 
   const YAML::Node seed = require_key(root, "", "seed");

@@ -20,6 +20,7 @@
 #include "cdemo/dds/participant.hpp"
 #include "cdemo/dds/topics.hpp"
 #include "cdemo/experiment/tables.hpp"
+#include "cdemo/formats/input.hpp"
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/util/child_process.hpp"
 #include "cdemo/util/progress.hpp"
@@ -114,9 +115,13 @@ bool run_jobs(std::vector<Job>& jobs, int parallel, const std::string& logs,
 }
 
 Cell read_cell(const std::string& path, const std::string& label) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": missing (did the robot fail?)");
-  return cell_from_results(nlohmann::json::parse(in), label);
+  if (!std::filesystem::exists(path)) {
+    throw std::runtime_error(path + ": missing (did the robot fail?)");
+  }
+  // Bounded like every reader (formats/input.hpp); a robot's results are small.
+  auto results = formats::parse_json_file(path, formats::kSmallFileLimits);
+  if (!results) throw std::runtime_error(results.error().message);
+  return cell_from_results(results.value(), label);
 }
 
 // One evaluated configuration: a mode of robot_agent and, beyond the paper, a

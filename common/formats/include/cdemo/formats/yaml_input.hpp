@@ -12,8 +12,9 @@
 // the tree is walked once to refuse what yaml-cpp accepts silently: a key given twice.
 namespace cdemo::formats {
 
-// Refuses YAML nested deeper than max_depth (flow brackets outside quotes and comments,
-// block levels by indentation and "- "/"? " indicators) without recursing.
+// Refuses YAML nested deeper than max_depth (flow brackets counted everywhere, block
+// levels by indentation and "- "/"? " indicators), or with more than 1024 brackets in
+// all, without recursing.
 [[nodiscard]] Result<void> check_yaml_depth(std::string_view text, const std::string& origin,
                                             std::size_t max_depth);
 
