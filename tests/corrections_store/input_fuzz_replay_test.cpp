@@ -2,18 +2,16 @@
 // cli_import}: seeds and every finding) through the fuzz entry points in the normal
 // build, so a finding that was fixed stays fixed (docs/store.md, "Fuzzing"). A broken
 // invariant aborts the test; a crash fails it.
+#include <cdemo/msg/cdemoPubSubTypes.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 #include <vector>
-
-#include <cdemo/msg/cdemoPubSubTypes.h>
-
-#include <algorithm>
 
 #include "cdemo/dds/safe_type.hpp"
 #include "input_fuzz_targets.hpp"
@@ -29,8 +27,8 @@ std::vector<std::uint8_t> bytes_of(const std::filesystem::path& path) {
 // Runs every file of the corpus folder through `target`; returns how many it ran.
 std::size_t replay(const std::string& folder, int (*target)(const std::uint8_t*, std::size_t)) {
   std::size_t count = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(
-           std::filesystem::path(INPUT_FUZZ_CORPUS) / folder)) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::path(INPUT_FUZZ_CORPUS) / folder)) {
     const auto data = bytes_of(entry.path());
     SCOPED_TRACE(entry.path().string());
     target(data.data(), data.size());

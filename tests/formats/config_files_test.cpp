@@ -10,7 +10,9 @@ namespace {
 // Without the ":line:column" after the file name (input_test.cpp checks positions).
 std::string error_of(const std::string& text) {
   auto r = parse_decision_config(text, "decision.yaml");
-  return r.ok() ? "" : std::regex_replace(r.error().message, std::regex("^([^:]+):[0-9]+:[0-9]+:"), "$1:");
+  return r.ok()
+             ? ""
+             : std::regex_replace(r.error().message, std::regex("^([^:]+):[0-9]+:[0-9]+:"), "$1:");
 }
 
 TEST(DecisionConfigFile, EmptyFileKeepsThePaperDefaults) {

@@ -1,5 +1,7 @@
 // Bounded input (formats/input.hpp, yaml_input.hpp) and the 64-bit range checks of the
 // corrections and states readers (issue 13, "hostile input").
+#include "cdemo/formats/input.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -8,7 +10,6 @@
 #include <string>
 
 #include "cdemo/formats/config_files.hpp"
-#include "cdemo/formats/input.hpp"
 #include "cdemo/formats/json_formats.hpp"
 #include "cdemo/formats/yaml_input.hpp"
 #include "support/test_support.hpp"
@@ -76,8 +77,8 @@ TEST(BoundedJson, ShortDumpNeverPrintsAWholeContainer) {
 }
 
 TEST(RangeChecks, TimeNsOf2To63IsRefusedFromAFileNamingEntryLineAndField) {
-  auto file = parse_corrections(corrections_text(3, 1), core::DecisionConfig{},
-                                BadEntries::kRefuse, "c.json");
+  auto file = parse_corrections(corrections_text(3, 1), core::DecisionConfig{}, BadEntries::kRefuse,
+                                "c.json");
   ASSERT_FALSE(file.ok());
   EXPECT_EQ(contains_error(file.error().message, "c.json:3:"), "");
   EXPECT_EQ(contains_error(file.error().message,
@@ -87,8 +88,8 @@ TEST(RangeChecks, TimeNsOf2To63IsRefusedFromAFileNamingEntryLineAndField) {
 }
 
 TEST(RangeChecks, SkippingKeepsTheGoodEntriesAndSaysWhichWasLeftOut) {
-  auto file = parse_corrections(corrections_text(38, 5), core::DecisionConfig{},
-                                BadEntries::kSkip, "cache.json");
+  auto file = parse_corrections(corrections_text(38, 5), core::DecisionConfig{}, BadEntries::kSkip,
+                                "cache.json");
   ASSERT_TRUE(file.ok()) << file.error().message;
   EXPECT_EQ(file.value().corrections.size(), 37U);
   ASSERT_EQ(file.value().skipped.size(), 1U);

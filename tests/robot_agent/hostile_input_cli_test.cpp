@@ -22,8 +22,8 @@ struct Run {
   std::string err;
 };
 
-Run run(const std::string& program, const std::vector<std::string>& args,
-        const test::TempDir& dir, const std::string& name) {
+Run run(const std::string& program, const std::vector<std::string>& args, const test::TempDir& dir,
+        const std::string& name) {
   test::ChildProcess p(test::binary(program), args, dir.file(name));
   Run r;
   r.code = p.wait(60s);
@@ -76,8 +76,9 @@ std::string corrections_text(int count, int bad = -1) {
   return text + "\n]}\n";
 }
 
-#define EXPECT_SAYS(run, text) \
-  EXPECT_NE((run).err.find(text), std::string::npos) << "expected '" << (text) << "' in:\n" << (run).err
+#define EXPECT_SAYS(run, text)                                                              \
+  EXPECT_NE((run).err.find(text), std::string::npos) << "expected '" << (text) << "' in:\n" \
+                                                     << (run).err
 
 TEST(HostileInputCli, DeepJsonIsRefusedWithLineAndColumnByEveryReader) {
   test::TempDir dir;
@@ -99,11 +100,11 @@ TEST(HostileInputCli, DeepJsonIsRefusedWithLineAndColumnByEveryReader) {
   EXPECT_EQ(agent.code, 2);
   EXPECT_SAYS(agent, "deep.json:1:33: nested deeper than 32 levels");
   const std::string cache = write(dir, "cache.json", deep_json());
-  const Run cached = run(kAgent,
-                         {"--scenario", scenario, "--mode", "ha+cd", "--cache", cache, "--trials",
-                          "1", "--no-plot", "--wait-store-ms", "0", "--domain",
-                          std::to_string(test::unique_domain_id())},
-                         dir, "cached");
+  const Run cached = run(
+      kAgent,
+      {"--scenario", scenario, "--mode", "ha+cd", "--cache", cache, "--trials", "1", "--no-plot",
+       "--wait-store-ms", "0", "--domain", std::to_string(test::unique_domain_id())},
+      dir, "cached");
   EXPECT_EQ(cached.code, 0);
   EXPECT_SAYS(cached, "cache.json:1:33: nested deeper than 32 levels");
   // The cache is rewritten (with what the robot has), but only after the file as read
@@ -127,8 +128,8 @@ TEST(HostileInputCli, TimeNsOverflowIsRefusedByImportAndNothingIsStored) {
   EXPECT_EQ(import.code, 1);
   EXPECT_SAYS(import, "over.json:4:1: corrections[2]: correction 3: state.time_ns");
   EXPECT_FALSE(std::filesystem::exists(dir.file("c.db")) &&
-               run(kStore, {"--db", dir.file("c.db"), "stats"}, dir, "stats").err.find(
-                   "revision        0") == std::string::npos);
+               run(kStore, {"--db", dir.file("c.db"), "stats"}, dir, "stats")
+                       .err.find("revision        0") == std::string::npos);
 }
 
 TEST(HostileInputCli, ACacheWithOneBadEntryKeepsTheGoodOnesAndTheFile) {
@@ -136,10 +137,9 @@ TEST(HostileInputCli, ACacheWithOneBadEntryKeepsTheGoodOnesAndTheFile) {
   const std::string original = corrections_text(38, 7);
   const std::string cache = write(dir, "cache.json", original);
   const Run agent = run(kAgent,
-                        {"--scenario", test::source_path("scenarios/case1.yaml"), "--mode",
-                         "ha+cd", "--cache", cache, "--trials", "1", "--no-plot",
-                         "--wait-store-ms", "0", "--domain",
-                         std::to_string(test::unique_domain_id())},
+                        {"--scenario", test::source_path("scenarios/case1.yaml"), "--mode", "ha+cd",
+                         "--cache", cache, "--trials", "1", "--no-plot", "--wait-store-ms", "0",
+                         "--domain", std::to_string(test::unique_domain_id())},
                         dir, "agent");
   EXPECT_EQ(agent.code, 0) << agent.err;
   EXPECT_SAYS(agent, "cache.json:9:1: corrections[7]: correction 8: state.time_ns");

@@ -127,9 +127,9 @@ Cell read_cell(const std::string& path, const std::string& label) {
 // One evaluated configuration: a mode of robot_agent and, beyond the paper, a
 // decision config with the extra reuse rules.
 struct Configuration {
-  std::string label;  // in the tables
-  std::string tag;    // in file names
-  std::string mode;   // of robot_agent
+  std::string label;            // in the tables
+  std::string tag;              // in file names
+  std::string mode;             // of robot_agent
   std::string decision_config;  // YAML path, "" for the defaults (the paper's rule)
 };
 
@@ -214,10 +214,21 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
   const double per_case_s = o.demo_budget_s / static_cast<double>(o.cases.size());
   for (const auto& c : o.cases) {
     const std::string label = "demo_" + scenario_name(c);
-    std::vector<std::string> args{"--scenario", c, "--trials", std::to_string(o.demo_trials),
-                                  "--mode", "demo", "--robot-id", std::to_string(robot++),
-                                  "--domain", dom, "--deadline-ms", std::to_string(deadline),
-                                  "--wait-teacher-ms", "20000", "--plot",
+    std::vector<std::string> args{"--scenario",
+                                  c,
+                                  "--trials",
+                                  std::to_string(o.demo_trials),
+                                  "--mode",
+                                  "demo",
+                                  "--robot-id",
+                                  std::to_string(robot++),
+                                  "--domain",
+                                  dom,
+                                  "--deadline-ms",
+                                  std::to_string(deadline),
+                                  "--wait-teacher-ms",
+                                  "20000",
+                                  "--plot",
                                   results + "/" + label + ".png"};
     if (o.paper_protocol()) {
       args.insert(args.end(), {"--time-budget-s", fmt::format("{:.1f}", per_case_s)});
@@ -226,9 +237,9 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
     demo.push_back(robot_job(o, label, results, std::move(args)));
   }
   // Demonstrations run side by side, as robots on one field would.
-  const bool ok = run_jobs(demo, static_cast<int>(demo.size()), logs, "demonstration",
-                           o.demo_trials * o.cases.size(), counter,
-                           o.progress && o.teacher != "tui");
+  const bool ok =
+      run_jobs(demo, static_cast<int>(demo.size()), logs, "demonstration",
+               o.demo_trials * o.cases.size(), counter, o.progress && o.teacher != "tui");
   if (teacher) teacher->terminate(5s);
   if (!ok) return false;
   for (const auto& j : demo) {
@@ -248,14 +259,15 @@ std::vector<Job> evaluation_jobs(const ExperimentOptions& o, const std::string& 
   for (const auto& c : o.cases) {
     const auto name = scenario_name(c);
     for (const auto& config : configs) {
-      std::vector<std::string> args{"--scenario",    c,
-                                    "--trials",      std::to_string(o.eval_trials),
-                                    "--first-trial", std::to_string(o.first_eval_trial),
-                                    "--mode",        config.mode,
-                                    "--robot-id",    std::to_string(robot),
-                                    "--domain",      dom,
-                                    "--plot",        results + "/" + name + "_" + config.tag + ".png",
-                                    "--plot-trials", "5"};
+      std::vector<std::string> args{
+          "--scenario",    c,
+          "--trials",      std::to_string(o.eval_trials),
+          "--first-trial", std::to_string(o.first_eval_trial),
+          "--mode",        config.mode,
+          "--robot-id",    std::to_string(robot),
+          "--domain",      dom,
+          "--plot",        results + "/" + name + "_" + config.tag + ".png",
+          "--plot-trials", "5"};
       if (!config.decision_config.empty()) {
         args.insert(args.end(), {"--config", config.decision_config});
       }
@@ -287,8 +299,7 @@ void report(const ExperimentOptions& o, const std::string& results, const std::v
       "Demonstration: {} trials, {} of simulated time{}; corrections: {} action, {} dribble "
       "direction, {} in all (the paper: 42 + 21 = 63 in about 30 minutes).\n",
       demo.trials, util::format_minutes(demo.simulated_s),
-      o.paper_protocol() ? fmt::format(" (budget {})", util::format_minutes(o.demo_budget_s))
-                         : "",
+      o.paper_protocol() ? fmt::format(" (budget {})", util::format_minutes(o.demo_budget_s)) : "",
       collected.action, collected.direction, collected.action + collected.direction);
   std::cout << fmt::format("Wall time {}. Results, pictures and logs: {}\n",
                            util::format_minutes(wall_s), results);
