@@ -4,12 +4,16 @@ add_library(cdemo_store_fuzz_targets STATIC fuzz_targets.cpp)
 target_include_directories(cdemo_store_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cdemo_store_fuzz_targets PUBLIC cdemo_store_service cdemo_formats
   PRIVATE cdemo_warnings)
-# Every other reader of hostile input: files (JSON, YAML), DDS samples of every program,
-# the CLI's import.
+# Every other reader of hostile input: the files (JSON, YAML; no store needed), then the
+# DDS samples of every program and the CLI's import.
+add_library(cdemo_file_fuzz_targets STATIC file_fuzz_targets.cpp)
+target_include_directories(cdemo_file_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cdemo_file_fuzz_targets PUBLIC cdemo_formats cdemo_replay cdemo_sim
+  PRIVATE cdemo_warnings)
 add_library(cdemo_input_fuzz_targets STATIC input_fuzz_targets.cpp)
 target_include_directories(cdemo_input_fuzz_targets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cdemo_input_fuzz_targets PUBLIC cdemo_store_service cdemo_formats
-  cdemo_replay cdemo_sim cdemo_station_link PRIVATE cdemo_warnings)
+target_link_libraries(cdemo_input_fuzz_targets PUBLIC cdemo_file_fuzz_targets
+  cdemo_store_service cdemo_formats cdemo_station_link PRIVATE cdemo_warnings)
 
 if(CDEMO_BUILD_FUZZERS)
   # libFuzzer steers by the coverage of the code under test, so the store, the
@@ -25,8 +29,12 @@ if(CDEMO_BUILD_FUZZERS)
   endif()
   foreach(target submit import json yaml dds cli_import)
     add_executable(store_fuzz_${target} fuzz_${target}_main.cpp)
-    target_link_libraries(store_fuzz_${target} PRIVATE cdemo_store_fuzz_targets
-      cdemo_input_fuzz_targets cdemo_warnings)
+    if(target STREQUAL "json" OR target STREQUAL "yaml")
+      target_link_libraries(store_fuzz_${target} PRIVATE cdemo_file_fuzz_targets cdemo_warnings)
+    else()
+      target_link_libraries(store_fuzz_${target} PRIVATE cdemo_store_fuzz_targets
+        cdemo_input_fuzz_targets cdemo_warnings)
+    endif()
     target_link_options(store_fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
   endforeach()
   # Regenerates the valid seeds after a change of the IDL or the file format; not

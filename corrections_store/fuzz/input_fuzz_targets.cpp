@@ -8,17 +8,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
-#include "cdemo/core/reuse.hpp"
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/safe_type.hpp"
-#include "cdemo/formats/config_files.hpp"
-#include "cdemo/formats/input.hpp"
 #include "cdemo/formats/json_formats.hpp"
-#include "cdemo/replay/replay.hpp"
-#include "cdemo/sim/scenario.hpp"
 #include "cdemo/station_link/views_from_msg.hpp"
 #include "cdemo/store/store.hpp"
 #include "cdemo/store_service/service.hpp"
@@ -58,27 +52,6 @@ void require_storable(const std::vector<core::Correction>& corrections) {
   }
 }
 
-void corrections_both_ways(const std::string& text) {
-  const std::string origin = "fuzz.json";
-  auto strict = formats::parse_corrections(text, config(), formats::BadEntries::kRefuse, origin);
-  auto lenient = formats::parse_corrections(text, config(), formats::BadEntries::kSkip, origin);
-  require(!strict.ok() || lenient.ok(), "skipping bad entries reads whatever strict reads");
-  if (!strict) require_named(strict.error(), origin, "a refused file names itself");
-  if (!lenient) {
-    require_named(lenient.error(), origin, "a refused file names itself");
-    return;
-  }
-  require_storable(lenient.value().corrections);
-  for (const auto& skipped : lenient.value().skipped) {
-    require(starts_with(skipped, origin + ":"), "a skipped entry names file, line and column");
-  }
-  if (strict) {
-    require(lenient.value().skipped.empty() &&
-                lenient.value().corrections.size() == strict.value().corrections.size(),
-            "a file strict accepts has nothing to skip");
-  }
-}
-
 template <typename PubSub>
 bool decode(const std::uint8_t* data, std::size_t size, typename PubSub::type& sample) {
   eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
@@ -100,37 +73,6 @@ void require_error_named(const Result<T>& converted) {
 }
 
 }  // namespace
-
-int json_readers(const std::uint8_t* data, std::size_t size) {
-  const std::string text(reinterpret_cast<const char*>(data), size);
-  corrections_both_ways(text);
-  auto any = formats::parse_json_text(text, "any.json");
-  if (!any) require_named(any.error(), "any.json:", "a syntax error names line and column");
-  // The replay tool on the text as a states file.
-  std::istringstream in(text);
-  std::ostringstream out;
-  std::ostringstream err;
-  const core::CorrectiveDecider decider(config());
-  const core::CorrectionDatabase empty(config());
-  const auto stats = replay::replay_states(in, out, err, decider, empty, "states.jsonl");
-  require(stats.decided + stats.failed == stats.lines, "every states line is answered or refused");
-  return 0;
-}
-
-int yaml_readers(const std::uint8_t* data, std::size_t size) {
-  const std::string text(reinterpret_cast<const char*>(data), size);
-  auto decision = formats::parse_decision_config(text, "decision.yaml");
-  if (!decision) require_named(decision.error(), "decision.yaml", "a config error names the file");
-  if (decision) decision.value().validate();  // throws (a finding) if a bad value got through
-  auto scenario = sim::parse_scenario(text, "scenario.yaml");
-  if (!scenario)
-    require_named(scenario.error(), "scenario.yaml", "a scenario error names the file");
-  if (scenario) {
-    const double limit = scenario.value().time_limit_s;
-    require(limit >= 1.0 && limit <= 86400.0, "a scenario's time limit is in range");
-  }
-  return 0;
-}
 
 int dds_samples(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
