@@ -120,6 +120,14 @@ TEST(BoundedYaml, DeepNestingIsRefusedBeforeYamlCppRecurses) {
   }
 }
 
+// Found by store_fuzz_yaml: yaml-cpp accepts an alias inside its own anchor, and the
+// walk for duplicate keys went round it (fuzz_corpus/yaml/regress_self_alias_timeout.yaml).
+TEST(BoundedYaml, AnAliasInsideItselfEndsTheWalk) {
+  auto parsed = parse_yaml_text("b: &b [*b, *b]\n", "self.yaml");
+  ASSERT_FALSE(parsed.ok());
+  EXPECT_EQ(contains_error(parsed.error().message, "more than 10000 nodes"), "");
+}
+
 TEST(BoundedYaml, DenormalAndOutOfRangeNumbersAreRefusedWithTheRange) {
   auto k = parse_decision_config("k: 1e-320\n", "decision.yaml");
   ASSERT_FALSE(k.ok());

@@ -8,8 +8,11 @@
 namespace cdemo::formats {
 namespace {
 
-// Most nodes a configuration or scenario may have after aliases are expanded.
-constexpr std::size_t kMaxYamlNodes = 100000;
+// Most nodes a configuration or scenario may have after aliases are expanded (a real
+// one has under a hundred). It also ends the walk of an alias that contains itself
+// (`b: &b [*b]`, which yaml-cpp accepts): found by store_fuzz_yaml, which timed out in
+// a walk of 100,000.
+constexpr std::size_t kMaxYamlNodes = 10000;
 
 // Block nesting of one line: the indentation levels open above it plus the compact
 // "- " and "? " indicators that open a collection on the same line.
@@ -84,8 +87,11 @@ Result<void> check_tree(const YAML::Node& root, const std::string& origin) {
     } else if (node.IsMap()) {
       std::map<std::string, YAML::Mark> seen;
       for (const auto& item : node) {
-        const std::string key =
-            item.first.IsScalar() ? item.first.Scalar() : YAML::Dump(item.first);
+        // Not YAML::Dump: it recurses, and forever into an alias that contains itself.
+        const std::string key = item.first.IsScalar()     ? item.first.Scalar()
+                                : item.first.IsMap()      ? std::string("(a mapping)")
+                                : item.first.IsSequence() ? std::string("(a list)")
+                                                          : std::string("(nothing)");
         if (const auto [it, fresh] = seen.emplace(key, item.first.Mark()); !fresh) {
           return Error{yaml_where(origin, item.first) + ": duplicate key '" + key.substr(0, 64) +
                        "' (first at line " + std::to_string(it->second.line + 1) + ")"};
