@@ -107,12 +107,10 @@ TEST(BoundedYaml, DuplicateKeysAreRefusedWithTheKeyAndBothLines) {
 }
 
 TEST(BoundedYaml, DeepNestingIsRefusedBeforeYamlCppRecurses) {
+  std::string compact;  // a block sequence nested 50,000 deep on one line: "- - - ... x"
+  for (int i = 0; i < 50000; ++i) compact += "- ";
   for (const std::string& deep :
-       {std::string(100000, '[') + std::string(100000, ']'), std::string("a: ") + [] {
-          std::string s;
-          for (int i = 0; i < 50000; ++i) s += "- ";
-          return s + "x\n";
-        }()}) {
+       {std::string(100000, '[') + std::string(100000, ']'), compact + "x\n"}) {
     auto parsed = parse_yaml_text(deep, "deep.yaml");
     ASSERT_FALSE(parsed.ok());
     EXPECT_EQ(contains_error(parsed.error().message, "nested deeper than 32 levels"), "");
