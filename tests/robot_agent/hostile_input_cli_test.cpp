@@ -17,15 +17,15 @@ namespace {
 
 using namespace std::chrono_literals;
 
-struct Run {
+struct Outcome {
   int code = -1;
   std::string err;
 };
 
-Run run(const std::string& program, const std::vector<std::string>& args, const test::TempDir& dir,
-        const std::string& name) {
+Outcome run(const std::string& program, const std::vector<std::string>& args,
+            const test::TempDir& dir, const std::string& name) {
   test::ChildProcess p(test::binary(program), args, dir.file(name));
-  Run r;
+  Outcome r;
   r.code = p.wait(60s);
   r.err = p.stderr_text() + p.stdout_text();
   return r;
@@ -84,23 +84,23 @@ TEST(HostileInputCli, DeepJsonIsRefusedWithLineAndColumnByEveryReader) {
   test::TempDir dir;
   const std::string deep = write(dir, "deep.json", deep_json());
   const std::string scenario = test::source_path("scenarios/case1.yaml");
-  const Run replay_states = run(kReplay, {deep}, dir, "replay_states");
+  const Outcome replay_states = run(kReplay, {deep}, dir, "replay_states");
   EXPECT_EQ(replay_states.code, 1);
   EXPECT_SAYS(replay_states, "deep.json:1:33: nested deeper than 32 levels");
-  const Run replay_corrections = run(kReplay, {"-c", deep, deep}, dir, "replay_corrections");
+  const Outcome replay_corrections = run(kReplay, {"-c", deep, deep}, dir, "replay_corrections");
   EXPECT_EQ(replay_corrections.code, 2);
   EXPECT_SAYS(replay_corrections, "deep.json:1:33: nested deeper than 32 levels");
-  const Run import = run(kStore, {"--db", dir.file("c.db"), "import", deep}, dir, "import");
+  const Outcome import = run(kStore, {"--db", dir.file("c.db"), "import", deep}, dir, "import");
   EXPECT_EQ(import.code, 1);
   EXPECT_SAYS(import, "deep.json:1:33: nested deeper than 32 levels");
-  const Run agent = run(kAgent,
-                        {"--scenario", scenario, "--mode", "ha+cd", "--corrections", deep,
-                         "--trials", "1", "--no-plot"},
-                        dir, "agent");
+  const Outcome agent = run(kAgent,
+                            {"--scenario", scenario, "--mode", "ha+cd", "--corrections", deep,
+                             "--trials", "1", "--no-plot"},
+                            dir, "agent");
   EXPECT_EQ(agent.code, 2);
   EXPECT_SAYS(agent, "deep.json:1:33: nested deeper than 32 levels");
   const std::string cache = write(dir, "cache.json", deep_json());
-  const Run cached = run(
+  const Outcome cached = run(
       kAgent,
       {"--scenario", scenario, "--mode", "ha+cd", "--cache", cache, "--trials", "1", "--no-plot",
        "--wait-store-ms", "0", "--domain", std::to_string(test::unique_domain_id())},
@@ -116,7 +116,7 @@ TEST(HostileInputCli, DeepJsonIsRefusedWithLineAndColumnByEveryReader) {
 TEST(HostileInputCli, SyntaxErrorsNameLineAndColumn) {
   test::TempDir dir;
   const std::string bad = write(dir, "bad.json", "{\n  \"format\": \"cdemo-corrections\",\n  x\n}");
-  const Run import = run(kStore, {"--db", dir.file("c.db"), "import", bad}, dir, "import");
+  const Outcome import = run(kStore, {"--db", dir.file("c.db"), "import", bad}, dir, "import");
   EXPECT_EQ(import.code, 1);
   EXPECT_SAYS(import, "bad.json:3:3: not valid JSON");
 }
@@ -124,7 +124,7 @@ TEST(HostileInputCli, SyntaxErrorsNameLineAndColumn) {
 TEST(HostileInputCli, TimeNsOverflowIsRefusedByImportAndNothingIsStored) {
   test::TempDir dir;
   const std::string file = write(dir, "over.json", corrections_text(3, 2));
-  const Run import = run(kStore, {"--db", dir.file("c.db"), "import", file}, dir, "import");
+  const Outcome import = run(kStore, {"--db", dir.file("c.db"), "import", file}, dir, "import");
   EXPECT_EQ(import.code, 1);
   EXPECT_SAYS(import, "over.json:4:1: corrections[2]: correction 3: state.time_ns");
   EXPECT_FALSE(std::filesystem::exists(dir.file("c.db")) &&
@@ -136,11 +136,12 @@ TEST(HostileInputCli, ACacheWithOneBadEntryKeepsTheGoodOnesAndTheFile) {
   test::TempDir dir;
   const std::string original = corrections_text(38, 7);
   const std::string cache = write(dir, "cache.json", original);
-  const Run agent = run(kAgent,
-                        {"--scenario", test::source_path("scenarios/case1.yaml"), "--mode", "ha+cd",
-                         "--cache", cache, "--trials", "1", "--no-plot", "--wait-store-ms", "0",
-                         "--domain", std::to_string(test::unique_domain_id())},
-                        dir, "agent");
+  const Outcome agent =
+      run(kAgent,
+          {"--scenario", test::source_path("scenarios/case1.yaml"), "--mode", "ha+cd", "--cache",
+           cache, "--trials", "1", "--no-plot", "--wait-store-ms", "0", "--domain",
+           std::to_string(test::unique_domain_id())},
+          dir, "agent");
   EXPECT_EQ(agent.code, 0) << agent.err;
   EXPECT_SAYS(agent, "cache.json:9:1: corrections[7]: correction 8: state.time_ns");
   EXPECT_SAYS(agent, "37 corrections");
@@ -153,13 +154,13 @@ TEST(HostileInputCli, ACacheWithOneBadEntryKeepsTheGoodOnesAndTheFile) {
 TEST(HostileInputCli, ADirectoryAsInputExitsNonZeroSayingSo) {
   test::TempDir dir;
   const std::string folder = dir.path().string();
-  const Run replay = run(kReplay, {folder}, dir, "replay");
+  const Outcome replay = run(kReplay, {folder}, dir, "replay");
   EXPECT_EQ(replay.code, 2);
   EXPECT_SAYS(replay, folder + ": is a directory");
-  const Run corrections = run(kReplay, {"-c", folder, "-"}, dir, "corrections");
+  const Outcome corrections = run(kReplay, {"-c", folder, "-"}, dir, "corrections");
   EXPECT_EQ(corrections.code, 2);
   EXPECT_SAYS(corrections, folder + ": is a directory");
-  const Run scenario = run(kAgent, {"--scenario", folder}, dir, "scenario");
+  const Outcome scenario = run(kAgent, {"--scenario", folder}, dir, "scenario");
   EXPECT_EQ(scenario.code, 2);
   EXPECT_SAYS(scenario, folder + ": is a directory");
 }
@@ -167,22 +168,23 @@ TEST(HostileInputCli, ADirectoryAsInputExitsNonZeroSayingSo) {
 TEST(HostileInputCli, OutOfRangeFlagsAreRefusedWithTheRange) {
   test::TempDir dir;
   const std::string scenario = test::source_path("scenarios/case1.yaml");
-  const Run robot_id = run(kAgent, {"--scenario", scenario, "--robot-id", "-1"}, dir, "robot_id");
+  const Outcome robot_id =
+      run(kAgent, {"--scenario", scenario, "--robot-id", "-1"}, dir, "robot_id");
   EXPECT_NE(robot_id.code, 0);
   EXPECT_SAYS(robot_id, "--robot-id: must be an integer in [1, 4294967295], got '-1'");
-  const Run domain = run(kAgent, {"--scenario", scenario, "--domain", "233"}, dir, "domain");
+  const Outcome domain = run(kAgent, {"--scenario", scenario, "--domain", "233"}, dir, "domain");
   EXPECT_NE(domain.code, 0);
   EXPECT_SAYS(domain, "--domain: must be an integer in [0, 232], got '233'");
-  const Run results = run(kAgent,
-                          {"--scenario", scenario, "--trials", "1", "--no-plot", "--results",
-                           dir.file("missing/folder/r.json")},
-                          dir, "results");
+  const Outcome results = run(kAgent,
+                              {"--scenario", scenario, "--trials", "1", "--no-plot", "--results",
+                               dir.file("missing/folder/r.json")},
+                              dir, "results");
   EXPECT_EQ(results.code, 2);
   EXPECT_SAYS(results, "--results: " + dir.file("missing/folder/r.json") + ": folder");
-  const Run show = run(kStore, {"--db", dir.file("c.db"), "show", "--", "-1"}, dir, "show");
+  const Outcome show = run(kStore, {"--db", dir.file("c.db"), "show", "--", "-1"}, dir, "show");
   EXPECT_NE(show.code, 0);
   EXPECT_SAYS(show, "must be an integer in [1, 9223372036854775807], got '-1'");
-  const Run experiment = run(kExperiment, {"--domain", "-1"}, dir, "experiment");
+  const Outcome experiment = run(kExperiment, {"--domain", "-1"}, dir, "experiment");
   EXPECT_NE(experiment.code, 0);
   EXPECT_SAYS(experiment, "--domain: must be an integer in [0, 232], got '-1'");
 }
