@@ -74,7 +74,7 @@ TEST(Scenario, LoadsFromAFileAndNamesItInErrors) {
   std::ofstream(bad) << replace(kGood, "  - {x: 0.5, y: -0.3}", "  - {x: abc, y: -0.3}");
   const Result<Scenario> r = load_scenario(bad);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().message, bad + ": defenders[1].x: must be a number, got 'abc'");
+  EXPECT_EQ(r.error().message, bad + ":6:9: defenders[1].x: must be a number, got 'abc'");
 
   const Result<Scenario> missing = load_scenario(dir.file("nope.yaml"));
   ASSERT_FALSE(missing.ok());
@@ -159,9 +159,10 @@ TEST(Scenario, TimeLimitSeedAndDefenderCount) {
 }
 
 TEST(Scenario, SyntaxErrorGivesLine) {
-  const std::string e = error_of("name: [unclosed\n");
-  EXPECT_EQ(e.rfind("scenarios/bad.yaml:", 0), 0U) << e;
-  EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
+  const std::string e = positioned_error_of("name: [unclosed\n");
+  EXPECT_EQ(std::regex_search(e, std::regex("^scenarios/bad.yaml:[0-9]+:[0-9]+: not valid YAML")),
+            true)
+      << e;
 }
 
 TEST(Scenario, TrialSeedsAreStableAndDistinct) {
