@@ -1,6 +1,6 @@
 # Corrections store: real store processes over DDS on loopback, real SQLite files.
 add_executable(store_test_client store_test_client.cpp)
-target_link_libraries(store_test_client PRIVATE cdemo_store_client CLI11::CLI11 cdemo_warnings)
+target_link_libraries(store_test_client PRIVATE cdemo_store_client cdemo_util CLI11::CLI11 cdemo_warnings)
 
 cdemo_add_test(NAME store_engine_test SOURCES store_engine_test.cpp
   LIBS cdemo_store_engine cdemo_store_client cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 60)
@@ -29,3 +29,8 @@ cdemo_add_test(NAME store_flood_test SOURCES store_flood_test.cpp
 add_dependencies(store_flood_test corrections_store store_flooder)
 cdemo_add_test(NAME store_admission_test SOURCES admission_test.cpp
   LIBS cdemo_store_service LABELS store TIMEOUT 30)
+# The input fuzzers' corpora (seeds and findings) through their entry points.
+cdemo_add_test(NAME input_fuzz_replay_test SOURCES input_fuzz_replay_test.cpp
+  LIBS cdemo_input_fuzz_targets LABELS store TIMEOUT 120)
+target_compile_definitions(input_fuzz_replay_test PRIVATE
+  INPUT_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus")

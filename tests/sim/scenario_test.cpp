@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <regex>
 #include <set>
 #include <string>
 
@@ -29,9 +30,20 @@ std::string replace(std::string text, const std::string& from, const std::string
   return text;
 }
 
+// The message with its position (":line:column" after the origin) left out; the
+// positions are checked on their own below.
+std::string without_position(const std::string& message) {
+  return std::regex_replace(message, std::regex("^([^:]+):[0-9]+:[0-9]+:"), "$1:");
+}
+
 std::string error_of(const std::string& text, const std::string& origin = "scenarios/bad.yaml") {
   const Result<Scenario> r = parse_scenario(text, origin);
   EXPECT_FALSE(r.ok());
+  return r.ok() ? std::string() : without_position(r.error().message);
+}
+
+std::string positioned_error_of(const std::string& text) {
+  const Result<Scenario> r = parse_scenario(text, "scenarios/bad.yaml");
   return r.ok() ? std::string() : r.error().message;
 }
 
@@ -62,7 +74,7 @@ TEST(Scenario, LoadsFromAFileAndNamesItInErrors) {
   std::ofstream(bad) << replace(kGood, "  - {x: 0.5, y: -0.3}", "  - {x: abc, y: -0.3}");
   const Result<Scenario> r = load_scenario(bad);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().message, bad + ": defenders[1].x: must be a number, got 'abc'");
+  EXPECT_EQ(r.error().message, bad + ":6:9: defenders[1].x: must be a number, got 'abc'");
 
   const Result<Scenario> missing = load_scenario(dir.file("nope.yaml"));
   ASSERT_FALSE(missing.ok());
@@ -147,9 +159,10 @@ TEST(Scenario, TimeLimitSeedAndDefenderCount) {
 }
 
 TEST(Scenario, SyntaxErrorGivesLine) {
-  const std::string e = error_of("name: [unclosed\n");
-  EXPECT_EQ(e.rfind("scenarios/bad.yaml:", 0), 0U) << e;
-  EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
+  const std::string e = positioned_error_of("name: [unclosed\n");
+  EXPECT_EQ(std::regex_search(e, std::regex("^scenarios/bad.yaml:[0-9]+:[0-9]+: not valid YAML")),
+            true)
+      << e;
 }
 
 TEST(Scenario, TrialSeedsAreStableAndDistinct) {
@@ -168,6 +181,24 @@ TEST(Scenario, InitialWorldPlacesEverything) {
   EXPECT_EQ(w.defenders.size(), 3U);
   EXPECT_EQ(w.ball_replacement, s.ball);
   EXPECT_DOUBLE_EQ(w.time_s, 0.0);
+}
+
+TEST(ScenarioHostileInput, ErrorsNameLineAndColumnAndAbsurdValuesAreRefused) {
+  const std::string bad_time = replace(kGood, "time_limit: 600", "time_limit: 1e-320");
+  EXPECT_NE(positioned_error_of(bad_time).find(
+                "time_limit: must be a finite number of ordinary size, got '1e-320'"),
+            std::string::npos)
+      << positioned_error_of(bad_time);
+  EXPECT_EQ(std::regex_search(positioned_error_of(bad_time),
+                              std::regex("^scenarios/bad.yaml:[0-9]+:13: time_limit")),
+            true)
+      << positioned_error_of(bad_time);
+  EXPECT_NE(positioned_error_of(replace(kGood, "time_limit: 600", "time_limit: 0.5"))
+                .find("time_limit: must be in [1, 86400] seconds, got 0.5"),
+            std::string::npos);
+  const std::string twice = kGood + "seed: 2\n";
+  EXPECT_NE(positioned_error_of(twice).find("duplicate key 'seed'"), std::string::npos)
+      << positioned_error_of(twice);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <ctime>
+#include <filesystem>
 #include <stdexcept>
 
 #include "cdemo/dds/convert.hpp"
@@ -475,12 +477,39 @@ LiveCorrectionSet::LiveCorrectionSet(dds::Participant& participant, std::uint32_
   thread_ = std::thread([this] { background_loop(); });
 }
 
+namespace {
+
+// Copies a cache that was not read whole before it is rewritten with less; false (and
+// logged) if the copy failed.
+bool keep_refused_cache(const std::string& path) {
+  const std::string kept = path + ".rejected-" + std::to_string(std::time(nullptr));
+  std::error_code ec;
+  std::filesystem::copy_file(path, kept, std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) {
+    spdlog::error(
+        "corrections cache {}: cannot keep a copy as {}: {}; the cache will not be "
+        "written",
+        path, kept, ec.message());
+    return false;
+  }
+  spdlog::warn("corrections cache {}: the file as read is kept as {}", path, kept);
+  return true;
+}
+
+}  // namespace
+
 void LiveCorrectionSet::load_cache() {
-  auto cached = formats::read_corrections_file(cache_path_, config_);
+  if (std::error_code ec; !std::filesystem::exists(cache_path_, ec)) return;  // first start
+  auto cached = formats::read_corrections_file(cache_path_, config_, formats::BadEntries::kSkip);
   if (!cached) {
     spdlog::warn("corrections cache not used: {}", cached.error().message);
+    if (!keep_refused_cache(cache_path_)) cache_path_.clear();
     return;
   }
+  for (const auto& skipped : cached.value().skipped) {
+    spdlog::warn("corrections cache: entry left out: {}", skipped);
+  }
+  if (!cached.value().skipped.empty() && !keep_refused_cache(cache_path_)) cache_path_.clear();
   std::lock_guard lock(mutex_);
   // Samples may already have arrived. From another store: they win, the cache goes.
   if (!newest_.empty() && store_uuid_ != cached.value().store_uuid) {

@@ -241,7 +241,10 @@ struct LiveSetOptions {
 // logged and dropped. One thread (the background one) writes the cache.
 class LiveCorrectionSet : public core::CorrectionLookup {
  public:
-  // cache_path empty: no cache. A cache that cannot be read is logged and ignored.
+  // cache_path empty: no cache. A bad entry of the cache is left out (logged); a cache
+  // that cannot be read at all is ignored (logged). Either way the file as it was is
+  // first copied to <cache>.rejected-<unix time>, so that rewriting the cache never
+  // loses what it had; if that copy fails the cache is not written.
   // client_id is the reply address (any non-zero value; dds::random_client_id).
   LiveCorrectionSet(dds::Participant& participant, std::uint32_t client_id,
                     const core::DecisionConfig& config, std::string cache_path,
