@@ -147,7 +147,10 @@ int serve(const Options& o) {
     }
   }
   if (deadline) deadline->phase("checkpointing the database");
-  if (auto checkpointed = db.checkpoint(); !checkpointed) {
+  // A third of the shutdown budget: a reader in the way makes it fail (exit 1, the
+  // data still in the -wal) before the deadline would end the process (exit 3).
+  if (auto checkpointed = db.checkpoint(std::chrono::milliseconds(o.stop_timeout_ms / 3));
+      !checkpointed) {
     spdlog::error("final checkpoint failed: {}", checkpointed.error().message);
     spdlog::info("stopped at revision {} (not checkpointed)", db.revision());
     return 1;
@@ -177,7 +180,7 @@ int list(const Options& o) {
   if (!live) return fail(live.error().message);
   const std::uint64_t at = o.as_of ? std::min(*o.as_of, db.revision()) : db.revision();
   if (o.json) {
-    formats::CorrectionsFile file{at, live.value(), db.store_uuid()};
+    formats::CorrectionsFile file{at, live.value(), db.store_uuid(), {}};
     std::cout << formats::corrections_to_text(file);
     return 0;
   }
@@ -244,7 +247,7 @@ int export_file(const Options& o) {
   auto live = db.live_at(o.as_of);
   if (!live) return fail(live.error().message);
   formats::CorrectionsFile file{o.as_of ? std::min(*o.as_of, db.revision()) : db.revision(),
-                                live.value(), db.store_uuid()};
+                                live.value(), db.store_uuid(), {}};
   if (auto written = formats::write_corrections_file(o.file, file); !written) {
     return fail(written.error().message);
   }

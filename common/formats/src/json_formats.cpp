@@ -264,7 +264,8 @@ Result<CorrectionsFile> corrections_header(const json& j) {
   auto revision = get_unsigned(j, "revision", false, 0);
   if (!revision) return revision.error();
   file.revision = revision.value();
-  auto store_uuid = get_unsigned(j, "store_uuid", false, 0);
+  // A random 64-bit identity, kept as text in the store: the whole unsigned range.
+  auto store_uuid = get_unsigned(j, "store_uuid", false, 0, UINT64_MAX);
   if (!store_uuid) return store_uuid.error();
   file.store_uuid = store_uuid.value();
   const auto list = j.find("corrections");

@@ -1538,12 +1538,14 @@ std::vector<std::string> CorrectionStore::check() const {
   return problems;
 }
 
-Result<void> CorrectionStore::checkpoint() {
+Result<void> CorrectionStore::checkpoint(std::chrono::milliseconds busy_wait) {
   if (options_.read_only) return ok_result();
   int log = 0;
   int done = 0;
+  sqlite3_busy_timeout(impl_->db.raw(), static_cast<int>(busy_wait.count()));
   const int rc =
       sqlite3_wal_checkpoint_v2(impl_->db.raw(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, &log, &done);
+  sqlite3_busy_timeout(impl_->db.raw(), 5000);
   if (rc != SQLITE_OK) {
     return Error{options_.db_path + ": WAL checkpoint failed: " + impl_->db.message() + " (" +
                  sqlite3_errstr(rc) + "); the committed data is still in " + options_.db_path +

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <exception>
 #include <functional>
@@ -186,8 +187,11 @@ class CorrectionStore {
   // versions, one request row per change). Empty when all is well.
   [[nodiscard]] std::vector<std::string> check() const;
   // Copies the WAL into the main file and truncates it (on clean shutdown); an Error
-  // with SQLite's message when it cannot (the data is then still in the -wal).
-  [[nodiscard]] Result<void> checkpoint();
+  // with SQLite's message when it cannot (the data is then still in the -wal). It
+  // waits at most `busy_wait` for readers in the way (the store's shutdown has a
+  // deadline of its own, so its final checkpoint must give up first).
+  [[nodiscard]] Result<void> checkpoint(
+      std::chrono::milliseconds busy_wait = std::chrono::milliseconds(5000));
   // Whether the file takes writes now (free space, a write lock and an update that is
   // rolled back); the service probes with it while unhealthy.
   [[nodiscard]] Result<void> probe_writable();
