@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cdemo/dds/participant.hpp"
 #include "input_fuzz_targets.hpp"
 
 namespace cdemo::input_fuzz {
