@@ -50,18 +50,27 @@ struct Fixture {
 
 using Clock = std::chrono::steady_clock;
 
-// Reads every float once, eight lanes at a time: the memory-bound floor of a scan.
+// Reads every float once, eight lanes at a time with four independent sums (so the
+// adds do not wait on each other): the memory-bound floor of a scan. Cloned for AVX2,
+// as the index's own kernel is.
 typedef float Floats8 __attribute__((vector_size(32)));
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 float sum_floats(const std::vector<float>& values) {
-  Floats8 acc = {0, 0, 0, 0, 0, 0, 0, 0};
+  Floats8 acc[4] = {};
   std::size_t i = 0;
-  for (; i + 8 <= values.size(); i += 8) {
-    Floats8 v;
-    std::memcpy(&v, values.data() + i, sizeof(v));
-    acc += v;
+  for (; i + 32 <= values.size(); i += 32) {
+    for (int k = 0; k < 4; ++k) {
+      Floats8 v;
+      std::memcpy(&v, values.data() + i + 8 * k, sizeof(v));
+      acc[k] += v;
+    }
   }
   float sum = 0.0F;
-  for (int lane = 0; lane < 8; ++lane) sum += acc[lane];
+  for (const auto& a : acc) {
+    for (int lane = 0; lane < 8; ++lane) sum += a[lane];
+  }
   for (; i < values.size(); ++i) sum += values[i];
   return sum;
 }
