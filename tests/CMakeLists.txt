@@ -9,17 +9,23 @@ target_compile_definitions(cdemo_test_support PUBLIC
   CDEMO_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 # cdemo_add_test(NAME name SOURCES ... LIBS ... [LABELS ...] [TIMEOUT s])
+# SERIAL: nothing else runs beside it (a test that measures service under load, whose
+# margin the other tests' CPU use would eat on 2 cores).
 function(cdemo_add_test)
-  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} cdemo_test_support GTest::gtest_main GTest::gmock
     cdemo_warnings)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
   endif()
+  set(serial FALSE)
+  if(T_SERIAL)
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${T_NAME}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
+    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}" RUN_SERIAL ${serial})
 endfunction()
 
 add_subdirectory(core)

@@ -43,7 +43,7 @@ struct Options {
   cdemo::dds::DdsOptions dds;
   std::size_t max_batch = 2048;
   int timeout_ms = 5000;
-  int stop_timeout_ms = 1500;
+  int stop_timeout_ms = 5000;
   double max_rate = 5000;
   std::string teacher = "cli";
   std::optional<std::uint64_t> as_of;
@@ -247,7 +247,9 @@ int export_file(const Options& o) {
   auto live = db.live_at(o.as_of);
   if (!live) return fail(live.error().message);
   formats::CorrectionsFile file{o.as_of ? std::min(*o.as_of, db.revision()) : db.revision(),
-                                live.value(), db.store_uuid(), {}};
+                                live.value(),
+                                db.store_uuid(),
+                                {}};
   if (auto written = formats::write_corrections_file(o.file, file); !written) {
     return fail(written.error().message);
   }

@@ -25,7 +25,7 @@ endforeach()
 add_executable(store_flooder store_flooder.cpp)
 target_link_libraries(store_flooder PRIVATE cdemo_dds cdemo_core CLI11::CLI11 cdemo_warnings)
 cdemo_add_test(NAME store_flood_test SOURCES store_flood_test.cpp
-  LIBS cdemo_store_client cdemo_store_engine LABELS store multiprocess TIMEOUT 240)
+  LIBS cdemo_store_client cdemo_store_engine LABELS store multiprocess TIMEOUT 240 SERIAL)
 add_dependencies(store_flood_test corrections_store store_flooder)
 cdemo_add_test(NAME store_admission_test SOURCES admission_test.cpp
   LIBS cdemo_store_service LABELS store TIMEOUT 30)

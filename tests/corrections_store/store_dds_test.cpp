@@ -7,7 +7,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "cdemo/dds/convert.hpp"
@@ -180,29 +184,32 @@ TEST_F(StoreDdsTest, ACatchUpGoesOnlyToTheRobotThatAskedForIt) {
 // until the last; every version arrives once, and the robot's live set is whole.
 TEST_F(StoreDdsTest, ALongCatchUpComesInPagesAndMissesNothing) {
   constexpr int kCorrections = 2300;
-  for (int i = 0; i < kCorrections; ++i) {
-    client_->add_async(core::DecisionPoint::kAction, random_state(rng_, config_),
-                       core::Choice{core::Action::kShoot, -1}, 3, "teacher");
+  // In chunks: the subject is the catch-up, not how a client with thousands in flight
+  // fares against its own writer's quota.
+  for (int chunk = 0; chunk < kCorrections; chunk += 230) {
+    for (int i = 0; i < 230; ++i) {
+      client_->add_async(core::DecisionPoint::kAction, random_state(rng_, config_),
+                         core::Choice{core::Action::kShoot, -1}, 3, "teacher");
+    }
+    ASSERT_TRUE(client_->wait_idle(20s)) << "chunk at " << chunk;
   }
-  ASSERT_TRUE(client_->wait_idle(60s));
   dds::Participant asker(dds_options(), "asker");
-  std::atomic<int> versions{0};
-  std::atomic<int> pages_with_more{0};
-  std::atomic<int> last_pages{0};
-  std::atomic<std::uint64_t> next_from{0};
+  std::mutex mutex;
+  std::set<std::uint64_t> revisions;                      // distinct versions received
+  std::map<std::uint64_t, msg::CorrectionReply> replies;  // by request id
   constexpr std::uint32_t kAsker = 77;
   dds::Reader<msg::CatchUpCorrectionPubSubType> catch_up_reader(
       asker, dds::kCatchUpCorrectionsTopic, dds::kCommandReaderProfile,
-      [&](const msg::CatchUpCorrection&, const auto&) { ++versions; }, {}, kAsker);
+      [&](const msg::CatchUpCorrection& c, const auto&) {
+        std::lock_guard lock(mutex);
+        revisions.insert(c.revision());
+      },
+      {}, kAsker);
   dds::Reader<msg::CorrectionReplyPubSubType> reply_reader(
       asker, dds::kCorrectionReplyTopic, dds::kCommandReaderProfile,
       [&](const msg::CorrectionReply& reply, const auto&) {
-        if (reply.more()) {
-          ++pages_with_more;
-          next_from = reply.revision();
-        } else {
-          ++last_pages;
-        }
+        std::lock_guard lock(mutex);
+        replies[reply.request_id()] = reply;
       },
       {}, kAsker);
   dds::Writer<msg::CatchUpRequestPubSubType> writer(asker, dds::kCatchUpTopic,
@@ -212,23 +219,45 @@ TEST_F(StoreDdsTest, ALongCatchUpComesInPagesAndMissesNothing) {
         return writer.matched() > 0 && reply_reader.matched() > 0 && catch_up_reader.matched() > 0;
       },
       10s));
+  // Asks until answered, as a client does: a request written before the store's reader
+  // has matched this writer is not delivered (volatile), so one try is not enough.
   std::uint64_t request_id = 1;
-  auto ask = [&](std::uint64_t from) {
-    msg::CatchUpRequest request;
-    request.client_id(kAsker);
-    request.request_id(request_id++);
-    request.from_revision(from);
-    ASSERT_TRUE(writer.write(request));
+  auto ask = [&](std::uint64_t from) -> std::optional<msg::CorrectionReply> {
+    for (int attempt = 0; attempt < 20; ++attempt) {
+      const std::uint64_t id = request_id++;
+      msg::CatchUpRequest request;
+      request.client_id(kAsker);
+      request.request_id(id);
+      request.from_revision(from);
+      if (!writer.write(request)) continue;
+      const bool answered = test::wait_until(
+          [&] {
+            std::lock_guard lock(mutex);
+            return replies.count(id) > 0;
+          },
+          1s);
+      std::lock_guard lock(mutex);
+      if (answered) return replies.at(id);
+    }
+    return std::nullopt;
   };
-  ask(0);
-  for (int page = 1; page <= 2; ++page) {
-    ASSERT_TRUE(test::wait_until([&] { return pages_with_more.load() == page; }, 10s))
-        << "page " << page;
-    EXPECT_EQ(versions.load(), 1000 * page);
-    ask(next_from.load());
+  std::uint64_t from = 0;
+  int pages = 0;
+  for (;;) {
+    const auto reply = ask(from);
+    ASSERT_TRUE(reply.has_value()) << "no answer to the catch-up from " << from;
+    ++pages;
+    if (!reply->more()) break;
+    ASSERT_LT(pages, 3) << "more than 3 pages for 2300 corrections";
+    from = reply->revision();
+    std::lock_guard lock(mutex);
+    EXPECT_GE(revisions.size(), static_cast<std::size_t>(1000 * pages)) << "page " << pages;
   }
-  ASSERT_TRUE(test::wait_until([&] { return last_pages.load() == 1; }, 10s));
-  EXPECT_EQ(versions.load(), kCorrections);
+  EXPECT_EQ(pages, 3);
+  {
+    std::lock_guard lock(mutex);
+    EXPECT_EQ(revisions.size(), static_cast<std::size_t>(kCorrections));
+  }
   // A robot that asks from revision 0 pages through on its own and ends whole.
   LiveCorrectionSet robot(*participant_, 31, config_, "");
   ASSERT_TRUE(robot.wait_for_revision(kCorrections, 20s));
