@@ -14,8 +14,8 @@
 #include <fastdds/dds/topic/IContentFilter.hpp>
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <filesystem>
-#include <system_error>
 #include <sstream>
+#include <system_error>
 #include <unordered_map>
 
 namespace cdemo::dds {

@@ -1327,9 +1327,9 @@ std::vector<ChangeOutcome> CorrectionStore::commit(const std::vector<ChangeReque
   return outcomes;
 }
 
-void CorrectionStore::each_newest_after(
-    std::uint64_t after_revision, const std::function<void(const core::Correction&)>& visit,
-    std::size_t limit) const {
+void CorrectionStore::each_newest_after(std::uint64_t after_revision,
+                                        const std::function<void(const core::Correction&)>& visit,
+                                        std::size_t limit) const {
   Stmt s(impl_->db, (std::string("SELECT ") + kVersionColumns +
                      " FROM versions v WHERE v.revision > ?1 AND NOT EXISTS (SELECT 1 FROM "
                      "versions w WHERE w.correction_id = v.correction_id AND w.revision > "

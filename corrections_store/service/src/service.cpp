@@ -161,12 +161,12 @@ StoreService::StoreService(dds::Participant& participant, store::CorrectionStore
       status_(participant, dds::kStoreStatusTopic, dds::kStoreStatusWriterProfile),
       submissions_(participant, dds::kCorrectionSubmitTopic, dds::kCommandReaderProfile,
                    [this](const msg::CorrectionSubmit& s, const auto& info) {
-                     enqueue(writer_of(info), RequestKind::kSubmission,
-                             Addressee{s.client_id(), s.request_id(), s.incarnation()}, [&] {
-                               return Item{Submission{s.client_id(), s.request_id(),
-                                                      s.incarnation(),
-                                                      from_msg(s, store_.decision_config())}};
-                             });
+                     enqueue(
+                         writer_of(info), RequestKind::kSubmission,
+                         Addressee{s.client_id(), s.request_id(), s.incarnation()}, [&] {
+                           return Item{Submission{s.client_id(), s.request_id(), s.incarnation(),
+                                                  from_msg(s, store_.decision_config())}};
+                         });
                    }),
       catch_ups_(participant, dds::kCatchUpTopic, dds::kCommandReaderProfile,
                  [this](const msg::CatchUpRequest& c, const auto& info) {

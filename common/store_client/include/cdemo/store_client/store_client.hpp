@@ -307,8 +307,8 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   std::uint64_t flush_requested_ = 0;
   std::uint64_t flush_done_ = 0;
   std::optional<Error> last_write_error_;
-  std::uint64_t catch_up_request_ = 0;  // outstanding catch-up request id, 0 if none
-  bool catch_up_more_ = false;          // the last reply was one page of several
+  std::uint64_t catch_up_request_ = 0;    // outstanding catch-up request id, 0 if none
+  bool catch_up_more_ = false;            // the last reply was one page of several
   std::uint64_t catch_up_next_from_ = 0;  // where the next page starts
   std::chrono::steady_clock::time_point catch_up_sent_;
   std::atomic<std::uint64_t> catch_ups_{0};
