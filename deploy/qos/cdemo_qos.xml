@@ -111,6 +111,8 @@
          never the writers blocked, and their clients retry (docs/topics.md). -->
     <data_writer profile_name="cdemo_command_writer">
       <qos>
+        <!-- No shared-memory segments: a killed process would leave them in /dev/shm. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -136,6 +138,8 @@
     </data_writer>
     <data_reader profile_name="cdemo_command_reader">
       <qos>
+        <!-- No shared-memory segments: a killed process would leave them in /dev/shm. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -158,6 +162,8 @@
     <!-- Committed corrections: the newest version of every correction, kept for late joiners. -->
     <data_writer profile_name="cdemo_corrections_writer">
       <qos>
+        <!-- No shared-memory segments: a killed process would leave them in /dev/shm. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -174,6 +180,8 @@
     </data_writer>
     <data_reader profile_name="cdemo_corrections_reader">
       <qos>
+        <!-- No shared-memory segments: a killed process would leave them in /dev/shm. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -191,6 +199,8 @@
     <!-- Status topics: the latest sample per key, with liveliness so silence is noticed. -->
     <data_writer profile_name="cdemo_status_writer">
       <qos>
+        <!-- No shared-memory segments: a killed process would leave them in /dev/shm. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
@@ -223,6 +233,8 @@
          is stuck stops looking alive, which is the truth. -->
     <data_writer profile_name="cdemo_store_status_writer">
       <qos>
+        <!-- No shared-memory segments: a killed process would leave them in /dev/shm. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
@@ -242,6 +254,8 @@
     </data_writer>
     <data_reader profile_name="cdemo_status_reader">
       <qos>
+        <!-- No shared-memory segments: a killed process would leave them in /dev/shm. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
