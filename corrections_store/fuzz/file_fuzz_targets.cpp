@@ -11,6 +11,7 @@
 #include "cdemo/formats/json_formats.hpp"
 #include "cdemo/replay/replay.hpp"
 #include "cdemo/sim/scenario.hpp"
+#include "input_fuzz_checks.hpp"
 #include "input_fuzz_targets.hpp"
 
 // The file readers' fuzz entry points; without the store, so that they build and run
@@ -18,27 +19,6 @@
 // store_fuzz_cli_import's).
 namespace cdemo::input_fuzz {
 namespace {
-
-const core::DecisionConfig& config() {
-  static const core::DecisionConfig c;
-  return c;
-}
-
-void require(bool condition, const char* invariant) {
-  if (condition) return;
-  std::fprintf(stderr, "input_fuzz: invariant broken: %s\n", invariant);
-  std::abort();
-}
-
-bool starts_with(const std::string& text, const std::string& prefix) {
-  return text.rfind(prefix, 0) == 0;
-}
-
-// An error names its origin first, and is never empty after it.
-void require_named(const Error& error, const std::string& origin, const char* invariant) {
-  require(starts_with(error.message, origin) && error.message.size() > origin.size() + 1,
-          invariant);
-}
 
 // Every correction a reader hands on has a valid state and no 64-bit field that would
 // be stored negative.
