@@ -11,11 +11,11 @@
 #include <string>
 
 #include "cdemo/dds/convert.hpp"
-#include "input_fuzz_checks.hpp"
 #include "cdemo/formats/json_formats.hpp"
 #include "cdemo/station_link/views_from_msg.hpp"
 #include "cdemo/store/store.hpp"
 #include "cdemo/store_service/service.hpp"
+#include "input_fuzz_checks.hpp"
 
 namespace cdemo::input_fuzz {
 namespace {
