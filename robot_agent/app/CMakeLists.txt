@@ -1,6 +1,6 @@
 # The robot_agent program: modes, trial runner, results.
 add_library(cdemo_agent STATIC src/agent_app.cpp src/trial_runner.cpp src/report.cpp
-  src/trial_result_publisher.cpp src/world_truth_publisher.cpp)
+  src/trial_result_publisher.cpp src/world_truth_publisher.cpp src/status_command.cpp)
 target_include_directories(cdemo_agent PUBLIC include)
 target_link_libraries(cdemo_agent
   PUBLIC cdemo_behavior cdemo_sim cdemo_vision cdemo_dds nlohmann_json::nlohmann_json

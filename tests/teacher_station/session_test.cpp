@@ -223,5 +223,48 @@ TEST(DemoSession, RevisionsTaughtWhileTheStoreIsDownReachItExactlyOnceAfterARest
             static_cast<std::size_t>(taught_away + taught_back + taught_last));
 }
 
+// `robot_agent status` once; returns its exit code and what it printed.
+std::pair<int, std::string> robot_status(const test::TempDir& dir, const std::string& tag) {
+  test::ChildProcess status(test::binary("robot_agent/app/robot_agent"),
+                            {"status", "--robot-id", "1", "--timeout", "3", "--domain", domain()},
+                            dir.file("status-" + tag));
+  const int code = status.wait(30s);
+  return {code, status.stdout_text()};
+}
+
+// Issue 14: a robot reports what it has not had acknowledged, and `robot_agent status`
+// flags revisions at risk (pending, no store) for monitoring: exit 1, then 0 once a
+// store has them; 2 with no robot on the domain.
+TEST(DemoSession, TheStatusCommandShowsPendingRevisionsAndFlagsThemAtRisk) {
+  test::TempDir dir;
+  EXPECT_EQ(robot_status(dir, "none").first, 2);
+  auto station = start_station(dir, "revise-all");
+  auto robot = start_robot(dir, 1, "demo", 100000, {"--wait-store-ms", "300"});
+  std::pair<int, std::string> seen;
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        seen = robot_status(dir, "away");
+        return seen.first == 1;
+      },
+      60s))
+      << seen.first << ": " << seen.second << robot->stderr_text();
+  EXPECT_NE(seen.second.find("AT RISK"), std::string::npos) << seen.second;
+  EXPECT_NE(seen.second.find("store unreachable"), std::string::npos) << seen.second;
+  EXPECT_EQ(seen.second.find(" 0 pending"), std::string::npos) << seen.second;
+
+  auto store = start_store(dir, "1");
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        seen = robot_status(dir, "back");
+        return seen.first == 0 && seen.second.find(", 0 pending") != std::string::npos;
+      },
+      60s))
+      << seen.first << ": " << seen.second << robot->stderr_text();
+  EXPECT_NE(seen.second.find("store reachable"), std::string::npos) << seen.second;
+  // 130: a run cut short by a signal (it wrote its results and left cleanly).
+  EXPECT_EQ(robot->stop(SIGTERM, 20s), 130) << robot->stderr_text();
+  EXPECT_EQ(store->stop(SIGTERM, 10s), 0) << store->stderr_text();
+}
+
 }  // namespace
 }  // namespace cdemo

@@ -153,6 +153,56 @@ TEST(TeacherDecisionMaker, ApprovalsTakeTheProposalAndStoreNothing) {
   EXPECT_EQ(sink.size(), 0U);
 }
 
+// docs/topics.md, "Identities": the station echoes the request's incarnation, so a
+// robot restarted under the same id can tell answers meant for its earlier life.
+TEST(TeacherDecisionMaker, TheStationEchoesTheRequestsIncarnation) {
+  test::TempDir dir;
+  auto station = start_station(dir, "approve-all");
+  dds::Participant participant(options(), "robot");
+  std::mutex mutex;
+  std::vector<std::uint64_t> asked;
+  std::vector<std::uint64_t> echoed;
+  Sink sink;
+  TeacherDecisionMaker maker(participant, 1, TeacherMode::kDemo, {}, link_config(3000ms), nullptr,
+                             sink.fn());
+  // The observer's readers are made after the robot's: a TeacherFeedback reader made
+  // before them in this process missed every answer in 2–3 runs of 15 (Fast DDS 2.9.1;
+  // our programs have one reader per topic, so only tests meet it).
+  dds::Reader<msg::DecisionRequestPubSubType> requests(
+      participant, dds::kDecisionRequestTopic, dds::kCommandReaderProfile,
+      [&](const msg::DecisionRequest& r, const auto&) {
+        std::lock_guard lock(mutex);
+        asked.push_back(r.incarnation());
+      });
+  dds::Reader<msg::TeacherFeedbackPubSubType> answers(
+      participant, dds::kTeacherFeedbackTopic, dds::kCommandReaderProfile,
+      [&](const msg::TeacherFeedback& f, const auto&) {
+        std::lock_guard lock(mutex);
+        echoed.push_back(f.incarnation());
+      },
+      {}, std::uint32_t{1});  // robot 1's answers, filtered by the writer as the robot's are
+  ASSERT_TRUE(test::wait_until([&] { return maker.teachers_matched() > 0; }, 10s));
+  ASSERT_TRUE(test::wait_until([&] { return answers.matched() > 0; }, 10s));
+  // A reader that has matched a writer may not be matched by it yet, and these topics
+  // are volatile: decide until the observer has seen a few answers (bounded).
+  const auto seen_enough = [&] {
+    std::lock_guard lock(mutex);
+    return echoed.size() >= 3 && !asked.empty();
+  };
+  for (std::uint64_t i = 1; i <= 50 && !seen_enough(); ++i) {
+    auto decision = maker.decide(action_context(1, i));
+    EXPECT_EQ(decision.source, core::DecisionSource::kTeacher) << decision.reason;
+  }
+  (void)test::wait_until(seen_enough, 5s);
+  std::lock_guard lock(mutex);
+  ASSERT_TRUE(echoed.size() >= 3 && !asked.empty())
+      << asked.size() << " requests and " << echoed.size()
+      << " answers seen; answer writers matched: " << answers.matched()
+      << ", request writers matched: " << requests.matched();
+  EXPECT_NE(asked.front(), 0U);
+  for (const auto incarnation : echoed) EXPECT_EQ(incarnation, asked.front());
+}
+
 TEST(TeacherDecisionMaker, RevisionsAreExecutedAndGoToTheStore) {
   test::TempDir dir;
   auto station = start_station(dir, "revise-all");

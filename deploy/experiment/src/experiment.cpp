@@ -234,6 +234,10 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
       args.insert(args.end(), {"--time-budget-s", fmt::format("{:.1f}", per_case_s)});
     }
     if (!o.decision_config.empty()) args.insert(args.end(), {"--config", o.decision_config});
+    // The teacher's revisions are on disk before they are executed, so a store that
+    // goes away mid-session loses none: the next run with this data folder sends them.
+    args.insert(args.end(),
+                {"--outbox", o.data_dir + "/robot" + std::to_string(robot - 1) + "_outbox.jsonl"});
     demo.push_back(robot_job(o, label, results, std::move(args)));
   }
   // Demonstrations run side by side, as robots on one field would.
@@ -376,7 +380,9 @@ std::string prepare_folders(const ExperimentOptions& o) {
     const std::string db = o.data_dir + "/corrections.db";
     for (const char* suffix : {"", "-wal", "-shm", ".lock"}) fs::remove(db + suffix);
     for (const auto& entry : fs::directory_iterator(o.data_dir)) {
-      if (entry.path().extension() == ".json") fs::remove(entry.path());  // robot caches
+      // Robot caches and outboxes belong to the database they came from.
+      const auto extension = entry.path().extension();
+      if (extension == ".json" || extension == ".jsonl") fs::remove(entry.path());
     }
   }
   return results;

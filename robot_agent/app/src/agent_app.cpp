@@ -309,6 +309,9 @@ TrialRunner::StepHook status_hook(const AgentOptions& options, AgentParts& parts
     if (parts.teacher != nullptr) {
       status->deadline_misses = static_cast<std::uint32_t>(parts.teacher->stats().deadline_misses);
     }
+    if (parts.store)
+      status->pending_corrections = static_cast<std::uint32_t>(parts.store->pending());
+    if (parts.store_status) status->store_reachable = parts.store_status->reachable();
     if (auto sent = parts.status_publisher->publish(*status); !sent) {
       spdlog::debug("status not published: {}", sent.error().message);
     }

@@ -2,23 +2,27 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 
 #include "cdemo/agent/agent_app.hpp"
+#include "cdemo/agent/status_command.hpp"
 #include "cdemo/util/cli_checks.hpp"
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/program.hpp"
 
-int main(int argc, char** argv) {
-  using cdemo::util::in_range;
-  using cdemo::util::kMaxDomainId;
-  cdemo::agent::AgentOptions o;
-  CLI::App app{
-      "robot_agent: runs the dribbling behaviour (vision, FSM, selectors) against the simulated "
-      "field, camera and motion, and prints Table I style results."};
+namespace {
+
+using cdemo::util::in_range;
+using cdemo::util::kMaxDomainId;
+
+// The options of a run: scenario, trials, mode, teacher, store, outputs.
+void add_run_options(CLI::App& app, cdemo::agent::AgentOptions& o, std::string& mode_text) {
   app.set_config("--settings", "", "read these options from a TOML/INI file");
-  app.add_option("--scenario", o.scenario_path, "scenario file (scenarios/*.yaml)")->required();
+  // Required for a run (AgentOptions::validate), not for `status`.
+  app.add_option("--scenario", o.scenario_path, "scenario file (scenarios/*.yaml), required");
   app.add_option("--trials", o.trials, "number of trials")
       ->capture_default_str()
       ->check(in_range<std::uint32_t>(1, 1000000));
@@ -34,7 +38,6 @@ int main(int argc, char** argv) {
                  "with --time-budget-s: start no trial with less than this left")
       ->capture_default_str()
       ->check(in_range(0.001, 86400.0));
-  std::string mode_text(cdemo::agent::to_string(o.mode));
   app.add_option("--mode", mode_text, "ha | ha+cd | demo | ask")->capture_default_str();
   app.add_option("--robot-id", o.robot_id, "this robot's id")
       ->capture_default_str()
@@ -79,6 +82,10 @@ int main(int argc, char** argv) {
   app.add_option("--decisions", o.decisions_path,
                  "write every decision's state as JSON Lines (input of cdemo_replay)");
   app.add_flag("!--no-progress", o.progress, "no progress display on stderr");
+}
+
+// Where and how to reach the other programs over DDS.
+void add_dds_options(CLI::App& app, cdemo::agent::AgentOptions& o) {
   app.add_option("--domain", o.dds.domain_id, "DDS domain id")
       ->capture_default_str()
       ->check(in_range(0, kMaxDomainId));
@@ -92,6 +99,39 @@ int main(int argc, char** argv) {
   app.add_option("--security-dir", o.dds.security_dir,
                  "DDS Security: folder with this identity's ca.pem, identity.pem, identity.key, "
                  "governance.p7s, permissions.p7s");
+}
+
+struct StatusOptions {
+  std::uint32_t robot_id = 0;  // 0: every robot on the domain
+  double timeout_s = 5.0;
+};
+
+CLI::App* add_status_command(CLI::App& app, StatusOptions& status) {
+  auto* cmd = app.add_subcommand(
+      "status",
+      "the robots alive on the domain, over DDS (exit 0 fine, 1 revisions at risk, 2 none)");
+  cmd->add_option("--robot-id", status.robot_id, "only this robot (default: every robot)")
+      ->check(in_range<std::uint32_t>(1, UINT32_MAX));
+  cmd->add_option("--timeout", status.timeout_s, "seconds to wait for the robots' status")
+      ->capture_default_str()
+      ->check(in_range(0.1, 3600.0));
+  return cmd;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cdemo::agent::AgentOptions o;
+  CLI::App app{
+      "robot_agent: runs the dribbling behaviour (vision, FSM, selectors) against the simulated "
+      "field, camera and motion, and prints Table I style results."};
+  app.require_subcommand(0, 1);
+  app.fallthrough();
+  std::string mode_text(cdemo::agent::to_string(o.mode));
+  add_run_options(app, o, mode_text);
+  add_dds_options(app, o);
+  StatusOptions status;
+  auto* status_cmd = add_status_command(app, status);
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
   std::string log_file;
   app.add_option("--log-file", log_file, "append the log to this file instead of stderr");
@@ -100,6 +140,12 @@ int main(int argc, char** argv) {
   if (auto logging = cdemo::util::init_logging("robot_agent", o.log_level, log_file); !logging) {
     std::cerr << logging.error().message << "\n";
     return 2;
+  }
+  if (status_cmd->parsed()) {
+    const auto timeout = std::chrono::milliseconds(static_cast<long>(status.timeout_s * 1000));
+    const auto robot = status.robot_id == 0 ? std::nullopt : std::optional(status.robot_id);
+    return cdemo::util::run_program(
+        [] {}, [&] { return cdemo::agent::print_robot_status(o.dds, robot, timeout); });
   }
   return cdemo::util::run_program(
       [&] {

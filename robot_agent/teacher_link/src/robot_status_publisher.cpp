@@ -41,6 +41,8 @@ Result<void> RobotStatusPublisher::publish(const RobotStatusInfo& status) {
   out.live_corrections(status.live_corrections);
   out.trial(status.trial);
   out.deadline_misses(status.deadline_misses);
+  out.pending_corrections(status.pending_corrections);
+  out.store_reachable(status.store_reachable);
   out.time_ns(dds::wall_clock_ns());
   if (!writer_->write(out)) {
     return Error{"robot status: write failed for robot " + std::to_string(status.robot_id)};

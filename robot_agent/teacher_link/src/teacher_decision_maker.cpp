@@ -228,7 +228,7 @@ void TeacherDecisionMaker::on_feedback(const msg::TeacherFeedback& feedback) {
   }
   if (feedback.incarnation() != 0 && feedback.incarnation() != incarnation_) {
     // An answer to an earlier life of this robot (same robot id, maybe the same
-    // request id). 0: a station that does not echo the incarnation yet.
+    // request id). 0: a station that does not echo it (ours does; others may not).
     std::lock_guard lock(mutex_);
     ++stats_.foreign_answers;
     spdlog::debug("robot {}: ignored an answer for incarnation {:x} (request {})", robot_id_,

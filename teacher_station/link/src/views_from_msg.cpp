@@ -13,6 +13,7 @@ Result<station::RequestView> request_from_msg(const msg::DecisionRequest& reques
   station::RequestView out;
   out.robot_id = request.robot_id();
   out.request_id = request.request_id();
+  out.incarnation = request.incarnation();
   if (out.robot_id == 0) return Error{where + "robot_id 0"};
   auto point = dds::from_msg(request.point());
   if (!point) return Error{where + "point: " + point.error().message};
@@ -118,6 +119,7 @@ msg::TeacherFeedback feedback_to_msg(const station::Answer& answer, const std::s
   msg::TeacherFeedback out;
   out.robot_id(answer.robot_id);
   out.request_id(answer.request_id);
+  out.incarnation(answer.incarnation);
   out.verdict(answer.revise ? msg::VERDICT_REVISE : msg::VERDICT_APPROVE);
   out.revised(dds::to_msg(answer.revise ? answer.revised : core::Choice{}));
   out.teacher_id(teacher_id);

@@ -212,7 +212,7 @@ std::optional<Command> StationModel::handle_key(Key key, std::uint64_t now_ns) {
     log("no pending request", now_ns, true);
     return std::nullopt;
   }
-  Answer answer{request->robot_id, request->request_id, false, {}};
+  Answer answer{request->robot_id, request->request_id, request->incarnation, false, {}};
   const bool action_point = request->point == core::DecisionPoint::kAction;
   switch (key) {
     case Key::kApprove:

@@ -27,6 +27,8 @@ struct RobotStatusInfo {
   std::uint32_t live_corrections = 0;
   std::uint32_t trial = 0;
   std::uint32_t deadline_misses = 0;
+  std::uint32_t pending_corrections = 0;  // revisions the store has not acknowledged
+  bool store_reachable = false;
 };
 
 // Fills last_decision and last_decider from a decision.

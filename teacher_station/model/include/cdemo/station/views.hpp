@@ -16,6 +16,9 @@ namespace cdemo::station {
 struct RequestView {
   std::uint32_t robot_id = 0;
   std::uint64_t request_id = 0;
+  // The asking process's random identity (docs/topics.md, "Identities"); echoed in the
+  // answer so a restarted robot that reuses request ids ignores answers meant for the old one.
+  std::uint64_t incarnation = 0;
   core::DecisionPoint point = core::DecisionPoint::kAction;
   core::ObservedState state;
   core::Choice proposal;
@@ -86,6 +89,7 @@ struct CorrectionView {
 struct Answer {
   std::uint32_t robot_id = 0;
   std::uint64_t request_id = 0;
+  std::uint64_t incarnation = 0;  // the request's, echoed
   bool revise = false;
   core::Choice revised;  // when revise
 };
