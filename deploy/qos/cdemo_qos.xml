@@ -160,40 +160,55 @@
     </data_reader>
 
     <!-- Committed corrections: the newest version of every correction, kept for late joiners. -->
+    <!-- Committed corrections: a stream of versions, no history for late joiners (they
+         catch up over cdemo/catch_up, docs/topics.md). The newest 4096 are kept for
+         reliable repair; a reader that falls further behind loses the oldest, notices
+         the gap in the contiguous revisions, and catches up. So the store's memory
+         does not grow with the set and a reader that never acknowledges cannot block
+         it. -->
     <data_writer profile_name="cdemo_corrections_writer">
       <qos>
         <!-- No shared-memory segments: a killed process would leave them in /dev/shm. -->
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
+      <!-- Quick repair, as for commands: a version lost while a reader is matching is
+           resent at the next heartbeat, and a robot's decisions wait for nothing. -->
+      <times>
+        <initialHeartbeatDelay><nanosec>5000000</nanosec></initialHeartbeatDelay>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><nanosec>2000000</nanosec></nackResponseDelay>
+      </times>
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>200000</max_samples>
-          <max_instances>200000</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
           <allocated_samples>256</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="cdemo_corrections_reader">
       <qos>
         <!-- No shared-memory segments: a killed process would leave them in /dev/shm. -->
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <durability><kind>VOLATILE</kind></durability>
       </qos>
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>200000</max_samples>
-          <max_instances>200000</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
           <allocated_samples>256</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
 
     <!-- Status topics: the latest sample per key, with liveliness so silence is noticed. -->

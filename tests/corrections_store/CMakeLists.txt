@@ -6,6 +6,8 @@ cdemo_add_test(NAME store_engine_test SOURCES store_engine_test.cpp
   LIBS cdemo_store_engine cdemo_store_client cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 60)
 cdemo_add_test(NAME store_dds_test SOURCES store_dds_test.cpp
   LIBS cdemo_store_client cdemo_store_engine cdemo_formats LABELS store multiprocess TIMEOUT 120)
+cdemo_add_test(NAME live_set_gap_test SOURCES live_set_gap_test.cpp
+  LIBS cdemo_store_client LABELS store threaded TIMEOUT 60)
 cdemo_add_test(NAME store_cli_test SOURCES store_cli_test.cpp
   LIBS cdemo_store_client cdemo_store_engine cdemo_formats SQLite::SQLite3 LABELS store multiprocess TIMEOUT 120)
 cdemo_add_test(NAME store_storage_test SOURCES store_storage_test.cpp

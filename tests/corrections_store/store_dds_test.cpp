@@ -163,14 +163,15 @@ TEST_F(StoreDdsTest, ALateJoinerReceivesTheWholeLiveSetAndThenEveryChange) {
 }
 
 TEST_F(StoreDdsTest, ACatchUpGoesOnlyToTheRobotThatAskedForIt) {
-  for (int i = 0; i < 5; ++i)
-    ASSERT_TRUE(add(random_state(rng_, config_), core::Action::kShoot).accepted());
-  // A robot already up to date, reading the shared topic.
+  // A robot already up to date, reading the shared stream from before the adds.
   dds::Participant bystander(dds_options(), "bystander");
   std::atomic<int> shared_samples{0};
   dds::Reader<msg::CorrectionPubSubType> reader(
       bystander, dds::kCorrectionsTopic, dds::kCorrectionsReaderProfile,
       [&](const msg::Correction&, const auto&) { ++shared_samples; });
+  ASSERT_TRUE(test::wait_until([&] { return reader.matched() > 0; }, 10s));
+  for (int i = 0; i < 5; ++i)
+    ASSERT_TRUE(add(random_state(rng_, config_), core::Action::kShoot).accepted());
   ASSERT_TRUE(test::wait_until([&] { return shared_samples.load() == 5; }, 5s));
   // A robot with nothing asks for everything.
   LiveCorrectionSet robot(*participant_, 31, config_, "");

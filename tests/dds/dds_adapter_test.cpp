@@ -4,6 +4,7 @@
 #include <atomic>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/dds/convert.hpp"
@@ -109,24 +110,45 @@ TEST(DdsFirstField, ReadsTheFirstMemberInEitherByteOrderAndRefusesShortOrUnknown
   EXPECT_FALSE(dds::first_uint32(nullptr, 8));
 }
 
-TEST(DdsAdapter, LateJoinerGetsTransientLocalCorrections) {
+// The corrections stream holds nothing for late joiners (they catch up from the
+// store, docs/topics.md), so the store's DDS memory does not grow with the set; a
+// reader that is there gets every version, in order.
+TEST(DdsAdapter, TheCorrectionsStreamKeepsNoHistoryForLateJoiners) {
   dds::Participant a(options(), "store");
   dds::Writer<msg::CorrectionPubSubType> writer(a, dds::kCorrectionsTopic,
                                                 dds::kCorrectionsWriterProfile);
   core::DecisionConfig config;
-  for (std::uint64_t id = 1; id <= 50; ++id) {
-    core::Correction c;
-    c.id = id;
-    c.state = core::make_open_state(config, 0.0F, 2.0F);
-    c.revision = id;
-    ASSERT_TRUE(writer.write(dds::to_msg(c)));
-  }
+  const auto write = [&](std::uint64_t from, std::uint64_t to) {
+    for (std::uint64_t id = from; id <= to; ++id) {
+      core::Correction c;
+      c.id = id;
+      c.state = core::make_open_state(config, 0.0F, 2.0F);
+      c.revision = id;
+      ASSERT_TRUE(writer.write(dds::to_msg(c)));
+    }
+  };
+  write(1, 50);
   dds::Participant b(options(), "late");
-  std::atomic<int> count{0};
-  dds::Reader<msg::CorrectionPubSubType> reader(
-      b, dds::kCorrectionsTopic, dds::kCorrectionsReaderProfile,
-      [&](const msg::Correction&, const auto&) { ++count; });
-  EXPECT_TRUE(wait_until([&] { return count.load() == 50; }, 5s)) << count.load();
+  std::mutex mutex;
+  std::vector<std::uint64_t> revisions;
+  dds::Reader<msg::CorrectionPubSubType> reader(b, dds::kCorrectionsTopic,
+                                                dds::kCorrectionsReaderProfile,
+                                                [&](const msg::Correction& c, const auto&) {
+                                                  std::lock_guard lock(mutex);
+                                                  revisions.push_back(c.revision());
+                                                });
+  ASSERT_TRUE(wait_until([&] { return writer.matched() > 0 && reader.matched() > 0; }, 10s));
+  std::this_thread::sleep_for(300ms);  // a history would have arrived by now
+  write(51, 80);
+  (void)wait_until(
+      [&] {
+        std::lock_guard lock(mutex);
+        return revisions.size() >= 30;
+      },
+      5s);
+  std::lock_guard lock(mutex);
+  ASSERT_EQ(revisions.size(), 30U);
+  for (std::size_t i = 0; i < revisions.size(); ++i) EXPECT_EQ(revisions[i], 51 + i);
 }
 
 TEST(DdsConvert, RejectsBadStateFromTheWire) {

@@ -47,7 +47,8 @@ bool has_key() {
 }
 
 // A keyed request topic let any peer exhaust a reader's max_instances by writing new
-// keys (issue 13: the store went deaf at 100,000). Only the state topics have keys.
+// keys (issue 13: the store went deaf at 100,000). Only the status topics have keys;
+// the corrections stream has none, so the store's writer holds no instance per id.
 TEST(DdsInstances, OnlyStateTopicsHaveKeys) {
   EXPECT_FALSE(has_key<msg::DecisionRequestPubSubType>());
   EXPECT_FALSE(has_key<msg::TeacherFeedbackPubSubType>());
@@ -57,7 +58,7 @@ TEST(DdsInstances, OnlyStateTopicsHaveKeys) {
   EXPECT_FALSE(has_key<msg::CatchUpCorrectionPubSubType>());
   EXPECT_FALSE(has_key<msg::WorldTruthPubSubType>());
   EXPECT_FALSE(has_key<msg::TrialResultPubSubType>());
-  EXPECT_TRUE(has_key<msg::CorrectionPubSubType>());
+  EXPECT_FALSE(has_key<msg::CorrectionPubSubType>());
   EXPECT_TRUE(has_key<msg::StoreStatusPubSubType>());
   EXPECT_TRUE(has_key<msg::RobotStatusPubSubType>());
 }

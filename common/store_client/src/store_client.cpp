@@ -86,6 +86,7 @@ void LiveSetOptions::validate() const {
     throw std::invalid_argument("cache_write_interval must be positive");
   }
   if (catch_up_retry.count() <= 0) throw std::invalid_argument("catch_up_retry must be positive");
+  if (gap_grace.count() <= 0) throw std::invalid_argument("gap_grace must be positive");
 }
 
 // ---------------------------------------------------------------- StoreClient
@@ -360,38 +361,49 @@ void StoreClient::async_loop() {
 
 // ---------------------------------------------------------------- StoreStatusMonitor
 
+// Reachability and incarnations come from the samples, not from liveliness events:
+// Fast DDS 2.9.1 reports a MANUAL_BY_TOPIC writer as alive only to the first reader of
+// a participant that matches it, so a second monitor in the same process (a robot has
+// three) never saw alive_count rise and never caught up. The store publishes every
+// 500 ms, so freshness alone tells a silent store within kStatusFreshness; a liveliness
+// loss, when reported, only says so sooner.
 StoreStatusMonitor::StoreStatusMonitor(dds::Participant& participant)
     : reader_(
           participant, dds::kStoreStatusTopic, dds::kStatusReaderProfile,
-          [this](const msg::StoreStatus& status, const auto& /*info*/) {
-            {
-              std::lock_guard lock(mutex_);
-              const auto now = Clock::now();
-              // Back after a silence (a store stopped and continued, or cut off and
-              // reconnected, without its writer ever being declared lost): a store
-              // "becomes alive" again, so that live sets catch up.
-              if (last_ && now - last_received_ > kStatusFreshness && alive_.load() > 0) {
-                incarnations_.fetch_add(1);
-              }
-              last_ = status;
-              last_received_ = now;
-            }
-            changed_.notify_all();
+          [this](const msg::StoreStatus& status, const eprosima::fastdds::dds::SampleInfo& info) {
+            on_status(status, info.publication_handle);
           },
           [this](const eprosima::fastdds::dds::LivelinessChangedStatus& status) {
-            // Under the mutex: wait_reachable checks alive_ under it, so a change made
-            // between its check and its sleep would otherwise be a lost wakeup.
+            // Under the mutex: wait_reachable checks under it, so a change made between
+            // its check and its sleep would otherwise be a lost wakeup.
             {
               std::lock_guard lock(mutex_);
-              alive_.store(status.alive_count);
-              if (status.alive_count_change > 0) incarnations_.fetch_add(1);
+              const bool fell = status.alive_count_change < 0 || status.not_alive_count_change > 0;
+              if (status.alive_count == 0 && fell) lost_ = true;
             }
             changed_.notify_all();
           }) {}
 
+void StoreStatusMonitor::on_status(const msg::StoreStatus& status,
+                                   const eprosima::fastrtps::rtps::InstanceHandle_t& writer) {
+  {
+    std::lock_guard lock(mutex_);
+    const auto now = Clock::now();
+    // A store becomes reachable: the first status, a new writer (a restarted store),
+    // or a store heard again after a silence or a lost liveliness (stopped and
+    // continued, or cut off and reconnected). Live sets catch up on each.
+    const bool back = last_ && (now - last_received_ > kStatusFreshness || lost_);
+    if (!last_ || writer != last_writer_ || back) incarnations_.fetch_add(1);
+    last_ = status;
+    last_writer_ = writer;
+    last_received_ = now;
+    lost_ = false;
+  }
+  changed_.notify_all();
+}
+
 bool StoreStatusMonitor::fresh_locked() const {
-  return last_.has_value() && alive_.load() > 0 &&
-         Clock::now() - last_received_ <= kStatusFreshness;
+  return last_.has_value() && !lost_ && Clock::now() - last_received_ <= kStatusFreshness;
 }
 
 bool StoreStatusMonitor::reachable() const {
@@ -525,6 +537,7 @@ void LiveCorrectionSet::load_cache() {
     }
   }
   if (cached.value().revision > revision_.load()) revision_.store(cached.value().revision);
+  absorb_ahead_locked();
   spdlog::info("corrections cache {}: {} corrections at revision {} of store {:x}", cache_path_,
                cached.value().corrections.size(), cached.value().revision, store_uuid_);
 }
@@ -549,9 +562,48 @@ bool LiveCorrectionSet::apply_locked(const core::Correction& correction) {
     return false;
   }
   newest_[correction.id] = correction;
-  if (correction.revision > revision_.load()) revision_.store(correction.revision);
   dirty_ = true;
   return true;
+}
+
+void LiveCorrectionSet::note_revision_locked(std::uint64_t revision) {
+  const std::uint64_t contiguous = revision_.load();
+  if (revision <= contiguous) return;
+  if (revision > contiguous + 1) {
+    // Bounded: a peer sending made-up revisions cannot grow it without end; the
+    // highest are forgotten first (a catch-up brings back what is real).
+    ahead_.insert(revision);
+    if (ahead_.size() > kMaxAhead) ahead_.erase(std::prev(ahead_.end()));
+    return;
+  }
+  revision_.store(revision);
+  absorb_ahead_locked();
+}
+
+void LiveCorrectionSet::absorb_ahead_locked() {
+  std::uint64_t contiguous = revision_.load();
+  while (!ahead_.empty() && *ahead_.begin() <= contiguous + 1) {
+    contiguous = std::max(contiguous, *ahead_.begin());
+    ahead_.erase(ahead_.begin());
+  }
+  revision_.store(contiguous);
+}
+
+bool LiveCorrectionSet::gap_overdue_locked(std::chrono::steady_clock::time_point now) {
+  // The status may name another store for a moment (follow_store_locked switches);
+  // only the followed store's revision says what is missing.
+  const bool followed = status_.reachable() && status_.store_uuid() == store_uuid_;
+  const std::uint64_t store_revision = followed ? status_.revision() : 0;
+  const bool status_ahead = store_revision > revision_.load();
+  // A version ahead of what the store says it has is no evidence yet (the status
+  // lags by up to its period); one the store has committed is.
+  const bool missing_before = !ahead_.empty() && *ahead_.begin() <= store_revision;
+  if (!status_ahead && !missing_before) {
+    gap_since_.reset();
+    return false;
+  }
+  if (!gap_since_) gap_since_ = now;
+  return now - *gap_since_ >= options_.gap_grace;
 }
 
 bool LiveCorrectionSet::accepts_version_locked(std::uint64_t uuid) {
@@ -578,6 +630,8 @@ void LiveCorrectionSet::follow_store_locked(std::uint64_t uuid) {
   newest_.clear();
   db_.clear();
   revision_.store(0);
+  ahead_.clear();
+  gap_since_.reset();
   store_uuid_ = uuid;
   catch_up_from_zero_ = true;
   catch_up_request_ = 0;  // an answer to an older request no longer counts
@@ -595,6 +649,9 @@ void LiveCorrectionSet::on_correction(const msg::Correction& sample) {
   {
     std::lock_guard lock(mutex_);
     if (!accepts_version_locked(sample.store_uuid())) return;
+    // Known, whatever becomes of it: a version that cannot be applied here would be
+    // refused again, so asking for it again would not help.
+    note_revision_locked(correction.revision);
     if (auto it = newest_.find(correction.id);
         it != newest_.end() && it->second.revision >= correction.revision) {
       return;  // a republished or older version
@@ -617,7 +674,15 @@ void LiveCorrectionSet::on_reply(const msg::CorrectionReply& reply) {
     // ask for the next one at once.
     catch_up_more_ = reply.more();
     if (catch_up_more_) catch_up_next_from_ = reply.revision();
-    if (!catch_up_more_) catch_ups_.fetch_add(1);
+    if (!catch_up_more_) {
+      // The store sent every change up to reply.revision(): all of them are known.
+      // (Its versions come on another topic and may land just after this reply; each
+      // is applied when it does.)
+      if (reply.revision() > revision_.load()) revision_.store(reply.revision());
+      absorb_ahead_locked();  // and over what had arrived ahead of it
+      gap_since_.reset();
+      catch_ups_.fetch_add(1);
+    }
   }
   spdlog::debug("catch-up answered at store revision {}{}", reply.revision(),
                 reply.more() ? ", more to come" : "");
@@ -675,8 +740,16 @@ void LiveCorrectionSet::background_loop() {
       const std::uint64_t incarnations = status_.incarnations();
       const bool new_store = incarnations != seen_incarnations && status_.reachable();
       const bool retry = catch_up_request_ != 0 && now - catch_up_sent_ >= options_.catch_up_retry;
-      if ((new_store || retry || catch_up_from_zero_ || catch_up_more_) &&
+      // A missing revision, once no catch-up is on its way, is asked for.
+      const bool gap = gap_overdue_locked(now) && catch_up_request_ == 0 && !catch_up_more_;
+      if ((new_store || retry || gap || catch_up_from_zero_ || catch_up_more_) &&
           catch_up_writer_.matched() > 0) {
+        if (gap) {
+          spdlog::debug(
+              "revision {} is the last contiguous one ({} ahead, store at {}): catching up",
+              revision_.load(), ahead_.size(), status_.revision());
+          gap_since_.reset();
+        }
         seen_incarnations = incarnations;
         send_catch_up_locked(lock);
       }

@@ -235,18 +235,12 @@ void StoreService::publish_status(msg::StoreHealth health) {
   if (!status_.write(status)) spdlog::warn("store status not published");
 }
 
-void StoreService::publish_everything() {
-  std::size_t published = 0;
-  try {
-    store_.each_newest_after(0, [&](const core::Correction& c) {
-      publish(c);
-      ++published;
-    });
-  } catch (const std::exception& e) {
-    set_unhealthy(std::string("cannot read the corrections to publish: ") + e.what());
-  }
-  spdlog::info("published {} corrections at revision {} ({} live)", published, store_.revision(),
-               store_.live_count());
+// The corrections topic keeps no history for late joiners (docs/topics.md): a client
+// asks for what it lacks with a catch-up when it sees this store's status, so nothing
+// is republished here, and start-up costs the same at any size.
+void StoreService::announce_start() {
+  spdlog::info("serving {} live corrections at revision {}", store_.live_count(),
+               store_.revision());
   publish_status(unhealthy_ ? msg::STORE_UNHEALTHY : msg::STORE_HEALTHY);
 }
 
@@ -423,7 +417,7 @@ void StoreService::add_locked(const ServiceCounters& delta) {
 }
 
 void StoreService::run() {
-  publish_everything();
+  announce_start();
   StatusClock clock{std::chrono::steady_clock::now(), store_.revision()};
   auto last_refusal_log = std::chrono::steady_clock::now() - 1s;
   std::unique_lock lock(mutex_);

@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <unordered_map>
@@ -205,18 +206,22 @@ class StoreStatusMonitor {
   [[nodiscard]] std::string health() const;
   // Why the store is unhealthy (StoreStatus.reason); empty otherwise.
   [[nodiscard]] std::string reason() const;
-  // Grows by one whenever a store writer becomes alive (a start or a restart).
+  // Grows by one whenever a store becomes reachable (a start, a restart, or heard
+  // again after a silence).
   [[nodiscard]] std::uint64_t incarnations() const { return incarnations_.load(); }
   bool wait_reachable(std::chrono::milliseconds timeout) const;
 
  private:
   [[nodiscard]] bool fresh_locked() const;
+  void on_status(const cdemo::msg::StoreStatus& status,
+                 const eprosima::fastrtps::rtps::InstanceHandle_t& writer);
 
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   std::optional<cdemo::msg::StoreStatus> last_;
+  eprosima::fastrtps::rtps::InstanceHandle_t last_writer_;
   std::chrono::steady_clock::time_point last_received_;
-  std::atomic<int> alive_{0};
+  bool lost_ = false;  // liveliness reported lost since the last sample
   std::atomic<std::uint64_t> incarnations_{0};
   dds::Reader<cdemo::msg::StoreStatusPubSubType> reader_;
 };
@@ -226,12 +231,19 @@ struct LiveSetOptions {
   std::chrono::milliseconds cache_write_interval{200};
   // An unanswered catch-up request is sent again after this.
   std::chrono::milliseconds catch_up_retry{1000};
+  // A revision missing this long (a later one arrived, or the store's status is ahead)
+  // makes the set ask for a catch-up from revision(). The corrections topic keeps only
+  // the newest samples for a slow reader, so a gap is normal under load; the status
+  // comes every 500 ms, so a shorter grace would ask for what is still on its way.
+  std::chrono::milliseconds gap_grace{1000};
   void validate() const;
 };
 
-// The live correction set, following the store. A late joiner gets every correction
-// (TRANSIENT_LOCAL history), changes arrive within milliseconds, and whenever a store
-// comes up this set asks it to republish every change after revision(). With a cache
+// The live correction set, following the store. Changes arrive within milliseconds on
+// the corrections topic, which holds no history for late joiners (docs/topics.md):
+// whenever a store comes up, and whenever a revision is missing (a gap in the
+// contiguous store revisions, or the store's status ahead of this set for longer than
+// gap_grace), this set asks the store for every change after revision(). With a cache
 // path, the set is loaded from that file (a cdemo::formats corrections file holding
 // the revision and the store's store_uuid) at start and rewritten as it changes, so
 // that a robot works with no store reachable. The cache belongs to one database: on
@@ -255,7 +267,8 @@ class LiveCorrectionSet : public core::CorrectionLookup {
 
   [[nodiscard]] std::optional<core::Match> best_match(
       core::DecisionPoint point, const core::ObservedState& state) const override;
-  // The newest store revision this set reflects.
+  // The store revision this set reflects in full: every change up to it is applied.
+  // Changes after it may be applied too (they arrived ahead of a missing one).
   [[nodiscard]] std::uint64_t revision() const { return revision_.load(); }
   // The identity of the store whose set this is; 0 while unknown.
   [[nodiscard]] std::uint64_t store_uuid() const;
@@ -284,6 +297,13 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   // The status names the store now serving: if it is not the one whose set is held
   // (or that set's store is unknown), drop the set and catch up from revision 0.
   void follow_store_locked(std::uint64_t uuid);
+  // Records that store revision `revision` is known here, advancing revision_ over
+  // every contiguous one.
+  void note_revision_locked(std::uint64_t revision);
+  // Moves revision_ over the revisions in ahead_ that now follow it.
+  void absorb_ahead_locked();
+  // Whether a revision has been missing for longer than gap_grace.
+  bool gap_overdue_locked(std::chrono::steady_clock::time_point now);
   void send_catch_up_locked(std::unique_lock<std::mutex>& lock);
   void write_cache_locked(std::unique_lock<std::mutex>& lock);
   void background_loop();
@@ -298,7 +318,10 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   mutable std::condition_variable changed_;
   mutable core::CorrectionDatabase db_;
   std::map<std::uint64_t, core::Correction> newest_;  // newest version applied per id
-  std::atomic<std::uint64_t> revision_{0};
+  std::atomic<std::uint64_t> revision_{0};  // contiguous: every revision up to it is known
+  std::set<std::uint64_t> ahead_;           // known revisions above revision_ + 1
+  static constexpr std::size_t kMaxAhead = 65536;
+  std::optional<std::chrono::steady_clock::time_point> gap_since_;  // when a gap was seen
   std::uint64_t store_uuid_ = 0;  // the store newest_ belongs to; 0: unknown
   std::function<void(const core::Correction&)> hook_;
   bool dirty_ = false;

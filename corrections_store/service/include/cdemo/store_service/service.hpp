@@ -117,9 +117,9 @@ class StoreService {
   template <typename MakeItem>
   void enqueue(const WriterId& writer, RequestKind kind, const Addressee& from, MakeItem&& make);
   void refuse(const Addressee& to, Admission why);
-  // The commit thread: publish everything, then serve the queue in batches.
+  // The commit thread: announce the store, then serve the queue in batches.
   void run();
-  void publish_everything();
+  void announce_start();
   [[nodiscard]] ServiceCounters serve(const std::vector<Item>& items);
   void commit_and_reply(const std::vector<store::ChangeRequest>& requests, ServiceCounters& delta);
   static void count(const store::ChangeOutcome& out, const store::ChangeRequest& request,
