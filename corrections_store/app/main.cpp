@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -282,6 +283,66 @@ int check(const Options& o) {
   return 0;
 }
 
+// Sends `requests` to the store serving o.db over DDS, one at a time, and returns what
+// it answered.
+Result<std::vector<store::ChangeOutcome>> write_through_store(
+    const Options& o, const std::vector<store::ChangeRequest>& requests) {
+  std::vector<store::ChangeOutcome> outcomes;
+  spdlog::info("a store is serving {}; writing through it on domain {}", o.db, o.dds.domain_id);
+  auto config = decision_config(o);
+  if (!config) return config.error();
+  cdemo::dds::Participant participant(o.dds, "corrections_store_cli");
+  cdemo::store_client::ClientOptions client_options;
+  // Retract and revert travel on cdemo/teacher_command (teacher identities only).
+  client_options.teacher_commands =
+      std::any_of(requests.begin(), requests.end(), [](const store::ChangeRequest& r) {
+        return r.op == store::ChangeOp::kRetract || r.op == store::ChangeOp::kRevert;
+      });
+  std::optional<cdemo::store_client::StoreClient> client_holder;
+  try {
+    client_holder.emplace(participant, cdemo::dds::random_client_id(), config.value(),
+                          client_options);
+  } catch (const std::runtime_error& e) {
+    return Error{std::string(e.what()) +
+                 (client_options.teacher_commands && !o.dds.security_dir.empty()
+                      ? " (retract and revert are teacher commands: this identity, " +
+                            o.dds.security_dir + ", may not publish them)"
+                      : "")};
+  }
+  auto& client = *client_holder;
+  if (!client.wait_for_store(std::chrono::milliseconds(o.timeout_ms))) {
+    return Error{"the store holds " + o.db + ".lock but is not reachable on DDS domain " +
+                 std::to_string(o.dds.domain_id)};
+  }
+  cdemo::util::Progress progress("submitting", requests.size(), requests.size() > 100);
+  for (const auto& r : requests) {
+    using cdemo::store_client::StoreClient;
+    const auto s =
+        r.op == store::ChangeOp::kAdd
+            ? StoreClient::make_add(r.point, r.state, r.choice, r.author_robot, r.teacher)
+            : StoreClient::make_change(
+                  cdemo::store_service::to_msg(r.op), r.target_id, r.target_revision,
+                  r.op == store::ChangeOp::kSupersede ? std::optional<core::Choice>(r.choice)
+                                                      : std::nullopt,
+                  r.teacher);
+    const auto reply = client.submit(s, std::chrono::milliseconds(o.timeout_ms));
+    store::ChangeOutcome out;
+    out.revision = reply.revision;
+    out.correction_id = reply.correction_id;
+    out.reason = reply.reason;
+    out.conflicts = reply.conflicts;
+    using S = cdemo::store_client::SubmitOutcome::Status;
+    out.status = reply.status == S::kCommitted   ? store::ChangeOutcome::Status::kCommitted
+                 : reply.status == S::kDuplicate ? store::ChangeOutcome::Status::kDuplicate
+                 : reply.status == S::kRejected  ? store::ChangeOutcome::Status::kRejected
+                                                 : store::ChangeOutcome::Status::kRetryLater;
+    outcomes.push_back(out);
+    progress.advance();
+  }
+  progress.finish();
+  return outcomes;
+}
+
 // A write: on the file when no store serves it, else through the store so that every
 // robot sees it.
 int write(const Options& o, std::vector<store::ChangeRequest> requests) {
@@ -317,42 +378,9 @@ int write(const Options& o, std::vector<store::ChangeRequest> requests) {
     }
     spdlog::info("wrote {} directly (no store running)", o.db);
   } else {
-    spdlog::info("a store is serving {}; writing through it on domain {}", o.db, o.dds.domain_id);
-    auto config = decision_config(o);
-    if (!config) return fail(config.error().message);
-    cdemo::dds::Participant participant(o.dds, "corrections_store_cli");
-    cdemo::store_client::StoreClient client(participant, cdemo::dds::random_client_id(),
-                                            config.value());
-    if (!client.wait_for_store(std::chrono::milliseconds(o.timeout_ms))) {
-      return fail("the store holds " + o.db + ".lock but is not reachable on DDS domain " +
-                  std::to_string(o.dds.domain_id));
-    }
-    cdemo::util::Progress progress("submitting", requests.size(), requests.size() > 100);
-    for (const auto& r : requests) {
-      using cdemo::store_client::StoreClient;
-      const auto s =
-          r.op == store::ChangeOp::kAdd
-              ? StoreClient::make_add(r.point, r.state, r.choice, r.author_robot, r.teacher)
-              : StoreClient::make_change(
-                    cdemo::store_service::to_msg(r.op), r.target_id, r.target_revision,
-                    r.op == store::ChangeOp::kSupersede ? std::optional<core::Choice>(r.choice)
-                                                        : std::nullopt,
-                    r.teacher);
-      const auto reply = client.submit(s, std::chrono::milliseconds(o.timeout_ms));
-      store::ChangeOutcome out;
-      out.revision = reply.revision;
-      out.correction_id = reply.correction_id;
-      out.reason = reply.reason;
-      out.conflicts = reply.conflicts;
-      using S = cdemo::store_client::SubmitOutcome::Status;
-      out.status = reply.status == S::kCommitted   ? store::ChangeOutcome::Status::kCommitted
-                   : reply.status == S::kDuplicate ? store::ChangeOutcome::Status::kDuplicate
-                   : reply.status == S::kRejected  ? store::ChangeOutcome::Status::kRejected
-                                                   : store::ChangeOutcome::Status::kRetryLater;
-      outcomes.push_back(out);
-      progress.advance();
-    }
-    progress.finish();
+    auto through = write_through_store(o, requests);
+    if (!through) return fail(through.error().message);
+    outcomes = std::move(through).value();
   }
   int failures = 0;
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
@@ -418,6 +446,9 @@ int main(int argc, char** argv) {
                  "Fast DDS XML profiles (default: deploy/qos/cdemo_qos.xml)");
   app.add_option("--participant-profile", o.dds.participant_profile, "participant profile")
       ->capture_default_str();
+  app.add_option("--partition", o.dds.partition,
+                 "DDS partition (teams sharing a domain; under security, one the permissions "
+                 "grant)");
   app.add_option("--interface", o.dds.interface,
                  "network interface for DDS: an IPv4 address or a name (eth0)");
   app.add_option("--security-dir", o.dds.security_dir,

@@ -3,15 +3,17 @@
 # identity a folder with what --security-dir reads:
 #   ca.pem  identity.pem  identity.key  governance.p7s  permissions.p7s
 # Usage: make-certs.sh OUTDIR NAME...
-#   NAME: store | robot-N | teacher-NAME (the role follows the name), e.g.
+#   NAME: store[-TEAM] | robot-N | teacher-NAME (the role follows the name), e.g.
 #   make-certs.sh /etc/cdemo/security store robot-1 robot-2 teacher-alice
 # OUTDIR/ca/ca.key is the CA's private key: keep it off the robots (docs/security.md).
-# Environment: CDEMO_CERT_DAYS (identity validity, default 730), CDEMO_CA_DAYS (3650).
+# Environment: CDEMO_CERT_DAYS (identity validity, default 730), CDEMO_CA_DAYS (3650),
+#   CDEMO_PARTITIONS (DDS partitions these identities may use with --partition,
+#   space-separated, wildcards allowed; default: none, only the default partition).
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 if (($# < 2)); then
-  sed -n '2,9p' "$0" >&2
+  sed -n '2,11p' "$0" >&2
   exit 2
 fi
 out=$1
@@ -32,13 +34,23 @@ openssl smime -sign -in "$governance_xml" -text -out "$out/ca/governance.p7s" \
   -signer "$out/ca/ca.pem" -inkey "$out/ca/ca.key"
 
 # The topics (after cdemo/) each role may publish; every role may subscribe to all.
+# Retract and revert travel on teacher_command, which only teachers may publish: the
+# store refuses both on correction_submit, the one a robot may publish.
 topics_of() {
   case $1 in
-    store) echo "corrections correction_reply catch_up_corrections store_status" ;;
+    store | store-*) echo "corrections correction_reply catch_up_corrections store_status" ;;
     robot-*) echo "decision_request correction_submit catch_up robot_status world_truth trial_result" ;;
-    teacher-*) echo "teacher_feedback correction_submit catch_up" ;;
+    teacher-*) echo "teacher_feedback correction_submit teacher_command catch_up" ;;
     *) return 1 ;;
   esac
+}
+
+partitions_xml() {  # the <partitions> element of a grant, when CDEMO_PARTITIONS is set
+  local p
+  [[ -n "${CDEMO_PARTITIONS:-}" ]] || return 0
+  echo "          <partitions>"
+  for p in $CDEMO_PARTITIONS; do echo "            <partition>$p</partition>"; done
+  echo "          </partitions>"
 }
 
 permissions_xml() {  # name subject
@@ -59,11 +71,15 @@ permissions_xml() {  # name subject
           <topics>
 XML
   for topic in $(topics_of "$1"); do echo "            <topic>cdemo/$topic</topic>"; done
+  echo "          </topics>"
+  partitions_xml
   cat <<XML
-          </topics>
         </publish>
         <subscribe>
           <topics><topic>cdemo/*</topic></topics>
+XML
+  partitions_xml
+  cat <<XML
         </subscribe>
       </allow_rule>
       <default>DENY</default>
@@ -75,7 +91,7 @@ XML
 
 for name in "$@"; do
   if ! topics_of "$name" >/dev/null; then
-    echo "make-certs: '$name' is not store, robot-N or teacher-NAME" >&2
+    echo "make-certs: '$name' is not store[-TEAM], robot-N or teacher-NAME" >&2
     exit 2
   fi
   dir=$out/$name

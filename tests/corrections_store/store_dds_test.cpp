@@ -97,6 +97,52 @@ TEST_F(StoreDdsTest, CommitsAValidSubmissionAndRejectsBadOnesWithAReason) {
   EXPECT_EQ(next.revision, 2U);
 }
 
+// Retract and revert are teacher commands: on cdemo/correction_submit, the topic a robot
+// may publish, the store answers them REJECTED and changes nothing; on
+// cdemo/teacher_command (where StoreClient sends them) they commit.
+TEST_F(StoreDdsTest, RetractAndRevertAreRefusedOnTheSubmissionTopic) {
+  const auto added = add(random_state(rng_, config_), core::Action::kDribble);
+  ASSERT_TRUE(added.accepted()) << added.reason;
+  constexpr std::uint32_t kRogue = 77;
+  std::mutex mutex;
+  std::map<std::uint64_t, msg::CorrectionReply> replies;
+  dds::Reader<msg::CorrectionReplyPubSubType> reader(
+      *participant_, dds::kCorrectionReplyTopic, dds::kCommandReaderProfile,
+      [&](const msg::CorrectionReply& r, const auto&) {
+        std::lock_guard lock(mutex);
+        replies.emplace(r.request_id(), r);
+      },
+      {}, kRogue);
+  dds::Writer<msg::CorrectionSubmitPubSubType> writer(*participant_, dds::kCorrectionSubmitTopic,
+                                                      dds::kCommandWriterProfile);
+  for (const auto op : {msg::OP_RETRACT, msg::OP_REVERT}) {
+    auto sample = StoreClient::make_change(op, added.correction_id, 0, std::nullopt, "robot");
+    sample.client_id(kRogue);
+    sample.incarnation(0xbad);
+    sample.request_id(op == msg::OP_RETRACT ? 1 : 2);
+    std::optional<msg::CorrectionReply> reply;
+    for (int i = 0; i < 50 && !reply; ++i) {
+      if (writer.matched() > 0 && reader.matched() > 0) {
+        ASSERT_TRUE(writer.write(sample));
+      }
+      std::this_thread::sleep_for(100ms);
+      std::lock_guard lock(mutex);
+      if (auto it = replies.find(sample.request_id()); it != replies.end()) reply = it->second;
+    }
+    ASSERT_TRUE(reply.has_value()) << "no reply to op " << op;
+    EXPECT_EQ(reply->status(), msg::REPLY_REJECTED);
+    EXPECT_NE(reply->reason().to_string().find("teacher command"), std::string::npos)
+        << reply->reason().to_string();
+  }
+  // Nothing changed: the retract through StoreClient is the next revision.
+  const auto retracted = client_->retract(added.correction_id, "teacher", 5s);
+  ASSERT_TRUE(retracted.accepted()) << retracted.reason;
+  EXPECT_EQ(retracted.revision, added.revision + 1);
+  const auto reverted = client_->revert(added.revision, "teacher", 5s);
+  ASSERT_TRUE(reverted.accepted()) << reverted.reason;
+  EXPECT_EQ(reverted.revision, added.revision + 2);
+}
+
 TEST_F(StoreDdsTest, ARepeatedRequestIdIsAnsweredWithTheOriginalRevision) {
   msg::CorrectionSubmit s;
   s.request_id(555);

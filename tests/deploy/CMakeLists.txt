@@ -7,7 +7,7 @@ set_tests_properties(deploy_install_tree PROPERTIES LABELS deploy TIMEOUT 240
 # DDS Security with real processes: who may read, submit and answer (label security).
 add_test(NAME deploy_security
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-    222)
+    222 $<TARGET_FILE:rogue_submitter>)
 set_tests_properties(deploy_security PROPERTIES LABELS "security;deploy" TIMEOUT 300
   SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
@@ -22,3 +22,8 @@ set_tests_properties(deploy_discovery_server PROPERTIES LABELS deploy TIMEOUT 12
 add_test(NAME deploy_store_status
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/store_status_test.sh ${PROJECT_BINARY_DIR} 225)
 set_tests_properties(deploy_store_status PROPERTIES LABELS deploy TIMEOUT 120)
+
+# A plain DDS program that writes one retract or revert on the topic it is told: what
+# a rogue robot would try (deploy_security).
+add_executable(rogue_submitter rogue_submitter.cpp)
+target_link_libraries(rogue_submitter PRIVATE cdemo_dds cdemo_util CLI11::CLI11 cdemo_warnings)

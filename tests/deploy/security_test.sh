@@ -6,12 +6,23 @@
 #   * an unauthenticated station cannot answer a secured robot's requests;
 #   * a robot identity cannot act as a teacher (no teacher_feedback writer);
 #   * a teacher identity can submit, and can answer a robot's request;
-#   * a robot identity reads the corrections the teacher added.
-# Usage: security_test.sh BUILD_DIR SOURCE_DIR DOMAIN. Exit 77 (skipped) without openssl.
+#   * a robot identity reads the corrections the teacher added;
+#   * a robot identity cannot retract or revert: the CLI cannot create the
+#     cdemo/teacher_command writer, and a plain DDS program (rogue_submitter) that
+#     writes a retract or revert on cdemo/correction_submit, which a robot may publish,
+#     is answered REJECTED; the store's revision and live count do not change;
+#   * an unauthenticated participant's teacher command reaches no store;
+#   * a teacher identity retracts and reverts (the store changes);
+#   * --partition: identities made with CDEMO_PARTITIONS=team-a serve, teach and catch
+#     up in partition team-a beside the default partition's store, which sees none of
+#     it; a team-a identity cannot join the default partition, nor a default one team-a.
+# Usage: security_test.sh BUILD_DIR SOURCE_DIR DOMAIN ROGUE_SUBMITTER.
+# Exit 77 (skipped) without openssl.
 set -euo pipefail
 build=$1
 src=$2
 domain=$3
+rogue_bin=$4
 if ! command -v openssl >/dev/null; then
   echo "SKIP: openssl not on PATH (deploy/install-deps.sh installs it)"
   exit 77
@@ -39,6 +50,8 @@ pass() { echo "ok: $*"; }
 dds=(--domain "$domain")
 pki=$work/pki
 bash "$src/deploy/security/make-certs.sh" "$pki" store robot-1 teacher-alice >/dev/null
+CDEMO_PARTITIONS=team-a bash "$src/deploy/security/make-certs.sh" "$pki" store-a robot-11 \
+  teacher-a >/dev/null
 
 "$store_bin" --db "$work/c.db" "${dds[@]}" --security-dir "$pki/store" serve \
   >"$work/store.out" 2>"$work/store.err" &
@@ -65,11 +78,11 @@ timeout 60 "$store_bin" --db "$work/c.db" "${dds[@]}" --timeout-ms 15000 \
 grep -q "committed at revision" "$work/teacher_import.out" || fail "teacher import: no commit"
 pass "teacher identity can submit"
 
-robot() {  # name, then extra arguments
+robot() {  # name, then extra arguments; $robot_id (default 1)
   local name=$1
   shift
   timeout 90 "$robot_bin" --scenario "$src/scenarios/case1.yaml" --trials 1 --no-plot \
-    --no-progress --robot-id 1 --cache "$work/$name.cache.json" "${dds[@]}" "$@" \
+    --no-progress --robot-id "${robot_id:-1}" --cache "$work/$name.cache.json" "${dds[@]}" "$@" \
     >"$work/$name.out" 2>"$work/$name.err"
 }
 
@@ -116,4 +129,99 @@ robot robot_demo --mode demo --deadline-ms 3000 --wait-teacher-ms 15000 --wait-s
 grep -q "teacher alice approved" "$work/robot_demo.err" ||
   fail "a teacher identity did not answer the robot"
 pass "teacher identity answers a robot's request"
+
+# The store as `corrections_store status` reports it ("revision R, N live corrections").
+store_state() {  # extra arguments (partition, identity)
+  timeout 30 "$store_bin" "${dds[@]}" "$@" status --timeout 10 2>/dev/null |
+    sed -n 's/.*\(revision [0-9]*, [0-9]* live\).*/\1/p'
+}
+cli() {  # name, then the CLI's arguments
+  local name=$1
+  shift
+  timeout 60 "$store_bin" --db "$work/c.db" "${dds[@]}" --timeout-ms 15000 "$@" \
+    >"$work/$name.out" 2>"$work/$name.err"
+}
+rogue() {  # name, then rogue_submitter's arguments; sets rogue_rc
+  local name=$1
+  shift
+  set +e
+  timeout 30 "$rogue_bin" --domain "$domain" --timeout-ms 4000 "$@" >"$work/$name.out" \
+    2>"$work/$name.err"
+  rogue_rc=$?
+  set -e
+}
+
+# Retract and revert: a robot identity cannot, the store does not change.
+before=$(store_state --security-dir "$pki/robot-1")
+[[ "$before" =~ ^revision\ [1-9][0-9]*,\ [1-9][0-9]*\ live$ ]] ||
+  fail "unexpected store state before the retracts: '$before'"
+for op in retract revert; do
+  target=1
+  [[ $op == revert ]] && target=0
+  cli robot_$op --security-dir "$pki/robot-1" $op $target &&
+    fail "the CLI with a robot identity could $op"
+  grep -q "cdemo/teacher_command" "$work/robot_$op.err" ||
+    fail "robot $op through the CLI: failed, but not on cdemo/teacher_command"
+  rogue rogue_submit_$op --security-dir "$pki/robot-1" --topic submit --op $op --target $target
+  [[ $rogue_rc -eq 1 ]] && grep -q "rejected.*teacher command" "$work/rogue_submit_$op.out" ||
+    fail "a robot identity's $op on correction_submit: exit $rogue_rc, $(cat "$work/rogue_submit_$op.out")"
+  rogue rogue_teacher_$op --security-dir "$pki/robot-1" --topic teacher --op $op --target $target
+  [[ $rogue_rc -eq 3 ]] ||
+    fail "a robot identity made a teacher_command writer: exit $rogue_rc, $(cat "$work/rogue_teacher_$op.out")"
+done
+rogue rogue_unauth --topic teacher --op revert --target 0
+[[ $rogue_rc -eq 2 ]] ||
+  fail "an unauthenticated teacher command was answered: exit $rogue_rc, $(cat "$work/rogue_unauth.out")"
+after=$(store_state --security-dir "$pki/robot-1")
+[[ "$after" == "$before" ]] || fail "the store changed under the refused commands: $before -> $after"
+pass "robot identity cannot retract or revert, nor can an unauthenticated one ($after)"
+
+# A teacher identity retracts, then reverts to before the retract.
+rev_before=${before#revision }
+rev_before=${rev_before%%,*}
+cli teacher_retract --security-dir "$pki/teacher-alice" retract 1 ||
+  fail "a teacher identity could not retract"
+grep -q "retract: committed" "$work/teacher_retract.out" || fail "teacher retract: no commit"
+retracted=$(store_state --security-dir "$pki/robot-1")
+[[ "$retracted" != "$before" ]] || fail "the teacher's retract did not change the store"
+cli teacher_revert --security-dir "$pki/teacher-alice" revert "$rev_before" ||
+  fail "a teacher identity could not revert"
+grep -q "revert: committed" "$work/teacher_revert.out" || fail "teacher revert: no commit"
+reverted=$(store_state --security-dir "$pki/robot-1")
+[[ "${reverted#*, }" == "${before#*, }" && "$reverted" != "$before" ]] ||
+  fail "revert to $rev_before: $before -> $retracted -> $reverted"
+pass "teacher identity retracts and reverts ($before -> $retracted -> $reverted)"
+
+# --partition team-a: its own store, teacher and robot beside the default partition's.
+default_state=$(store_state --security-dir "$pki/robot-1")
+"$store_bin" --db "$work/team_a.db" "${dds[@]}" --partition team-a --security-dir "$pki/store-a" \
+  serve >"$work/store_a.out" 2>"$work/store_a.err" &
+pids+=($!)
+for _ in $(seq 100); do
+  grep -q "serving on DDS domain" "$work/store_a.err" && break
+  sleep 0.1
+done
+timeout 60 "$store_bin" --db "$work/team_a.db" "${dds[@]}" --partition team-a --timeout-ms 15000 \
+  --security-dir "$pki/teacher-a" import "$src/docs/examples/corrections.json" \
+  >"$work/team_a_import.out" 2>"$work/team_a_import.err" ||
+  fail "a team-a teacher could not submit in partition team-a"
+robot_id=11 robot robot_team_a --mode ha+cd --wait-store-ms 10000 --partition team-a \
+  --security-dir "$pki/robot-11" || fail "the team-a robot failed"
+grep -q "correction set at revision [1-9]" "$work/robot_team_a.err" ||
+  fail "a team-a robot did not catch up in partition team-a"
+[[ "$(store_state --security-dir "$pki/robot-1")" == "$default_state" ]] ||
+  fail "team-a's import reached the default partition's store"
+set +e
+robot_id=11 robot robot_team_a_default --mode ha+cd --wait-store-ms 3000 \
+  --security-dir "$pki/robot-11"
+rc_a_default=$?
+robot robot_1_team_a --mode ha+cd --wait-store-ms 3000 --partition team-a \
+  --security-dir "$pki/robot-1"
+rc_1_team_a=$?
+set -e
+[[ $rc_a_default -ne 0 ]] && grep -q "cannot create" "$work/robot_team_a_default.err" ||
+  fail "a team-a identity joined the default partition (exit $rc_a_default)"
+[[ $rc_1_team_a -ne 0 ]] && grep -q "cannot create" "$work/robot_1_team_a.err" ||
+  fail "a default-partition identity joined partition team-a (exit $rc_1_team_a)"
+pass "--partition under security: team-a serves and catches up apart; no identity leaves its partitions"
 echo "PASS: deploy_security"

@@ -97,6 +97,7 @@ StoreClient::StoreClient(dds::Participant& participant, std::uint32_t client_id,
       config_(config),
       options_(std::move(options)),
       next_request_id_(options_.first_request_id != 0 ? options_.first_request_id : 1),
+      participant_(participant),
       writer_(participant, dds::kCorrectionSubmitTopic, dds::kCommandWriterProfile),
       // Only this client's replies; the writer filters, so others' never arrive.
       reader_(
@@ -107,6 +108,7 @@ StoreClient::StoreClient(dds::Participant& participant, std::uint32_t client_id,
   config_.validate();
   options_.validate();
   if (!options_.clock) options_.clock = std::make_shared<SystemWallClock>();
+  if (options_.teacher_commands) (void)writer_for(msg::OP_RETRACT);
   if (!options_.outbox_path.empty()) resubmit_outbox();
   async_thread_ = std::thread([this] { async_loop(); });
 }
@@ -150,9 +152,23 @@ StoreClient::~StoreClient() {
 
 std::uint64_t StoreClient::next_request_id() { return next_request_id_.fetch_add(1); }
 
+dds::Writer<msg::CorrectionSubmitPubSubType>& StoreClient::writer_for(msg::ChangeOp op) {
+  if (op != msg::OP_RETRACT && op != msg::OP_REVERT) return writer_;
+  std::lock_guard lock(teacher_writer_mutex_);
+  if (!teacher_writer_) {
+    teacher_writer_ = std::make_unique<dds::Writer<msg::CorrectionSubmitPubSubType>>(
+        participant_, dds::kTeacherCommandTopic, dds::kCommandWriterProfile);
+  }
+  return *teacher_writer_;
+}
+
 bool StoreClient::wait_for_store(std::chrono::milliseconds timeout) const {
   const auto deadline = Clock::now() + timeout;
-  while (writer_.matched() == 0 || reader_.matched() == 0) {
+  const auto teacher_matched = [this] {
+    std::lock_guard lock(teacher_writer_mutex_);
+    return !teacher_writer_ || teacher_writer_->matched() > 0;
+  };
+  while (writer_.matched() == 0 || reader_.matched() == 0 || !teacher_matched()) {
     if (Clock::now() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
@@ -214,6 +230,7 @@ SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::mil
   if (sample.incarnation() == 0) sample.incarnation(incarnation_);
   const std::uint64_t request_id = sample.request_id();
   const RequestKey key{sample.incarnation(), request_id};
+  auto& writer = writer_for(sample.op());
   auto waiter = std::make_shared<Waiter>();
   std::unique_lock lock(mutex_);
   waiting_[key] = waiter;
@@ -223,7 +240,7 @@ SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::mil
   while (!waiter->outcome) {
     lock.unlock();
     // A write fails only when the history is full; the retry below covers that too.
-    if (!writer_.write(sample)) spdlog::debug("submission {} not written; will retry", request_id);
+    if (!writer.write(sample)) spdlog::debug("submission {} not written; will retry", request_id);
     lock.lock();
     const auto next = std::min(deadline, Clock::now() + interval);
     waiter->answered.wait_until(lock, next,

@@ -93,6 +93,14 @@ Result<store::ChangeRequest> from_msg(const msg::CorrectionSubmit& s,
   return r;
 }
 
+std::optional<Error> refusal(msg::ChangeOp op, SubmitChannel channel) {
+  if (channel == SubmitChannel::kTeacherCommands) return std::nullopt;
+  if (op != msg::OP_RETRACT && op != msg::OP_REVERT) return std::nullopt;
+  return Error{std::string(op == msg::OP_RETRACT ? "retract" : "revert") +
+               " is a teacher command: send it on " + dds::kTeacherCommandTopic + ", not " +
+               dds::kCorrectionSubmitTopic};
+}
+
 msg::CorrectionReply to_reply(std::uint32_t client_id, std::uint64_t request_id,
                               std::uint64_t incarnation, const store::ChangeOutcome& outcome) {
   msg::CorrectionReply reply;
@@ -161,13 +169,12 @@ StoreService::StoreService(dds::Participant& participant, store::CorrectionStore
       status_(participant, dds::kStoreStatusTopic, dds::kStoreStatusWriterProfile),
       submissions_(participant, dds::kCorrectionSubmitTopic, dds::kCommandReaderProfile,
                    [this](const msg::CorrectionSubmit& s, const auto& info) {
-                     enqueue(
-                         writer_of(info), RequestKind::kSubmission,
-                         Addressee{s.client_id(), s.request_id(), s.incarnation()}, [&] {
-                           return Item{Submission{s.client_id(), s.request_id(), s.incarnation(),
-                                                  from_msg(s, store_.decision_config())}};
-                         });
+                     on_submit(s, info, SubmitChannel::kSubmissions);
                    }),
+      teacher_commands_(participant, dds::kTeacherCommandTopic, dds::kCommandReaderProfile,
+                        [this](const msg::CorrectionSubmit& s, const auto& info) {
+                          on_submit(s, info, SubmitChannel::kTeacherCommands);
+                        }),
       catch_ups_(participant, dds::kCatchUpTopic, dds::kCommandReaderProfile,
                  [this](const msg::CatchUpRequest& c, const auto& info) {
                    enqueue(writer_of(info), RequestKind::kCatchUp,
@@ -180,6 +187,18 @@ StoreService::StoreService(dds::Participant& participant, store::CorrectionStore
 }
 
 StoreService::~StoreService() { stop(); }
+
+void StoreService::on_submit(const msg::CorrectionSubmit& s,
+                             const eprosima::fastdds::dds::SampleInfo& info,
+                             SubmitChannel channel) {
+  enqueue(writer_of(info), RequestKind::kSubmission,
+          Addressee{s.client_id(), s.request_id(), s.incarnation()}, [&] {
+            auto refused = refusal(s.op(), channel);
+            return Item{Submission{s.client_id(), s.request_id(), s.incarnation(),
+                                   refused ? Result<store::ChangeRequest>(*refused)
+                                           : from_msg(s, store_.decision_config())}};
+          });
+}
 
 void StoreService::stop() {
   {

@@ -8,6 +8,9 @@ inline constexpr const char* kDecisionRequestTopic = "cdemo/decision_request";
 inline constexpr const char* kTeacherFeedbackTopic = "cdemo/teacher_feedback";
 inline constexpr const char* kCorrectionsTopic = "cdemo/corrections";
 inline constexpr const char* kCorrectionSubmitTopic = "cdemo/correction_submit";
+// Retract and revert (type CorrectionSubmit): only teacher identities may publish it
+// under DDS Security; the store refuses both on kCorrectionSubmitTopic (docs/security.md).
+inline constexpr const char* kTeacherCommandTopic = "cdemo/teacher_command";
 inline constexpr const char* kCorrectionReplyTopic = "cdemo/correction_reply";
 inline constexpr const char* kCatchUpTopic = "cdemo/catch_up";
 inline constexpr const char* kCatchUpCorrectionsTopic = "cdemo/catch_up_corrections";

@@ -74,6 +74,10 @@ struct ClientOptions {
   // The wall clock the client reads (the time an outbox entry was queued); tests
   // inject one that steps back. Null: the system clock.
   std::shared_ptr<const WallClock> clock;
+  // Create the writer of cdemo/teacher_command (retract, revert) at once, so that the
+  // store has matched it before the first one. Without it, the first retract or
+  // revert creates it. Under DDS Security only a teacher identity may (docs/security.md).
+  bool teacher_commands = false;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -101,6 +105,9 @@ class StoreClient {
                                         const std::string& teacher,
                                         std::chrono::milliseconds timeout,
                                         std::uint64_t target_revision = 0);
+  // Retract and revert go on cdemo/teacher_command, the others on
+  // cdemo/correction_submit. Throw std::runtime_error when the teacher-command writer
+  // cannot be created (under DDS Security: not a teacher identity).
   [[nodiscard]] SubmitOutcome retract(std::uint64_t id, const std::string& teacher,
                                       std::chrono::milliseconds timeout);
   // Makes the live set what it was at `to_revision`, as new revisions.
@@ -121,7 +128,7 @@ class StoreClient {
 
   // Lower level, for tools and tests: sends `submit` as it is (client_id is set to
   // ours; request_id is assigned when 0, incarnation set to ours when 0) and waits
-  // for the reply.
+  // for the reply. The op picks the topic, as above.
   [[nodiscard]] SubmitOutcome submit(cdemo::msg::CorrectionSubmit submit,
                                      std::chrono::milliseconds timeout);
   // The samples the calls above send (client and request ids left 0). Throw
@@ -140,7 +147,8 @@ class StoreClient {
   [[nodiscard]] std::uint64_t next_request_id();
   [[nodiscard]] std::uint32_t client_id() const { return client_id_; }
   [[nodiscard]] std::uint64_t incarnation() const { return incarnation_; }
-  // True once the store's submission reader has been discovered.
+  // True once the store's submission reader (and teacher-command reader, when that
+  // writer exists) has been discovered.
   bool wait_for_store(std::chrono::milliseconds timeout) const;
 
  private:
@@ -160,6 +168,8 @@ class StoreClient {
   void on_async_reply(const cdemo::msg::CorrectionReply& reply);
   void resubmit_outbox();
   void async_loop();
+  // The writer for `op`'s topic; creates the teacher-command writer on first use.
+  dds::Writer<cdemo::msg::CorrectionSubmitPubSubType>& writer_for(cdemo::msg::ChangeOp op);
 
   std::uint32_t client_id_;
   std::uint64_t incarnation_;
@@ -174,7 +184,10 @@ class StoreClient {
   std::map<RequestKey, AsyncEntry> async_;
   bool stopping_ = false;
 
+  dds::Participant& participant_;
   dds::Writer<cdemo::msg::CorrectionSubmitPubSubType> writer_;
+  mutable std::mutex teacher_writer_mutex_;
+  std::unique_ptr<dds::Writer<cdemo::msg::CorrectionSubmitPubSubType>> teacher_writer_;
   dds::Reader<cdemo::msg::CorrectionReplyPubSubType> reader_;
   std::thread async_thread_;
 };

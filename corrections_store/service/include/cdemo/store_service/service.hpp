@@ -39,6 +39,14 @@ using SafeCatchUpType = dds::SafePubSubType<cdemo::msg::CatchUpRequestPubSubType
 // store::validate_request checks the rest.
 [[nodiscard]] Result<store::ChangeRequest> from_msg(const cdemo::msg::CorrectionSubmit& sample,
                                                     const core::DecisionConfig& config);
+// Which topic a CorrectionSubmit came on. Retract and revert are teacher-only: DDS
+// Security grants cdemo/teacher_command to teacher identities alone, and a robot may
+// publish only cdemo/correction_submit, so the store takes them from the first only.
+enum class SubmitChannel { kSubmissions, kTeacherCommands };
+// Why `op` is refused on `channel`, or nullopt when it is accepted there: every op on
+// the teacher commands, add and supersede on the submissions.
+[[nodiscard]] std::optional<Error> refusal(cdemo::msg::ChangeOp op, SubmitChannel channel);
+
 [[nodiscard]] cdemo::msg::CorrectionReply to_reply(std::uint32_t client_id,
                                                    std::uint64_t request_id,
                                                    std::uint64_t incarnation,
@@ -116,6 +124,10 @@ class StoreService {
   // `make()` converts the sample; it runs only for an admitted request.
   template <typename MakeItem>
   void enqueue(const WriterId& writer, RequestKind kind, const Addressee& from, MakeItem&& make);
+  // A CorrectionSubmit from `channel`, as an admitted item (refused ops are answered
+  // REJECTED with the reason, like any invalid submission).
+  void on_submit(const cdemo::msg::CorrectionSubmit& s,
+                 const eprosima::fastdds::dds::SampleInfo& info, SubmitChannel channel);
   void refuse(const Addressee& to, Admission why);
   // The commit thread: publish everything, then serve the queue in batches.
   void run();
@@ -154,6 +166,7 @@ class StoreService {
   dds::Writer<cdemo::msg::CatchUpCorrectionPubSubType> catch_up_corrections_;
   dds::Writer<cdemo::msg::StoreStatusPubSubType> status_;
   dds::Reader<SafeSubmitType> submissions_;
+  dds::Reader<SafeSubmitType> teacher_commands_;
   dds::Reader<SafeCatchUpType> catch_ups_;
   std::thread thread_;
 };
