@@ -15,6 +15,7 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libboost-dev
   tmux procps
   openssl dpkg-dev
+  iproute2 nftables util-linux debootstrap
 )
 
 missing=()

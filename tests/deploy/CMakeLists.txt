@@ -11,6 +11,14 @@ add_test(NAME deploy_security
 set_tests_properties(deploy_security PROPERTIES LABELS "security;deploy" TIMEOUT 300
   SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
+# Store, two robots, a teacher and a discovery server in network namespaces: multicast,
+# a partitioned robot, the store cut off, multicast blocked and the discovery server
+# (label netns). Skipped (77) where namespaces cannot be made.
+add_test(NAME deploy_netns
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} 226)
+set_tests_properties(deploy_netns PROPERTIES LABELS "netns;deploy" TIMEOUT 240
+  SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
 # The shipped discovery-server client profile with the real fast-discovery-server.
 add_test(NAME deploy_discovery_server
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/discovery_server_test.sh ${PROJECT_BINARY_DIR}
