@@ -13,9 +13,10 @@
 #     is answered REJECTED; the store's revision and live count do not change;
 #   * an unauthenticated participant's teacher command reaches no store;
 #   * a teacher identity retracts and reverts (the store changes);
-#   * --partition: identities made with CDEMO_PARTITIONS=team-a serve, teach and catch
-#     up in partition team-a beside the default partition's store, which sees none of
-#     it; a team-a identity cannot join the default partition, nor a default one team-a.
+#   * --partition: identities made with CDEMO_PARTITIONS=team-a serve, submit, answer
+#     (a team-a station, not the default partition's) and catch up in partition team-a
+#     beside the default partition's store, which sees none of it; a team-a identity
+#     cannot join the default partition, nor a default one team-a.
 # Usage: security_test.sh BUILD_DIR SOURCE_DIR DOMAIN ROGUE_SUBMITTER.
 # Exit 77 (skipped) without openssl.
 set -euo pipefail
@@ -205,10 +206,18 @@ timeout 60 "$store_bin" --db "$work/team_a.db" "${dds[@]}" --partition team-a --
   --security-dir "$pki/teacher-a" import "$src/docs/examples/corrections.json" \
   >"$work/team_a_import.out" 2>"$work/team_a_import.err" ||
   fail "a team-a teacher could not submit in partition team-a"
-robot_id=11 robot robot_team_a --mode ha+cd --wait-store-ms 10000 --partition team-a \
-  --security-dir "$pki/robot-11" || fail "the team-a robot failed"
+"$station_bin" "${dds[@]}" --partition team-a --auto approve-all --teacher-id team-a-teacher \
+  --security-dir "$pki/teacher-a" >"$work/station_a.out" 2>"$work/station_a.err" &
+pids+=($!)
+robot_id=11 robot robot_team_a --mode demo --deadline-ms 3000 --wait-teacher-ms 15000 \
+  --wait-store-ms 10000 --partition team-a --security-dir "$pki/robot-11" ||
+  fail "the team-a robot failed"
 grep -q "correction set at revision [1-9]" "$work/robot_team_a.err" ||
   fail "a team-a robot did not catch up in partition team-a"
+grep -q "teacher team-a-teacher approved" "$work/robot_team_a.err" ||
+  fail "the team-a teacher did not answer the team-a robot"
+grep -q "teacher alice" "$work/robot_team_a.err" &&
+  fail "the default partition's teacher answered a team-a robot"
 [[ "$(store_state --security-dir "$pki/robot-1")" == "$default_state" ]] ||
   fail "team-a's import reached the default partition's store"
 set +e
@@ -223,5 +232,5 @@ set -e
   fail "a team-a identity joined the default partition (exit $rc_a_default)"
 [[ $rc_1_team_a -ne 0 ]] && grep -q "cannot create" "$work/robot_1_team_a.err" ||
   fail "a default-partition identity joined partition team-a (exit $rc_1_team_a)"
-pass "--partition under security: team-a serves and catches up apart; no identity leaves its partitions"
+pass "--partition under security: team-a serves, teaches and catches up apart; no identity leaves its partitions"
 echo "PASS: deploy_security"
