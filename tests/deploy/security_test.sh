@@ -202,10 +202,13 @@ for _ in $(seq 100); do
   grep -q "serving on DDS domain" "$work/store_a.err" && break
   sleep 0.1
 done
+grep -q "serving on DDS domain" "$work/store_a.err" || fail "the team-a store did not start"
 timeout 60 "$store_bin" --db "$work/team_a.db" "${dds[@]}" --partition team-a --timeout-ms 15000 \
   --security-dir "$pki/teacher-a" import "$src/docs/examples/corrections.json" \
   >"$work/team_a_import.out" 2>"$work/team_a_import.err" ||
   fail "a team-a teacher could not submit in partition team-a"
+grep -q "writing through it" "$work/team_a_import.err" ||
+  fail "the team-a import did not go through the team-a store"
 "$station_bin" "${dds[@]}" --partition team-a --auto approve-all --teacher-id team-a-teacher \
   --security-dir "$pki/teacher-a" >"$work/station_a.out" 2>"$work/station_a.err" &
 pids+=($!)
