@@ -6,8 +6,8 @@
 # installed make-certs.sh, then runs the store and a robot from the units' ExecStart
 # lines (systemd does not run in a chroot) with only installed files, on loopback
 # (--participant-profile cdemo_loopback appended: the packaged cdemo_lan would
-# multicast on the host's network) and checks that they discover each other, and
-# `corrections_store status`. Needs root. Leaves the chroot's /proc mounted while
+# multicast on the host's network) and checks that they discover each other,
+# `corrections_store status`, and that a robot identity cannot retract (a teacher can). Needs root. Leaves the chroot's /proc mounted while
 # running, unmounts it at the end.
 set -euo pipefail
 root=${1:?chroot folder}
@@ -41,6 +41,15 @@ cd /var/lib/cdemo
 corrections_store --db /var/lib/cdemo/corrections.db --domain $domain \
   --participant-profile cdemo_loopback --security-dir /root/pki/teacher-ops \
   import /usr/share/cdemo/examples/corrections.json | tail -1
+# Retract is teacher-only: a robot identity cannot, a teacher can.
+cli=(corrections_store --db /var/lib/cdemo/corrections.db --domain $domain
+  --participant-profile cdemo_loopback)
+if "\${cli[@]}" --security-dir /root/pki/robot-1 retract 1 >/dev/null 2>/tmp/robot_retract.err; then
+  echo "chroot-check: a robot identity retracted a correction" >&2
+  exit 1
+fi
+grep -q "cdemo/teacher_command" /tmp/robot_retract.err
+"\${cli[@]}" --security-dir /root/pki/teacher-ops retract 1 | tail -1
 corrections_store --domain $domain --participant-profile cdemo_loopback \
   --security-dir /root/pki/teacher-ops status --timeout 10
 runuser -u cdemo -- $robot_cmd >/tmp/robot.out 2>/tmp/robot.err
