@@ -175,6 +175,8 @@ rogue rogue_unauth --topic teacher --op revert --target 0
   fail "an unauthenticated teacher command was answered: exit $rogue_rc, $(cat "$work/rogue_unauth.out")"
 after=$(store_state --security-dir "$pki/robot-1")
 [[ "$after" == "$before" ]] || fail "the store changed under the refused commands: $before -> $after"
+grep -q "refused a sample on cdemo/correction_submit from writer .*teacher command" \
+  "$work/store.err" || fail "the store did not log the refused teacher commands"
 pass "robot identity cannot retract or revert, nor can an unauthenticated one ($after)"
 
 # A teacher identity retracts, then reverts to before the retract.

@@ -194,6 +194,11 @@ void StoreService::on_submit(const msg::CorrectionSubmit& s,
   enqueue(writer_of(info), RequestKind::kSubmission,
           Addressee{s.client_id(), s.request_id(), s.incarnation()}, [&] {
             auto refused = refusal(s.op(), channel);
+            // A warning (at most one a second) for the operator: a robot tried.
+            if (refused) {
+              dds::detail::report_refused(dds::kCorrectionSubmitTopic,
+                                          info.sample_identity.writer_guid(), refused->message);
+            }
             return Item{Submission{s.client_id(), s.request_id(), s.incarnation(),
                                    refused ? Result<store::ChangeRequest>(*refused)
                                            : from_msg(s, store_.decision_config())}};
