@@ -57,6 +57,9 @@ struct Options {
   std::size_t limit = 0;
   bool create = false;
   std::uint64_t disk_reserve_mb = 16;
+  bool remote = false;    // writes: through the store serving the domain, wherever it is
+  bool db_given = false;  // --db (or a settings file's db =) was given
+  int probe_ms = 1000;    // writes on the file: look this long for a store on the domain
 };
 
 // How a command opens the file.
@@ -288,7 +291,6 @@ int check(const Options& o) {
 Result<std::vector<store::ChangeOutcome>> write_through_store(
     const Options& o, const std::vector<store::ChangeRequest>& requests) {
   std::vector<store::ChangeOutcome> outcomes;
-  spdlog::info("a store is serving {}; writing through it on domain {}", o.db, o.dds.domain_id);
   auto config = decision_config(o);
   if (!config) return config.error();
   cdemo::dds::Participant participant(o.dds, "corrections_store_cli");
@@ -311,8 +313,10 @@ Result<std::vector<store::ChangeOutcome>> write_through_store(
   }
   auto& client = *client_holder;
   if (!client.wait_for_store(std::chrono::milliseconds(o.timeout_ms))) {
-    return Error{"the store holds " + o.db + ".lock but is not reachable on DDS domain " +
-                 std::to_string(o.dds.domain_id)};
+    return Error{(o.remote ? std::string("--remote: no corrections store")
+                           : "the store holds " + o.db + ".lock but it is not") +
+                 " reachable on DDS domain " + std::to_string(o.dds.domain_id) + " within " +
+                 std::to_string(o.timeout_ms) + " ms"};
   }
   cdemo::util::Progress progress("submitting", requests.size(), requests.size() > 100);
   for (const auto& r : requests) {
@@ -343,9 +347,66 @@ Result<std::vector<store::ChangeOutcome>> write_through_store(
   return outcomes;
 }
 
+int report_outcomes(const std::vector<store::ChangeRequest>& requests,
+                    const std::vector<store::ChangeOutcome>& outcomes);
+
+// The store serving the domain, if one answers within o.probe_ms (issue 12: an import
+// on another host wrote to a local file while the real store ran on the domain).
+struct ServedStore {
+  std::uint32_t store_id = 0;
+  std::uint64_t store_uuid = 0;
+};
+std::optional<ServedStore> probe_domain(const Options& o) {
+  if (o.probe_ms <= 0) return std::nullopt;
+  cdemo::dds::Participant participant(o.dds, "corrections_store_probe");
+  cdemo::store_client::StoreStatusMonitor monitor(participant);
+  if (!monitor.wait_reachable(std::chrono::milliseconds(o.probe_ms))) return std::nullopt;
+  return ServedStore{monitor.store_id(), monitor.store_uuid()};
+}
+
+std::string hex(std::uint64_t v) {
+  char text[20];
+  std::snprintf(text, sizeof text, "%llx", static_cast<unsigned long long>(v));
+  return text;
+}
+
+// --db given and its lock free: refuses when the store on the domain serves this very
+// database from another host (writing here would fork it); says so when it serves
+// another one, whose robots will not see this write.
+Result<void> check_direct_write(const Options& o, std::uint64_t file_uuid) {
+  const auto served = probe_domain(o);
+  if (!served) return cdemo::ok_result();
+  const std::string which = "store " + std::to_string(served->store_id) + " (database " +
+                            hex(served->store_uuid) + ") on DDS domain " +
+                            std::to_string(o.dds.domain_id);
+  if (served->store_uuid == file_uuid && file_uuid != 0) {
+    return Error{which + " serves " + o.db +
+                 " from another host: writing the file here would fork it; give --remote to "
+                 "write through that store"};
+  }
+  spdlog::warn("{} serves another database; writing {} directly, which its robots do not see",
+               which, o.db);
+  return cdemo::ok_result();
+}
+
 // A write: on the file when no store serves it, else through the store so that every
 // robot sees it.
 int write(const Options& o, std::vector<store::ChangeRequest> requests) {
+  // Without --db, a store on the domain is the one meant (issue 12: an import on
+  // another host wrote to a new local file while the real store ran).
+  std::optional<ServedStore> served;
+  if (!o.remote && !o.db_given) served = probe_domain(o);
+  if (o.remote || served) {
+    if (served) {
+      spdlog::info(
+          "store {} (database {}) serves DDS domain {}: writing through it (give --db "
+          "to write a file instead)",
+          served->store_id, hex(served->store_uuid), o.dds.domain_id);
+    }
+    auto through = write_through_store(o, requests);
+    if (!through) return fail(through.error().message);
+    return report_outcomes(requests, through.value());
+  }
   // Never a new folder (issue 12: an import on the wrong host made a database there).
   if (const auto folder = std::filesystem::path(o.db).parent_path();
       !folder.empty() && !std::filesystem::is_directory(folder)) {
@@ -363,8 +424,14 @@ int write(const Options& o, std::vector<store::ChangeRequest> requests) {
     if (!opened) {
       return fail(opened.error().message +
                   (o.create ? std::string()
-                            : "; give --create to make a new database there, or run this on the "
-                              "host of the running store"));
+                            : "; give --create to make a new database there, --remote to write "
+                              "through the store serving the domain, or run this on the host "
+                              "of the running store"));
+    }
+    if (o.db_given) {
+      if (auto checked = check_direct_write(o, opened.value()->store_uuid()); !checked) {
+        return fail(checked.error().message);
+      }
     }
     for (std::size_t i = 0; i < requests.size(); ++i) {
       requests[i].client_id = 1;
@@ -376,12 +443,19 @@ int write(const Options& o, std::vector<store::ChangeRequest> requests) {
       spdlog::error("{}", checkpointed.error().message);
       return 1;
     }
-    spdlog::info("wrote {} directly (no store running)", o.db);
+    spdlog::info("wrote {} directly (no store serves it)", o.db);
   } else {
+    spdlog::info("a store is serving {}; writing through it on domain {}", o.db, o.dds.domain_id);
     auto through = write_through_store(o, requests);
     if (!through) return fail(through.error().message);
     outcomes = std::move(through).value();
   }
+  return report_outcomes(requests, outcomes);
+}
+
+// Prints one line per request; 0 when all were committed (or already were).
+int report_outcomes(const std::vector<store::ChangeRequest>& requests,
+                    const std::vector<store::ChangeOutcome>& outcomes) {
   int failures = 0;
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     const auto& out = outcomes[i];
@@ -461,6 +535,14 @@ int main(int argc, char** argv) {
   app.add_option("--timeout-ms", o.timeout_ms, "wait this long for the store's replies (writes)")
       ->capture_default_str()
       ->check(in_range(1, 600000));
+  app.add_flag("--remote", o.remote,
+               "writes (import, retract, revert, supersede): go through the store serving the "
+               "DDS domain, wherever its database is");
+  app.add_option("--probe-ms", o.probe_ms,
+                 "writes on the file: first look this long for a store on the domain (0: do not "
+                 "look)")
+      ->capture_default_str()
+      ->check(in_range(0, 600000));
   app.add_option("--disk-reserve-mb", o.disk_reserve_mb,
                  "refuse new work (retry later) when less than this is free beside the WAL")
       ->capture_default_str()
@@ -517,6 +599,7 @@ int main(int argc, char** argv) {
   std::string log_file;
   app.add_option("--log-file", log_file, "append the log to this file instead of stderr");
   CLI11_PARSE(app, argc, argv);
+  o.db_given = app.get_option("--db")->count() > 0;
   if (auto logging = cdemo::util::init_logging("corrections_store", o.log_level, log_file);
       !logging) {
     std::fprintf(stderr, "corrections_store: %s\n", logging.error().message.c_str());

@@ -148,6 +148,44 @@ TEST_F(StoreCliTest, WritesGoThroughTheRunningStoreSoRobotsSeeThem) {
   EXPECT_EQ(store.process().stop(SIGTERM, 5s), 0) << store.process().stderr_text();
 }
 
+// Issue 12, "wrong database": a write without --db goes to the store serving the
+// domain; with --db it writes that file, saying so when the domain's store serves
+// another database, and refuses when it serves this very one (a copy on another host).
+TEST_F(StoreCliTest, WritesFindTheStoreServingTheDomainAndNeverForkItsDatabase) {
+  const std::string in = dir_.file("in.json");
+  ASSERT_TRUE(formats::write_corrections_file(in, sample_file(2)).ok());
+  ASSERT_EQ(cli({"import", in, "--create"}).exit_code, 0);
+  std::filesystem::copy_file(db_, dir_.file("copy.db"));  // the same database, elsewhere
+  const std::string other = dir_.file("other.db");
+  ASSERT_EQ(run_store_command(dir_, {"import", in, "--create", "--db", other}, "o1").exit_code, 0);
+  StoreProcess store(dir_, db_, "store");
+  dds::Participant participant(dds_options(), "cli_test_robot");
+  store_client::LiveCorrectionSet robot(participant, 5, config_, "");
+  ASSERT_TRUE(robot.wait_for_revision(2, 10s)) << store.process().stderr_text();
+
+  auto r = run_store_command(dir_, {"import", in}, "no_db");  // no --db: the served one
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_NE(r.err.find("writing through it"), std::string::npos) << r.err;
+  ASSERT_TRUE(robot.wait_for_revision(4, 5s)) << robot.revision();
+
+  const std::string copy_before = read_bytes(dir_.file("copy.db"));
+  r = run_store_command(dir_, {"import", in, "--db", dir_.file("copy.db")}, "copy");
+  EXPECT_NE(r.exit_code, 0) << r.err << r.out;
+  EXPECT_NE(r.err.find("would fork it"), std::string::npos) << r.err;
+  EXPECT_EQ(read_bytes(dir_.file("copy.db")), copy_before);
+
+  r = run_store_command(dir_, {"import", in, "--db", other}, "other");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_NE(r.err.find("serves another database"), std::string::npos) << r.err;
+  EXPECT_NE(run_store_command(dir_, {"stats", "--db", other}, "s1").out.find("revision        4"),
+            std::string::npos);
+
+  r = run_store_command(dir_, {"import", in, "--remote", "--db", other}, "remote");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  ASSERT_TRUE(robot.wait_for_revision(6, 5s)) << robot.revision();
+  EXPECT_EQ(store.process().stop(SIGTERM, 5s), 0) << store.process().stderr_text();
+}
+
 TEST_F(StoreCliTest, FilesThatAreNotOursAreRefusedUnchanged) {
   const std::string text = dir_.file("notes.txt");
   std::ofstream(text) << "this is not a database\n";
