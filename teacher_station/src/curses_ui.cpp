@@ -84,6 +84,9 @@ enum Pair : short {
   kPairGoal,
   kPairCursor,
   kPairObstacle,
+  kPairBall,
+  kPairRobot,
+  kPairGood,
 };
 
 chtype attribute(station::Style style, bool colour) {
@@ -110,6 +113,12 @@ chtype attribute(station::Style style, bool colour) {
       return pair(kPairObstacle, A_BOLD);
     case Style::kDim:
       return A_DIM;
+    case Style::kBall:
+      return pair(kPairBall, A_BOLD) | A_BOLD;
+    case Style::kRobot:
+      return pair(kPairRobot, A_REVERSE) | A_BOLD;
+    case Style::kGood:
+      return pair(kPairGood, A_BOLD);
   }
   return A_NORMAL;
 }
@@ -127,15 +136,12 @@ std::optional<station::Key> map_key(int ch) {
     case 'D':
       return Key::kReviseDribble;
     case KEY_LEFT:
-    case 'h':
       return Key::kSlotLeft;
     case KEY_RIGHT:
-    case 'l':
       return Key::kSlotRight;
     case '\n':
     case '\r':
     case KEY_ENTER:
-    case 'r':
       return Key::kReviseSlot;
     case '\t':
     case KEY_DOWN:
@@ -148,6 +154,23 @@ std::optional<station::Key> map_key(int ch) {
     case 'u':
     case 'U':
       return Key::kUndo;
+    case 'h':
+    case 'H':
+      return Key::kHistory;
+    case 'x':
+    case 'X':
+    case KEY_DC:
+      return Key::kRetract;
+    case 'r':
+    case 'R':
+      return Key::kRedo;
+    case '?':
+      return Key::kHelp;
+    case 'y':
+    case 'Y':
+      return Key::kYes;
+    case 27:  // Esc
+      return Key::kCancel;
     case 'q':
     case 'Q':
       return Key::kQuit;
@@ -169,6 +192,7 @@ class Terminal {
     keypad(stdscr, TRUE);
     curs_set(0);
     timeout(50);  // getch returns within 50 ms: the loop never sits on input
+    set_escdelay(25);  // Esc closes overlays without a long wait for a sequence
     colour_ = has_colors();
     if (colour_) {
       start_color();
@@ -179,6 +203,9 @@ class Terminal {
       init_pair(kPairGoal, COLOR_YELLOW, -1);
       init_pair(kPairCursor, COLOR_BLACK, COLOR_GREEN);
       init_pair(kPairObstacle, COLOR_RED, -1);
+      init_pair(kPairBall, COLOR_MAGENTA, -1);
+      init_pair(kPairRobot, COLOR_BLACK, COLOR_CYAN);
+      init_pair(kPairGood, COLOR_GREEN, -1);
     }
   }
   ~Terminal() {
@@ -221,6 +248,7 @@ int run_curses(station_link::StationLink& link, station::StationModel& model, do
     int height = 0;
     int width = 0;
     getmaxyx(stdscr, height, width);
+    model.set_screen_complete(width >= station::kMinWidth && height >= station::kMinHeight);
     terminal.draw(station::render(model, width, height, now, max_range_m));
     const int ch = getch();
     if (ch == ERR || ch == KEY_RESIZE) continue;  // a resize is redrawn on the next pass
@@ -235,11 +263,17 @@ int run_curses(station_link::StationLink& link, station::StationModel& model, do
             link.send_async(c);
           } else if constexpr (std::is_same_v<T, station::UndoCommand>) {
             link.undo_async(c.correction_id);
+          } else if constexpr (std::is_same_v<T, station::RedoCommand>) {
+            link.redo_async(c.correction);
           } else {
             quit = true;
           }
         },
         *command);
+  }
+  if (quit) {
+    model.log("quit with " + std::to_string(model.queue().size()) + " request(s) pending",
+              dds::wall_clock_ns(), !model.queue().empty());
   }
   return 0;
 }

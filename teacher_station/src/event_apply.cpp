@@ -21,6 +21,12 @@ void apply_event(station::StationModel& model, const station_link::Event& event,
           model.log(e.text, now_ns, e.warning);
         } else if constexpr (std::is_same_v<T, station_link::UndoResult>) {
           model.undo_finished(e.correction_id, e.ok, e.detail, now_ns);
+        } else if constexpr (std::is_same_v<T, station_link::RedoResult>) {
+          model.redo_finished(e.old_id, e.ok, e.new_id, e.detail, now_ns);
+        } else if constexpr (std::is_same_v<T, station::TrialView>) {
+          model.add_trial(e, now_ns);
+        } else if constexpr (std::is_same_v<T, station::FeedbackView>) {
+          model.answer_seen(e, now_ns);
         } else if constexpr (std::is_same_v<T, station::TruthView>) {
           // The screen shows what the robot saw, not the ground truth.
         }

@@ -136,9 +136,19 @@ int run_interactive(const StationOptions& o, station_link::StationLink& link,
   } else {
     auto logger = spdlog::basic_logger_mt("teacher_station_file", o.log_file);
     logger->set_level(spdlog::get_level());
+    logger->flush_on(spdlog::level::info);  // a decision is on disk when it is made
     spdlog::set_default_logger(logger);
   }
   station::StationModel model(o.teacher_id, decision_config.slot_count);
+  // Every line of the log pane (each decision, expiry, undo, redo, outcome) goes to
+  // the log file too.
+  model.set_log_sink([](const station::LogLine& line) {
+    if (line.warning) {
+      spdlog::warn("{}", line.text);
+    } else {
+      spdlog::info("{}", line.text);
+    }
+  });
   model.log("teacher " + o.teacher_id + " on domain " + std::to_string(o.dds.domain_id) +
                 "; waiting for robots",
             0);

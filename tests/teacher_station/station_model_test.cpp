@@ -23,6 +23,7 @@ RequestView action_request(std::uint32_t robot, std::uint64_t id, std::uint64_t 
   r.proposal = core::Choice{core::Action::kShoot, -1};
   r.deadline_ns = deadline_ns;
   r.mode = "demo";
+  r.tau = 0.9;
   return r;
 }
 
@@ -50,7 +51,7 @@ TEST(StationModel, RefusesRequestsPastTheirDeadlineAndExpiresOthers) {
   EXPECT_FALSE(model.add_request(action_request(1, 1, kNow - 1), kNow));
   EXPECT_TRUE(model.add_request(action_request(1, 2, kNow + kSecond), kNow));
   EXPECT_TRUE(model.add_request(action_request(2, 3, kNow + 3 * kSecond), kNow));
-  model.handle_key(Key::kNextRequest, kNow).reset();
+  (void)model.handle_key(Key::kNextRequest, kNow);
   EXPECT_EQ(model.selected()->request_id, 3U);
   EXPECT_EQ(model.expire(kNow + 2 * kSecond), 1U);
   ASSERT_EQ(model.queue().size(), 1U);
@@ -96,13 +97,13 @@ TEST(StationModel, CursorStartsOnTheProposalAndSkipsSlotsNotOffered) {
   StationModel model("alice", 15);
   ASSERT_TRUE(model.add_request(direction_request(1, 1, {2, 5, 6, 11}, 5), kNow));
   EXPECT_EQ(model.slot_cursor(), 5);
-  model.handle_key(Key::kSlotLeft, kNow).reset();  // towards higher slots
+  (void)model.handle_key(Key::kSlotLeft, kNow);  // towards higher slots
   EXPECT_EQ(model.slot_cursor(), 6);
-  model.handle_key(Key::kSlotLeft, kNow).reset();
+  (void)model.handle_key(Key::kSlotLeft, kNow);
   EXPECT_EQ(model.slot_cursor(), 11);
-  model.handle_key(Key::kSlotLeft, kNow).reset();  // no further offered slot
+  (void)model.handle_key(Key::kSlotLeft, kNow);  // no further offered slot
   EXPECT_EQ(model.slot_cursor(), 11);
-  for (int i = 0; i < 5; ++i) model.handle_key(Key::kSlotRight, kNow).reset();
+  for (int i = 0; i < 5; ++i) (void)model.handle_key(Key::kSlotRight, kNow);
   EXPECT_EQ(model.slot_cursor(), 2);
   // s/d do not apply to a direction request.
   EXPECT_FALSE(model.handle_key(Key::kReviseShoot, kNow).has_value());
@@ -116,8 +117,8 @@ TEST(StationModel, CursorStartsOnTheProposalAndSkipsSlotsNotOffered) {
 TEST(StationModel, UndoTargetsTheNewestLiveCorrectionOnce) {
   StationModel model("alice", 15);
   EXPECT_FALSE(model.handle_key(Key::kUndo, kNow).has_value());
-  model.update_correction(CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true});
-  model.update_correction(CorrectionView{6, 12, core::DecisionPoint::kAction, {}, 1, true});
+  model.update_correction(CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  model.update_correction(CorrectionView{6, 12, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
   auto first = model.handle_key(Key::kUndo, kNow);
   ASSERT_TRUE(first.has_value());
   EXPECT_EQ(std::get<UndoCommand>(*first).correction_id, 6U);
@@ -126,7 +127,7 @@ TEST(StationModel, UndoTargetsTheNewestLiveCorrectionOnce) {
   ASSERT_TRUE(second.has_value());
   EXPECT_EQ(std::get<UndoCommand>(*second).correction_id, 5U);
   model.undo_finished(5, false, "timeout", kNow);
-  model.update_correction(CorrectionView{6, 13, core::DecisionPoint::kAction, {}, 1, false});
+  model.update_correction(CorrectionView{6, 13, core::DecisionPoint::kAction, {}, 1, false, "alice", {}});
   ASSERT_TRUE(model.undo_target().has_value());
   EXPECT_EQ(model.undo_target()->id, 5U);
 }
@@ -201,10 +202,12 @@ TEST(Screen, FitsEightyByTwentyFourWithEveryPane) {
   EXPECT_NE(screen.find("Queue (1"), std::string::npos) << screen;
   EXPECT_NE(screen.find("R1 #42"), std::string::npos) << screen;
   EXPECT_NE(screen.find("proposal: slot 7"), std::string::npos) << screen;
-  EXPECT_NE(screen.find("similarity 0.870"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("similarity 0.87 <= tau"), std::string::npos) << screen;
   EXPECT_NE(screen.find('G'), std::string::npos) << screen;  // goal slots on the fan
   EXPECT_NE(screen.find('#'), std::string::npos) << screen;  // the obstacle in slot 3
   EXPECT_NE(canvas.row_text(23).find("a approve"), std::string::npos);
+  EXPECT_NE(canvas.row_text(23).find("q quit"), std::string::npos);
+  EXPECT_NE(canvas.row_text(23).find("? help"), std::string::npos);
   EXPECT_NE(screen.find("store: not seen"), std::string::npos) << screen;
 }
 
@@ -225,6 +228,140 @@ TEST(Screen, FanPutsSlotZeroOnTheRight) {
   ASSERT_GE(last_col, 0) << canvas.to_string();
   EXPECT_GT(zero_col, 22);
   EXPECT_LT(last_col, 22);
+}
+
+TEST(StationModel, QuitAsksFirstWhileRequestsArePending) {
+  StationModel model("alice", 15);
+  EXPECT_TRUE(model.add_request(action_request(1, 1, kNow + kSecond), kNow));
+  EXPECT_FALSE(model.handle_key(Key::kQuit, kNow).has_value());
+  EXPECT_TRUE(model.quit_asked());
+  EXPECT_NE(render(model, 80, 24, kNow).to_string().find("Quit anyway?"), std::string::npos);
+  EXPECT_FALSE(model.handle_key(Key::kApprove, kNow).has_value());  // any other key: stay
+  EXPECT_FALSE(model.quit_asked());
+  EXPECT_EQ(model.queue().size(), 1U);
+  (void)model.handle_key(Key::kQuit, kNow);
+  auto quit = model.handle_key(Key::kYes, kNow);
+  ASSERT_TRUE(quit.has_value());
+  EXPECT_TRUE(std::holds_alternative<QuitCommand>(*quit));
+  StationModel idle("bob", 15);
+  auto at_once = idle.handle_key(Key::kQuit, kNow);
+  ASSERT_TRUE(at_once.has_value());
+  EXPECT_TRUE(std::holds_alternative<QuitCommand>(*at_once));
+}
+
+TEST(StationModel, ARepublishedRequestAnsweredHereOrElsewhereDoesNotComeBack) {
+  StationModel model("alice", 15);
+  ASSERT_TRUE(model.add_request(action_request(1, 1, kNow + kSecond), kNow));
+  ASSERT_TRUE(model.handle_key(Key::kApprove, kNow).has_value());
+  EXPECT_TRUE(model.add_request(action_request(1, 1, kNow + kSecond), kNow));
+  EXPECT_TRUE(model.queue().empty());
+  ASSERT_TRUE(model.add_request(action_request(2, 5, kNow + kSecond), kNow));
+  model.answer_seen(FeedbackView{2, 5, false, {}, "bob"}, kNow);
+  EXPECT_TRUE(model.queue().empty());
+  EXPECT_EQ(model.stats().answered_elsewhere, 1U);
+  EXPECT_NE(model.log_lines().back().text.find("R2 #5: approved at another station (bob)"),
+            std::string::npos);
+  EXPECT_TRUE(model.add_request(action_request(2, 5, kNow + kSecond), kNow));
+  EXPECT_TRUE(model.queue().empty());
+}
+
+TEST(StationModel, AGoneOrFinishedRobotsRequestsLeaveTheQueue) {
+  StationModel model("alice", 15);
+  RobotView robot;
+  robot.robot_id = 1;
+  model.update_robot(robot);
+  ASSERT_TRUE(model.add_request(action_request(1, 1, kNow + kSecond), kNow));
+  model.set_robot_alive(1, false);
+  EXPECT_TRUE(model.queue().empty());
+  EXPECT_EQ(model.stats().dropped, 1U);
+  robot.fsm_state = "finished";
+  model.update_robot(robot);
+  model.set_robot_alive(1, false);
+  EXPECT_FALSE(model.add_request(action_request(1, 2, kNow + kSecond), kNow));
+  const std::string screen = render(model, 80, 24, kNow).to_string();
+  EXPECT_NE(screen.find("FINISHED"), std::string::npos) << screen;
+  EXPECT_EQ(screen.find("LOST"), std::string::npos) << screen;
+}
+
+TEST(StationModel, ReviseToTheProposalApprovesAndStoresNothing) {
+  StationModel model("alice", 15);
+  auto request = action_request(1, 1, kNow + kSecond);
+  request.proposal.action = core::Action::kDribble;
+  ASSERT_TRUE(model.add_request(request, kNow));
+  auto command = model.handle_key(Key::kReviseDribble, kNow);
+  ASSERT_TRUE(command.has_value());
+  EXPECT_FALSE(std::get<Answer>(*command).revise);
+  EXPECT_EQ(model.stats().approved, 1U);
+}
+
+TEST(StationModel, HistoryRetractsAnOlderCorrectionAndRedoesIt) {
+  StationModel model("alice", 15);
+  model.update_correction(CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  model.update_correction(CorrectionView{6, 12, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  model.update_correction(CorrectionView{7, 13, core::DecisionPoint::kAction, {}, 1, true, "bob", {}});
+  ASSERT_EQ(model.history().size(), 2U);  // bob's is not this teacher's
+  EXPECT_FALSE(model.handle_key(Key::kRetract, kNow).has_value());  // history not open
+  (void)model.handle_key(Key::kHistory, kNow);
+  EXPECT_EQ(model.focus(), Focus::kHistory);
+  (void)model.handle_key(Key::kPrevRequest, kNow);
+  auto retract = model.handle_key(Key::kRetract, kNow);
+  ASSERT_TRUE(retract.has_value());
+  EXPECT_EQ(std::get<UndoCommand>(*retract).correction_id, 5U);
+  model.update_correction(CorrectionView{5, 14, core::DecisionPoint::kAction, {}, 1, false, "alice", {}});
+  EXPECT_NE(render(model, 80, 24, kNow).to_string().find("retracted"), std::string::npos);
+  auto redo = model.handle_key(Key::kRedo, kNow);
+  ASSERT_TRUE(redo.has_value());
+  EXPECT_EQ(std::get<RedoCommand>(*redo).correction.id, 5U);
+  (void)model.handle_key(Key::kNextRequest, kNow);
+  EXPECT_FALSE(model.handle_key(Key::kRedo, kNow).has_value());  // 6 is live
+}
+
+TEST(StationModel, NoKeyActsWhileTheScreenIsIncompleteOrTheHelpIsOpen) {
+  StationModel model("alice", 15);
+  ASSERT_TRUE(model.add_request(action_request(1, 1, kNow + kSecond), kNow));
+  model.set_screen_complete(false);
+  EXPECT_FALSE(model.handle_key(Key::kApprove, kNow).has_value());
+  EXPECT_EQ(model.queue().size(), 1U);
+  model.set_screen_complete(true);
+  (void)model.handle_key(Key::kHelp, kNow);
+  EXPECT_TRUE(model.help_open());
+  EXPECT_NE(render(model, 80, 24, kNow).to_string().find("Keys (any key closes this)"),
+            std::string::npos);
+  EXPECT_FALSE(model.handle_key(Key::kApprove, kNow).has_value());
+  EXPECT_FALSE(model.help_open());
+  EXPECT_EQ(model.queue().size(), 1U);
+}
+
+TEST(StationModel, EveryLogLineReachesTheSinkWithShortRequestNumbers) {
+  StationModel model("alice", 15);
+  std::vector<std::string> sunk;
+  model.set_log_sink([&](const LogLine& line) { sunk.push_back(line.text); });
+  ASSERT_TRUE(model.add_request(action_request(11, (7ULL << 32) | 3, kNow + kSecond), kNow));
+  ASSERT_TRUE(model.handle_key(Key::kApprove, kNow).has_value());
+  ASSERT_FALSE(sunk.empty());
+  EXPECT_NE(sunk.back().find("R11 #3 action: approve"), std::string::npos) << sunk.back();
+}
+
+TEST(Screen, ALargeTerminalShowsTheHistoryBesideTheRequestAndEverySlot) {
+  StationModel model("alice", 15);
+  RobotView robot;
+  robot.robot_id = 1;
+  robot.pose_x = 0.5F;
+  robot.ball_seen = true;
+  robot.ball_x = 1.0F;
+  model.update_robot(robot);
+  auto request = direction_request(1, 42, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14}, 14);
+  request.state.slot_dist[0] = 0.3F;
+  request.state.slot_dist[7] = 1.0F;
+  ASSERT_TRUE(model.add_request(request, kNow));
+  model.update_correction(CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  const std::string screen = render(model, 160, 48, kNow).to_string();
+  EXPECT_NE(screen.find("History (1)"), std::string::npos) << screen;
+  EXPECT_NE(screen.find(" 14 "), std::string::npos) << screen;
+  EXPECT_NE(screen.find('P'), std::string::npos) << screen;
+  EXPECT_NE(screen.find('o'), std::string::npos) << screen;
+  EXPECT_NE(screen.find('D'), std::string::npos) << screen;
+  EXPECT_NE(screen.find('R'), std::string::npos) << screen;
 }
 
 TEST(Screen, SaysSoWhenTheTerminalIsTooSmall) {

@@ -1,6 +1,7 @@
 #include "cdemo/core/selectors.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <vector>
 
@@ -70,6 +71,53 @@ int HandCodedSelectors::select_dribble_slot(const ObservedState& state) const {
     }
   }
   return max_slot;
+}
+
+namespace {
+
+std::string metres(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.1f m", value);
+  return buffer;
+}
+
+}  // namespace
+
+std::string HandCodedSelectors::explain_action(const ObservedState& state) const {
+  if (goal_behind(state.goal_angle)) return "goal behind the robot: dribble (Algorithm 1)";
+  const double goal_dist = state.goal_dist;
+  const double need = (1.0 - config_.gamma) * goal_dist;
+  int flagged = 0;
+  for (int i = 0; i < fan_.count(); ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    if (state.goal_flags[u] == 0) continue;
+    ++flagged;
+    if (goal_dist - state.slot_dist[u] > config_.gamma * goal_dist) {
+      return "goal slot " + std::to_string(i) + " blocked at " + metres(state.slot_dist[u]) +
+             " < " + metres(need) + " needed: dribble";
+    }
+  }
+  if (flagged == 0) return "no slot sees the goal, none blocks it: shoot";
+  return std::to_string(flagged) + " goal slots free to " + metres(need) + " or more: shoot";
+}
+
+std::string HandCodedSelectors::explain_dribble_slot(const ObservedState& state) const {
+  const int n = fan_.count();
+  if (goal_behind(state.goal_angle)) {
+    return "goal behind: edge slot " + std::to_string(edge_slot_towards(state.goal_angle, n)) +
+           " on the goal's side";
+  }
+  const int slot = select_dribble_slot(state);
+  const auto& w = config_.neighbour_weights;
+  const auto u = static_cast<std::size_t>(slot);
+  if (slot <= 0 || slot >= n - 1) return "slot " + std::to_string(slot);
+  const double score =
+      w[0] * state.slot_dist[u - 1] + w[1] * state.slot_dist[u] + w[2] * state.slot_dist[u + 1];
+  if (!(score > 0.0)) {
+    return "no slot has free space: straight ahead, slot " + std::to_string(slot);
+  }
+  return "slot " + std::to_string(slot) + " has the most free space with its neighbours (" +
+         metres(score) + "; slots 1-" + std::to_string(n - 2) + " only)";
 }
 
 }  // namespace cdemo::core

@@ -134,6 +134,8 @@ namespace {
 // in reverse: whatever uses a DDS entity goes before it, the participant last.
 struct AgentParts {
   std::unique_ptr<dds::Participant> participant;
+  // The status the step hook publishes, kept to say "finished" at the end.
+  std::shared_ptr<teacher_link::RobotStatusInfo> last_status;
   std::unique_ptr<store_client::StoreStatusMonitor> store_status;
   std::unique_ptr<store_client::LiveCorrectionSet> live_set;
   std::unique_ptr<store_client::StoreClient> store;
@@ -156,7 +158,9 @@ void connect(const AgentOptions& options, const core::DecisionConfig& decision, 
         options.dds, "robot_agent_" + std::to_string(options.robot_id));
     parts.status_publisher =
         std::make_unique<teacher_link::RobotStatusPublisher>(*parts.participant);
-    if (options.publish_results) {
+    // A robot that asks a teacher tells the stations how its trials end.
+    const bool asks = options.mode == AgentMode::kDemo || options.mode == AgentMode::kAsk;
+    if (options.publish_results || asks) {
       parts.result_publisher = std::make_unique<TrialResultPublisher>(*parts.participant);
     }
   }
@@ -286,6 +290,7 @@ TrialRunner::StepHook status_hook(const AgentOptions& options, AgentParts& parts
   auto status = std::make_shared<teacher_link::RobotStatusInfo>();
   status->robot_id = options.robot_id;
   status->mode = std::string(to_string(options.mode));
+  parts.last_status = status;
   return [status, &parts](const behavior::DribblingFsm& fsm, const sim::WorldState&) {
     if (!parts.status_publisher) return;
     status->fsm_state = std::string(behavior::to_string(fsm.state()));
@@ -469,6 +474,11 @@ int run_agent(const AgentOptions& options) {
                scenario.value().name, to_string(options.mode));
   const auto records = run_trials(options, scenario.value().name, runner, parts, decisions_out);
   const bool interrupted = util::StopSignal::requested();
+  if (parts.status_publisher && parts.last_status && !interrupted) {
+    // Stations show the robot as finished, not lost, once its lease lapses.
+    parts.last_status->fsm_state = "finished";
+    (void)parts.status_publisher->publish(*parts.last_status);
+  }
   write_outputs(options, scenario.value(), records);
   finish(options, parts);
   parts.runner = nullptr;

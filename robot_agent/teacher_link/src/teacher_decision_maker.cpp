@@ -108,18 +108,10 @@ void TeacherDecisionMaker::remember(std::uint64_t request_id, Outcome outcome) {
   }
 }
 
-core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& context) {
-  const core::Decision corrected =
-      decider_.decide(context.point, context.state, corrections_.get());
-  if (!should_ask(corrected)) {
-    std::lock_guard lock(mutex_);
-    ++stats_.not_asked;
-    return corrected;
-  }
-  const core::Choice proposal =
-      mode_ == TeacherMode::kDemo ? corrected.hand_coded : corrected.final_choice;
-  const auto offered = offered_or_all(context, decision_config_.slot_count);
-
+msg::DecisionRequest TeacherDecisionMaker::make_request(const behavior::DecisionContext& context,
+                                                       const core::Decision& corrected,
+                                                       const core::Choice& proposal,
+                                                       const std::vector<int>& offered) const {
   msg::DecisionRequest request;
   request.robot_id(robot_id_);
   request.request_id(context.request_id);
@@ -141,6 +133,43 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
           std::chrono::duration_cast<std::chrono::nanoseconds>(config_.deadline).count()));
   request.mode(std::string(to_string(mode_)));
   request.offered_slots(std::vector<int16_t>(offered.begin(), offered.end()));
+  std::string reason = context.point == core::DecisionPoint::kAction
+                           ? decider_.selectors().explain_action(context.state)
+                           : decider_.selectors().explain_dribble_slot(context.state);
+  if (reason.size() > 160) reason.resize(160);
+  request.reason(reason);
+  request.tau(static_cast<float>(decision_config_.tau));
+  request.would_reuse(corrected.source == core::DecisionSource::kCorrection);
+  return request;
+}
+
+void TeacherDecisionMaker::wait_for_answer(std::unique_lock<std::mutex>& lock,
+                                           const msg::DecisionRequest& request) {
+  const auto deadline = std::chrono::steady_clock::now() + config_.deadline;
+  auto done = [&] { return pending_->answered || shut_down_; };
+  for (;;) {
+    const auto next = std::min(deadline, std::chrono::steady_clock::now() + config_.republish);
+    if (answered_.wait_until(lock, next, done) || next >= deadline) return;
+    // Still waiting: publish the request again for a station that joined since.
+    lock.unlock();
+    (void)request_writer_->write(request);
+    lock.lock();
+  }
+}
+
+core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& context) {
+  const core::Decision corrected =
+      decider_.decide(context.point, context.state, corrections_.get());
+  if (!should_ask(corrected)) {
+    std::lock_guard lock(mutex_);
+    ++stats_.not_asked;
+    return corrected;
+  }
+  const core::Choice proposal =
+      mode_ == TeacherMode::kDemo ? corrected.hand_coded : corrected.final_choice;
+  const auto offered = offered_or_all(context, decision_config_.slot_count);
+
+  const msg::DecisionRequest request = make_request(context, corrected, proposal, offered);
 
   std::unique_lock lock(mutex_);
   if (shut_down_) {
@@ -171,8 +200,7 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
     spdlog::error("robot {}: could not publish decision request {}", robot_id_, context.request_id);
     return fallback_decision(corrected, "request could not be published");
   }
-  const auto deadline = std::chrono::steady_clock::now() + config_.deadline;
-  answered_.wait_until(lock, deadline, [&] { return pending_->answered || shut_down_; });
+  wait_for_answer(lock, request);
   Pending done = std::move(*pending_);
   pending_.reset();
   if (!done.answered) {

@@ -34,6 +34,7 @@ void TeacherLinkConfig::validate() const {
   if (!std::isfinite(ask_band) || ask_band < 0.0 || ask_band > 1.0) {
     throw core::ConfigError("ask_band", "must be in [0, 1]");
   }
+  if (republish.count() <= 0) throw core::ConfigError("republish", "must be positive");
   if (remembered_requests == 0) {
     throw core::ConfigError("remembered_requests", "must be positive");
   }

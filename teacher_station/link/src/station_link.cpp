@@ -70,19 +70,48 @@ StationLink::StationLink(dds::Participant& participant, const core::DecisionConf
         }
         push(std::move(truth).value());
       });
+  make_event_readers(participant);
+  worker_ = std::thread([this] { worker_loop(); });
+}
+
+// Corrections (every teacher's: a match is shown beside the current state), the
+// answers of other stations, and trial results.
+void StationLink::make_event_readers(dds::Participant& participant) {
   corrections_reader_ = std::make_unique<dds::Reader<msg::CorrectionPubSubType>>(
       participant, dds::kCorrectionsTopic, dds::kCorrectionsReaderProfile,
       [this](const msg::Correction& sample, const auto&) {
-        if (sample.teacher_id().to_string() != teacher_id_) return;
         auto correction = dds::from_msg(sample, config_);
         if (!correction) {
           spdlog::warn("ignored a correction from the store: {}", correction.error().message);
           return;
         }
         const auto& c = correction.value();
-        push(station::CorrectionView{c.id, c.revision, c.point, c.choice, c.author_robot, c.live});
+        push(station::CorrectionView{c.id, c.revision, c.point, c.choice, c.author_robot, c.live,
+                                     c.teacher, c.state});
       });
-  worker_ = std::thread([this] { worker_loop(); });
+  const auto own_writer = feedback_writer_->raw()->guid();
+  feedback_reader_ = std::make_unique<dds::Reader<msg::TeacherFeedbackPubSubType>>(
+      participant, dds::kTeacherFeedbackTopic, dds::kCommandReaderProfile,
+      [this, own_writer](const msg::TeacherFeedback& sample,
+                         const eprosima::fastdds::dds::SampleInfo& info) {
+        if (info.sample_identity.writer_guid() == own_writer) return;  // our own answer
+        auto seen = feedback_from_msg(sample, config_);
+        if (!seen) {
+          spdlog::warn("ignored {}", seen.error().message);
+          return;
+        }
+        push(std::move(seen).value());
+      });
+  trial_reader_ = std::make_unique<dds::Reader<msg::TrialResultPubSubType>>(
+      participant, dds::kTrialResultTopic, dds::kCommandReaderProfile,
+      [this](const msg::TrialResult& sample, const auto&) {
+        auto trial = trial_from_msg(sample);
+        if (!trial) {
+          spdlog::warn("ignored {}", trial.error().message);
+          return;
+        }
+        push(std::move(trial).value());
+      });
 }
 
 StationLink::~StationLink() {
@@ -93,6 +122,8 @@ StationLink::~StationLink() {
   work_changed_.notify_all();
   if (worker_.joinable()) worker_.join();
   // Readers first: their callbacks push into the queues above.
+  trial_reader_.reset();
+  feedback_reader_.reset();
   corrections_reader_.reset();
   truth_reader_.reset();
   status_reader_.reset();
@@ -193,6 +224,28 @@ void StationLink::undo_async(std::uint64_t correction_id) {
   work_changed_.notify_all();
 }
 
+void StationLink::redo_async(const station::CorrectionView& correction) {
+  {
+    std::lock_guard lock(work_mutex_);
+    work_.emplace_back(correction);
+  }
+  work_changed_.notify_all();
+}
+
+void StationLink::redo(const station::CorrectionView& correction) {
+  const auto outcome =
+      store_client_->add(correction.point, correction.state, correction.choice,
+                         correction.author_robot, teacher_id_, std::chrono::seconds(3));
+  RedoResult result{correction.id, outcome.accepted(), outcome.correction_id, {}};
+  if (outcome.accepted()) {
+    result.detail = "at revision " + std::to_string(outcome.revision);
+  } else {
+    result.detail = std::string(store_client::to_string(outcome.status)) +
+                    (outcome.reason.empty() ? "" : ": " + outcome.reason);
+  }
+  push(result);
+}
+
 station::StoreView StationLink::store() const {
   station::StoreView out;
   out.reachable = store_status_->reachable();
@@ -205,7 +258,7 @@ station::StoreView StationLink::store() const {
 
 void StationLink::worker_loop() {
   for (;;) {
-    std::variant<station::Answer, std::uint64_t> job;
+    std::variant<station::Answer, std::uint64_t, station::CorrectionView> job;
     {
       std::unique_lock lock(work_mutex_);
       work_changed_.wait(lock, [&] { return stopping_ || !work_.empty(); });
@@ -215,6 +268,10 @@ void StationLink::worker_loop() {
     }
     if (const auto* answer = std::get_if<station::Answer>(&job)) {
       if (auto sent = send(*answer); !sent) push(Notice{true, sent.error().message});
+      continue;
+    }
+    if (const auto* again = std::get_if<station::CorrectionView>(&job)) {
+      redo(*again);
       continue;
     }
     const std::uint64_t id = std::get<std::uint64_t>(job);

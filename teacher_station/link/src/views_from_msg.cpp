@@ -1,5 +1,7 @@
 #include "cdemo/station_link/views_from_msg.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 
 #include "cdemo/dds/convert.hpp"
@@ -48,7 +50,65 @@ Result<station::RequestView> request_from_msg(const msg::DecisionRequest& reques
   if (out.point == core::DecisionPoint::kDribbleDirection && out.offered_slots.empty()) {
     return Error{where + "no offered slots at a dribble-direction point"};
   }
+  out.incarnation = request.incarnation();
+  out.reason = request.reason().to_string();
+  out.tau = request.tau();
+  if (!std::isfinite(out.tau) || out.tau < 0.0 || out.tau > 1.0) {
+    return Error{where + "tau outside [0, 1]"};
+  }
+  out.would_reuse = request.would_reuse();
   out.received_ns = dds::wall_clock_ns();
+  return out;
+}
+
+Result<station::TrialView> trial_from_msg(const msg::TrialResult& result) {
+  const std::string where = "trial result R" + std::to_string(result.robot_id()) + ": ";
+  if (result.robot_id() == 0) return Error{where + "robot_id 0"};
+  station::TrialView out;
+  out.robot_id = result.robot_id();
+  out.trial = result.trial();
+  switch (result.outcome()) {
+    case msg::OUTCOME_GOAL:
+      out.outcome = "goal";
+      break;
+    case msg::OUTCOME_OUT:
+      out.outcome = "out";
+      break;
+    case msg::OUTCOME_OWN_GOAL:
+      out.outcome = "own goal";
+      break;
+    case msg::OUTCOME_MISSED:
+      out.outcome = "missed";
+      break;
+    case msg::OUTCOME_TIMEOUT:
+      out.outcome = "timeout";
+      break;
+    default:
+      return Error{where + "unknown outcome " + std::to_string(static_cast<int>(result.outcome()))};
+  }
+  out.time_s = result.time_s();
+  if (!std::isfinite(out.time_s) || out.time_s < 0.0) return Error{where + "time_s not valid"};
+  out.fouls = result.fouls();
+  out.scenario = result.scenario().to_string();
+  return out;
+}
+
+Result<station::FeedbackView> feedback_from_msg(const msg::TeacherFeedback& feedback,
+                                                const core::DecisionConfig& config) {
+  station::FeedbackView out;
+  out.robot_id = feedback.robot_id();
+  out.request_id = feedback.request_id();
+  out.teacher = feedback.teacher_id().to_string();
+  if (feedback.verdict() == msg::VERDICT_REVISE) {
+    out.revise = true;
+    // The robot checks the choice against its request; here it is only shown.
+    out.revised.action =
+        feedback.revised().action() == msg::ACTION_SHOOT ? core::Action::kShoot
+                                                         : core::Action::kDribble;
+    out.revised.slot = std::clamp<int>(feedback.revised().slot(), -1, config.slot_count - 1);
+  } else if (feedback.verdict() != msg::VERDICT_APPROVE) {
+    return Error{"answer for R" + std::to_string(out.robot_id) + ": unknown verdict"};
+  }
   return out;
 }
 
@@ -118,6 +178,7 @@ msg::TeacherFeedback feedback_to_msg(const station::Answer& answer, const std::s
   msg::TeacherFeedback out;
   out.robot_id(answer.robot_id);
   out.request_id(answer.request_id);
+  out.incarnation(answer.incarnation);
   out.verdict(answer.revise ? msg::VERDICT_REVISE : msg::VERDICT_APPROVE);
   out.revised(dds::to_msg(answer.revise ? answer.revised : core::Choice{}));
   out.teacher_id(teacher_id);

@@ -7,11 +7,11 @@ namespace cdemo::station {
 
 std::optional<Answer> ApproveAllPolicy::answer(const RequestView& request,
                                                const TruthView* /*truth*/) {
-  return Answer{request.robot_id, request.request_id, false, {}};
+  return Answer{request.robot_id, request.request_id, request.incarnation, false, {}};
 }
 
 Answer revise_answer(const RequestView& request) {
-  Answer answer{request.robot_id, request.request_id, true, {}};
+  Answer answer{request.robot_id, request.request_id, request.incarnation, true, {}};
   if (request.point == core::DecisionPoint::kAction) {
     answer.revised.action = request.proposal.action == core::Action::kShoot ? core::Action::kDribble
                                                                             : core::Action::kShoot;
@@ -51,7 +51,7 @@ AlternatePolicy::AlternatePolicy(int period) : period_(period) {
 std::optional<Answer> AlternatePolicy::answer(const RequestView& request, const TruthView* truth) {
   ++count_;
   if (count_ % period_ == 0) return revise_.answer(request, truth);
-  return Answer{request.robot_id, request.request_id, false, {}};
+  return Answer{request.robot_id, request.request_id, request.incarnation, false, {}};
 }
 
 std::vector<std::string> simple_policy_names() {

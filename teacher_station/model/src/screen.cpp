@@ -11,6 +11,7 @@ namespace cdemo::station {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr int kHistoryPaneWidth = 46;  // beside the request from 130 columns
 
 std::string fixed(double value, int decimals) {
   char buffer[32];
@@ -20,29 +21,66 @@ std::string fixed(double value, int decimals) {
 
 // Left-aligned in `width` columns, always leaving one blank column after the text.
 std::string pad(std::string text, std::size_t width) {
+  if (width == 0) return {};
   if (text.size() >= width) text = text.substr(0, width - 1);
   text.resize(width, ' ');
   return text;
 }
 
-// The counter part of a request id: the run nonce in the high bits adds nothing
-// for a person.
-std::string short_id(std::uint64_t request_id) {
-  return "#" + std::to_string(request_id & 0xFFFFFFFFULL);
+std::string clock_text(double seconds) {
+  char buffer[32];
+  const int whole = static_cast<int>(std::max(0.0, seconds));
+  std::snprintf(buffer, sizeof buffer, "%d:%02d", whole / 60, whole % 60);
+  return buffer;
 }
 
-std::string seconds_left(std::uint64_t deadline_ns, std::uint64_t now_ns) {
-  if (deadline_ns <= now_ns) return "0.0 s";
-  return fixed(static_cast<double>(deadline_ns - now_ns) * 1e-9, 1) + " s";
+// "1:05 left", "4.2 s left" in the last ten seconds.
+std::string time_left(std::uint64_t deadline_ns, std::uint64_t now_ns) {
+  if (deadline_ns <= now_ns) return "0.0 s left";
+  const double s = static_cast<double>(deadline_ns - now_ns) * 1e-9;
+  return (s < 10.0 ? fixed(s, 1) + " s" : clock_text(s)) + " left";
 }
 
 std::string point_name(core::DecisionPoint point) {
   return point == core::DecisionPoint::kAction ? "action" : "direction";
 }
 
-void header(Canvas& canvas, int row, const std::string& title) {
-  canvas.fill_row(row, '-', Style::kHeader);
-  canvas.text(row, 1, " " + title + " ", Style::kHeader);
+int degrees(double radians) { return static_cast<int>(std::lround(radians * 180.0 / kPi)); }
+
+// The slots as one digit each (metres, rounded down), the robot's left first.
+std::string slot_digits(const core::ObservedState& state) {
+  std::string out;
+  for (auto it = state.slot_dist.rbegin(); it != state.slot_dist.rend(); ++it) {
+    out.push_back(static_cast<char>('0' + std::clamp(static_cast<int>(*it), 0, 9)));
+  }
+  return out;
+}
+
+void header(Canvas& canvas, int row, int left, int width, const std::string& title) {
+  for (int col = left; col < left + width; ++col) canvas.put(row, col, '-', Style::kHeader);
+  canvas.text(row, left + 1, pad(" " + title + " ", static_cast<std::size_t>(width - 1)).substr(
+                                 0, static_cast<std::size_t>(std::max(0, width - 2))),
+              Style::kHeader);
+}
+
+// Writes `text` over as many rows as it needs (at most `rows`); returns rows used.
+int wrapped(Canvas& canvas, int row, int left, int width, const std::string& text, int rows,
+            Style style) {
+  int used = 0;
+  std::size_t start = 0;
+  const auto w = static_cast<std::size_t>(std::max(1, width));
+  while (start < text.size() && used < rows) {
+    std::size_t len = std::min(w, text.size() - start);
+    if (start + len < text.size()) {
+      const auto space = text.rfind(' ', start + len);
+      if (space != std::string::npos && space > start) len = space - start;
+    }
+    canvas.text(row + used, left, text.substr(start, len), style);
+    start += len;
+    while (start < text.size() && text[start] == ' ') ++start;
+    ++used;
+  }
+  return used;
 }
 
 void draw_title(Canvas& canvas, const StationModel& model) {
@@ -57,7 +95,9 @@ void draw_title(Canvas& canvas, const StationModel& model) {
                  (store.reachable ? store.health : std::string("UNREACHABLE"));
   }
   std::size_t alive = 0;
-  for (const auto& [id, robot] : model.robots()) alive += robot.alive ? 1 : 0;
+  for (const auto& [id, robot] : model.robots()) {
+    alive += robot.alive && !StationModel::finished(robot) ? 1 : 0;
+  }
   const std::string text = " cdemo teacher | " + model.teacher_id() + " | " + store_text + " | " +
                            std::to_string(alive) + "/" + std::to_string(model.robots().size()) +
                            " robots | " + std::to_string(model.queue().size()) + " pending";
@@ -68,13 +108,42 @@ void draw_title(Canvas& canvas, const StationModel& model) {
   }
 }
 
-void draw_robots(Canvas& canvas, const StationModel& model, int top, int rows) {
-  header(canvas, top, "Robots (" + std::to_string(model.robots().size()) + ")");
-  int row = top + 1;
+// "goals 2 of 3, last: out 0:45, 1 foul"
+std::string trial_summary(const std::vector<TrialView>& trials) {
+  if (trials.empty()) return "no trial ended yet";
+  int goals = 0;
+  std::uint32_t fouls = 0;
+  for (const auto& t : trials) {
+    goals += t.outcome == "goal" ? 1 : 0;
+    fouls += t.fouls;
+  }
+  const TrialView& last = trials.back();
+  return "goals " + std::to_string(goals) + "/" + std::to_string(trials.size()) + ", last " +
+         last.outcome + " " + clock_text(last.time_s) +
+         (fouls > 0 ? ", fouls " + std::to_string(fouls) : "");
+}
+
+std::string robot_line(const StationModel& model, const RobotView& robot, int width) {
+  std::string line = pad("R" + std::to_string(robot.robot_id), 5) + pad(robot.mode, 6) +
+                     pad(robot.fsm_state, 20) + pad("trial " + std::to_string(robot.trial + 1), 9) +
+                     trial_summary(model.trials(robot.robot_id));
+  if (width >= 120) {
+    line = pad(line, 72) + "pose (" + fixed(robot.pose_x, 1) + "," + fixed(robot.pose_y, 1) + ") " +
+           std::to_string(degrees(robot.pose_heading)) + "deg  " +
+           (robot.ball_seen ? "ball (" + fixed(robot.ball_x, 1) + "," + fixed(robot.ball_y, 1) + ")"
+                            : std::string("no ball")) +
+           "  last " + robot.last_decision + " (" + robot.last_decider + ")";
+  }
+  return line;
+}
+
+void draw_robots(Canvas& canvas, const StationModel& model, int top, int rows, int width) {
+  header(canvas, top, 0, width, "Robots (" + std::to_string(model.robots().size()) + ")");
   if (model.robots().empty()) {
-    canvas.text(row, 1, "no robot seen yet", Style::kDim);
+    canvas.text(top + 1, 1, "no robot seen yet", Style::kDim);
     return;
   }
+  int row = top + 1;
   int shown = 0;
   const int total = static_cast<int>(model.robots().size());
   for (const auto& [id, robot] : model.robots()) {
@@ -82,98 +151,264 @@ void draw_robots(Canvas& canvas, const StationModel& model, int top, int rows) {
       canvas.text(row, 1, "+" + std::to_string(total - shown) + " more", Style::kDim);
       return;
     }
-    const int heading_deg = static_cast<int>(std::lround(robot.pose_heading * 180.0 / kPi));
-    std::string line =
-        pad("R" + std::to_string(robot.robot_id), 4) + pad(robot.mode, 6) +
-        pad(robot.fsm_state, 14) +
-        pad("(" + fixed(robot.pose_x, 1) + "," + fixed(robot.pose_y, 1) + ")", 12) +
-        pad(std::to_string(heading_deg) + "deg", 7) +
-        pad(robot.ball_seen ? "ball(" + fixed(robot.ball_x, 1) + "," + fixed(robot.ball_y, 1) + ")"
-                            : std::string("no ball"),
-            13) +
-        pad(robot.last_decision + "/" + robot.last_decider, 18);
-    const std::string tail = robot.alive ? "t" + std::to_string(robot.trial) : "LOST";
-    canvas.text(row, 1, line, robot.alive ? Style::kNormal : Style::kDim);
-    canvas.text(row, 1 + static_cast<int>(line.size()), tail,
-                robot.alive ? Style::kNormal : Style::kWarning);
+    const bool done = StationModel::finished(robot);
+    const std::string tail = done ? "FINISHED" : (robot.alive ? "" : "LOST");
+    const std::string line = robot_line(model, robot, width);
+    const int room = width - 2 - static_cast<int>(tail.size()) - 1;
+    canvas.text(row, 1, pad(line, static_cast<std::size_t>(std::max(0, room))),
+                robot.alive || done ? Style::kNormal : Style::kDim);
+    canvas.text(row, width - 1 - static_cast<int>(tail.size()), tail,
+                done ? Style::kGood : Style::kWarning);
     ++row;
     ++shown;
   }
 }
 
-void draw_queue(Canvas& canvas, const StationModel& model, int top, int rows,
+std::string match_short(const RequestView& request) {
+  if (!request.match) return "no match";
+  return "match " + fixed(request.match->similarity, 2) +
+         (request.would_reuse ? " reuse " : " ") +
+         core::describe(request.point, request.match->choice);
+}
+
+void draw_queue(Canvas& canvas, const StationModel& model, int top, int rows, int width,
                 std::uint64_t now_ns) {
   const auto& queue = model.queue();
-  header(canvas, top, "Queue (" + std::to_string(queue.size()) + ", oldest first)");
+  header(canvas, top, 0, width, "Queue (" + std::to_string(queue.size()) + ", oldest first)");
   if (queue.empty()) {
     canvas.text(top + 1, 1, "no pending request", Style::kDim);
     return;
   }
-  const std::size_t visible = static_cast<std::size_t>(rows);
+  const auto visible = static_cast<std::size_t>(rows);
   std::size_t first = 0;
   if (model.selected_index() >= visible) first = model.selected_index() + 1 - visible;
+  const bool more = queue.size() > first + visible;
   for (std::size_t i = first; i < queue.size() && i < first + visible; ++i) {
     const RequestView& request = queue[i];
-    const bool selected = i == model.selected_index();
-    std::string match = "no match";
-    if (request.match) {
-      match = "match " + fixed(request.match->similarity, 2) + " " +
-              core::describe(request.point, request.match->choice);
-    }
-    const std::string line =
-        std::string(selected ? "> " : "  ") +
-        pad("R" + std::to_string(request.robot_id) + " " + short_id(request.request_id), 14) +
-        pad(point_name(request.point), 10) + pad(request.mode, 5) +
-        pad(core::describe(request.point, request.proposal), 10) + pad(match, 20) +
-        seconds_left(request.deadline_ns, now_ns) + " left";
-    canvas.text(top + 1 + static_cast<int>(i - first), 0, pad(line, 80),
+    const bool selected = i == model.selected_index() && model.focus() == Focus::kQueue;
+    std::string line = std::string(i == model.selected_index() ? "> " : "  ") +
+                       pad(request_name(request.robot_id, request.request_id), 10) +
+                       pad(point_name(request.point), 10) + pad(request.mode, 5) +
+                       pad(core::describe(request.point, request.proposal), 9) +
+                       pad(match_short(request), 26) + time_left(request.deadline_ns, now_ns);
+    if (width >= 120) line = pad(line, 76) + request.reason;
+    const bool last_row = i + 1 == first + visible;
+    const int room = width - (more && last_row ? 10 : 0);
+    canvas.text(top + 1 + static_cast<int>(i - first), 0,
+                pad(line, static_cast<std::size_t>(room)),
                 selected ? Style::kSelected : Style::kNormal);
   }
-  if (queue.size() > first + visible) {
-    canvas.text(top + rows, 70, "+" + std::to_string(queue.size() - first - visible) + " more",
-                Style::kDim);
+  if (more) {
+    canvas.text(top + rows, width - 9, "+" + std::to_string(queue.size() - first - visible) +
+                                           " more", Style::kDim);
   }
 }
 
-void draw_details(Canvas& canvas, const StationModel& model, const RequestView& request, int top,
-                  int left, double tau_hint, std::uint64_t now_ns) {
-  (void)tau_hint;
+std::string tau_line(const RequestView& request) {
+  const std::string tau = fixed(request.tau, 2);
+  if (!request.match) return "stored match: none (tau " + tau + ")";
+  const auto& m = *request.match;
+  const bool above = m.similarity > request.tau;
+  return "match #" + std::to_string(m.correction_id) + " " +
+         core::describe(request.point, m.choice) + ": similarity " + fixed(m.similarity, 2) +
+         (above ? " > " : " <= ") + "tau " + tau + ", " +
+         (request.would_reuse ? "the robot would reuse it"
+                              : (above ? "not reused" : "too far, not reused"));
+}
+
+std::string cursor_text(const StationModel& model, const RequestView& request) {
+  const int cursor = model.slot_cursor();
+  if (cursor < 0) return "keys: a approve, s shoot, d dribble";
+  std::string out = "cursor slot " + std::to_string(cursor);
+  if (cursor >= 10) out += " (" + std::string(1, static_cast<char>('a' + cursor - 10)) + ")";
+  if (static_cast<std::size_t>(cursor) < request.state.slot_dist.size()) {
+    out += " " + fixed(request.state.slot_dist[static_cast<std::size_t>(cursor)], 1) + " m";
+  }
+  return out + (cursor == request.proposal.slot ? " = proposal" : "") + ", Enter revises";
+}
+
+void draw_request_text(Canvas& canvas, const StationModel& model, const RequestView& request,
+                       int top, int rows, int width, std::uint64_t now_ns) {
   int row = top;
-  auto line = [&](const std::string& text, Style style = Style::kNormal) {
-    canvas.text(row++, left, text, style);
-  };
-  line("proposal: " + core::describe(request.point, request.proposal), Style::kProposal);
-  if (request.match) {
-    line("stored match #" + std::to_string(request.match->correction_id));
-    line("  similarity " + fixed(request.match->similarity, 3) + ": " +
-         core::describe(request.point, request.match->choice));
-  } else {
-    line("stored match: none");
-    line("");
-  }
-  const bool behind = core::goal_behind(request.state.goal_angle);
-  line("goal " +
-       std::to_string(static_cast<int>(std::lround(request.state.goal_angle * 180.0 / kPi))) +
-       "deg " + fixed(request.state.goal_dist, 1) + " m" + (behind ? " (behind)" : ""));
-  line("deadline in " + seconds_left(request.deadline_ns, now_ns),
-       request.deadline_ns < now_ns + 1000000000ULL ? Style::kWarning : Style::kNormal);
-  if (request.point == core::DecisionPoint::kAction) {
-    line("revise: s shoot, d dribble", Style::kDim);
-    line("approve: a", Style::kDim);
-  } else {
-    const int cursor = model.slot_cursor();
-    std::string cursor_text = "cursor: slot " + std::to_string(cursor);
-    if (cursor >= 0 && static_cast<std::size_t>(cursor) < request.state.slot_dist.size()) {
-      cursor_text +=
-          " " + fixed(request.state.slot_dist[static_cast<std::size_t>(cursor)], 1) + " m";
+  const int end = top + rows;
+  row += wrapped(canvas, row, 1, width - 2,
+                 "proposal: " + core::describe(request.point, request.proposal) + " - why: " +
+                     (request.reason.empty() ? "(the robot did not say)" : request.reason),
+                 std::max(1, end - row - 2), Style::kProposal);
+  if (row < end) row += wrapped(canvas, row, 1, width - 2, tau_line(request), 1, Style::kNormal);
+  if (row < end) {
+    std::string slots = "slots " + std::to_string(request.state.slot_dist.size() - 1) +
+                        "..0 now " + slot_digits(request.state);
+    if (request.match) {
+      if (const CorrectionView* stored = model.correction(request.match->correction_id)) {
+        slots += "  match #" + std::to_string(stored->id) + " " + slot_digits(stored->state);
+      }
     }
-    line(cursor_text, Style::kCursor);
-    line("<-/-> move, Enter revise, a approve", Style::kDim);
+    canvas.text(row++, 1, slots + " (m)", Style::kDim);
   }
-  line("fan: G goal  # obstacle  P proposal", Style::kDim);
+  if (row < end) {
+    const bool behind = core::goal_behind(request.state.goal_angle);
+    const std::string goal = "goal " + std::to_string(degrees(request.state.goal_angle)) +
+                             "deg " + fixed(request.state.goal_dist, 1) + " m" +
+                             (behind ? " (behind)" : "");
+    const std::string left = time_left(request.deadline_ns, now_ns);
+    canvas.text(row, 1, goal + " | " + cursor_text(model, request) + " | ", Style::kNormal);
+    canvas.text(row, width - 1 - static_cast<int>(left.size()), left,
+                request.deadline_ns < now_ns + 10'000'000'000ULL ? Style::kWarning
+                                                                  : Style::kNormal);
+  }
+}
+
+void draw_request(Canvas& canvas, const StationModel& model, int top, int rows, int width,
+                  std::uint64_t now_ns, double max_range_m) {
+  const RequestView* request = model.selected();
+  if (request == nullptr) {
+    header(canvas, top, 0, width, "Request");
+    canvas.text(top + 1, 1, "waiting for a decision request", Style::kDim);
+    return;
+  }
+  header(canvas, top, 0, width,
+         "Request " + request_name(request->robot_id, request->request_id) + ": " +
+             std::string(core::to_string(request->point)) + ", mode " + request->mode);
+  const int text_rows = 4;
+  const int picture_rows = rows - 1 - text_rows;
+  const int fan_width = std::min(width / 2, 5 + 5 * static_cast<int>(model.slot_count()));
+  draw_fan(canvas, top + 1, 0, fan_width, picture_rows, *request, model.slot_cursor(),
+           max_range_m);
+  const auto robot = model.robots().find(request->robot_id);
+  const int field_left = fan_width + 1;
+  canvas.text(top + 1, field_left, "R robot o ball D obstacle * proposal", Style::kDim);
+  draw_field(canvas, top + 2, field_left, width - field_left, picture_rows - 1, *request,
+             robot == model.robots().end() ? nullptr : &robot->second, model.slot_cursor(),
+             max_range_m);
+  draw_request_text(canvas, model, *request, top + 1 + picture_rows, text_rows, width, now_ns);
+}
+
+std::string history_line(const HistoryEntry& entry) {
+  const auto& c = entry.correction;
+  std::string state = c.live ? "live" : "retracted";
+  if (entry.undo_pending) state = "retracting";
+  if (entry.redo_pending) state = "redoing";
+  return pad("#" + std::to_string(c.id), 7) + pad("R" + std::to_string(c.author_robot), 5) +
+         pad(std::string(c.point == core::DecisionPoint::kAction ? "action" : "direction"), 10) +
+         pad(core::describe(c.point, c.choice), 9) + state;
+}
+
+void draw_history(Canvas& canvas, const StationModel& model, int top, int left, int rows,
+                  int width) {
+  const auto& history = model.history();
+  const bool focused = model.focus() == Focus::kHistory;
+  header(canvas, top, left, width,
+         "History (" + std::to_string(history.size()) + ")" +
+             (focused ? ": up/down x retract r redo h back" : ": h to browse"));
+  if (history.empty()) {
+    canvas.text(top + 1, left + 1, "no correction of " + model.teacher_id() + " yet", Style::kDim);
+    return;
+  }
+  const int list_rows = std::max(1, rows - 3);
+  const std::size_t cursor = std::min(model.history_cursor(), history.size() - 1);
+  std::size_t first = 0;
+  if (cursor >= static_cast<std::size_t>(list_rows)) first = cursor + 1 - list_rows;
+  for (std::size_t i = first; i < history.size() && i < first + list_rows; ++i) {
+    const bool here = i == cursor;
+    canvas.text(top + 1 + static_cast<int>(i - first), left,
+                pad((here ? "> " : "  ") + history_line(history[i]),
+                    static_cast<std::size_t>(width)),
+                here && focused ? Style::kSelected
+                                : (history[i].correction.live ? Style::kNormal : Style::kDim));
+  }
+  const auto& c = history[cursor].correction;
+  const int detail = top + 1 + list_rows;
+  canvas.text(detail, left + 1,
+              "#" + std::to_string(c.id) + " goal " + std::to_string(degrees(c.state.goal_angle)) +
+                  "deg " + fixed(c.state.goal_dist, 1) + " m, rev " + std::to_string(c.revision),
+              Style::kDim);
+  canvas.text(detail + 1, left + 1, "slots now " + slot_digits(c.state) + " (m)", Style::kDim);
+}
+
+void draw_log(Canvas& canvas, const StationModel& model, int top, int rows, int width) {
+  const SessionStats& s = model.stats();
+  std::size_t stored = 0;
+  for (const auto& entry : model.history()) stored += entry.correction.live ? 1 : 0;
+  header(canvas, top, 0, width,
+         "Log | approved " + std::to_string(s.approved) + ", revised " +
+             std::to_string(s.revised) + ", expired " + std::to_string(s.expired) +
+             ", elsewhere " + std::to_string(s.answered_elsewhere) + ", stored " +
+             std::to_string(stored));
+  const auto& lines = model.log_lines();
+  const int count = static_cast<int>(lines.size());
+  for (int i = 0; i < rows && i < count; ++i) {
+    const LogLine& line = lines[static_cast<std::size_t>(count - std::min(count, rows) + i)];
+    canvas.text(top + 1 + i, 1, line.text, line.warning ? Style::kWarning : Style::kNormal);
+  }
+}
+
+void draw_box(Canvas& canvas, const std::vector<std::string>& lines, Style style) {
+  std::size_t w = 0;
+  for (const auto& l : lines) w = std::max(w, l.size());
+  const int box_w = std::min(canvas.width() - 2, static_cast<int>(w) + 4);
+  const int box_h = std::min(canvas.height() - 2, static_cast<int>(lines.size()) + 2);
+  const int top = (canvas.height() - box_h) / 2;
+  const int left = (canvas.width() - box_w) / 2;
+  for (int r = 0; r < box_h; ++r) {
+    const bool edge = r == 0 || r == box_h - 1;
+    for (int c = 0; c < box_w; ++c) {
+      const bool side = c == 0 || c == box_w - 1;
+      canvas.put(top + r, left + c, edge ? '=' : (side ? '|' : ' '), style);
+    }
+  }
+  for (int i = 0; i + 2 < box_h && i < static_cast<int>(lines.size()); ++i) {
+    canvas.text(top + 1 + i, left + 2,
+                lines[static_cast<std::size_t>(i)].substr(0, static_cast<std::size_t>(box_w - 4)),
+                style);
+  }
+}
+
+void draw_help_line(Canvas& canvas, const StationModel& model, int row) {
+  canvas.fill_row(row, ' ', Style::kTitle);
+  if (model.quit_asked()) {
+    canvas.text(row, 0,
+                " " + std::to_string(model.queue().size()) +
+                    " pending! quit anyway? q or y: quit, any other key: stay",
+                Style::kWarning);
+    return;
+  }
+  if (model.focus() == Focus::kHistory) {
+    canvas.text(row, 0, " HISTORY: up/down browse  x retract  r redo  h/Esc back  ? help  q quit",
+                Style::kTitle);
+    return;
+  }
+  canvas.text(row, 0,
+              canvas.width() >= 120
+                  ? " a approve  s/d revise to shoot/dribble  <-/-> slot, Enter revise to it  "
+                    "Tab/up/down select  h history  u undo  ? help  q quit"
+                  : kHelpLine,
+              Style::kTitle);
 }
 
 }  // namespace
+
+const std::vector<std::string>& help_lines() {
+  static const std::vector<std::string> lines{
+      "Keys (any key closes this)",
+      "",
+      "a          approve the robot's proposal (nothing is stored)",
+      "s / d      revise the action to shoot / dribble (the proposal itself: approve)",
+      "<- / ->    move the slot cursor ^ among the offered slots",
+      "Enter      revise the dribble direction to the slot under the cursor",
+      "Tab/down/j next request     Shift-Tab/up/k  previous request",
+      "u          undo: retract your newest live correction",
+      "h          history of your corrections (again, or Esc: back)",
+      "  up/down  browse      x  retract it      r  redo (store a retracted one again)",
+      "?          this help",
+      "q          quit (asks first while requests are pending)",
+      "",
+      "Fan: bars are free space per slot, robot's left on the left; # obstacle,",
+      "G goal slot, P proposal, ^ cursor. Field: R robot, o ball, D obstacle seen,",
+      "G goal, * proposal, + cursor. tau: similarity above it reuses a correction.",
+  };
+  return lines;
+}
 
 Canvas::Canvas(int width, int height) : width_(width), height_(height) {
   if (width < 0 || height < 0) throw std::invalid_argument("Canvas: negative size");
@@ -224,71 +459,6 @@ std::string Canvas::to_string() const {
   return out;
 }
 
-void draw_fan(Canvas& canvas, int top, int left, int width, int height, const RequestView& request,
-              int cursor_slot, double max_range_m) {
-  const int slots = static_cast<int>(request.state.slot_dist.size());
-  if (slots < 3 || height < 3 || width < 9 || !(max_range_m > 0.0)) return;
-  const core::SlotFan fan(slots);
-  const int robot_row = top + height - 1;
-  const int robot_col = left + width / 2;
-  // Rows from the robot to the outer arc; one more row holds the slot labels.
-  const double radius_rows = height - 2;
-  // Terminal cells are about twice as tall as wide; a little wider still fills the box.
-  const double aspect = std::min(2.6, (width / 2.0 - 1.0) / (radius_rows + 1.0));
-  for (int row = top; row < robot_row; ++row) {
-    for (int col = left; col < left + width; ++col) {
-      const double dy = robot_row - row;
-      const double dx = (col - robot_col) / aspect;
-      const double r = std::hypot(dx, dy);
-      if (r < 0.8 || r > radius_rows + 1.5) continue;
-      const double bearing = std::atan2(-dx, dy);
-      const int slot = fan.slot_of(bearing);
-      if (slot < 0 || slot >= slots) continue;
-      const double dist = request.state.slot_dist[static_cast<std::size_t>(slot)];
-      const double reach = radius_rows * std::clamp(dist / max_range_m, 0.0, 1.0);
-      const bool goal = static_cast<std::size_t>(slot) < request.state.goal_flags.size() &&
-                        request.state.goal_flags[static_cast<std::size_t>(slot)] != 0;
-      const bool label_ring = r > radius_rows + 0.5;
-      if (label_ring) {
-        // Label at the centre bearing only, so adjacent labels do not smear.
-        const double centre = fan.centre(slot);
-        const int label_col =
-            robot_col +
-            static_cast<int>(std::lround(-std::sin(centre) * (radius_rows + 1.0) * aspect));
-        const int label_row =
-            robot_row - static_cast<int>(std::lround(std::cos(centre) * (radius_rows + 1.0)));
-        if (label_col == col && label_row == row) {
-          const char label = static_cast<char>(slot < 10 ? '0' + slot : 'a' + (slot - 10));
-          canvas.put(row, col, label, slot == cursor_slot ? Style::kCursor : Style::kDim);
-        }
-        continue;
-      }
-      if (r > reach + 0.5) continue;
-      const bool obstacle_edge = dist < max_range_m - 1e-3 && r > reach - 0.5;
-      char ch = (slot % 2 == 0) ? '.' : ':';
-      Style style = Style::kNormal;
-      if (goal) {
-        ch = 'G';
-        style = Style::kGoal;
-      }
-      if (request.point == core::DecisionPoint::kDribbleDirection &&
-          slot == request.proposal.slot) {
-        ch = goal ? 'G' : 'P';
-        style = Style::kProposal;
-      }
-      if (obstacle_edge) {
-        ch = '#';
-        style = Style::kObstacle;
-      }
-      if (slot == cursor_slot) style = Style::kCursor;
-      canvas.put(row, col, ch, style);
-    }
-  }
-  canvas.put(robot_row, robot_col, '^', Style::kTitle);
-  canvas.text(robot_row, left, "R" + std::to_string(request.robot_id), Style::kDim);
-  canvas.text(robot_row, left + width - 5, fixed(max_range_m, 0) + " m", Style::kDim);
-}
-
 Canvas render(const StationModel& model, int width, int height, std::uint64_t now_ns,
               double max_range_m) {
   Canvas canvas(std::max(width, 0), std::max(height, 0));
@@ -297,41 +467,45 @@ Canvas render(const StationModel& model, int width, int height, std::uint64_t no
     canvas.text(1, 0,
                 "need " + std::to_string(kMinWidth) + "x" + std::to_string(kMinHeight) + ", have " +
                     std::to_string(width) + "x" + std::to_string(height));
+    canvas.text(2, 0, "keys do nothing");
+    canvas.text(3, 0, "until it grows;");
+    canvas.text(4, 0, std::to_string(model.queue().size()) + " pending; q quits");
     return canvas;
   }
   draw_title(canvas, model);
-  // Extra height goes to the log.
-  const int robot_rows = 3;
-  const int queue_rows = 3;
-  const int detail_rows = 9;
+  const int extra = height - kMinHeight;
+  const int robots = static_cast<int>(std::max<std::size_t>(1, model.robots().size()));
+  const int robot_rows = std::min(robots, 2 + extra / 5);
+  const int queued = static_cast<int>(std::max<std::size_t>(2, model.queue().size()));
+  const int queue_rows = std::min(queued, 2 + extra / 5);
+  const int log_rows = 2 + extra / 4;
   int row = 1;
-  draw_robots(canvas, model, row, robot_rows);
+  draw_robots(canvas, model, row, robot_rows, width);
   row += robot_rows + 1;
-  draw_queue(canvas, model, row, queue_rows, now_ns);
+  draw_queue(canvas, model, row, queue_rows, width, now_ns);
   row += queue_rows + 1;
-  const RequestView* request = model.selected();
-  if (request != nullptr) {
-    header(canvas, row,
-           "Request R" + std::to_string(request->robot_id) + " " + short_id(request->request_id) +
-               ": " + std::string(core::to_string(request->point)) + ", mode " + request->mode);
-    draw_fan(canvas, row + 1, 0, 44, detail_rows, *request, model.slot_cursor(), max_range_m);
-    draw_details(canvas, model, *request, row + 1, 45, 0.0, now_ns);
-  } else {
-    header(canvas, row, "Request");
-    canvas.text(row + 1, 1, "waiting for a decision request", Style::kDim);
-  }
-  row += detail_rows + 1;
   const int help_row = height - 1;
-  header(canvas, row, "Log");
-  const int log_rows = help_row - row - 1;
-  const auto& lines = model.log_lines();
-  const int count = static_cast<int>(lines.size());
-  for (int i = 0; i < log_rows && i < count; ++i) {
-    const LogLine& line = lines[static_cast<std::size_t>(count - std::min(count, log_rows) + i)];
-    canvas.text(row + 1 + i, 1, line.text, line.warning ? Style::kWarning : Style::kNormal);
+  const int log_top = help_row - log_rows - 1;
+  const int middle_rows = log_top - row;
+  const bool side_history = width >= 130;
+  const int request_width = side_history ? width - kHistoryPaneWidth - 1 : width;
+  if (model.history_shown() && !side_history) {
+    draw_history(canvas, model, row, 0, middle_rows, width);
+  } else {
+    draw_request(canvas, model, row, middle_rows, request_width, now_ns, max_range_m);
   }
-  canvas.fill_row(help_row, ' ', Style::kTitle);
-  canvas.text(help_row, 0, kHelpLine, Style::kTitle);
+  if (side_history) {
+    draw_history(canvas, model, row, request_width + 1, middle_rows, kHistoryPaneWidth);
+  }
+  draw_log(canvas, model, log_top, log_rows, width);
+  draw_help_line(canvas, model, help_row);
+  if (model.help_open()) draw_box(canvas, help_lines(), Style::kTitle);
+  if (model.quit_asked()) {
+    draw_box(canvas,
+             {std::to_string(model.queue().size()) + " request(s) pending: robots wait for you.",
+              "Quit anyway?  q or y: quit   any other key: stay"},
+             Style::kWarning);
+  }
   return canvas;
 }
 

@@ -1,9 +1,23 @@
 #include "cdemo/station/station_model.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
 
 namespace cdemo::station {
+namespace {
+
+constexpr std::size_t kRememberedRequests = 4096;
+constexpr std::size_t kTrialsPerRobot = 50;
+
+std::string seconds_text(double seconds) {
+  char buffer[32];
+  const int whole = static_cast<int>(seconds);
+  std::snprintf(buffer, sizeof buffer, "%d:%02d", whole / 60, whole % 60);
+  return buffer;
+}
+
+}  // namespace
 
 bool RequestView::offers(int slot) const {
   return std::find(offered_slots.begin(), offered_slots.end(), slot) != offered_slots.end();
@@ -14,6 +28,10 @@ std::string describe(const Answer& answer, core::DecisionPoint point) {
   return "revise to " + core::describe(point, answer.revised);
 }
 
+std::string request_name(std::uint32_t robot_id, std::uint64_t request_id) {
+  return "R" + std::to_string(robot_id) + " #" + std::to_string(request_id & 0xFFFFFFFFULL);
+}
+
 StationModel::StationModel(std::string teacher_id, int slot_count, std::size_t log_capacity)
     : teacher_id_(std::move(teacher_id)), slot_count_(slot_count), log_capacity_(log_capacity) {
   if (teacher_id_.empty()) throw std::invalid_argument("StationModel: teacher id is empty");
@@ -22,31 +40,81 @@ StationModel::StationModel(std::string teacher_id, int slot_count, std::size_t l
 }
 
 void StationModel::update_robot(const RobotView& robot) {
-  auto [it, inserted] = robots_.insert_or_assign(robot.robot_id, robot);
-  (void)it;
+  const auto before = robots_.find(robot.robot_id);
+  const bool inserted = before == robots_.end();
+  const bool was_finished = !inserted && finished(before->second);
+  robots_.insert_or_assign(robot.robot_id, robot);
   if (inserted) log("robot " + std::to_string(robot.robot_id) + " joined (" + robot.mode + ")", 0);
+  if (finished(robot) && !was_finished) {
+    log("robot " + std::to_string(robot.robot_id) + " finished its trials", 0);
+    drop_requests_of(robot.robot_id, "finished", 0);
+  }
 }
 
 void StationModel::set_robot_alive(std::uint32_t robot_id, bool alive) {
   auto it = robots_.find(robot_id);
   if (it == robots_.end() || it->second.alive == alive) return;
   it->second.alive = alive;
+  if (finished(it->second)) return;  // a finished robot leaving is not lost
   log("robot " + std::to_string(robot_id) + (alive ? " is back" : " lost (liveliness lapsed)"), 0,
       !alive);
+  if (!alive) drop_requests_of(robot_id, "lost", 0);
+}
+
+void StationModel::add_trial(const TrialView& trial, std::uint64_t now_ns) {
+  auto& list = trials_[trial.robot_id];
+  list.push_back(trial);
+  if (list.size() > kTrialsPerRobot) list.erase(list.begin());
+  log("R" + std::to_string(trial.robot_id) + " trial " + std::to_string(trial.trial + 1) + ": " +
+          trial.outcome + " in " + seconds_text(trial.time_s) +
+          (trial.fouls > 0 ? ", " + std::to_string(trial.fouls) + " foul(s)" : ""),
+      now_ns, trial.outcome != "goal");
+}
+
+const std::vector<TrialView>& StationModel::trials(std::uint32_t robot_id) const {
+  static const std::vector<TrialView> kNone;
+  const auto it = trials_.find(robot_id);
+  return it == trials_.end() ? kNone : it->second;
+}
+
+void StationModel::remember(std::uint32_t robot_id, std::uint64_t request_id) {
+  if (!done_.insert({robot_id, request_id}).second) return;
+  done_order_.emplace_back(robot_id, request_id);
+  while (done_order_.size() > kRememberedRequests) {
+    done_.erase(done_order_.front());
+    done_order_.pop_front();
+  }
+}
+
+void StationModel::drop_requests_of(std::uint32_t robot_id, const std::string& why,
+                                    std::uint64_t now_ns) {
+  std::vector<std::uint64_t> gone;
+  for (const auto& request : queue_) {
+    if (request.robot_id == robot_id) gone.push_back(request.request_id);
+  }
+  for (const auto id : gone) {
+    remove_request(robot_id, id);
+    remember(robot_id, id);
+    ++stats_.dropped;
+    log(request_name(robot_id, id) + ": dropped, robot " + why, now_ns, true);
+  }
 }
 
 bool StationModel::add_request(const RequestView& request, std::uint64_t now_ns) {
+  const RequestKey key{request.robot_id, request.request_id};
+  if (done_.count(key) != 0) return true;  // a republished copy of one already dealt with
   for (const auto& queued : queue_) {
     if (queued.robot_id == request.robot_id && queued.request_id == request.request_id) {
       return true;
     }
   }
   if (request.deadline_ns <= now_ns) {
-    log("request R" + std::to_string(request.robot_id) + " #" + std::to_string(request.request_id) +
-            " arrived after its deadline",
-        now_ns, true);
+    log(request_name(request.robot_id, request.request_id) + " arrived after its deadline", now_ns,
+        true);
     return false;
   }
+  const auto robot = robots_.find(request.robot_id);
+  if (robot != robots_.end() && finished(robot->second)) return false;
   queue_.push_back(request);
   if (queue_.size() == 1) select(0);
   return true;
@@ -59,9 +127,11 @@ std::size_t StationModel::expire(std::uint64_t now_ns) {
   std::size_t dropped = 0;
   for (auto it = queue_.begin(); it != queue_.end();) {
     if (it->deadline_ns <= now_ns) {
-      log("R" + std::to_string(it->robot_id) + " #" + std::to_string(it->request_id) + " " +
+      log(request_name(it->robot_id, it->request_id) + " " +
               std::string(core::to_string(it->point)) + ": deadline passed, robot went on alone",
           now_ns, true);
+      remember(it->robot_id, it->request_id);
+      ++stats_.expired;
       it = queue_.erase(it);
       ++dropped;
     } else {
@@ -70,15 +140,12 @@ std::size_t StationModel::expire(std::uint64_t now_ns) {
   }
   if (dropped > 0) {
     // Keep the teacher on the request they were looking at when it is still there.
-    std::size_t index = 0;
+    std::optional<std::size_t> index;
     for (std::size_t i = 0; i < queue_.size(); ++i) {
       if (queue_[i].robot_id == keep_robot && queue_[i].request_id == keep_request) index = i;
     }
-    const bool same = before != nullptr && index < queue_.size() &&
-                      queue_[index].robot_id == keep_robot &&
-                      queue_[index].request_id == keep_request;
-    if (same) {
-      selected_ = index;
+    if (index) {
+      selected_ = *index;
     } else {
       select(0);
     }
@@ -93,33 +160,85 @@ void StationModel::update_store(const StoreView& store) {
   store_ = store;
 }
 
+HistoryEntry* StationModel::history_entry(std::uint64_t id) {
+  for (auto& entry : history_) {
+    if (entry.correction.id == id) return &entry;
+  }
+  return nullptr;
+}
+
 void StationModel::update_correction(const CorrectionView& correction) {
-  if (correction.live) {
-    mine_[correction.id] = correction;
-  } else if (mine_.erase(correction.id) > 0) {
+  const auto known = corrections_.find(correction.id);
+  if (known != corrections_.end() && known->second.revision > correction.revision) return;
+  corrections_[correction.id] = correction;
+  if (correction.teacher != teacher_id_) return;
+  HistoryEntry* entry = history_entry(correction.id);
+  if (entry == nullptr) {
+    history_.push_back(HistoryEntry{correction, false, false});
+    if (focus_ != Focus::kHistory) history_cursor_ = history_.size() - 1;
+    return;
+  }
+  if (entry->correction.live && !correction.live) {
     log("correction " + std::to_string(correction.id) + " retracted", 0);
   }
-  if (!correction.live) undo_requested_.erase(correction.id);
+  entry->correction = correction;
+  if (!correction.live) entry->undo_pending = false;
+}
+
+void StationModel::answer_seen(const FeedbackView& feedback, std::uint64_t now_ns) {
+  const bool queued = remove_request(feedback.robot_id, feedback.request_id);
+  const bool known = done_.count({feedback.robot_id, feedback.request_id}) != 0;
+  remember(feedback.robot_id, feedback.request_id);
+  if (!queued || known) return;
+  ++stats_.answered_elsewhere;
+  const core::DecisionPoint point = feedback.revised.slot >= 0
+                                        ? core::DecisionPoint::kDribbleDirection
+                                        : core::DecisionPoint::kAction;
+  const std::string what =
+      feedback.revise ? "revised to " + core::describe(point, feedback.revised) : "approved";
+  log(request_name(feedback.robot_id, feedback.request_id) + ": " + what + " at another station (" +
+          (feedback.teacher.empty() ? "unknown" : feedback.teacher) + ")",
+      now_ns);
 }
 
 void StationModel::undo_finished(std::uint64_t correction_id, bool ok, const std::string& detail,
                                  std::uint64_t now_ns) {
+  HistoryEntry* entry = history_entry(correction_id);
   if (ok) {
-    log("undo: correction " + std::to_string(correction_id) + " retracted " + detail, now_ns);
-    mine_.erase(correction_id);
+    log("correction " + std::to_string(correction_id) + " retracted " + detail, now_ns);
+    if (entry != nullptr) entry->correction.live = false;
   } else {
-    log("undo of correction " + std::to_string(correction_id) + " failed: " + detail, now_ns, true);
+    log("retract of correction " + std::to_string(correction_id) + " failed: " + detail, now_ns,
+        true);
   }
-  undo_requested_.erase(correction_id);
+  if (entry != nullptr) entry->undo_pending = false;
+}
+
+void StationModel::redo_finished(std::uint64_t old_id, bool ok, std::uint64_t new_id,
+                                 const std::string& detail, std::uint64_t now_ns) {
+  if (HistoryEntry* entry = history_entry(old_id)) entry->redo_pending = false;
+  if (ok) {
+    log("redo: correction " + std::to_string(old_id) + " stored again as " +
+            std::to_string(new_id) + " " + detail,
+        now_ns);
+  } else {
+    log("redo of correction " + std::to_string(old_id) + " failed: " + detail, now_ns, true);
+  }
 }
 
 void StationModel::log(std::string text, std::uint64_t now_ns, bool warning) {
   log_.push_back(LogLine{now_ns, warning, std::move(text)});
+  if (log_sink_) log_sink_(log_.back());
   while (log_.size() > log_capacity_) log_.pop_front();
 }
 
 const RequestView* StationModel::selected() const {
   return selected_ < queue_.size() ? &queue_[selected_] : nullptr;
+}
+
+const CorrectionView* StationModel::correction(std::uint64_t id) const {
+  const auto it = corrections_.find(id);
+  return it == corrections_.end() ? nullptr : &it->second;
 }
 
 void StationModel::select(std::size_t index) {
@@ -145,7 +264,7 @@ bool StationModel::remove_request(std::uint32_t robot_id, std::uint64_t request_
       const bool was_selected = i == selected_;
       queue_.erase(queue_.begin() + static_cast<std::ptrdiff_t>(i));
       if (was_selected) {
-        select(selected_);
+        select(0);  // back to the oldest request
       } else if (i < selected_) {
         --selected_;
       }
@@ -158,17 +277,21 @@ bool StationModel::remove_request(std::uint32_t robot_id, std::uint64_t request_
 std::optional<Command> StationModel::take_answer(Answer answer, std::uint64_t now_ns) {
   const RequestView* request = selected();
   const core::DecisionPoint point = request->point;
-  log("R" + std::to_string(answer.robot_id) + " #" + std::to_string(answer.request_id) + " " +
+  answer.incarnation = request->incarnation;
+  log(request_name(answer.robot_id, answer.request_id) + " " +
           std::string(core::to_string(point)) + ": " + describe(answer, point),
       now_ns);
   remove_request(answer.robot_id, answer.request_id);
-  ++answers_sent_;
+  remember(answer.robot_id, answer.request_id);
+  ++(answer.revise ? stats_.revised : stats_.approved);
   return Command{answer};
 }
 
 std::vector<CorrectionView> StationModel::my_live_corrections() const {
   std::vector<CorrectionView> out;
-  for (const auto& [id, correction] : mine_) out.push_back(correction);
+  for (const auto& entry : history_) {
+    if (entry.correction.live) out.push_back(entry.correction);
+  }
   std::sort(out.begin(), out.end(),
             [](const auto& a, const auto& b) { return a.revision < b.revision; });
   return out;
@@ -177,65 +300,177 @@ std::vector<CorrectionView> StationModel::my_live_corrections() const {
 std::optional<CorrectionView> StationModel::undo_target() const {
   const auto live = my_live_corrections();
   for (auto it = live.rbegin(); it != live.rend(); ++it) {
-    if (undo_requested_.count(it->id) == 0) return *it;
+    bool pending = false;
+    for (const auto& entry : history_) {
+      if (entry.correction.id == it->id) pending = entry.undo_pending;
+    }
+    if (!pending) return *it;
   }
   return std::nullopt;
 }
 
-std::optional<Command> StationModel::handle_key(Key key, std::uint64_t now_ns) {
-  const RequestView* request = selected();
+std::optional<Command> StationModel::retract(HistoryEntry& entry, std::uint64_t now_ns) {
+  if (!entry.correction.live || entry.undo_pending) {
+    log("correction " + std::to_string(entry.correction.id) +
+            (entry.undo_pending ? " is being retracted" : " is retracted already (r redoes it)"),
+        now_ns, true);
+    return std::nullopt;
+  }
+  entry.undo_pending = true;
+  log("retracting correction " + std::to_string(entry.correction.id) + " (" +
+          core::describe(entry.correction.point, entry.correction.choice) + ")",
+      now_ns);
+  return Command{UndoCommand{entry.correction.id}};
+}
+
+std::optional<Command> StationModel::undo_key(std::uint64_t now_ns) {
+  const auto target = undo_target();
+  if (!target) {
+    log("undo: no live correction of teacher " + teacher_id_ + " to retract", now_ns, true);
+    return std::nullopt;
+  }
+  for (std::size_t i = 0; i < history_.size(); ++i) {
+    if (history_[i].correction.id == target->id) history_cursor_ = i;
+  }
+  return retract(*history_entry(target->id), now_ns);
+}
+
+std::optional<Command> StationModel::history_key(Key key, std::uint64_t now_ns) {
+  if (history_.empty()) {
+    log("no correction of teacher " + teacher_id_ + " yet", now_ns, true);
+    return std::nullopt;
+  }
+  history_cursor_ = std::min(history_cursor_, history_.size() - 1);
+  HistoryEntry& entry = history_[history_cursor_];
   switch (key) {
-    case Key::kQuit:
-      return Command{QuitCommand{}};
-    case Key::kUndo: {
-      auto target = undo_target();
-      if (!target) {
-        log("undo: no correction of teacher " + teacher_id_ + " to retract", now_ns, true);
+    case Key::kNextRequest:
+      history_cursor_ = std::min(history_cursor_ + 1, history_.size() - 1);
+      return std::nullopt;
+    case Key::kPrevRequest:
+      if (history_cursor_ > 0) --history_cursor_;
+      return std::nullopt;
+    case Key::kRetract:
+      return retract(entry, now_ns);
+    case Key::kRedo:
+      if (entry.correction.live || entry.redo_pending) {
+        log("correction " + std::to_string(entry.correction.id) +
+                " is live: only a retracted one can be redone",
+            now_ns, true);
         return std::nullopt;
       }
-      undo_requested_.insert(target->id);
-      log("undo: retracting correction " + std::to_string(target->id) + " (" +
-              core::describe(target->point, target->choice) + ")",
+      entry.redo_pending = true;
+      log("redo: storing correction " + std::to_string(entry.correction.id) + " again (" +
+              core::describe(entry.correction.point, entry.correction.choice) + ")",
           now_ns);
-      return Command{UndoCommand{target->id}};
-    }
+      return Command{RedoCommand{entry.correction}};
+    default:
+      log("the history has the keys: up/down browse, x retract, r redo, h back to the queue",
+          now_ns, true);
+      return std::nullopt;
+  }
+}
+
+std::optional<Command> StationModel::quit_key(Key key, std::uint64_t now_ns) {
+  if (quit_asked_) {
+    quit_asked_ = false;
+    if (key == Key::kQuit || key == Key::kYes) return Command{QuitCommand{}};
+    log("quit cancelled", now_ns);
+    return std::nullopt;
+  }
+  if (key != Key::kQuit) return std::nullopt;
+  if (queue_.empty()) return Command{QuitCommand{}};
+  quit_asked_ = true;
+  return std::nullopt;
+}
+
+std::optional<Command> StationModel::handle_key(Key key, std::uint64_t now_ns) {
+  if (quit_asked_ || key == Key::kQuit) return quit_key(key, now_ns);
+  if (help_open_) {
+    help_open_ = false;  // any key closes the overlay, and does nothing else
+    return std::nullopt;
+  }
+  if (!screen_complete_) return std::nullopt;  // nothing acts on what is not on screen
+  switch (key) {
+    case Key::kHelp:
+      help_open_ = true;
+      return std::nullopt;
+    case Key::kHistory:
+      focus_ = focus_ == Focus::kHistory ? Focus::kQueue : Focus::kHistory;
+      history_shown_ = focus_ == Focus::kHistory;
+      return std::nullopt;
+    case Key::kCancel:
+      focus_ = Focus::kQueue;
+      history_shown_ = false;
+      return std::nullopt;
+    case Key::kUndo:
+      return undo_key(now_ns);
+    case Key::kYes:
+      return std::nullopt;
+    default:
+      break;
+  }
+  if (focus_ == Focus::kHistory) return history_key(key, now_ns);
+  switch (key) {
     case Key::kNextRequest:
       if (!queue_.empty()) select((selected_ + 1) % queue_.size());
       return std::nullopt;
     case Key::kPrevRequest:
       if (!queue_.empty()) select((selected_ + queue_.size() - 1) % queue_.size());
       return std::nullopt;
+    case Key::kRetract:
+    case Key::kRedo:
+      log("x and r act on the history: press h to open it", now_ns, true);
+      return std::nullopt;
     default:
       break;
   }
+  const RequestView* request = selected();
   if (request == nullptr) {
     log("no pending request", now_ns, true);
     return std::nullopt;
   }
-  Answer answer{request->robot_id, request->request_id, false, {}};
-  const bool action_point = request->point == core::DecisionPoint::kAction;
+  return answer_key(key, *request, now_ns);
+}
+
+std::optional<Command> StationModel::answer_key(Key key, const RequestView& request,
+                                                std::uint64_t now_ns) {
+  Answer answer{request.robot_id, request.request_id, request.incarnation, false, {}};
+  const bool action_point = request.point == core::DecisionPoint::kAction;
+  const auto robot = robots_.find(request.robot_id);
+  if (robot != robots_.end() && (!robot->second.alive || finished(robot->second))) {
+    log(request_name(request.robot_id, request.request_id) + ": the robot is gone; not answered",
+        now_ns, true);
+    return std::nullopt;
+  }
   switch (key) {
     case Key::kApprove:
       return take_answer(answer, now_ns);
     case Key::kReviseShoot:
-    case Key::kReviseDribble:
+    case Key::kReviseDribble: {
       if (!action_point) {
         log("this is a dribble-direction request: pick a slot with the arrows and Enter", now_ns,
             true);
         return std::nullopt;
       }
+      const auto action = key == Key::kReviseShoot ? core::Action::kShoot : core::Action::kDribble;
+      if (action == request.proposal.action) {
+        log(core::describe(request.point, request.proposal) +
+                " is the robot's proposal: approved (nothing stored)",
+            now_ns);
+        return take_answer(answer, now_ns);
+      }
       answer.revise = true;
-      answer.revised.action =
-          key == Key::kReviseShoot ? core::Action::kShoot : core::Action::kDribble;
+      answer.revised.action = action;
       answer.revised.slot = -1;
       return take_answer(answer, now_ns);
+    }
     case Key::kSlotLeft:
     case Key::kSlotRight: {
-      if (action_point || request->offered_slots.empty()) return std::nullopt;
+      if (action_point || request.offered_slots.empty()) return std::nullopt;
       // Slot 0 is the rightmost, so "left" walks up the slot numbers.
       const int step = key == Key::kSlotLeft ? 1 : -1;
       for (int slot = slot_cursor_ + step; slot >= 0 && slot < slot_count_; slot += step) {
-        if (request->offers(slot)) {
+        if (request.offers(slot)) {
           slot_cursor_ = slot;
           break;
         }
@@ -247,7 +482,13 @@ std::optional<Command> StationModel::handle_key(Key key, std::uint64_t now_ns) {
         log("this is an action request: press s (shoot) or d (dribble)", now_ns, true);
         return std::nullopt;
       }
-      if (!request->offers(slot_cursor_)) return std::nullopt;
+      if (!request.offers(slot_cursor_)) return std::nullopt;
+      if (slot_cursor_ == request.proposal.slot) {
+        log("slot " + std::to_string(slot_cursor_) +
+                " is the robot's proposal: approved (nothing stored)",
+            now_ns);
+        return take_answer(answer, now_ns);
+      }
       answer.revise = true;
       answer.revised.action = core::Action::kDribble;
       answer.revised.slot = slot_cursor_;

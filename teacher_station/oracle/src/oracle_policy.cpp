@@ -318,7 +318,7 @@ OracleVerdict OraclePolicy::judge(const RequestView& request, const Situation& a
 }
 
 std::optional<Answer> OraclePolicy::answer(const RequestView& request, const TruthView* truth) {
-  Answer approve{request.robot_id, request.request_id, false, {}};
+  Answer approve{request.robot_id, request.request_id, request.incarnation, false, {}};
   last_ = OracleVerdict{};
   if (truth == nullptr) {
     last_.reason = "no world truth";
@@ -351,7 +351,7 @@ std::optional<Answer> OraclePolicy::answer(const RequestView& request, const Tru
   if (!last_.revised && chosen == request.proposal) return approve;
   ++revisions_;
   remember(at.true_state, request.point, chosen);
-  return Answer{request.robot_id, request.request_id, true, chosen};
+  return Answer{request.robot_id, request.request_id, request.incarnation, true, chosen};
 }
 
 }  // namespace cdemo::station

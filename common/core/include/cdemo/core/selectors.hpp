@@ -1,5 +1,7 @@
 #pragma once
 
+#include <string>
+
 #include "cdemo/core/decision_config.hpp"
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/core/types.hpp"
@@ -19,6 +21,11 @@ class HandCodedSelectors {
   // Algorithm 2: the slot with the best 0.25/0.5/0.25 neighbour-weighted distance,
   // or the edge slot nearest the goal when the goal is behind.
   [[nodiscard]] int select_dribble_slot(const ObservedState& state) const;
+
+  // Why select_action / select_dribble_slot chose what they chose, in a line for a
+  // person (the teacher station shows it beside the proposal).
+  [[nodiscard]] std::string explain_action(const ObservedState& state) const;
+  [[nodiscard]] std::string explain_dribble_slot(const ObservedState& state) const;
 
   [[nodiscard]] const DecisionConfig& config() const { return config_; }
   [[nodiscard]] const SlotFan& fan() const { return fan_; }

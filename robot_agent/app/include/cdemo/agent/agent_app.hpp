@@ -39,7 +39,7 @@ struct AgentOptions {
   std::string corrections_path;      // ha+cd offline: a corrections file instead of the store
   std::string cache_path;            // local cache of the live set ("" = none)
   std::string outbox_path;           // durable outbox of submissions ("" = memory only)
-  int deadline_ms = 3000;            // demo/ask: how long to wait for the teacher
+  int deadline_ms = 60000;           // demo/ask: how long to wait for the teacher (a person)
   std::string demo_fallback = "hand-coded";
   std::string ask_fallback = "corrected";
   double ask_band = 0.05;

@@ -82,6 +82,13 @@ class TeacherDecisionMaker : public behavior::DecisionMaker {
   [[nodiscard]] core::Decision fallback_decision(const core::Decision& corrected,
                                                  std::string reason) const;
   void remember(std::uint64_t request_id, Outcome outcome);
+  [[nodiscard]] msg::DecisionRequest make_request(const behavior::DecisionContext& context,
+                                                  const core::Decision& corrected,
+                                                  const core::Choice& proposal,
+                                                  const std::vector<int>& offered) const;
+  // Waits (lock held) until answered, shut down or the deadline, republishing the
+  // request every config_.republish.
+  void wait_for_answer(std::unique_lock<std::mutex>& lock, const msg::DecisionRequest& request);
 
   std::uint32_t robot_id_;
   std::uint64_t incarnation_;  // random per run: tells this life's answers from an earlier one's

@@ -33,6 +33,10 @@ struct TeacherLinkConfig {
   // Ask mode also asks when the best similarity lies within this distance of tau,
   // where the reuse rule is least sure of itself.
   double ask_band = 0.05;
+  // While it waits, the robot publishes its request again this often, so that a
+  // station that starts or restarts late still sees it (stations de-duplicate by
+  // (robot, incarnation, request id)).
+  std::chrono::milliseconds republish{1000};
   // How many answered request ids are remembered to tell a late answer from a
   // bogus one.
   std::size_t remembered_requests = 1024;

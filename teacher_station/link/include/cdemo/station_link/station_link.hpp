@@ -35,8 +35,16 @@ struct UndoResult {
   bool ok = false;
   std::string detail;
 };
+// A retracted correction given again (a new correction with the same state and choice).
+struct RedoResult {
+  std::uint64_t old_id = 0;
+  bool ok = false;
+  std::uint64_t new_id = 0;
+  std::string detail;
+};
 using Event = std::variant<station::RequestView, station::RobotView, RobotAlive, station::TruthView,
-                           station::CorrectionView, Notice, UndoResult>;
+                           station::CorrectionView, Notice, UndoResult, RedoResult,
+                           station::TrialView, station::FeedbackView>;
 
 // The teacher station's side of DDS. Samples arrive on DDS threads, are validated
 // and queued as events; the UI (or the headless loop) drains them when it likes,
@@ -63,6 +71,8 @@ class StationLink {
   void send_async(const station::Answer& answer);
   // Retracts the correction in the store on the worker thread; an UndoResult follows.
   void undo_async(std::uint64_t correction_id);
+  // Stores `correction` again as a new correction from this teacher; a RedoResult follows.
+  void redo_async(const station::CorrectionView& correction);
 
   // Handles requests on the DDS thread as they arrive, before any queue: for
   // headless policies that answer at once, it saves a thread hand-off per request.
@@ -81,6 +91,8 @@ class StationLink {
   bool call_request_handler(const station::RequestView& request);
   void on_status_liveliness(const eprosima::fastdds::dds::LivelinessChangedStatus& status);
   void worker_loop();
+  void make_event_readers(dds::Participant& participant);
+  void redo(const station::CorrectionView& correction);
 
   core::DecisionConfig config_;
   std::string teacher_id_;
@@ -96,7 +108,7 @@ class StationLink {
 
   std::mutex work_mutex_;
   std::condition_variable work_changed_;
-  std::deque<std::variant<station::Answer, std::uint64_t>> work_;
+  std::deque<std::variant<station::Answer, std::uint64_t, station::CorrectionView>> work_;
   bool stopping_ = false;
 
   std::unique_ptr<store_client::StoreClient> store_client_;
@@ -106,6 +118,8 @@ class StationLink {
   std::unique_ptr<dds::Reader<msg::RobotStatusPubSubType>> status_reader_;
   std::unique_ptr<dds::Reader<msg::WorldTruthPubSubType>> truth_reader_;
   std::unique_ptr<dds::Reader<msg::CorrectionPubSubType>> corrections_reader_;
+  std::unique_ptr<dds::Reader<msg::TeacherFeedbackPubSubType>> feedback_reader_;
+  std::unique_ptr<dds::Reader<msg::TrialResultPubSubType>> trial_reader_;
   std::thread worker_;
 };
 

@@ -14,6 +14,9 @@ namespace cdemo::station_link {
                                                             const core::DecisionConfig& config);
 [[nodiscard]] Result<station::RobotView> robot_from_msg(const msg::RobotStatus& status);
 [[nodiscard]] Result<station::TruthView> truth_from_msg(const msg::WorldTruth& truth);
+[[nodiscard]] Result<station::TrialView> trial_from_msg(const msg::TrialResult& result);
+[[nodiscard]] Result<station::FeedbackView> feedback_from_msg(const msg::TeacherFeedback& feedback,
+                                                              const core::DecisionConfig& config);
 [[nodiscard]] msg::TeacherFeedback feedback_to_msg(const station::Answer& answer,
                                                    const std::string& teacher_id);
 

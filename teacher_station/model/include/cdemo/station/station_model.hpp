@@ -3,10 +3,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -21,18 +23,27 @@ enum class Key {
   kReviseDribble,  // d
   kSlotLeft,       // left arrow: towards higher slot numbers (the robot's left)
   kSlotRight,      // right arrow
-  kReviseSlot,     // Enter: revise to the slot under the cursor
-  kNextRequest,    // down arrow / Tab
-  kPrevRequest,    // up arrow
-  kUndo,           // u
+  kReviseSlot,     // Enter: revise to the slot under the cursor (history: show the entry)
+  kNextRequest,    // down arrow / Tab / j (history: the next entry)
+  kPrevRequest,    // up arrow / Shift-Tab / k (history: the previous entry)
+  kUndo,           // u: retract the newest live correction of this teacher
+  kHistory,        // h: the history pane gets (or gives back) the keys
+  kRetract,        // x: retract the history entry under the cursor
+  kRedo,           // r: store a retracted history entry again
+  kHelp,           // ?: the help overlay
+  kYes,            // y: confirms a question
+  kCancel,         // Esc: closes the overlay / the question / the history
   kQuit,           // q
 };
 
 struct UndoCommand {
   std::uint64_t correction_id = 0;
 };
+struct RedoCommand {
+  CorrectionView correction;
+};
 struct QuitCommand {};
-using Command = std::variant<Answer, UndoCommand, QuitCommand>;
+using Command = std::variant<Answer, UndoCommand, RedoCommand, QuitCommand>;
 
 struct LogLine {
   std::uint64_t time_ns = 0;
@@ -40,28 +51,58 @@ struct LogLine {
   std::string text;
 };
 
-// The state behind the station's screen: robots, the queue of pending requests
-// (oldest first), the selection and slot cursor, the store, this teacher's
-// corrections and a log. Plain C++, single-threaded: the UI thread owns it and feeds
-// it the DDS events.
+// What this station's teacher did in the session, and what came of it.
+struct SessionStats {
+  std::uint64_t approved = 0;
+  std::uint64_t revised = 0;
+  std::uint64_t expired = 0;            // deadlines that passed while queued here
+  std::uint64_t answered_elsewhere = 0;  // by another station
+  std::uint64_t dropped = 0;             // the robot left before an answer
+};
+
+// A correction of this teacher, as the history pane lists it.
+struct HistoryEntry {
+  CorrectionView correction;
+  bool undo_pending = false;
+  bool redo_pending = false;
+};
+
+enum class Focus { kQueue, kHistory };
+
+// The state behind the station's screen: robots and their trials, the queue of
+// pending requests (oldest first), the selection and slot cursor, the store, this
+// teacher's corrections (history), the session's statistics and a log. Plain C++,
+// single-threaded: the UI thread owns it and feeds it the DDS events.
 class StationModel {
  public:
   // Throws std::invalid_argument for an empty teacher id or slot_count < 1.
   StationModel(std::string teacher_id, int slot_count, std::size_t log_capacity = 200);
 
+  // Every log line is also handed to `sink` (e.g. the log file), as it is logged.
+  void set_log_sink(std::function<void(const LogLine&)> sink) { log_sink_ = std::move(sink); }
+
   void update_robot(const RobotView& robot);
   void set_robot_alive(std::uint32_t robot_id, bool alive);
-  // Adds a request (a repeat of one already queued is ignored). Returns false if
-  // refused: its deadline has passed already.
+  void add_trial(const TrialView& trial, std::uint64_t now_ns);
+  // Adds a request. A repeat of one queued, answered or expired here is ignored (robots
+  // publish a pending request again until it is answered). Returns false if refused:
+  // its deadline has passed already, or its robot is gone.
   bool add_request(const RequestView& request, std::uint64_t now_ns);
   // Drops the requests whose deadline has passed; logs each.
   std::size_t expire(std::uint64_t now_ns);
   void update_store(const StoreView& store);
   void update_correction(const CorrectionView& correction);
+  // An answer written by another station: its request leaves this queue.
+  void answer_seen(const FeedbackView& feedback, std::uint64_t now_ns);
   void log(std::string text, std::uint64_t now_ns, bool warning = false);
-  // The store answered an undo; a failed one makes that correction a target again.
+  // The store answered an undo/retract; a failed one makes that correction a target again.
   void undo_finished(std::uint64_t correction_id, bool ok, const std::string& detail,
                      std::uint64_t now_ns);
+  void redo_finished(std::uint64_t old_id, bool ok, std::uint64_t new_id,
+                     const std::string& detail, std::uint64_t now_ns);
+  // Whether the screen can show everything (at least 80x24); below, keys do nothing
+  // but q.
+  void set_screen_complete(bool complete) { screen_complete_ = complete; }
 
   // Turns a key into what the station must do, updating the selection. An answer
   // taken from the queue is removed from it.
@@ -72,6 +113,7 @@ class StationModel {
   [[nodiscard]] const std::string& teacher_id() const { return teacher_id_; }
   [[nodiscard]] int slot_count() const { return slot_count_; }
   [[nodiscard]] const std::map<std::uint32_t, RobotView>& robots() const { return robots_; }
+  [[nodiscard]] const std::vector<TrialView>& trials(std::uint32_t robot_id) const;
   [[nodiscard]] const std::vector<RequestView>& queue() const { return queue_; }
   [[nodiscard]] const RequestView* selected() const;
   [[nodiscard]] std::size_t selected_index() const { return selected_; }
@@ -79,28 +121,65 @@ class StationModel {
   [[nodiscard]] int slot_cursor() const { return slot_cursor_; }
   [[nodiscard]] const StoreView& store() const { return store_; }
   [[nodiscard]] const std::deque<LogLine>& log_lines() const { return log_; }
+  // Any correction the station has seen, by id (for the match beside the state).
+  [[nodiscard]] const CorrectionView* correction(std::uint64_t id) const;
   // This teacher's live corrections, newest revision last.
   [[nodiscard]] std::vector<CorrectionView> my_live_corrections() const;
   [[nodiscard]] std::optional<CorrectionView> undo_target() const;
-  [[nodiscard]] std::uint64_t answers_sent() const { return answers_sent_; }
+  // This teacher's corrections, live and retracted, oldest first.
+  [[nodiscard]] const std::vector<HistoryEntry>& history() const { return history_; }
+  [[nodiscard]] std::size_t history_cursor() const { return history_cursor_; }
+  [[nodiscard]] bool history_shown() const { return history_shown_; }
+  [[nodiscard]] Focus focus() const { return focus_; }
+  [[nodiscard]] bool help_open() const { return help_open_; }
+  [[nodiscard]] bool quit_asked() const { return quit_asked_; }
+  [[nodiscard]] const SessionStats& stats() const { return stats_; }
+  [[nodiscard]] std::uint64_t answers_sent() const { return stats_.approved + stats_.revised; }
+  // Whether a robot finished its trials (said so, or a trial result came and it left).
+  [[nodiscard]] static bool finished(const RobotView& robot) {
+    return robot.fsm_state == "finished";
+  }
 
  private:
+  using RequestKey = std::pair<std::uint32_t, std::uint64_t>;
   void select(std::size_t index);
   void reset_cursor();
+  void remember(std::uint32_t robot_id, std::uint64_t request_id);
+  void drop_requests_of(std::uint32_t robot_id, const std::string& why, std::uint64_t now_ns);
+  HistoryEntry* history_entry(std::uint64_t id);
   std::optional<Command> take_answer(Answer answer, std::uint64_t now_ns);
+  std::optional<Command> answer_key(Key key, const RequestView& request, std::uint64_t now_ns);
+  std::optional<Command> history_key(Key key, std::uint64_t now_ns);
+  std::optional<Command> quit_key(Key key, std::uint64_t now_ns);
+  std::optional<Command> undo_key(std::uint64_t now_ns);
+  std::optional<Command> retract(HistoryEntry& entry, std::uint64_t now_ns);
 
   std::string teacher_id_;
   int slot_count_;
   std::size_t log_capacity_;
+  std::function<void(const LogLine&)> log_sink_;
   std::map<std::uint32_t, RobotView> robots_;
+  std::map<std::uint32_t, std::vector<TrialView>> trials_;
   std::vector<RequestView> queue_;
   std::size_t selected_ = 0;
   int slot_cursor_ = -1;
   StoreView store_;
-  std::map<std::uint64_t, CorrectionView> mine_;
-  std::set<std::uint64_t> undo_requested_;
+  std::map<std::uint64_t, CorrectionView> corrections_;
+  std::vector<HistoryEntry> history_;
+  std::size_t history_cursor_ = 0;
+  bool history_shown_ = false;  // the history pane replaces the request at 80x24
+  Focus focus_ = Focus::kQueue;
+  bool help_open_ = false;
+  bool quit_asked_ = false;
+  bool screen_complete_ = true;
+  std::set<RequestKey> done_;           // answered, expired or dropped here
+  std::deque<RequestKey> done_order_;   // oldest first, bounded
   std::deque<LogLine> log_;
-  std::uint64_t answers_sent_ = 0;
+  SessionStats stats_;
 };
+
+// "R11 #3": the robot and the counter part of the request id (the run nonce in the
+// high bits adds nothing for a person). Used on the screen and in every log line.
+[[nodiscard]] std::string request_name(std::uint32_t robot_id, std::uint64_t request_id);
 
 }  // namespace cdemo::station

@@ -16,6 +16,7 @@ namespace cdemo::station {
 struct RequestView {
   std::uint32_t robot_id = 0;
   std::uint64_t request_id = 0;
+  std::uint64_t incarnation = 0;  // the robot's life that asked (echoed in the answer)
   core::DecisionPoint point = core::DecisionPoint::kAction;
   core::ObservedState state;
   core::Choice proposal;
@@ -24,6 +25,9 @@ struct RequestView {
   std::string mode;
   std::vector<int> offered_slots;  // kDribbleDirection only
   std::uint64_t received_ns = 0;   // system clock, when the station got it
+  std::string reason;              // why the hand-coded selectors chose the proposal
+  double tau = 0.0;                // the robot's reuse threshold
+  bool would_reuse = false;        // the robot's reuse rule would replay the match
 
   [[nodiscard]] bool offers(int slot) const;
 };
@@ -72,7 +76,7 @@ struct TruthView {
   std::uint64_t seed = 0;
 };
 
-// A correction in the store given by this station's teacher (undo targets).
+// A correction in the store (the newest version the station has seen).
 struct CorrectionView {
   std::uint64_t id = 0;
   std::uint64_t revision = 0;
@@ -80,12 +84,34 @@ struct CorrectionView {
   core::Choice choice;
   std::uint32_t author_robot = 0;
   bool live = true;
+  std::string teacher;
+  core::ObservedState state;  // for showing a match beside the current state, and redo
+};
+
+// One finished trial of a robot (TrialResult).
+struct TrialView {
+  std::uint32_t robot_id = 0;
+  std::uint32_t trial = 0;
+  std::string outcome;  // goal, out, own_goal, missed, timeout
+  double time_s = 0.0;
+  std::uint32_t fouls = 0;
+  std::string scenario;
+};
+
+// An answer some station wrote (ours excluded), seen on the feedback topic.
+struct FeedbackView {
+  std::uint32_t robot_id = 0;
+  std::uint64_t request_id = 0;
+  bool revise = false;
+  core::Choice revised;
+  std::string teacher;
 };
 
 // The teacher's answer to one request.
 struct Answer {
   std::uint32_t robot_id = 0;
   std::uint64_t request_id = 0;
+  std::uint64_t incarnation = 0;
   bool revise = false;
   core::Choice revised;  // when revise
 };
