@@ -4,3 +4,8 @@ add_dependencies(experiment_test cdemo_experiment robot_agent corrections_store 
 # The experiment's statistics and verdict rule, and the exact quantiles under them.
 cdemo_add_test(NAME tables_test SOURCES tables_test.cpp
   LIBS cdemo_experiment_lib cdemo_util LABELS experiment)
+# Issue 11: the launcher and a station that fails; no database deleted without a copy.
+cdemo_add_test(NAME launcher_failure_test SOURCES launcher_failure_test.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS integration multiprocess TIMEOUT 240)
+add_dependencies(launcher_failure_test cdemo_experiment robot_agent corrections_store
+  teacher_station)

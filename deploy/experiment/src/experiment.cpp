@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -61,11 +62,24 @@ class TrialCounter {
   dds::Reader<msg::TrialResultPubSubType> reader_;
 };
 
+// The teacher station ended while robots still wait for it: say so, with its last words.
+void report_teacher_exit(ChildProcess& teacher, const std::string& logs) {
+  const int status = teacher.wait(0ms);
+  std::string said = teacher.stderr_text();
+  if (said.size() > 600) said = said.substr(said.size() - 600);
+  spdlog::error(
+      "the teacher station (pid {}) exited with status {} before the demonstration ended; "
+      "stopping the robots{}{}",
+      teacher.pid(), status, said.empty() ? "" : ". It said: ", said);
+  spdlog::error("its output is in {}/teacher.err (interactive: {}/teacher_station.log)", logs,
+                logs);
+}
+
 // Runs jobs, at most `parallel` at once, showing progress by trials counted over DDS.
 // Returns false if stopped by a signal or a job failed.
 bool run_jobs(std::vector<Job>& jobs, int parallel, const std::string& logs,
               const std::string& stage, std::size_t total_trials, const TrialCounter& counter,
-              bool progress_on) {
+              bool progress_on, ChildProcess* teacher = nullptr) {
   util::Progress progress(stage, total_trials, progress_on);
   const std::size_t base = counter.count();
   std::size_t next = 0;
@@ -102,10 +116,15 @@ bool run_jobs(std::vector<Job>& jobs, int parallel, const std::string& logs,
       }
     }
     if (all_done) break;
+    if (teacher != nullptr && !teacher->running()) {
+      report_teacher_exit(*teacher, logs);
+      ok = false;
+      break;
+    }
     std::this_thread::sleep_for(20ms);
   }
   progress.finish();
-  if (util::StopSignal::requested()) {
+  if (util::StopSignal::requested() || !ok) {
     for (auto& j : jobs) {
       if (j.process) j.process->terminate(3s);
     }
@@ -163,19 +182,22 @@ Job robot_job(const ExperimentOptions& o, const std::string& label, const std::s
 }
 
 std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const std::string& dom,
-                                            const std::string& logs) {
-  std::vector<std::string> args{"--domain", dom, "--teacher-id", o.teacher};
+                                            const std::string& logs, int deadline_ms) {
+  const bool person = o.teacher == "tui" || o.teacher == "external";
+  std::vector<std::string> args{"--domain", dom, "--teacher-id",
+                                person ? o.person_name() : o.teacher};
   if (o.teacher == "external") {
-    std::cout << "Waiting for a teacher station. In another terminal (or over SSH) run:\n  "
+    std::cout << "Waiting for a teacher station (robots wait up to " << deadline_ms / 1000
+              << " s per decision). In another terminal (or over SSH, 80x24 is enough) run:\n  "
               << program(o, "teacher_station/teacher_station") << " --domain " << dom
-              << " --teacher-id <your name>\n";
+              << " --teacher-id " << o.person_name() << "\n";
     std::cout.flush();
     return nullptr;
   }
   if (o.teacher == "tui") {
     args.insert(args.end(), {"--log-file", logs + "/teacher_station.log"});
     std::cout << "The teacher station opens now: answer the robots' requests "
-                 "(h shows the keys). The evaluation starts when the robots are done.\n";
+                 "(? shows the keys). The evaluation starts when the robots are done.\n";
     std::cout.flush();
     ChildProcess::Options terminal;
     terminal.inherit_terminal = true;
@@ -208,7 +230,7 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
   const std::string logs = results + "/logs";
   const bool person = o.teacher == "tui" || o.teacher == "external";
   const int deadline = o.deadline_ms > 0 ? o.deadline_ms : (person ? 120000 : 5000);
-  auto teacher = start_teacher(o, dom, logs);
+  auto teacher = start_teacher(o, dom, logs, deadline);
   std::vector<Job> demo;
   std::uint32_t robot = 11;
   const double per_case_s = o.demo_budget_s / static_cast<double>(o.cases.size());
@@ -237,9 +259,9 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
     demo.push_back(robot_job(o, label, results, std::move(args)));
   }
   // Demonstrations run side by side, as robots on one field would.
-  const bool ok =
-      run_jobs(demo, static_cast<int>(demo.size()), logs, "demonstration",
-               o.demo_trials * o.cases.size(), counter, o.progress && o.teacher != "tui");
+  const bool ok = run_jobs(demo, static_cast<int>(demo.size()), logs, "demonstration",
+                           o.demo_trials * o.cases.size(), counter,
+                           o.progress && o.teacher != "tui", teacher.get());
   if (teacher) teacher->terminate(5s);
   if (!ok) return false;
   for (const auto& j : demo) {
@@ -325,6 +347,12 @@ void report(const ExperimentOptions& o, const std::string& results, const std::v
 
 }  // namespace
 
+std::string ExperimentOptions::person_name() const {
+  if (!teacher_name.empty()) return teacher_name;
+  const char* user = std::getenv("USER");
+  return user != nullptr && *user != '\0' ? std::string(user) : std::string("teacher");
+}
+
 void ExperimentOptions::validate() const {
   if (cases.empty()) throw std::invalid_argument("--cases: at least one scenario");
   for (const auto& c : cases) {
@@ -352,6 +380,18 @@ void ExperimentOptions::validate() const {
     throw std::invalid_argument("--teacher must be oracle, tui, external or approve-all, got '" +
                                 teacher + "'");
   }
+  if (teacher == "tui" && (isatty(STDIN_FILENO) == 0 || isatty(STDOUT_FILENO) == 0)) {
+    throw std::invalid_argument(
+        "--teacher tui opens the station in this terminal, but stdin or stdout is not a "
+        "terminal (piped?); run without the pipe, or use --teacher external and start the "
+        "station in another terminal");
+  }
+  const std::string name = person_name();
+  if (name.empty() || name.size() > 64 ||
+      name.find_first_of(" \t\n'\"\\$`;&|<>()") != std::string::npos) {
+    throw std::invalid_argument("--teacher-name must be 1 to 64 characters without spaces or "
+                                "shell characters, got '" + name + "'");
+  }
   if (jobs < 1 || jobs > 16) throw std::invalid_argument("--jobs must be in [1, 16]");
   if (domain_id > 232) throw std::invalid_argument("--domain must be in [0, 232]");
   if (oracle_rollouts < 1) throw std::invalid_argument("--rollouts must be positive");
@@ -365,6 +405,36 @@ void ExperimentOptions::validate() const {
 
 namespace {
 
+// Before a fresh start deletes the database: its live corrections are exported into
+// the results folder, and the launcher says so. A database that cannot be exported is
+// not deleted (the run stops).
+void keep_a_copy(const ExperimentOptions& o, const std::string& db, const std::string& results) {
+  if (!fs::exists(db)) return;
+  const std::string copy = results + "/previous_corrections.json";
+  ChildProcess exporter(program(o, "corrections_store/corrections_store"),
+                        {"--db", db, "--log-level", "warn", "export", copy},
+                        results + "/logs/previous_export");
+  const int status = exporter.wait(120s);
+  if (status != 0 || !fs::exists(copy)) {
+    if (status < 0) (void)exporter.terminate(2s);
+    throw std::runtime_error("cannot export " + db + " before starting fresh (status " +
+                             std::to_string(status) + ", see " + results +
+                             "/logs/previous_export.err); it is left as it is: use --reuse-db "
+                             "to continue with it, or move it away");
+  }
+  std::size_t count = 0;
+  try {
+    std::ifstream in(copy);
+    count = nlohmann::json::parse(in).at("corrections").size();
+  } catch (const std::exception& error) {
+    throw std::runtime_error(copy + ": the export of " + db + " does not read back (" +
+                             error.what() + "); the database is left as it is");
+  }
+  spdlog::warn("{} held {} live corrections: exported to {} before starting fresh (--reuse-db "
+               "keeps the database)",
+               db, count, copy);
+}
+
 std::string prepare_folders(const ExperimentOptions& o) {
   const std::string results =
       o.results_dir.empty()
@@ -374,6 +444,7 @@ std::string prepare_folders(const ExperimentOptions& o) {
   fs::create_directories(o.data_dir);
   if (!o.reuse_db) {
     const std::string db = o.data_dir + "/corrections.db";
+    keep_a_copy(o, db, results);
     for (const char* suffix : {"", "-wal", "-shm", ".lock"}) fs::remove(db + suffix);
     for (const auto& entry : fs::directory_iterator(o.data_dir)) {
       if (entry.path().extension() == ".json") fs::remove(entry.path());  // robot caches

@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 
@@ -56,6 +57,8 @@ int main(int argc, char** argv) {
                  "oracle (simulated expert), tui (you, the ncurses station in this terminal), "
                  "external (you, a station you start elsewhere) or approve-all")
       ->capture_default_str();
+  app.add_option("--teacher-name", o.teacher_name,
+                 "tui/external: your name, on your answers and corrections (default: $USER)");
   app.add_option("--rollouts", o.oracle_rollouts, "oracle: screening simulations per candidate")
       ->capture_default_str()
       ->check(in_range(1, 10000));
@@ -77,12 +80,16 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)")
       ->check(in_range(0, kMaxDomainId));
   app.add_option("--deadline-ms", o.deadline_ms,
-                 "demo: time the teacher has per decision (default 5000, 120000 for tui)")
+                 "demo: time the teacher has per decision (default 5000, 120000 for a person: tui, "
+                 "external)")
       ->check(in_range(0, 3600000));
   app.add_option("--bin-dir", o.bin_dir, "build tree with the programs (default: this one's)");
   app.add_flag("!--no-progress", o.progress, "no progress display");
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  // A closed pipe on stdout (| head, a terminal gone) must not kill the launcher before
+  // it stops its children: writes then fail instead.
+  std::signal(SIGPIPE, SIG_IGN);
 
   if (auto logging = cdemo::util::init_logging("experiment", o.log_level); !logging) {
     std::cerr << logging.error().message << "\n";

@@ -27,6 +27,8 @@ struct ExperimentOptions {
   // A decision config (YAML) for every robot and the teacher; "" = the paper's values.
   std::string decision_config;
   std::string teacher = "oracle";  // oracle | tui | external | approve-all
+  // The person's name under tui/external: on their answers and corrections.
+  std::string teacher_name;  // "" = $USER, else "teacher"
   int oracle_rollouts = 40;
   int oracle_validation_rollouts = 160;
   double oracle_min_gain_s = 10.0;
@@ -41,6 +43,7 @@ struct ExperimentOptions {
   bool progress = true;
 
   void validate() const;  // throws std::invalid_argument naming the option
+  [[nodiscard]] std::string person_name() const;
   [[nodiscard]] bool paper_protocol() const { return protocol == "paper"; }
 };
 
