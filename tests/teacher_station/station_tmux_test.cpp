@@ -1,5 +1,6 @@
-// The ncurses station driven in tmux: a real terminal of 80x24, real keystrokes, a
-// real robot-side TeacherDecisionMaker in this process and a real corrections store.
+// The ncurses station driven in tmux: real terminals of 80x24 and 160x48, real
+// keystrokes, a real robot-side TeacherDecisionMaker in this process (which republishes
+// its pending request), a real RobotStatus and TrialResult, and a real corrections store.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -8,8 +9,15 @@
 #include <future>
 #include <iostream>
 
+#include <cdemo/msg/cdemoPubSubTypes.h>
+
+#include <fstream>
+#include <sstream>
+
 #include "cdemo/core/free_space.hpp"
+#include "cdemo/dds/topics.hpp"
 #include "cdemo/store_client/store_client.hpp"
+#include "cdemo/teacher_link/robot_status_publisher.hpp"
 #include "cdemo/teacher_link/teacher_decision_maker.hpp"
 #include "support/test_support.hpp"
 
@@ -31,107 +39,268 @@ std::string run(const std::string& command) {
 // A tmux server on a socket of its own, killed with everything in it at the end.
 class Tmux {
  public:
-  Tmux() : socket_("cdemo_test_" + std::to_string(getpid())) {}
+  Tmux(int width, int height)
+      : socket_("cdemo_test_" + std::to_string(getpid()) + "_" + std::to_string(width)),
+        width_(width),
+        height_(height) {}
   ~Tmux() { (void)run("tmux -L " + socket_ + " kill-server 2>/dev/null"); }
   Tmux(const Tmux&) = delete;
   Tmux& operator=(const Tmux&) = delete;
 
   bool start(const std::string& command) {
-    const std::string line = "tmux -L " + socket_ +
-                             " -f /dev/null new-session -d -s station -x 80 -y 24 '" + command +
-                             "' && echo started";
+    const std::string line = "tmux -L " + socket_ + " -f /dev/null new-session -d -s station -x " +
+                             std::to_string(width_) + " -y " + std::to_string(height_) + " '" +
+                             command + "' && echo started";
     return run(line).find("started") != std::string::npos;
   }
   void keys(const std::string& keys) {
     (void)run("tmux -L " + socket_ + " send-keys -t station " + keys);
   }
-  std::string screen() { return run("tmux -L " + socket_ + " capture-pane -p -t station"); }
+  std::string screen() { return run("tmux -L " + socket_ + " capture-pane -p -t station 2>&1"); }
   bool wait_for(const std::string& text, std::chrono::milliseconds timeout) {
     return test::wait_until([&] { return screen().find(text) != std::string::npos; }, timeout);
+  }
+  // The station's process has ended and its session with it.
+  bool wait_ended(std::chrono::milliseconds timeout) {
+    return test::wait_until(
+        [&] {
+          return run("tmux -L " + socket_ + " has-session -t station 2>/dev/null && echo alive")
+                     .empty();
+        },
+        timeout);
+  }
+  bool wait_gone(const std::string& text, std::chrono::milliseconds timeout) {
+    return test::wait_until([&] { return screen().find(text) == std::string::npos; }, timeout);
   }
 
  private:
   std::string socket_;
+  int width_;
+  int height_;
 };
 
-TEST(StationInTmux, ShowsARequestAndARevisionReachesTheStoreAndUndoRetractsIt) {
-  if (run("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
-  test::TempDir dir;
-  const std::string domain = std::to_string(test::unique_domain_id());
-  test::ChildProcess store(test::binary("corrections_store/corrections_store"),
-                           {"--db", dir.file("store.db"), "--domain", domain}, dir.file("store"));
-  Tmux tmux;
-  ASSERT_TRUE(tmux.start(test::binary("teacher_station/teacher_station") + " --domain " + domain +
-                         " --teacher-id alice --log-file " + dir.file("station.log")));
-  ASSERT_TRUE(tmux.wait_for("cdemo teacher | alice", 10s)) << tmux.screen();
+std::vector<std::string> lines_of(const std::string& screen) {
+  std::vector<std::string> out;
+  std::istringstream in(screen);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
 
-  dds::DdsOptions options;
-  options.domain_id = test::unique_domain_id();
-  dds::Participant participant(options, "robot9");
-  core::DecisionConfig config;
-  store_client::StoreClient client(participant, 9, config);
-  store_client::LiveCorrectionSet live(participant, 9001, config, "");
-  teacher_link::TeacherLinkConfig link_config;
-  link_config.deadline = 30s;  // a person's time; the keystroke ends it sooner
-  teacher_link::TeacherDecisionMaker maker(participant, 9, teacher_link::TeacherMode::kDemo, config,
-                                           link_config, nullptr, [&](const core::Correction& c) {
-                                             client.add_async(c.point, c.state, c.choice,
-                                                              c.author_robot, c.teacher);
-                                           });
-  ASSERT_TRUE(test::wait_until([&] { return maker.teachers_matched() > 0; }, 10s));
-  ASSERT_TRUE(client.wait_for_store(10s));
-  std::this_thread::sleep_for(300ms);  // the station's feedback writer matches too
+// The screen has exactly `height` lines, none wider than `width`.
+void expect_fits(const std::string& screen, int width, int height) {
+  const auto lines = lines_of(screen);
+  EXPECT_EQ(static_cast<int>(lines.size()), height) << screen;
+  for (const auto& line : lines) EXPECT_LE(static_cast<int>(line.size()), width) << line;
+}
 
-  behavior::DecisionContext context;
-  context.point = core::DecisionPoint::kAction;
-  context.state = core::make_open_state(config, 0.1F, 2.0F);
-  context.state.slot_dist[4] = 1.2F;
-  context.robot_id = 9;
-  context.request_id = (static_cast<std::uint64_t>(getpid()) << 32) | 17;
-  auto pending = std::async(std::launch::async, [&] { return maker.decide(context); });
-
-  ASSERT_TRUE(tmux.wait_for("R9 #17", 10s)) << tmux.screen();
-  ASSERT_TRUE(tmux.wait_for("proposal: shoot", 5s)) << tmux.screen();
-  const std::string shown = tmux.screen();
-  std::cout << "---- 80x24 screen with a pending request ----\n" << shown << "----\n";
-  // The screen fits 80x24: 24 lines, none wider than 80.
-  int lines = 0;
-  std::size_t start = 0;
-  while (start < shown.size()) {
-    const auto end = shown.find('\n', start);
-    const auto line =
-        shown.substr(start, end == std::string::npos ? std::string::npos : end - start);
-    EXPECT_LE(line.size(), 80U) << line;
-    ++lines;
-    if (end == std::string::npos) break;
-    start = end + 1;
+// The field view: the rows under its legend, right of the fan, show the robot R, its
+// ball estimate o and an obstacle D that its scan sees.
+void expect_field_view(const std::string& screen) {
+  const auto lines = lines_of(screen);
+  std::size_t legend = 0;
+  std::size_t column = std::string::npos;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    column = lines[i].find("R robot o ball D obstacle");
+    if (column != std::string::npos) {
+      legend = i;
+      break;
+    }
   }
-  EXPECT_EQ(lines, 24);
-  EXPECT_NE(shown.find("a approve"), std::string::npos);
+  ASSERT_NE(column, std::string::npos) << screen;
+  std::string field;
+  for (std::size_t i = legend + 1; i < lines.size() && i < legend + 25; ++i) {
+    if (lines[i].find("proposal:") != std::string::npos) break;
+    if (lines[i].size() > column) field += lines[i].substr(column) + "\n";
+  }
+  EXPECT_NE(field.find('R'), std::string::npos) << field;
+  EXPECT_NE(field.find('o'), std::string::npos) << field;
+  EXPECT_NE(field.find('D'), std::string::npos) << field;
+  EXPECT_NE(field.find('G'), std::string::npos) << field;
+}
 
+// A robot in this process: its teacher link, its status and trial results on DDS.
+struct Robot {
+  explicit Robot(int domain)
+      : participant(options(domain), "robot9"),
+        client(participant, 9, config),
+        live(participant, 9001, config, ""),
+        status(participant),
+        results(participant, dds::kTrialResultTopic, dds::kCommandWriterProfile),
+        maker(participant, 9, teacher_link::TeacherMode::kDemo, config, link_config(), nullptr,
+              [this](const core::Correction& c) {
+                client.add_async(c.point, c.state, c.choice, c.author_robot, c.teacher);
+              }) {}
+
+  static dds::DdsOptions options(int domain) {
+    dds::DdsOptions o;
+    o.domain_id = domain;
+    return o;
+  }
+  static teacher_link::TeacherLinkConfig link_config() {
+    teacher_link::TeacherLinkConfig c;
+    c.deadline = 60s;  // a person's time; the keystrokes end it sooner
+    c.republish = 500ms;
+    return c;
+  }
+  void publish_status() {
+    teacher_link::RobotStatusInfo info;
+    info.robot_id = 9;
+    info.mode = "demo";
+    info.fsm_state = "select_action";
+    info.pose = geometry::Pose2{0.5, 0.3, 0.0};
+    info.ball_seen = true;
+    info.ball = geometry::Vec2(0.75, 0.3);
+    ASSERT_TRUE(status.publish(info).ok());
+  }
+  void publish_goal() {
+    msg::TrialResult r;
+    r.robot_id(9);
+    r.trial(0);
+    r.mode("demo");
+    r.scenario("case1");
+    r.outcome(msg::OUTCOME_GOAL);
+    r.time_s(83.0F);
+    ASSERT_TRUE(results.write(r));
+  }
+  std::future<core::Decision> ask(std::uint64_t counter) {
+    behavior::DecisionContext context;
+    context.point = core::DecisionPoint::kAction;
+    context.state = core::make_open_state(config, 0.1F, 2.0F);
+    context.state.slot_dist[7] = 1.2F;  // an obstacle straight ahead, inside the field
+    context.robot_id = 9;
+    context.request_id = (static_cast<std::uint64_t>(getpid()) << 32) | counter;
+    return std::async(std::launch::async, [this, context] { return maker.decide(context); });
+  }
+
+  core::DecisionConfig config;
+  dds::Participant participant;
+  store_client::StoreClient client;
+  store_client::LiveCorrectionSet live;
+  teacher_link::RobotStatusPublisher status;
+  dds::Writer<msg::TrialResultPubSubType> results;
+  teacher_link::TeacherDecisionMaker maker;
+};
+
+void show(const std::string& what, int width, int height, const std::string& screen) {
+  std::cout << "---- " << width << "x" << height << ": " << what << " ----\n" << screen << "----\n";
+}
+
+void revise_to_dribble(Tmux& tmux, Robot& robot, std::uint64_t counter, int width, int height) {
+  auto pending = robot.ask(counter);
+  const std::string name = "R9 #" + std::to_string(counter);
+  ASSERT_TRUE(tmux.wait_for(name, 10s)) << tmux.screen();
+  ASSERT_TRUE(tmux.wait_for("proposal: shoot", 5s)) << tmux.screen();
   tmux.keys("d");  // revise: dribble instead of shoot
-  ASSERT_EQ(pending.wait_for(10s), std::future_status::ready);
+  ASSERT_EQ(pending.wait_for(10s), std::future_status::ready) << tmux.screen();
   const auto decision = pending.get();
   EXPECT_EQ(decision.source, core::DecisionSource::kTeacher) << decision.reason;
   EXPECT_EQ(decision.final_choice.action, core::Action::kDribble);
-  ASSERT_TRUE(client.wait_idle(10s));
-  ASSERT_TRUE(test::wait_until([&] { return live.size() == 1; }, 10s));
-  const auto stored = live.snapshot();
-  ASSERT_EQ(stored.size(), 1U);
-  EXPECT_EQ(stored[0].teacher, "alice");
-  EXPECT_EQ(stored[0].choice.action, core::Action::kDribble);
-  EXPECT_EQ(stored[0].author_robot, 9U);
-
-  // Undo: the station retracts its teacher's last correction in the store.
-  ASSERT_TRUE(tmux.wait_for("rev 1", 10s)) << tmux.screen();
-  tmux.keys("u");
-  EXPECT_TRUE(test::wait_until([&] { return live.size() == 0; }, 10s)) << tmux.screen();
-  EXPECT_TRUE(tmux.wait_for("retracted", 10s)) << tmux.screen();
-
-  tmux.keys("q");
-  EXPECT_TRUE(test::wait_until(
-      [&] { return tmux.screen().find("cdemo teacher") == std::string::npos; }, 5s));
+  (void)width;
+  (void)height;
 }
+
+class StationInTmux : public ::testing::TestWithParam<std::pair<int, int>> {};
+
+TEST_P(StationInTmux, ShowsTheSituationTheOutcomeAndTheHistoryAndNeverLosesARequest) {
+  if (run("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  const auto [width, height] = GetParam();
+  test::TempDir dir;
+  const int domain_id = test::unique_domain_id();
+  const std::string domain = std::to_string(domain_id);
+  test::ChildProcess store(test::binary("corrections_store/corrections_store"),
+                           {"--db", dir.file("store.db"), "--domain", domain}, dir.file("store"));
+  Tmux tmux(width, height);
+  const std::string station = test::binary("teacher_station/teacher_station") + " --domain " +
+                              domain + " --teacher-id alice --log-file " +
+                              dir.file("station.log");
+  ASSERT_TRUE(tmux.start(station));
+  ASSERT_TRUE(tmux.wait_for("cdemo teacher | alice", 10s)) << tmux.screen();
+
+  Robot robot(domain_id);
+  ASSERT_TRUE(test::wait_until([&] { return robot.maker.teachers_matched() > 0; }, 10s));
+  ASSERT_TRUE(robot.client.wait_for_store(10s));
+  robot.publish_status();
+  ASSERT_TRUE(tmux.wait_for("select_action", 10s)) << tmux.screen();
+
+  // The situation: field view, fan, the reason and the tau line.
+  auto first = robot.ask(17);
+  ASSERT_TRUE(tmux.wait_for("R9 #17", 10s)) << tmux.screen();
+  ASSERT_TRUE(tmux.wait_for("proposal: shoot", 5s)) << tmux.screen();
+  const std::string shown = tmux.screen();
+  show("a pending request", width, height, shown);
+  expect_fits(shown, width, height);
+  expect_field_view(shown);
+  EXPECT_NE(shown.find("why: "), std::string::npos) << shown;
+  EXPECT_NE(shown.find("goal slots free"), std::string::npos) << shown;
+  EXPECT_NE(shown.find("tau 0.90"), std::string::npos) << shown;
+  EXPECT_NE(shown.find("? help"), std::string::npos) << shown;
+  EXPECT_NE(shown.find("q quit"), std::string::npos) << shown;
+  tmux.keys("d");
+  ASSERT_EQ(first.wait_for(10s), std::future_status::ready) << tmux.screen();
+  EXPECT_EQ(first.get().final_choice.action, core::Action::kDribble);
+  ASSERT_NO_FATAL_FAILURE(revise_to_dribble(tmux, robot, 18, width, height));
+  ASSERT_TRUE(robot.client.wait_idle(10s));
+  ASSERT_TRUE(test::wait_until([&] { return robot.live.size() == 2; }, 10s));
+
+  // An outcome appears.
+  robot.publish_goal();
+  ASSERT_TRUE(tmux.wait_for("last goal 1:23", 10s)) << tmux.screen();
+
+  // The history: retract the older of the two corrections.
+  ASSERT_TRUE(tmux.wait_for("rev 2", 10s)) << tmux.screen();
+  auto ids = robot.live.snapshot();
+  ASSERT_EQ(ids.size(), 2U);
+  const auto older = std::min(ids[0].id, ids[1].id);
+  const auto newer = std::max(ids[0].id, ids[1].id);
+  tmux.keys("h");
+  ASSERT_TRUE(tmux.wait_for("HISTORY:", 5s)) << tmux.screen();
+  tmux.keys("k");
+  tmux.keys("x");
+  ASSERT_TRUE(test::wait_until([&] { return robot.live.size() == 1; }, 10s)) << tmux.screen();
+  EXPECT_EQ(robot.live.snapshot().at(0).id, newer);
+  ASSERT_TRUE(tmux.wait_for("retracted", 10s)) << tmux.screen();
+  const std::string history = tmux.screen();
+  show("the history after retracting the older correction", width, height, history);
+  EXPECT_NE(history.find("#" + std::to_string(older)), std::string::npos) << history;
+  tmux.keys("h");
+  ASSERT_TRUE(tmux.wait_gone("HISTORY:", 5s)) << tmux.screen();
+
+  // Quit asks first while a request is pending.
+  auto third = robot.ask(19);
+  ASSERT_TRUE(tmux.wait_for("R9 #19", 10s)) << tmux.screen();
+  tmux.keys("q");
+  ASSERT_TRUE(tmux.wait_for("Quit anyway?", 5s)) << tmux.screen();
+  show("the quit confirmation", width, height, tmux.screen());
+  tmux.keys("y");
+  ASSERT_TRUE(tmux.wait_ended(10s)) << tmux.screen();
+
+  // A station started again while the robot still waits shows the pending request.
+  ASSERT_TRUE(tmux.start(station));
+  ASSERT_TRUE(tmux.wait_for("R9 #19", 10s)) << tmux.screen();
+  show("a restarted station with the request still pending", width, height, tmux.screen());
+  std::this_thread::sleep_for(300ms);  // its feedback writer matches the robot's reader
+  tmux.keys("a");
+  ASSERT_EQ(third.wait_for(10s), std::future_status::ready) << tmux.screen();
+  EXPECT_EQ(third.get().source, core::DecisionSource::kTeacher);
+  ASSERT_TRUE(tmux.wait_for("0 pending", 5s)) << tmux.screen();
+  tmux.keys("q");  // nothing pending: quits at once
+  EXPECT_TRUE(tmux.wait_ended(10s)) << tmux.screen();
+
+  // The log file holds every decision, with the short request numbers.
+  std::ifstream log(dir.file("station.log"));
+  const std::string logged((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(logged.find("R9 #17 action: revise to dribble"), std::string::npos) << logged;
+  EXPECT_NE(logged.find("R9 #19 action: approve"), std::string::npos) << logged;
+  EXPECT_NE(logged.find("retracting correction " + std::to_string(older)), std::string::npos)
+      << logged;
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, StationInTmux,
+                         ::testing::Values(std::pair{80, 24}, std::pair{160, 48}),
+                         [](const auto& info) {
+                           return std::to_string(info.param.first) + "x" +
+                                  std::to_string(info.param.second);
+                         });
 
 }  // namespace
 }  // namespace cdemo

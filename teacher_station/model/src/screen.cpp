@@ -132,7 +132,9 @@ std::string robot_line(const StationModel& model, const RobotView& robot, int wi
            std::to_string(degrees(robot.pose_heading)) + "deg  " +
            (robot.ball_seen ? "ball (" + fixed(robot.ball_x, 1) + "," + fixed(robot.ball_y, 1) + ")"
                             : std::string("no ball")) +
-           "  last " + robot.last_decision + " (" + robot.last_decider + ")";
+           (robot.last_decision.empty()
+                ? std::string()
+                : "  last " + robot.last_decision + " (" + robot.last_decider + ")");
   }
   return line;
 }
@@ -300,7 +302,7 @@ void draw_history(Canvas& canvas, const StationModel& model, int top, int left, 
   const bool focused = model.focus() == Focus::kHistory;
   header(canvas, top, left, width,
          "History (" + std::to_string(history.size()) + ")" +
-             (focused ? ": up/down x retract r redo h back" : ": h to browse"));
+             (focused ? ": x retract, r redo" : ": h to browse"));
   if (history.empty()) {
     canvas.text(top + 1, left + 1, "no correction of " + model.teacher_id() + " yet", Style::kDim);
     return;
