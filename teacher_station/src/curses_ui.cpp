@@ -191,7 +191,7 @@ class Terminal {
     nonl();
     keypad(stdscr, TRUE);
     curs_set(0);
-    timeout(50);  // getch returns within 50 ms: the loop never sits on input
+    timeout(50);       // getch returns within 50 ms: the loop never sits on input
     set_escdelay(25);  // Esc closes overlays without a long wait for a sequence
     colour_ = has_colors();
     if (colour_) {

@@ -2,8 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <deque>
 #include <map>
 #include <mutex>
+#include <set>
 #include <type_traits>
 #include <utility>
 
@@ -34,6 +36,8 @@ class HeadlessTeacher {
   // The DDS thread answers too, when the policy needs no truth.
   void answer(const station::RequestView& request, const station::TruthView* truth) {
     std::lock_guard lock(mutex_);
+    // Robots publish a pending request again until it is answered: answer each once.
+    if (!first_time(Key{request.robot_id, request.request_id})) return;
     if (options_.silent_after > 0 && counters_.answers >= options_.silent_after) {
       ++counters_.unanswered;
       if (counters_.unanswered == 1) {
@@ -114,8 +118,24 @@ class HeadlessTeacher {
     std::chrono::steady_clock::time_point give_up;
   };
 
+  // Lock held. False for a request seen before (the newest 4,096 are remembered).
+  bool first_time(const Key& key) {
+    if (!handled_.insert(key).second) return false;
+    handled_order_.push_back(key);
+    if (handled_order_.size() > 4096) {
+      handled_.erase(handled_order_.front());
+      handled_order_.pop_front();
+    }
+    return true;
+  }
+
   void on_request(const station::RequestView& request) {
     const Key key{request.robot_id, request.request_id};
+    if (waiting_.count(key) != 0) return;  // a republished copy; its truth may still come
+    {
+      std::lock_guard lock(mutex_);
+      if (handled_.count(key) != 0) return;
+    }
     if (!policy_.wants_truth()) {
       answer(request, nullptr);
     } else if (auto truth = truths_.take(request.robot_id, request.request_id)) {
@@ -143,6 +163,8 @@ class HeadlessTeacher {
   Counters counters_;
   station::TruthBuffer truths_;
   std::map<Key, Waiting> waiting_;
+  std::set<Key> handled_;  // answered or left unanswered, under mutex_
+  std::deque<Key> handled_order_;
 };
 
 }  // namespace

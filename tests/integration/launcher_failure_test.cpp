@@ -79,8 +79,7 @@ TEST(Launcher, StopsAtOnceWhenTheInteractiveStationCannotHaveTheTerminal) {
   test::TempDir dir;
   const auto run = run_piped(launcher_command(dir, "tui", ""));
   EXPECT_EQ(run.status, 2) << run.output;
-  EXPECT_NE(run.output.find("--teacher tui opens the station in this terminal"),
-            std::string::npos)
+  EXPECT_NE(run.output.find("--teacher tui opens the station in this terminal"), std::string::npos)
       << run.output;
   EXPECT_NE(run.output.find("--teacher external"), std::string::npos) << run.output;
   EXPECT_LT(run.seconds, 20.0);
@@ -93,7 +92,8 @@ std::string bin_dir_with_a_failing_station(const test::TempDir& dir) {
   fs::create_directories(bin / "robot_agent/app");
   fs::create_directories(bin / "corrections_store");
   fs::create_directories(bin / "teacher_station");
-  fs::create_symlink(test::binary("robot_agent/app/robot_agent"), bin / "robot_agent/app/robot_agent");
+  fs::create_symlink(test::binary("robot_agent/app/robot_agent"),
+                     bin / "robot_agent/app/robot_agent");
   fs::create_symlink(test::binary("corrections_store/corrections_store"),
                      bin / "corrections_store/corrections_store");
   const fs::path station = bin / "teacher_station/teacher_station";
@@ -119,10 +119,10 @@ TEST(Launcher, ExportsADatabaseWithCorrectionsBeforeStartingFresh) {
   test::TempDir dir;
   fs::create_directories(dir.path() / "data");
   const std::string db = dir.file("data/corrections.db");
-  test::ChildProcess import(test::binary("corrections_store/corrections_store"),
-                            {"--db", db, "import", "--create",
-                             test::source_path("docs/examples/corrections.json")},
-                            dir.file("import"));
+  test::ChildProcess import(
+      test::binary("corrections_store/corrections_store"),
+      {"--db", db, "import", "--create", test::source_path("docs/examples/corrections.json")},
+      dir.file("import"));
   ASSERT_EQ(import.wait(30s), 0) << import.stderr_text();
   const auto bin = bin_dir_with_a_failing_station(dir);
   const auto run = run_piped(launcher_command(dir, "approve-all", bin));

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <optional>
 #include <thread>
 
 #include "cdemo/core/free_space.hpp"
@@ -68,6 +69,36 @@ TEST(StationLink, ClearingTheRequestHandlerWaitsForACallInFlight) {
         return false;
       },
       10s));
+}
+
+// Issue 11: two stations see each other's answers (and not their own), so a request
+// answered at one leaves the other's queue.
+TEST(StationLink, AStationSeesTheAnswersOfAnotherAndNotItsOwn) {
+  dds::DdsOptions options;
+  options.domain_id = test::unique_domain_id();
+  dds::Participant alice_side(options, "alice");
+  dds::Participant bob_side(options, "bob");
+  station_link::StationLink alice(alice_side, {}, "alice", 0x40000124U);
+  station_link::StationLink bob(bob_side, {}, "bob", 0x40000125U);
+  station::Answer answer{3, 77, 5, true, core::Choice{core::Action::kDribble, -1}};
+  std::optional<station::FeedbackView> seen;
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        if (!bob.send(answer).ok()) return false;
+        for (const auto& event : alice.drain()) {
+          if (const auto* f = std::get_if<station::FeedbackView>(&event)) seen = *f;
+        }
+        return seen.has_value();
+      },
+      10s));
+  EXPECT_EQ(seen->robot_id, 3U);
+  EXPECT_EQ(seen->request_id, 77U);
+  EXPECT_TRUE(seen->revise);
+  EXPECT_EQ(seen->teacher, "bob");
+  std::this_thread::sleep_for(200ms);
+  for (const auto& event : bob.drain()) {
+    EXPECT_FALSE(std::holds_alternative<station::FeedbackView>(event)) << "its own answer";
+  }
 }
 
 }  // namespace

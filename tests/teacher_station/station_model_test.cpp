@@ -117,8 +117,10 @@ TEST(StationModel, CursorStartsOnTheProposalAndSkipsSlotsNotOffered) {
 TEST(StationModel, UndoTargetsTheNewestLiveCorrectionOnce) {
   StationModel model("alice", 15);
   EXPECT_FALSE(model.handle_key(Key::kUndo, kNow).has_value());
-  model.update_correction(CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
-  model.update_correction(CorrectionView{6, 12, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  model.update_correction(
+      CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  model.update_correction(
+      CorrectionView{6, 12, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
   auto first = model.handle_key(Key::kUndo, kNow);
   ASSERT_TRUE(first.has_value());
   EXPECT_EQ(std::get<UndoCommand>(*first).correction_id, 6U);
@@ -127,7 +129,8 @@ TEST(StationModel, UndoTargetsTheNewestLiveCorrectionOnce) {
   ASSERT_TRUE(second.has_value());
   EXPECT_EQ(std::get<UndoCommand>(*second).correction_id, 5U);
   model.undo_finished(5, false, "timeout", kNow);
-  model.update_correction(CorrectionView{6, 13, core::DecisionPoint::kAction, {}, 1, false, "alice", {}});
+  model.update_correction(
+      CorrectionView{6, 13, core::DecisionPoint::kAction, {}, 1, false, "alice", {}});
   ASSERT_TRUE(model.undo_target().has_value());
   EXPECT_EQ(model.undo_target()->id, 5U);
 }
@@ -274,7 +277,7 @@ TEST(StationModel, AGoneOrFinishedRobotsRequestsLeaveTheQueue) {
   model.set_robot_alive(1, false);
   EXPECT_TRUE(model.queue().empty());
   EXPECT_EQ(model.stats().dropped, 1U);
-  robot.fsm_state = "finished";
+  robot.fsm_state = "trials_done";
   model.update_robot(robot);
   model.set_robot_alive(1, false);
   EXPECT_FALSE(model.add_request(action_request(1, 2, kNow + kSecond), kNow));
@@ -296,10 +299,13 @@ TEST(StationModel, ReviseToTheProposalApprovesAndStoresNothing) {
 
 TEST(StationModel, HistoryRetractsAnOlderCorrectionAndRedoesIt) {
   StationModel model("alice", 15);
-  model.update_correction(CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
-  model.update_correction(CorrectionView{6, 12, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
-  model.update_correction(CorrectionView{7, 13, core::DecisionPoint::kAction, {}, 1, true, "bob", {}});
-  ASSERT_EQ(model.history().size(), 2U);  // bob's is not this teacher's
+  model.update_correction(
+      CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  model.update_correction(
+      CorrectionView{6, 12, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  model.update_correction(
+      CorrectionView{7, 13, core::DecisionPoint::kAction, {}, 1, true, "bob", {}});
+  ASSERT_EQ(model.history().size(), 2U);                            // bob's is not this teacher's
   EXPECT_FALSE(model.handle_key(Key::kRetract, kNow).has_value());  // history not open
   (void)model.handle_key(Key::kHistory, kNow);
   EXPECT_EQ(model.focus(), Focus::kHistory);
@@ -307,7 +313,8 @@ TEST(StationModel, HistoryRetractsAnOlderCorrectionAndRedoesIt) {
   auto retract = model.handle_key(Key::kRetract, kNow);
   ASSERT_TRUE(retract.has_value());
   EXPECT_EQ(std::get<UndoCommand>(*retract).correction_id, 5U);
-  model.update_correction(CorrectionView{5, 14, core::DecisionPoint::kAction, {}, 1, false, "alice", {}});
+  model.update_correction(
+      CorrectionView{5, 14, core::DecisionPoint::kAction, {}, 1, false, "alice", {}});
   EXPECT_NE(render(model, 80, 24, kNow).to_string().find("retracted"), std::string::npos);
   auto redo = model.handle_key(Key::kRedo, kNow);
   ASSERT_TRUE(redo.has_value());
@@ -354,7 +361,8 @@ TEST(Screen, ALargeTerminalShowsTheHistoryBesideTheRequestAndEverySlot) {
   request.state.slot_dist[0] = 0.3F;
   request.state.slot_dist[7] = 1.0F;
   ASSERT_TRUE(model.add_request(request, kNow));
-  model.update_correction(CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  model.update_correction(
+      CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
   const std::string screen = render(model, 160, 48, kNow).to_string();
   EXPECT_NE(screen.find("History (1)"), std::string::npos) << screen;
   EXPECT_NE(screen.find(" 14 "), std::string::npos) << screen;

@@ -1,17 +1,15 @@
 // The ncurses station driven in tmux: real terminals of 80x24 and 160x48, real
 // keystrokes, a real robot-side TeacherDecisionMaker in this process (which republishes
 // its pending request), a real RobotStatus and TrialResult, and a real corrections store.
+#include <cdemo/msg/cdemoPubSubTypes.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <array>
 #include <cstdio>
+#include <fstream>
 #include <future>
 #include <iostream>
-
-#include <cdemo/msg/cdemoPubSubTypes.h>
-
-#include <fstream>
 #include <sstream>
 
 #include "cdemo/core/free_space.hpp"
@@ -65,7 +63,7 @@ class Tmux {
     return test::wait_until(
         [&] {
           return run("tmux -L " + socket_ + " has-session -t station 2>/dev/null && echo alive")
-                     .empty();
+              .empty();
         },
         timeout);
   }
@@ -162,6 +160,16 @@ struct Robot {
     r.time_s(83.0F);
     ASSERT_TRUE(results.write(r));
   }
+  std::future<core::Decision> ask_direction(std::uint64_t counter) {
+    behavior::DecisionContext context;
+    context.point = core::DecisionPoint::kDribbleDirection;
+    context.state = core::make_open_state(config, 0.4F, 2.2F);
+    for (int slot : {5, 6, 7}) context.state.slot_dist[static_cast<std::size_t>(slot)] = 0.9F;
+    context.state.slot_dist[0] = 0.4F;  // a close obstacle on the right edge
+    context.robot_id = 9;
+    context.request_id = (static_cast<std::uint64_t>(getpid()) << 32) | counter;
+    return std::async(std::launch::async, [this, context] { return maker.decide(context); });
+  }
   std::future<core::Decision> ask(std::uint64_t counter) {
     behavior::DecisionContext context;
     context.point = core::DecisionPoint::kAction;
@@ -211,8 +219,7 @@ TEST_P(StationInTmux, ShowsTheSituationTheOutcomeAndTheHistoryAndNeverLosesARequ
                            {"--db", dir.file("store.db"), "--domain", domain}, dir.file("store"));
   Tmux tmux(width, height);
   const std::string station = test::binary("teacher_station/teacher_station") + " --domain " +
-                              domain + " --teacher-id alice --log-file " +
-                              dir.file("station.log");
+                              domain + " --teacher-id alice --log-file " + dir.file("station.log");
   ASSERT_TRUE(tmux.start(station));
   ASSERT_TRUE(tmux.wait_for("cdemo teacher | alice", 10s)) << tmux.screen();
 
@@ -262,8 +269,29 @@ TEST_P(StationInTmux, ShowsTheSituationTheOutcomeAndTheHistoryAndNeverLosesARequ
   const std::string history = tmux.screen();
   show("the history after retracting the older correction", width, height, history);
   EXPECT_NE(history.find("#" + std::to_string(older)), std::string::npos) << history;
+  tmux.keys("r");  // redo: the retracted correction is stored again, as a new one
+  ASSERT_TRUE(test::wait_until([&] { return robot.live.size() == 2; }, 10s)) << tmux.screen();
+  ASSERT_TRUE(tmux.wait_for("stored again as", 10s)) << tmux.screen();
   tmux.keys("h");
   ASSERT_TRUE(tmux.wait_gone("HISTORY:", 5s)) << tmux.screen();
+
+  // A dribble direction: the fan shows every slot, the proposal and the cursor.
+  auto direction = robot.ask_direction(20);
+  ASSERT_TRUE(tmux.wait_for("R9 #20", 10s)) << tmux.screen();
+  ASSERT_TRUE(tmux.wait_for("proposal: slot", 5s)) << tmux.screen();
+  tmux.keys("Left");
+  tmux.keys("Left");
+  ASSERT_TRUE(tmux.wait_for("Enter revises", 5s)) << tmux.screen();
+  const std::string fan = tmux.screen();
+  show("a dribble-direction request, cursor moved", width, height, fan);
+  expect_fits(fan, width, height);
+  EXPECT_NE(fan.find("P"), std::string::npos) << fan;
+  EXPECT_NE(fan.find("^"), std::string::npos) << fan;
+  tmux.keys("Enter");
+  ASSERT_EQ(direction.wait_for(10s), std::future_status::ready) << tmux.screen();
+  const auto turned = direction.get();
+  EXPECT_EQ(turned.source, core::DecisionSource::kTeacher) << turned.reason;
+  EXPECT_NE(turned.final_choice.slot, turned.hand_coded.slot);
 
   // Quit asks first while a request is pending.
   auto third = robot.ask(19);
@@ -292,6 +320,9 @@ TEST_P(StationInTmux, ShowsTheSituationTheOutcomeAndTheHistoryAndNeverLosesARequ
   EXPECT_NE(logged.find("R9 #17 action: revise to dribble"), std::string::npos) << logged;
   EXPECT_NE(logged.find("R9 #19 action: approve"), std::string::npos) << logged;
   EXPECT_NE(logged.find("retracting correction " + std::to_string(older)), std::string::npos)
+      << logged;
+  EXPECT_NE(logged.find("redo: correction " + std::to_string(older) + " stored again"),
+            std::string::npos)
       << logged;
 }
 

@@ -389,8 +389,10 @@ void ExperimentOptions::validate() const {
   const std::string name = person_name();
   if (name.empty() || name.size() > 64 ||
       name.find_first_of(" \t\n'\"\\$`;&|<>()") != std::string::npos) {
-    throw std::invalid_argument("--teacher-name must be 1 to 64 characters without spaces or "
-                                "shell characters, got '" + name + "'");
+    throw std::invalid_argument(
+        "--teacher-name must be 1 to 64 characters without spaces or "
+        "shell characters, got '" +
+        name + "'");
   }
   if (jobs < 1 || jobs > 16) throw std::invalid_argument("--jobs must be in [1, 16]");
   if (domain_id > 232) throw std::invalid_argument("--domain must be in [0, 232]");
@@ -430,9 +432,10 @@ void keep_a_copy(const ExperimentOptions& o, const std::string& db, const std::s
     throw std::runtime_error(copy + ": the export of " + db + " does not read back (" +
                              error.what() + "); the database is left as it is");
   }
-  spdlog::warn("{} held {} live corrections: exported to {} before starting fresh (--reuse-db "
-               "keeps the database)",
-               db, count, copy);
+  spdlog::warn(
+      "{} held {} live corrections: exported to {} before starting fresh (--reuse-db "
+      "keeps the database)",
+      db, count, copy);
 }
 
 std::string prepare_folders(const ExperimentOptions& o) {

@@ -476,7 +476,7 @@ int run_agent(const AgentOptions& options) {
   const bool interrupted = util::StopSignal::requested();
   if (parts.status_publisher && parts.last_status && !interrupted) {
     // Stations show the robot as finished, not lost, once its lease lapses.
-    parts.last_status->fsm_state = "finished";
+    parts.last_status->fsm_state = "trials_done";
     (void)parts.status_publisher->publish(*parts.last_status);
   }
   write_outputs(options, scenario.value(), records);

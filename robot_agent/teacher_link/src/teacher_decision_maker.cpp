@@ -109,9 +109,9 @@ void TeacherDecisionMaker::remember(std::uint64_t request_id, Outcome outcome) {
 }
 
 msg::DecisionRequest TeacherDecisionMaker::make_request(const behavior::DecisionContext& context,
-                                                       const core::Decision& corrected,
-                                                       const core::Choice& proposal,
-                                                       const std::vector<int>& offered) const {
+                                                        const core::Decision& corrected,
+                                                        const core::Choice& proposal,
+                                                        const std::vector<int>& offered) const {
   msg::DecisionRequest request;
   request.robot_id(robot_id_);
   request.request_id(context.request_id);

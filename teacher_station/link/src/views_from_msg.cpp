@@ -1,7 +1,6 @@
 #include "cdemo/station_link/views_from_msg.hpp"
 
 #include <algorithm>
-
 #include <cmath>
 
 #include "cdemo/dds/convert.hpp"
@@ -102,9 +101,8 @@ Result<station::FeedbackView> feedback_from_msg(const msg::TeacherFeedback& feed
   if (feedback.verdict() == msg::VERDICT_REVISE) {
     out.revise = true;
     // The robot checks the choice against its request; here it is only shown.
-    out.revised.action =
-        feedback.revised().action() == msg::ACTION_SHOOT ? core::Action::kShoot
-                                                         : core::Action::kDribble;
+    out.revised.action = feedback.revised().action() == msg::ACTION_SHOOT ? core::Action::kShoot
+                                                                          : core::Action::kDribble;
     out.revised.slot = std::clamp<int>(feedback.revised().slot(), -1, config.slot_count - 1);
   } else if (feedback.verdict() != msg::VERDICT_APPROVE) {
     return Error{"answer for R" + std::to_string(out.robot_id) + ": unknown verdict"};

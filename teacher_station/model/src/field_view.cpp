@@ -108,8 +108,7 @@ void draw_fan(Canvas& canvas, int top, int left, int width, int height, const Re
       if (slot == cursor_slot) style = Style::kCursor;
       for (int k = 0; k < std::max(1, cell - 1); ++k) canvas.put(bottom - i, col + k, ch, style);
     }
-    const std::string label =
-        numbers ? std::to_string(slot) : std::string(1, slot_char(slot));
+    const std::string label = numbers ? std::to_string(slot) : std::string(1, slot_char(slot));
     canvas.text(bottom + 1, col, label,
                 slot == cursor_slot ? Style::kCursor : (offered ? Style::kNormal : Style::kDim));
     std::string mark = proposed ? "P" : "";
@@ -149,8 +148,8 @@ void draw_field(Canvas& canvas, int top, int left, int width, int height,
     const double bearing = heading + fan.centre(slot);
     const double ox = x + (dist + 0.1) * std::cos(bearing);
     const double oy = y + (dist + 0.1) * std::sin(bearing);
-    const bool edge = std::abs(oy) > field.half_width() - inner ||
-                      std::abs(ox) > field.half_length() - inner;
+    const bool edge =
+        std::abs(oy) > field.half_width() - inner || std::abs(ox) > field.half_length() - inner;
     if (edge) continue;
     const int r = frame.row(oy);
     const int c = frame.col(ox);

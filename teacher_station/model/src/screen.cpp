@@ -58,8 +58,9 @@ std::string slot_digits(const core::ObservedState& state) {
 
 void header(Canvas& canvas, int row, int left, int width, const std::string& title) {
   for (int col = left; col < left + width; ++col) canvas.put(row, col, '-', Style::kHeader);
-  canvas.text(row, left + 1, pad(" " + title + " ", static_cast<std::size_t>(width - 1)).substr(
-                                 0, static_cast<std::size_t>(std::max(0, width - 2))),
+  canvas.text(row, left + 1,
+              pad(" " + title + " ", static_cast<std::size_t>(width - 1))
+                  .substr(0, static_cast<std::size_t>(std::max(0, width - 2))),
               Style::kHeader);
 }
 
@@ -125,10 +126,10 @@ std::string trial_summary(const std::vector<TrialView>& trials) {
 
 std::string robot_line(const StationModel& model, const RobotView& robot, int width) {
   std::string line = pad("R" + std::to_string(robot.robot_id), 5) + pad(robot.mode, 6) +
-                     pad(robot.fsm_state, 20) + pad("trial " + std::to_string(robot.trial + 1), 9) +
+                     pad(robot.fsm_state, 25) + pad("trial " + std::to_string(robot.trial + 1), 9) +
                      trial_summary(model.trials(robot.robot_id));
   if (width >= 120) {
-    line = pad(line, 72) + "pose (" + fixed(robot.pose_x, 1) + "," + fixed(robot.pose_y, 1) + ") " +
+    line = pad(line, 78) + "pose (" + fixed(robot.pose_x, 1) + "," + fixed(robot.pose_y, 1) + ") " +
            std::to_string(degrees(robot.pose_heading)) + "deg  " +
            (robot.ball_seen ? "ball (" + fixed(robot.ball_x, 1) + "," + fixed(robot.ball_y, 1) + ")"
                             : std::string("no ball")) +
@@ -168,8 +169,7 @@ void draw_robots(Canvas& canvas, const StationModel& model, int top, int rows, i
 
 std::string match_short(const RequestView& request) {
   if (!request.match) return "no match";
-  return "match " + fixed(request.match->similarity, 2) +
-         (request.would_reuse ? " reuse " : " ") +
+  return "match " + fixed(request.match->similarity, 2) + (request.would_reuse ? " reuse " : " ") +
          core::describe(request.point, request.match->choice);
 }
 
@@ -196,13 +196,12 @@ void draw_queue(Canvas& canvas, const StationModel& model, int top, int rows, in
     if (width >= 120) line = pad(line, 76) + request.reason;
     const bool last_row = i + 1 == first + visible;
     const int room = width - (more && last_row ? 10 : 0);
-    canvas.text(top + 1 + static_cast<int>(i - first), 0,
-                pad(line, static_cast<std::size_t>(room)),
+    canvas.text(top + 1 + static_cast<int>(i - first), 0, pad(line, static_cast<std::size_t>(room)),
                 selected ? Style::kSelected : Style::kNormal);
   }
   if (more) {
-    canvas.text(top + rows, width - 9, "+" + std::to_string(queue.size() - first - visible) +
-                                           " more", Style::kDim);
+    canvas.text(top + rows, width - 9,
+                "+" + std::to_string(queue.size() - first - visible) + " more", Style::kDim);
   }
 }
 
@@ -239,25 +238,25 @@ void draw_request_text(Canvas& canvas, const StationModel& model, const RequestV
                  std::max(1, end - row - 2), Style::kProposal);
   if (row < end) row += wrapped(canvas, row, 1, width - 2, tau_line(request), 1, Style::kNormal);
   if (row < end) {
-    std::string slots = "slots " + std::to_string(request.state.slot_dist.size() - 1) +
-                        "..0 now " + slot_digits(request.state);
+    const bool behind = core::goal_behind(request.state.goal_angle);
+    const std::string goal = "goal " + std::to_string(degrees(request.state.goal_angle)) + "deg " +
+                             fixed(request.state.goal_dist, 1) + " m" + (behind ? " (behind)" : "");
+    const std::string left = time_left(request.deadline_ns, now_ns);
+    canvas.text(row, 1, goal + " | " + cursor_text(model, request) + " | ", Style::kNormal);
+    canvas.text(
+        row, width - 1 - static_cast<int>(left.size()), left,
+        request.deadline_ns < now_ns + 10'000'000'000ULL ? Style::kWarning : Style::kNormal);
+    ++row;
+  }
+  if (row < end) {  // when the reason took two rows at 80 columns, the fan says it
+    std::string slots = "slots " + std::to_string(request.state.slot_dist.size() - 1) + "..0 now " +
+                        slot_digits(request.state);
     if (request.match) {
       if (const CorrectionView* stored = model.correction(request.match->correction_id)) {
         slots += "  match #" + std::to_string(stored->id) + " " + slot_digits(stored->state);
       }
     }
-    canvas.text(row++, 1, slots + " (m)", Style::kDim);
-  }
-  if (row < end) {
-    const bool behind = core::goal_behind(request.state.goal_angle);
-    const std::string goal = "goal " + std::to_string(degrees(request.state.goal_angle)) +
-                             "deg " + fixed(request.state.goal_dist, 1) + " m" +
-                             (behind ? " (behind)" : "");
-    const std::string left = time_left(request.deadline_ns, now_ns);
-    canvas.text(row, 1, goal + " | " + cursor_text(model, request) + " | ", Style::kNormal);
-    canvas.text(row, width - 1 - static_cast<int>(left.size()), left,
-                request.deadline_ns < now_ns + 10'000'000'000ULL ? Style::kWarning
-                                                                  : Style::kNormal);
+    canvas.text(row, 1, slots + " (m)", Style::kDim);
   }
 }
 
@@ -275,8 +274,7 @@ void draw_request(Canvas& canvas, const StationModel& model, int top, int rows, 
   const int text_rows = 4;
   const int picture_rows = rows - 1 - text_rows;
   const int fan_width = std::min(width / 2, 5 + 5 * static_cast<int>(model.slot_count()));
-  draw_fan(canvas, top + 1, 0, fan_width, picture_rows, *request, model.slot_cursor(),
-           max_range_m);
+  draw_fan(canvas, top + 1, 0, fan_width, picture_rows, *request, model.slot_cursor(), max_range_m);
   const auto robot = model.robots().find(request->robot_id);
   const int field_left = fan_width + 1;
   canvas.text(top + 1, field_left, "R robot o ball D obstacle * proposal", Style::kDim);
@@ -313,11 +311,11 @@ void draw_history(Canvas& canvas, const StationModel& model, int top, int left, 
   if (cursor >= static_cast<std::size_t>(list_rows)) first = cursor + 1 - list_rows;
   for (std::size_t i = first; i < history.size() && i < first + list_rows; ++i) {
     const bool here = i == cursor;
-    canvas.text(top + 1 + static_cast<int>(i - first), left,
-                pad((here ? "> " : "  ") + history_line(history[i]),
-                    static_cast<std::size_t>(width)),
-                here && focused ? Style::kSelected
-                                : (history[i].correction.live ? Style::kNormal : Style::kDim));
+    canvas.text(
+        top + 1 + static_cast<int>(i - first), left,
+        pad((here ? "> " : "  ") + history_line(history[i]), static_cast<std::size_t>(width)),
+        here && focused ? Style::kSelected
+                        : (history[i].correction.live ? Style::kNormal : Style::kDim));
   }
   const auto& c = history[cursor].correction;
   const int detail = top + 1 + list_rows;
@@ -333,10 +331,9 @@ void draw_log(Canvas& canvas, const StationModel& model, int top, int rows, int 
   std::size_t stored = 0;
   for (const auto& entry : model.history()) stored += entry.correction.live ? 1 : 0;
   header(canvas, top, 0, width,
-         "Log | approved " + std::to_string(s.approved) + ", revised " +
-             std::to_string(s.revised) + ", expired " + std::to_string(s.expired) +
-             ", elsewhere " + std::to_string(s.answered_elsewhere) + ", stored " +
-             std::to_string(stored));
+         "Log | approved " + std::to_string(s.approved) + ", revised " + std::to_string(s.revised) +
+             ", expired " + std::to_string(s.expired) + ", elsewhere " +
+             std::to_string(s.answered_elsewhere) + ", stored " + std::to_string(stored));
   const auto& lines = model.log_lines();
   const int count = static_cast<int>(lines.size());
   for (int i = 0; i < rows && i < count; ++i) {
@@ -395,19 +392,20 @@ const std::vector<std::string>& help_lines() {
       "Keys (any key closes this)",
       "",
       "a          approve the robot's proposal (nothing is stored)",
-      "s / d      revise the action to shoot / dribble (the proposal itself: approve)",
+      "s / d      revise the action to shoot / dribble (the proposal: approve)",
       "<- / ->    move the slot cursor ^ among the offered slots",
       "Enter      revise the dribble direction to the slot under the cursor",
-      "Tab/down/j next request     Shift-Tab/up/k  previous request",
+      "Tab down j next request        Shift-Tab up k  previous request",
       "u          undo: retract your newest live correction",
-      "h          history of your corrections (again, or Esc: back)",
-      "  up/down  browse      x  retract it      r  redo (store a retracted one again)",
+      "h          your corrections (history); h or Esc: back to the queue",
+      "  up/down  browse    x  retract it    r  redo a retracted one",
       "?          this help",
       "q          quit (asks first while requests are pending)",
       "",
-      "Fan: bars are free space per slot, robot's left on the left; # obstacle,",
-      "G goal slot, P proposal, ^ cursor. Field: R robot, o ball, D obstacle seen,",
-      "G goal, * proposal, + cursor. tau: similarity above it reuses a correction.",
+      "Fan: a bar per slot, its height the free space, the robot's left on",
+      "the left; # obstacle, G goal slot, P proposal, ^ cursor, a-e = 10-14.",
+      "Field: R robot, o ball, D obstacle seen, G goal, * proposal, + cursor.",
+      "tau: a stored correction more similar than tau is reused by the robot.",
   };
   return lines;
 }

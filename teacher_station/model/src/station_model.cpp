@@ -278,8 +278,8 @@ std::optional<Command> StationModel::take_answer(Answer answer, std::uint64_t no
   const RequestView* request = selected();
   const core::DecisionPoint point = request->point;
   answer.incarnation = request->incarnation;
-  log(request_name(answer.robot_id, answer.request_id) + " " +
-          std::string(core::to_string(point)) + ": " + describe(answer, point),
+  log(request_name(answer.robot_id, answer.request_id) + " " + std::string(core::to_string(point)) +
+          ": " + describe(answer, point),
       now_ns);
   remove_request(answer.robot_id, answer.request_id);
   remember(answer.robot_id, answer.request_id);

@@ -16,11 +16,11 @@ struct ExperimentOptions {
   // minutes of simulated trial time over all cases, shared equally, and a teacher
   // with a budget of corrections. "fixed": demo_trials trials per case, no budget.
   std::string protocol = "paper";
-  double demo_budget_s = 1800.0;    // paper: simulated demonstration time, all cases
-  int max_corrections = 100;        // paper: the teacher's budget (0: none)
-  std::uint32_t demo_trials = 40;   // fixed: per case; paper: the most per case
-  std::uint32_t eval_trials = 100;  // per case and configuration
-  std::uint32_t table_rows = 5;     // Table I shows this many trials per cell, as the paper
+  double demo_budget_s = 1800.0;          // paper: simulated demonstration time, all cases
+  int max_corrections = 100;              // paper: the teacher's budget (0: none)
+  std::uint32_t demo_trials = 40;         // fixed: per case; paper: the most per case
+  std::uint32_t eval_trials = 100;        // per case and configuration
+  std::uint32_t table_rows = 5;           // Table I shows this many trials per cell, as the paper
   std::uint32_t first_eval_trial = 1000;  // evaluation seeds differ from the demo's
   // Also evaluate the best reuse rule beyond the paper (docs/algorithms.md).
   bool beyond = true;

@@ -55,7 +55,7 @@ struct LogLine {
 struct SessionStats {
   std::uint64_t approved = 0;
   std::uint64_t revised = 0;
-  std::uint64_t expired = 0;            // deadlines that passed while queued here
+  std::uint64_t expired = 0;             // deadlines that passed while queued here
   std::uint64_t answered_elsewhere = 0;  // by another station
   std::uint64_t dropped = 0;             // the robot left before an answer
 };
@@ -98,8 +98,8 @@ class StationModel {
   // The store answered an undo/retract; a failed one makes that correction a target again.
   void undo_finished(std::uint64_t correction_id, bool ok, const std::string& detail,
                      std::uint64_t now_ns);
-  void redo_finished(std::uint64_t old_id, bool ok, std::uint64_t new_id,
-                     const std::string& detail, std::uint64_t now_ns);
+  void redo_finished(std::uint64_t old_id, bool ok, std::uint64_t new_id, const std::string& detail,
+                     std::uint64_t now_ns);
   // Whether the screen can show everything (at least 80x24); below, keys do nothing
   // but q.
   void set_screen_complete(bool complete) { screen_complete_ = complete; }
@@ -137,7 +137,7 @@ class StationModel {
   [[nodiscard]] std::uint64_t answers_sent() const { return stats_.approved + stats_.revised; }
   // Whether a robot finished its trials (said so, or a trial result came and it left).
   [[nodiscard]] static bool finished(const RobotView& robot) {
-    return robot.fsm_state == "finished";
+    return robot.fsm_state == "trials_done";
   }
 
  private:
@@ -172,8 +172,8 @@ class StationModel {
   bool help_open_ = false;
   bool quit_asked_ = false;
   bool screen_complete_ = true;
-  std::set<RequestKey> done_;           // answered, expired or dropped here
-  std::deque<RequestKey> done_order_;   // oldest first, bounded
+  std::set<RequestKey> done_;          // answered, expired or dropped here
+  std::deque<RequestKey> done_order_;  // oldest first, bounded
   std::deque<LogLine> log_;
   SessionStats stats_;
 };
