@@ -243,6 +243,7 @@ int run_curses(station_link::StationLink& link, station::StationModel& model, do
   while (!quit && !util::StopSignal::requested()) {
     const std::uint64_t now = dds::wall_clock_ns();
     for (const auto& event : link.drain()) apply_event(model, event, now);
+    for (const auto& again : model.take_resends()) link.send_async(again);
     model.update_store(link.store());
     model.expire(now);
     int height = 0;

@@ -37,7 +37,10 @@ class HeadlessTeacher {
   void answer(const station::RequestView& request, const station::TruthView* truth) {
     std::lock_guard lock(mutex_);
     // Robots publish a pending request again until it is answered: answer each once.
-    if (!first_time(Key{request.robot_id, request.request_id})) return;
+    if (!first_time(Key{request.robot_id, request.request_id})) {
+      resend_if_lost(Key{request.robot_id, request.request_id});
+      return;
+    }
     if (options_.silent_after > 0 && counters_.answers >= options_.silent_after) {
       ++counters_.unanswered;
       if (counters_.unanswered == 1) {
@@ -56,6 +59,7 @@ class HeadlessTeacher {
       spdlog::error("{}", sent.error().message);
       return;
     }
+    sent_[Key{request.robot_id, request.request_id}] = {*reply, std::chrono::steady_clock::now()};
     ++counters_.answers;
     if (reply->revise) ++counters_.revisions;
     const std::string why = policy_.explain_last();
@@ -124,9 +128,21 @@ class HeadlessTeacher {
     handled_order_.push_back(key);
     if (handled_order_.size() > 4096) {
       handled_.erase(handled_order_.front());
+      sent_.erase(handled_order_.front());
       handled_order_.pop_front();
     }
     return true;
+  }
+
+  // Lock held. A robot that still asks 1.5 s after our answer (it republishes every
+  // second) did not get it: the answer was lost while the endpoints matched.
+  void resend_if_lost(const Key& key) {
+    auto it = sent_.find(key);
+    const auto now = std::chrono::steady_clock::now();
+    if (it == sent_.end() || now - it->second.second < std::chrono::milliseconds(1500)) return;
+    it->second.second = now;
+    spdlog::warn("R{} #{} still asks; answer sent again", key.first, key.second & 0xFFFFFFFFULL);
+    if (auto sent = link_.send(it->second.first); !sent) spdlog::error("{}", sent.error().message);
   }
 
   void on_request(const station::RequestView& request) {
@@ -165,6 +181,7 @@ class HeadlessTeacher {
   std::map<Key, Waiting> waiting_;
   std::set<Key> handled_;  // answered or left unanswered, under mutex_
   std::deque<Key> handled_order_;
+  std::map<Key, std::pair<station::Answer, std::chrono::steady_clock::time_point>> sent_;
 };
 
 }  // namespace

@@ -286,6 +286,28 @@ TEST(StationModel, AGoneOrFinishedRobotsRequestsLeaveTheQueue) {
   EXPECT_EQ(screen.find("LOST"), std::string::npos) << screen;
 }
 
+TEST(StationModel, AnAnswerTheRobotDidNotGetIsSentAgainAndALostRobotsRequestComesBack) {
+  StationModel model("alice", 15);
+  ASSERT_TRUE(model.add_request(action_request(1, 1, kNow + 10 * kSecond), kNow));
+  ASSERT_TRUE(model.handle_key(Key::kApprove, kNow).has_value());
+  (void)model.add_request(action_request(1, 1, kNow + 10 * kSecond), kNow + kSecond / 2);
+  EXPECT_TRUE(model.take_resends().empty()) << "a copy in flight when we answered";
+  (void)model.add_request(action_request(1, 1, kNow + 10 * kSecond), kNow + 2 * kSecond);
+  const auto again = model.take_resends();
+  ASSERT_EQ(again.size(), 1U);
+  EXPECT_EQ(again[0].request_id, 1U);
+  EXPECT_TRUE(model.queue().empty());
+  RobotView robot;
+  robot.robot_id = 2;
+  model.update_robot(robot);
+  ASSERT_TRUE(model.add_request(action_request(2, 7, kNow + 10 * kSecond), kNow));
+  model.set_robot_alive(2, false);
+  EXPECT_TRUE(model.queue().empty());
+  model.set_robot_alive(2, true);
+  ASSERT_TRUE(model.add_request(action_request(2, 7, kNow + 10 * kSecond), kNow + kSecond));
+  EXPECT_EQ(model.queue().size(), 1U) << "the republished request of a robot back again";
+}
+
 TEST(StationModel, ReviseToTheProposalApprovesAndStoresNothing) {
   StationModel model("alice", 15);
   auto request = action_request(1, 1, kNow + kSecond);

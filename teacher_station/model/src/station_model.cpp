@@ -9,6 +9,8 @@ namespace {
 
 constexpr std::size_t kRememberedRequests = 4096;
 constexpr std::size_t kTrialsPerRobot = 50;
+// Robots republish every second; a copy this long after our answer means it was lost.
+constexpr std::uint64_t kResendAfterNs = 1'500'000'000ULL;
 
 std::string seconds_text(double seconds) {
   char buffer[32];
@@ -82,8 +84,15 @@ void StationModel::remember(std::uint32_t robot_id, std::uint64_t request_id) {
   done_order_.emplace_back(robot_id, request_id);
   while (done_order_.size() > kRememberedRequests) {
     done_.erase(done_order_.front());
+    sent_.erase(done_order_.front());
     done_order_.pop_front();
   }
+}
+
+std::vector<Answer> StationModel::take_resends() {
+  std::vector<Answer> out;
+  out.swap(resends_);
+  return out;
 }
 
 void StationModel::drop_requests_of(std::uint32_t robot_id, const std::string& why,
@@ -94,7 +103,9 @@ void StationModel::drop_requests_of(std::uint32_t robot_id, const std::string& w
   }
   for (const auto id : gone) {
     remove_request(robot_id, id);
-    remember(robot_id, id);
+    // A lost robot may be back in a moment and still waiting: its republished request
+    // is queued again then. A finished one asks no more.
+    if (why == "finished") remember(robot_id, id);
     ++stats_.dropped;
     log(request_name(robot_id, id) + ": dropped, robot " + why, now_ns, true);
   }
@@ -102,7 +113,20 @@ void StationModel::drop_requests_of(std::uint32_t robot_id, const std::string& w
 
 bool StationModel::add_request(const RequestView& request, std::uint64_t now_ns) {
   const RequestKey key{request.robot_id, request.request_id};
-  if (done_.count(key) != 0) return true;  // a republished copy of one already dealt with
+  if (done_.count(key) != 0) {
+    // A republished copy of one dealt with here. Still asked well after our answer
+    // (copies in flight when we answered are not that): the answer was lost, so it goes
+    // out again.
+    auto sent = sent_.find(key);
+    if (sent != sent_.end() && now_ns > sent->second.second + kResendAfterNs) {
+      resends_.push_back(sent->second.first);
+      sent->second.second = now_ns;
+      log(request_name(request.robot_id, request.request_id) +
+              ": the robot still asks; answer sent again",
+          now_ns, true);
+    }
+    return true;
+  }
   for (const auto& queued : queue_) {
     if (queued.robot_id == request.robot_id && queued.request_id == request.request_id) {
       return true;
@@ -283,6 +307,7 @@ std::optional<Command> StationModel::take_answer(Answer answer, std::uint64_t no
       now_ns);
   remove_request(answer.robot_id, answer.request_id);
   remember(answer.robot_id, answer.request_id);
+  sent_[{answer.robot_id, answer.request_id}] = {answer, now_ns};
   ++(answer.revise ? stats_.revised : stats_.approved);
   return Command{answer};
 }

@@ -109,6 +109,9 @@ class StationModel {
   [[nodiscard]] std::optional<Command> handle_key(Key key, std::uint64_t now_ns);
   // Removes a request answered by other means (e.g. a policy).
   bool remove_request(std::uint32_t robot_id, std::uint64_t request_id);
+  // Answers to send again: a robot still republishing a request this station answered
+  // did not get the answer (lost while the endpoints matched); taken once.
+  [[nodiscard]] std::vector<Answer> take_resends();
 
   [[nodiscard]] const std::string& teacher_id() const { return teacher_id_; }
   [[nodiscard]] int slot_count() const { return slot_count_; }
@@ -174,6 +177,8 @@ class StationModel {
   bool screen_complete_ = true;
   std::set<RequestKey> done_;          // answered, expired or dropped here
   std::deque<RequestKey> done_order_;  // oldest first, bounded
+  std::map<RequestKey, std::pair<Answer, std::uint64_t>> sent_;  // answer, when (among done_)
+  std::vector<Answer> resends_;
   std::deque<LogLine> log_;
   SessionStats stats_;
 };
