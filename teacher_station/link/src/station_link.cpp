@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "cdemo/dds/convert.hpp"
+#include "cdemo/dds/identity.hpp"
 #include "cdemo/dds/topics.hpp"
 #include "cdemo/station_link/views_from_msg.hpp"
 
@@ -77,18 +78,18 @@ StationLink::StationLink(dds::Participant& participant, const core::DecisionConf
 // Corrections (every teacher's: a match is shown beside the current state), the
 // answers of other stations, and trial results.
 void StationLink::make_event_readers(dds::Participant& participant) {
-  corrections_reader_ = std::make_unique<dds::Reader<msg::CorrectionPubSubType>>(
-      participant, dds::kCorrectionsTopic, dds::kCorrectionsReaderProfile,
-      [this](const msg::Correction& sample, const auto&) {
-        auto correction = dds::from_msg(sample, config_);
-        if (!correction) {
-          spdlog::warn("ignored a correction from the store: {}", correction.error().message);
-          return;
-        }
-        const auto& c = correction.value();
-        push(station::CorrectionView{c.id, c.revision, c.point, c.choice, c.author_robot, c.live,
-                                     c.teacher, c.state});
-      });
+  // The store's stream keeps no history (docs/topics.md): a live set catches up with
+  // the store, which is also how a restarted station gets its teacher's history back.
+  corrections_ = std::make_unique<store_client::LiveCorrectionSet>(
+      participant, dds::random_client_id(), config_, "");
+  const auto to_view = [](const core::Correction& c) {
+    return station::CorrectionView{c.id,           c.revision, c.point,   c.choice,
+                                   c.author_robot, c.live,     c.teacher, c.state};
+  };
+  // The hook first, then what the set already holds: a version applied in between
+  // arrives twice, and the model keeps the newest of each id.
+  corrections_->on_change([this, to_view](const core::Correction& c) { push(to_view(c)); });
+  for (const auto& c : corrections_->snapshot()) push(to_view(c));
   const auto own_writer = feedback_writer_->raw()->guid();
   feedback_reader_ = std::make_unique<dds::Reader<msg::TeacherFeedbackPubSubType>>(
       participant, dds::kTeacherFeedbackTopic, dds::kCommandReaderProfile,
@@ -124,7 +125,7 @@ StationLink::~StationLink() {
   // Readers first: their callbacks push into the queues above.
   trial_reader_.reset();
   feedback_reader_.reset();
-  corrections_reader_.reset();
+  corrections_.reset();
   truth_reader_.reset();
   status_reader_.reset();
   request_reader_.reset();

@@ -117,7 +117,7 @@ class StationLink {
   std::unique_ptr<dds::Reader<msg::DecisionRequestPubSubType>> request_reader_;
   std::unique_ptr<dds::Reader<msg::RobotStatusPubSubType>> status_reader_;
   std::unique_ptr<dds::Reader<msg::WorldTruthPubSubType>> truth_reader_;
-  std::unique_ptr<dds::Reader<msg::CorrectionPubSubType>> corrections_reader_;
+  std::unique_ptr<store_client::LiveCorrectionSet> corrections_;
   std::unique_ptr<dds::Reader<msg::TeacherFeedbackPubSubType>> feedback_reader_;
   std::unique_ptr<dds::Reader<msg::TrialResultPubSubType>> trial_reader_;
   std::thread worker_;
