@@ -116,11 +116,16 @@ TEST(RobotAgentCli, OfflineCorrectionsChangeTheDecisions) {
 
 TEST(RobotAgentCli, StopsCleanlyOnSigterm) {
   test::TempDir dir;
-  test::ChildProcess p(agent(),
-                       {"--scenario", test::source_path("scenarios/case3.yaml"), "--trials",
-                        "100000", "--mode", "ha", "--no-plot", "--log-level", "warn"},
-                       dir.file("long"));
-  std::this_thread::sleep_for(500ms);
+  test::ChildProcess p(
+      agent(),
+      {"--scenario", test::source_path("scenarios/case3.yaml"), "--trials", "100000", "--mode",
+       "ha", "--no-plot", "--no-progress", "--log-level", "info"},
+      dir.file("long"));
+  // Once it logs its run, its signal handler is in place (a fixed sleep was too short
+  // on a loaded machine: SIGTERM came first and killed it, exit 143).
+  ASSERT_TRUE(
+      test::wait_until([&] { return p.stderr_text().find("trials of") != std::string::npos; }, 30s))
+      << p.stderr_text();
   const int status = p.stop(SIGTERM, 10s);
   EXPECT_EQ(status, 130) << p.stderr_text();
   EXPECT_NE(p.stdout_text().find("mean"), std::string::npos);  // results so far are printed
