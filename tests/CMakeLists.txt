@@ -23,9 +23,12 @@ function(cdemo_add_test)
   if(T_SERIAL)
     set(serial TRUE)
   endif()
+  # A list property must be escaped here, or only its first item survives discovery
+  # (the tsan preset's label filter then matched nothing).
+  string(REPLACE ";" "\\;" labels "${T_LABELS}")
   gtest_discover_tests(${T_NAME}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}" RUN_SERIAL ${serial})
+    PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${labels}" RUN_SERIAL ${serial})
 endfunction()
 
 add_subdirectory(core)
