@@ -23,9 +23,10 @@ function(cdemo_add_test)
   if(T_SERIAL)
     set(serial TRUE)
   endif()
-  # A list property must be escaped here, or only its first item survives discovery
-  # (the tsan preset's label filter then matched nothing).
-  string(REPLACE ";" "\\;" labels "${T_LABELS}")
+  # One label, the names joined by "+" ("store+multiprocess"): gtest_discover_tests
+  # keeps only the first item of a list property (the tsan preset's label filter then
+  # matched nothing), and ctest -L is a regex search, so -L multiprocess still finds it.
+  string(REPLACE ";" "+" labels "${T_LABELS}")
   gtest_discover_tests(${T_NAME}
     DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${labels}" RUN_SERIAL ${serial})
