@@ -6,6 +6,7 @@
 #include <netinet/in.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -124,15 +125,21 @@ namespace {
 
 class FirstFieldFilter final : public fdds::IContentFilter {
  public:
-  explicit FirstFieldFilter(std::uint32_t wanted) : wanted_(wanted) {}
+  explicit FirstFieldFilter(std::uint32_t wanted) { set(wanted); }
+  // Fast DDS makes a filter on its discovery thread and evaluates it on the writing
+  // thread, handing it over under locks of its own that ThreadSanitizer cannot see
+  // (Debian's libfastrtps is not instrumented), and it may change the parameter of a
+  // live filter. So the value is an atomic, stored with release and read with acquire:
+  // well defined whatever the library does, and visible as such to TSan.
+  void set(std::uint32_t wanted) { wanted_.store(wanted, std::memory_order_release); }
   bool evaluate(const SerializedPayload& payload, const FilterSampleInfo& /*sample_info*/,
                 const GUID_t& /*reader_guid*/) const override {
     const auto first = first_uint32(payload.data, payload.length);
-    return first && *first == wanted_;
+    return first && *first == wanted_.load(std::memory_order_acquire);
   }
 
  private:
-  std::uint32_t wanted_;
+  std::atomic<std::uint32_t> wanted_{0};
 };
 
 }  // namespace
@@ -154,8 +161,13 @@ class FirstFieldFilterFactory final : public fdds::IContentFilterFactory {
     if (end == text || *end != '\0' || value > UINT32_MAX) {
       return ReturnCode_t::RETCODE_BAD_PARAMETER;
     }
-    delete static_cast<FirstFieldFilter*>(filter_instance);
-    filter_instance = new FirstFieldFilter(static_cast<std::uint32_t>(value));
+    // A new parameter for a filter in use: change it in place, never free it under a
+    // thread that may be evaluating it.
+    if (filter_instance != nullptr) {
+      static_cast<FirstFieldFilter*>(filter_instance)->set(static_cast<std::uint32_t>(value));
+    } else {
+      filter_instance = new FirstFieldFilter(static_cast<std::uint32_t>(value));
+    }
     return ReturnCode_t::RETCODE_OK;
   }
   ReturnCode_t delete_content_filter(const char* /*filter_class_name*/,
