@@ -127,8 +127,7 @@ int serve(const Options& o) {
         spdlog::info(
             "status: revision {}, {} live, {} submissions ({} committed, {} duplicate, "
             "{} rejected) in {} batches",
-            db.revision(), db.live_count(), c.submissions, c.committed, c.duplicates, c.rejected,
-            c.batches);
+            c.revision, c.live, c.submissions, c.committed, c.duplicates, c.rejected, c.batches);
         last_log = std::chrono::steady_clock::now();
       }
     }

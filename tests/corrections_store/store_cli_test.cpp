@@ -152,6 +152,9 @@ TEST_F(StoreCliTest, WritesGoThroughTheRunningStoreSoRobotsSeeThem) {
 // domain; with --db it writes that file, saying so when the domain's store serves
 // another database, and refuses when it serves this very one (a copy on another host).
 TEST_F(StoreCliTest, WritesFindTheStoreServingTheDomainAndNeverForkItsDatabase) {
+  // The probe returns as soon as the store answers; a loaded machine may need more
+  // than the default second for the first status.
+  const std::string kProbe = "10000";
   const std::string in = dir_.file("in.json");
   ASSERT_TRUE(formats::write_corrections_file(in, sample_file(2)).ok());
   ASSERT_EQ(cli({"import", in, "--create"}).exit_code, 0);
@@ -163,18 +166,20 @@ TEST_F(StoreCliTest, WritesFindTheStoreServingTheDomainAndNeverForkItsDatabase) 
   store_client::LiveCorrectionSet robot(participant, 5, config_, "");
   ASSERT_TRUE(robot.wait_for_revision(2, 10s)) << store.process().stderr_text();
 
-  auto r = run_store_command(dir_, {"import", in}, "no_db");  // no --db: the served one
+  auto r = run_store_command(dir_, {"import", in, "--probe-ms", kProbe},
+                             "no_db");  // no --db: the served one
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   EXPECT_NE(r.err.find("writing through it"), std::string::npos) << r.err;
   ASSERT_TRUE(robot.wait_for_revision(4, 5s)) << robot.revision();
 
   const std::string copy_before = read_bytes(dir_.file("copy.db"));
-  r = run_store_command(dir_, {"import", in, "--db", dir_.file("copy.db")}, "copy");
+  r = run_store_command(dir_, {"import", in, "--probe-ms", kProbe, "--db", dir_.file("copy.db")},
+                        "copy");
   EXPECT_NE(r.exit_code, 0) << r.err << r.out;
   EXPECT_NE(r.err.find("would fork it"), std::string::npos) << r.err;
   EXPECT_EQ(read_bytes(dir_.file("copy.db")), copy_before);
 
-  r = run_store_command(dir_, {"import", in, "--db", other}, "other");
+  r = run_store_command(dir_, {"import", in, "--probe-ms", kProbe, "--db", other}, "other");
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   EXPECT_NE(r.err.find("serves another database"), std::string::npos) << r.err;
   EXPECT_NE(run_store_command(dir_, {"stats", "--db", other}, "s1").out.find("revision        4"),

@@ -226,7 +226,8 @@ void StoreService::refuse(const Addressee& to, Admission why) {
   reply.request_id(to.request_id);
   reply.incarnation(to.incarnation);
   reply.status(msg::REPLY_RETRY_LATER);
-  reply.revision(store_.revision());
+  // On a DDS thread: the store is the commit thread's, so its last copied revision.
+  reply.revision(known_revision_.load(std::memory_order_relaxed));
   reply.reason(std::string("retry later: ") + describe(why));
   if (!replies_.write(reply)) spdlog::debug("refusal not written");
 }
@@ -438,9 +439,16 @@ void StoreService::add_locked(const ServiceCounters& delta) {
   counters_.largest_batch = std::max(counters_.largest_batch, delta.largest_batch);
   counters_.commit_ns_total += delta.commit_ns_total;
   counters_.reply_ns_total += delta.reply_ns_total;
+  counters_.revision = store_.revision();
+  counters_.live = store_.live_count();
+  known_revision_.store(counters_.revision, std::memory_order_relaxed);
 }
 
 void StoreService::run() {
+  {
+    std::lock_guard lock(mutex_);
+    add_locked(ServiceCounters{});
+  }
   announce_start();
   StatusClock clock{std::chrono::steady_clock::now(), store_.revision()};
   auto last_refusal_log = std::chrono::steady_clock::now() - 1s;

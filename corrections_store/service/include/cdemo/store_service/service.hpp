@@ -75,12 +75,15 @@ struct ServiceCounters {
   std::uint64_t largest_batch = 0;    // submissions in the largest transaction
   std::uint64_t commit_ns_total = 0;  // time inside the store's transactions
   std::uint64_t reply_ns_total = 0;   // time publishing versions and replies
+  // The store as of the last batch, copied by the commit thread (which alone touches
+  // the store), so other threads never read the store itself.
+  std::uint64_t revision = 0;
+  std::uint64_t live = 0;
 };
 
 // Runs a commit thread that drains every queued submission into one transaction
-// (group commit), then publishes the new versions and the replies. At start it
-// publishes the newest version of every correction, since TRANSIENT_LOCAL history
-// dies with the process.
+// (group commit), then publishes the new versions and the replies. The corrections
+// stream keeps no history, so nothing is republished at start (clients catch up).
 class StoreService {
  public:
   StoreService(dds::Participant& participant, store::CorrectionStore& store,
@@ -155,6 +158,7 @@ class StoreService {
   FairQueue<Item> queue_;
   std::uint64_t refused_since_report_ = 0;
   bool stopping_ = false;
+  std::atomic<std::uint64_t> known_revision_{0};  // the store's, for DDS-thread replies
   ServiceCounters counters_;
   // Commit thread only.
   bool unhealthy_ = false;
