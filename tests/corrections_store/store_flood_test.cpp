@@ -17,7 +17,15 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // The CLI's default --timeout-ms: what a teacher at a terminal waits for an answer.
-constexpr auto kDeadline = 5s;
+// The bounds are properties of the release build. Under ThreadSanitizer every
+// process here runs 5-15 times slower on the same 2 cores, so the bounds scale; the
+// release ctest checks the real ones.
+#if defined(__SANITIZE_THREAD__)
+constexpr int kSlowdown = 4;
+#else
+constexpr int kSlowdown = 1;
+#endif
+constexpr auto kDeadline = 5s * kSlowdown;
 
 std::string flooder_binary() { return test::binary("tests/corrections_store/store_flooder"); }
 
@@ -91,7 +99,7 @@ TEST(StoreFlood, AWellBehavedClientIsServedThroughAFloodAndTheStoreStopsOnSigter
   EXPECT_GE(during.ms.size(), 5U) << "too few submissions during the flood";
   EXPECT_EQ(during.failed, 0) << during.first_failure << "\n"
                               << warnings(store.process().stderr_text());
-  EXPECT_LT(during.max(), 5000.0);
+  EXPECT_LT(during.max(), 5000.0 * kSlowdown);
   EXPECT_EQ(after.failed, 0) << after.first_failure;
   EXPECT_EQ(after.ms.size(), 10U);
   std::printf("during the flood: %zu served, max %.0f ms; after: max %.0f ms\n", during.ms.size(),
@@ -101,7 +109,7 @@ TEST(StoreFlood, AWellBehavedClientIsServedThroughAFloodAndTheStoreStopsOnSigter
   const int code = store.process().stop(SIGTERM, 10s);
   const double stop_s = std::chrono::duration<double>(Clock::now() - stop_start).count();
   EXPECT_NE(code, -1) << "the store ignored SIGTERM";
-  EXPECT_LT(stop_s, 2.0) << store.process().stderr_text();
+  EXPECT_LT(stop_s, 2.0 * kSlowdown) << store.process().stderr_text();
   EXPECT_NE(store.process().stderr_text().find("refused"), std::string::npos)
       << "the flood never reached the rate limit";
 }
