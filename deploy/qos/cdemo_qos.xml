@@ -174,13 +174,10 @@
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
-      <!-- Quick repair, as for commands: a version lost while a reader is matching is
-           resent at the next heartbeat, and a robot's decisions wait for nothing. -->
-      <times>
-        <initialHeartbeatDelay><nanosec>5000000</nanosec></initialHeartbeatDelay>
-        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
-        <nackResponseDelay><nanosec>2000000</nanosec></nackResponseDelay>
-      </times>
+      <!-- Default heartbeats (3 s): a version lost while a reader matches is found by
+           the reader's gap check within a second and fetched by catch-up. 50 ms
+           heartbeats here made the store's DDS teardown hang after a flood in 1 run
+           of 3 (Fast DDS 2.9.1 timer and WLP threads; docs/store.md). -->
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
         <resourceLimitsQos>
