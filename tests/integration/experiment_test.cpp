@@ -16,23 +16,6 @@ namespace {
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-// Processes whose command line mentions `needle` (our own test process excluded).
-int processes_mentioning(const std::string& needle) {
-  int count = 0;
-  for (const auto& entry : fs::directory_iterator("/proc")) {
-    const auto name = entry.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    if (std::stoi(name) == getpid()) continue;
-    std::ifstream in(entry.path() / "cmdline");
-    std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    for (auto& c : cmdline) {
-      if (c == '\0') c = ' ';
-    }
-    if (cmdline.find(needle) != std::string::npos) ++count;
-  }
-  return count;
-}
-
 std::vector<std::string> experiment_args(const test::TempDir& dir, int domain, int demo, int eval) {
   return {"--cases",
           test::source_path("scenarios/case1.yaml"),
@@ -72,8 +55,8 @@ TEST(Experiment, ReducedRunPrintsACompleteTableAndLeavesNothingRunning) {
   for (const char* row : {"\n1 ", "\n5 ", "\nmean", "\nstd"}) {
     EXPECT_NE(out.find(row), std::string::npos) << row << "\n" << out;
   }
-  for (const char* line : {"case1           HA   ", "case1           HA+CD", "case2           HA   ",
-                           "case2           HA+CD"}) {
+  for (const char* line : {"case1           HA   ", "case1           HA+CD",
+                           "case2           HA   ", "case2           HA+CD"}) {
     EXPECT_NE(out.find(line), std::string::npos) << line << "\n" << out;
   }
   EXPECT_NE(out.find("Demonstration: 4 trials"), std::string::npos) << out;
@@ -109,8 +92,8 @@ TEST(Experiment, ReducedRunPrintsACompleteTableAndLeavesNothingRunning) {
   EXPECT_GT(action + direction, 0U) << "the oracle revised nothing";
 
   // Nothing is left running.
-  EXPECT_EQ(processes_mentioning(dir.file("results")), 0);
-  EXPECT_EQ(processes_mentioning("--domain " + std::to_string(domain)), 0);
+  EXPECT_EQ(test::processes_mentioning(dir.file("results")), 0);
+  EXPECT_EQ(test::processes_mentioning("--domain " + std::to_string(domain)), 0);
 }
 
 // The direction of the paper's result on fixed seeds, from a short demonstration under
@@ -120,11 +103,27 @@ TEST(Experiment, TeachingMakesCase1FasterWithoutMoreFouls) {
   test::TempDir dir;
   const int domain = test::unique_domain_id() + 2;
   test::ChildProcess run(test::binary("deploy/experiment/cdemo_experiment"),
-                         {"--cases", test::source_path("scenarios/case1.yaml"), "--protocol",
-                          "paper", "--demo-budget-s", "300", "--demo-trials", "20",
-                          "--eval-trials", "40", "--first-eval-trial", "2000", "--no-beyond",
-                          "--results-dir", dir.file("results"), "--data-dir", dir.file("data"),
-                          "--domain", std::to_string(domain), "--no-progress", "--log-level",
+                         {"--cases",
+                          test::source_path("scenarios/case1.yaml"),
+                          "--protocol",
+                          "paper",
+                          "--demo-budget-s",
+                          "300",
+                          "--demo-trials",
+                          "20",
+                          "--eval-trials",
+                          "40",
+                          "--first-eval-trial",
+                          "2000",
+                          "--no-beyond",
+                          "--results-dir",
+                          dir.file("results"),
+                          "--data-dir",
+                          dir.file("data"),
+                          "--domain",
+                          std::to_string(domain),
+                          "--no-progress",
+                          "--log-level",
                           "warn"},
                          dir.file("experiment"));
   ASSERT_EQ(run.wait(240s), 0) << run.stderr_text();
@@ -165,13 +164,13 @@ TEST(Experiment, CtrlCStopsEveryProcess) {
                          experiment_args(dir, domain, 2, 100000), dir.file("experiment"));
   // Wait until the evaluation robots run, then interrupt as a user would.
   ASSERT_TRUE(test::wait_until(
-      [&] { return processes_mentioning("--first-trial") > 0 || !run.running(); }, 120s));
+      [&] { return test::processes_mentioning("--first-trial") > 0 || !run.running(); }, 120s));
   ASSERT_TRUE(run.running()) << run.stderr_text();
   const int status = run.stop(SIGINT, 30s);
   EXPECT_EQ(status, 130) << run.stderr_text();
   EXPECT_TRUE(
-      test::wait_until([&] { return processes_mentioning(dir.file("results")) == 0; }, 10s));
-  EXPECT_EQ(processes_mentioning("--domain " + std::to_string(domain)), 0);
+      test::wait_until([&] { return test::processes_mentioning(dir.file("results")) == 0; }, 10s));
+  EXPECT_EQ(test::processes_mentioning("--domain " + std::to_string(domain)), 0);
 }
 
 }  // namespace

@@ -21,23 +21,6 @@ namespace {
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-// Processes whose command line mentions `needle` (our own test process excluded).
-int processes_mentioning(const std::string& needle) {
-  int count = 0;
-  for (const auto& entry : fs::directory_iterator("/proc")) {
-    const auto name = entry.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    if (std::stoi(name) == getpid()) continue;
-    std::ifstream in(entry.path() / "cmdline");
-    std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    for (auto& c : cmdline) {
-      if (c == '\0') c = ' ';
-    }
-    if (cmdline.find(needle) != std::string::npos) ++count;
-  }
-  return count;
-}
-
 struct Piped {
   int status = -1;
   std::string output;
@@ -72,7 +55,7 @@ std::string launcher_command(const test::TempDir& dir, const std::string& teache
 }
 
 bool wait_for_no_process(const std::string& needle) {
-  return test::wait_until([&] { return processes_mentioning(needle) == 0; }, 10s);
+  return test::wait_until([&] { return test::processes_mentioning(needle) == 0; }, 10s);
 }
 
 TEST(Launcher, StopsAtOnceWhenTheInteractiveStationCannotHaveTheTerminal) {

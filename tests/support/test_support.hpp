@@ -31,6 +31,9 @@ class TempDir {
 // Polls `condition` every 5 ms until it holds or `timeout` passes.
 bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds timeout);
 
+// Processes whose command line mentions `needle` (this test process excluded).
+int processes_mentioning(const std::string& needle);
+
 // Child processes that are always stopped and reaped (see cdemo/util/child_process.hpp).
 using ChildProcess = util::ChildProcess;
 

@@ -233,18 +233,22 @@ void StationLink::redo_async(const station::CorrectionView& correction) {
   work_changed_.notify_all();
 }
 
+namespace {
+
+// What the teacher is told of a retract or redo.
+std::string describe(const store_client::SubmitOutcome& outcome) {
+  if (outcome.accepted()) return "at revision " + std::to_string(outcome.revision);
+  return std::string(store_client::to_string(outcome.status)) +
+         (outcome.reason.empty() ? "" : ": " + outcome.reason);
+}
+
+}  // namespace
+
 void StationLink::redo(const station::CorrectionView& correction) {
   const auto outcome =
       store_client_->add(correction.point, correction.state, correction.choice,
                          correction.author_robot, teacher_id_, std::chrono::seconds(3));
-  RedoResult result{correction.id, outcome.accepted(), outcome.correction_id, {}};
-  if (outcome.accepted()) {
-    result.detail = "at revision " + std::to_string(outcome.revision);
-  } else {
-    result.detail = std::string(store_client::to_string(outcome.status)) +
-                    (outcome.reason.empty() ? "" : ": " + outcome.reason);
-  }
-  push(result);
+  push(RedoResult{correction.id, outcome.accepted(), outcome.correction_id, describe(outcome)});
 }
 
 station::StoreView StationLink::store() const {
@@ -277,14 +281,7 @@ void StationLink::worker_loop() {
     }
     const std::uint64_t id = std::get<std::uint64_t>(job);
     const auto outcome = store_client_->retract(id, teacher_id_, std::chrono::seconds(3));
-    UndoResult result{id, outcome.accepted(), {}};
-    if (outcome.accepted()) {
-      result.detail = "at revision " + std::to_string(outcome.revision);
-    } else {
-      result.detail = std::string(store_client::to_string(outcome.status)) +
-                      (outcome.reason.empty() ? "" : ": " + outcome.reason);
-    }
-    push(result);
+    push(UndoResult{id, outcome.accepted(), describe(outcome)});
   }
 }
 
