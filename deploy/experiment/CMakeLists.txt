@@ -11,3 +11,12 @@ target_link_libraries(cdemo_experiment PRIVATE cdemo_experiment_lib cdemo_util C
   cdemo_warnings)
 # The launcher starts these; build them with it.
 add_dependencies(cdemo_experiment robot_agent corrections_store teacher_station)
+
+# cdemo_policy_bounds: what teaching could achieve on a layout at best (docs/results.md).
+add_library(cdemo_policy_bounds_lib STATIC src/policy_bounds.cpp)
+target_include_directories(cdemo_policy_bounds_lib PUBLIC include)
+target_link_libraries(cdemo_policy_bounds_lib PUBLIC cdemo_sim cdemo_core
+  PRIVATE cdemo_util fmt::fmt cdemo_warnings)
+add_executable(cdemo_policy_bounds src/policy_bounds_main.cpp)
+target_link_libraries(cdemo_policy_bounds PRIVATE cdemo_policy_bounds_lib cdemo_formats cdemo_util
+  spdlog::spdlog CLI11::CLI11 cdemo_warnings)

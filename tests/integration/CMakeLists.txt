@@ -9,3 +9,11 @@ cdemo_add_test(NAME launcher_failure_test SOURCES launcher_failure_test.cpp
   LIBS nlohmann_json::nlohmann_json LABELS integration multiprocess TIMEOUT 240)
 add_dependencies(launcher_failure_test cdemo_experiment robot_agent corrections_store
   teacher_station)
+# What teaching can achieve on a layout at best (cdemo_policy_bounds).
+cdemo_add_test(NAME policy_bounds_test SOURCES policy_bounds_test.cpp
+  LIBS cdemo_policy_bounds_lib LABELS experiment)
+add_test(NAME PolicyBoundsCli.PrintsTheTableAndRefusesAMissingScenario
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/policy_bounds_cli_test.sh
+    $<TARGET_FILE:cdemo_policy_bounds> ${PROJECT_SOURCE_DIR})
+set_tests_properties(PolicyBoundsCli.PrintsTheTableAndRefusesAMissingScenario PROPERTIES
+  LABELS experiment TIMEOUT 60)
