@@ -22,7 +22,7 @@ DESTDIR=$work/stage cmake --install "$build" --prefix /opt/cdemo >"$work/install
   { cat "$work/install.log"; fail "cmake --install failed"; }
 mv "$work/stage/opt/cdemo" "$work/moved"
 root=$work/moved
-for f in bin/robot_agent bin/corrections_store bin/teacher_station bin/cdemo_experiment \
+for f in bin/robot_agent bin/corrections_store bin/teacher_station bin/cdemo_experiment bin/cdemo_policy_bounds \
   bin/cdemo_replay share/cdemo/qos/cdemo_qos.xml share/cdemo/scenarios/case1.yaml \
   share/cdemo/security/make-certs.sh share/cdemo/security/governance.xml \
   lib/sysctl.d/60-cdemo.conf lib/systemd/system/corrections_store.service \
