@@ -162,9 +162,11 @@ TEST(Experiment, CtrlCStopsEveryProcess) {
   const int domain = test::unique_domain_id() + 1;
   test::ChildProcess run(test::binary("deploy/experiment/cdemo_experiment"),
                          experiment_args(dir, domain, 2, 100000), dir.file("experiment"));
-  // Wait until the evaluation robots run, then interrupt as a user would.
+  // Wait until this run's evaluation robots run (their results go under this run's
+  // folder: another test's robots must not count), then interrupt as a user would.
+  const std::string eval_results = dir.file("results") + "/eval_";
   ASSERT_TRUE(test::wait_until(
-      [&] { return test::processes_mentioning("--first-trial") > 0 || !run.running(); }, 120s));
+      [&] { return test::processes_mentioning(eval_results) > 0 || !run.running(); }, 120s));
   ASSERT_TRUE(run.running()) << run.stderr_text();
   const int status = run.stop(SIGINT, 30s);
   EXPECT_EQ(status, 130) << run.stderr_text();
