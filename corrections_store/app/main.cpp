@@ -493,20 +493,10 @@ int import_file(const Options& o) {
   return write(o, std::move(requests));
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{
-      "corrections_store: the team's versioned correction database, served over DDS.\n"
-      "Without a subcommand it serves the database; the subcommands work on the file\n"
-      "directly, or (for writes) through the running store."};
-  Options o;
+// The options every command shares: the file, the decision config, DDS, logs, writes.
+void add_common_options(CLI::App& app, Options& o, std::string& log_file) {
   using cdemo::util::in_range;
   using cdemo::util::kMaxDomainId;
-  // Ids and revisions are SQLite's signed 64-bit integers.
-  constexpr auto kMaxStored = static_cast<std::uint64_t>(INT64_MAX);
-  const auto positive_id = in_range<std::uint64_t>(1, kMaxStored);
-  const auto stored_integer = in_range<std::uint64_t>(0, kMaxStored);
   app.add_option("--db", o.db, "database file (created if missing when serving)")
       ->capture_default_str();
   app.add_option("--config", o.config,
@@ -527,7 +517,6 @@ int main(int argc, char** argv) {
   app.add_option("--security-dir", o.dds.security_dir,
                  "DDS Security: folder with this identity's ca.pem, identity.pem, identity.key, "
                  "governance.p7s, permissions.p7s");
-  app.set_config("--settings", "", "read these options from a TOML/INI file");
   app.add_option("--max-batch", o.max_batch, "most submissions per transaction")
       ->capture_default_str()
       ->check(in_range(std::size_t{1}, std::size_t{100000}));
@@ -546,10 +535,13 @@ int main(int argc, char** argv) {
                  "refuse new work (retry later) when less than this is free beside the WAL")
       ->capture_default_str()
       ->check(in_range(0, 1000000));
-  app.require_subcommand(0, 1);
-  app.fallthrough();
+  app.add_option("--log-file", log_file, "append the log to this file instead of stderr");
+}
 
-  auto* serve_cmd = app.add_subcommand("serve", "serve the database over DDS (the default)");
+// Serving is the default command; its options stay on the top level so that a plain
+// `corrections_store --stop-timeout-ms ...` takes them.
+void add_serve_options(CLI::App& app, Options& o) {
+  using cdemo::util::in_range;
   app.add_option("--stop-timeout-ms", o.stop_timeout_ms,
                  "after SIGINT/SIGTERM, exit (code 3) if stopping takes longer (serve)")
       ->capture_default_str()
@@ -558,45 +550,110 @@ int main(int argc, char** argv) {
                  "submissions a second one DDS writer may make; beyond: retry later (serve)")
       ->capture_default_str()
       ->check(in_range(1.0, 1e7));
-  auto* list_cmd = app.add_subcommand("list", "list the live corrections and their conflicts");
-  list_cmd->add_option("--as-of", o.as_of, "as of this revision")->check(stored_integer);
-  list_cmd->add_flag("--json", o.json, "print a corrections file instead");
-  list_cmd->add_option("--limit", o.limit, "only the first N live corrections (by id); 0: all")
+}
+
+struct Subcommands {
+  CLI::App* list = nullptr;
+  CLI::App* show = nullptr;
+  CLI::App* diff = nullptr;
+  CLI::App* export_file = nullptr;
+  CLI::App* import_file = nullptr;
+  CLI::App* retract = nullptr;
+  CLI::App* revert = nullptr;
+  CLI::App* stats = nullptr;
+  CLI::App* check = nullptr;
+  CLI::App* status = nullptr;
+  double status_timeout_s = 5.0;
+};
+
+void add_subcommands(CLI::App& app, Options& o, Subcommands& c) {
+  using cdemo::util::in_range;
+  // Ids and revisions are SQLite's signed 64-bit integers.
+  constexpr auto kMaxStored = static_cast<std::uint64_t>(INT64_MAX);
+  const auto positive_id = in_range<std::uint64_t>(1, kMaxStored);
+  const auto stored_integer = in_range<std::uint64_t>(0, kMaxStored);
+  c.list = app.add_subcommand("list", "list the live corrections and their conflicts");
+  c.list->add_option("--as-of", o.as_of, "as of this revision")->check(stored_integer);
+  c.list->add_flag("--json", o.json, "print a corrections file instead");
+  c.list->add_option("--limit", o.limit, "only the first N live corrections (by id); 0: all")
       ->capture_default_str();
-  auto* show_cmd = app.add_subcommand("show", "one correction with its history");
-  show_cmd->add_option("id", o.id, "correction id")->required()->check(positive_id);
-  auto* diff_cmd = app.add_subcommand("diff", "what changed between two revisions");
-  diff_cmd->add_option("from", o.from, "first revision")->required()->check(stored_integer);
-  diff_cmd->add_option("to", o.to, "second revision")->required()->check(stored_integer);
-  auto* export_cmd = app.add_subcommand("export", "write the live set to a corrections file");
-  export_cmd->add_option("file", o.file, "output JSON file")->required();
-  export_cmd->add_option("--as-of", o.as_of, "as of this revision")->check(stored_integer);
-  auto* import_cmd =
-      app.add_subcommand("import", "add every live correction of a corrections file");
-  import_cmd->add_option("file", o.file, "input JSON file")->required()->check(CLI::ExistingFile);
-  import_cmd->add_option("--teacher", o.teacher, "teacher id for the log")->capture_default_str();
-  import_cmd->add_flag("--create", o.create,
-                       "create the database when none exists at --db (its folder must exist)");
-  auto* retract_cmd = app.add_subcommand("retract", "retract one correction");
-  retract_cmd->add_option("id", o.id, "correction id")->required()->check(positive_id);
-  retract_cmd->add_option("--teacher", o.teacher, "teacher id")->capture_default_str();
-  auto* revert_cmd = app.add_subcommand(
-      "revert", "make the live set what it was at a revision (as new revisions)");
-  revert_cmd->add_option("revision", o.revision, "revision to go back to")
+  c.show = app.add_subcommand("show", "one correction with its history");
+  c.show->add_option("id", o.id, "correction id")->required()->check(positive_id);
+  c.diff = app.add_subcommand("diff", "what changed between two revisions");
+  c.diff->add_option("from", o.from, "first revision")->required()->check(stored_integer);
+  c.diff->add_option("to", o.to, "second revision")->required()->check(stored_integer);
+  c.export_file = app.add_subcommand("export", "write the live set to a corrections file");
+  c.export_file->add_option("file", o.file, "output JSON file")->required();
+  c.export_file->add_option("--as-of", o.as_of, "as of this revision")->check(stored_integer);
+  c.import_file = app.add_subcommand("import", "add every live correction of a corrections file");
+  c.import_file->add_option("file", o.file, "input JSON file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c.import_file->add_option("--teacher", o.teacher, "teacher id for the log")
+      ->capture_default_str();
+  c.import_file->add_flag("--create", o.create,
+                          "create the database when none exists at --db (its folder must exist)");
+  c.retract = app.add_subcommand("retract", "retract one correction");
+  c.retract->add_option("id", o.id, "correction id")->required()->check(positive_id);
+  c.retract->add_option("--teacher", o.teacher, "teacher id")->capture_default_str();
+  c.revert = app.add_subcommand("revert",
+                                "make the live set what it was at a revision (as new revisions)");
+  c.revert->add_option("revision", o.revision, "revision to go back to")
       ->required()
       ->check(stored_integer);
-  revert_cmd->add_option("--teacher", o.teacher, "teacher id")->capture_default_str();
-  auto* stats_cmd = app.add_subcommand("stats", "counts and sizes");
-  auto* check_cmd = app.add_subcommand("check", "integrity check of the file and its history");
-  double status_timeout_s = 5.0;
-  auto* status_cmd = app.add_subcommand(
+  c.revert->add_option("--teacher", o.teacher, "teacher id")->capture_default_str();
+  c.stats = app.add_subcommand("stats", "counts and sizes");
+  c.check = app.add_subcommand("check", "integrity check of the file and its history");
+  c.status = app.add_subcommand(
       "status", "health of the store serving the domain, over DDS (exit 0 healthy, 1 not, 2 none)");
-  status_cmd->add_option("--timeout", status_timeout_s, "seconds to wait for the store's status")
+  c.status->add_option("--timeout", c.status_timeout_s, "seconds to wait for the store's status")
       ->capture_default_str()
       ->check(in_range(0.1, 600.0));
+}
 
+store::ChangeRequest teacher_command(const Options& o, store::ChangeOp op) {
+  store::ChangeRequest r;
+  r.op = op;
+  r.target_id = op == store::ChangeOp::kRetract ? o.id : 0;
+  r.target_revision = op == store::ChangeOp::kRevert ? o.revision : 0;
+  r.teacher = o.teacher;
+  return r;
+}
+
+int run_command(const Subcommands& c, const Options& o) {
+  if (c.list->parsed()) return list(o);
+  if (c.show->parsed()) return show(o);
+  if (c.diff->parsed()) return diff(o);
+  if (c.export_file->parsed()) return export_file(o);
+  if (c.import_file->parsed()) return import_file(o);
+  if (c.stats->parsed()) return stats(o);
+  if (c.check->parsed()) return check(o);
+  if (c.status->parsed()) {
+    return cdemo::store_app::print_status(
+        o.dds, std::chrono::milliseconds(static_cast<long>(c.status_timeout_s * 1000)));
+  }
+  if (c.retract->parsed()) return write(o, {teacher_command(o, store::ChangeOp::kRetract)});
+  if (c.revert->parsed()) return write(o, {teacher_command(o, store::ChangeOp::kRevert)});
+  return serve(o);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "corrections_store: the team's versioned correction database, served over DDS.\n"
+      "Without a subcommand it serves the database; the subcommands work on the file\n"
+      "directly, or (for writes) through the running store."};
+  Options o;
   std::string log_file;
-  app.add_option("--log-file", log_file, "append the log to this file instead of stderr");
+  Subcommands commands;
+  add_common_options(app, o, log_file);
+  app.set_config("--settings", "", "read these options from a TOML/INI file");
+  app.require_subcommand(0, 1);
+  app.fallthrough();
+  (void)app.add_subcommand("serve", "serve the database over DDS (the default)");
+  add_serve_options(app, o);
+  add_subcommands(app, o, commands);
   CLI11_PARSE(app, argc, argv);
   o.db_given = app.get_option("--db")->count() > 0;
   if (auto logging = cdemo::util::init_logging("corrections_store", o.log_level, log_file);
@@ -606,33 +663,7 @@ int main(int argc, char** argv) {
   }
   cdemo::util::StopSignal stop;
   try {
-    if (list_cmd->parsed()) return list(o);
-    if (show_cmd->parsed()) return show(o);
-    if (diff_cmd->parsed()) return diff(o);
-    if (export_cmd->parsed()) return export_file(o);
-    if (import_cmd->parsed()) return import_file(o);
-    if (stats_cmd->parsed()) return stats(o);
-    if (check_cmd->parsed()) return check(o);
-    if (status_cmd->parsed()) {
-      return cdemo::store_app::print_status(
-          o.dds, std::chrono::milliseconds(static_cast<long>(status_timeout_s * 1000)));
-    }
-    if (retract_cmd->parsed()) {
-      store::ChangeRequest r;
-      r.op = store::ChangeOp::kRetract;
-      r.target_id = o.id;
-      r.teacher = o.teacher;
-      return write(o, {r});
-    }
-    if (revert_cmd->parsed()) {
-      store::ChangeRequest r;
-      r.op = store::ChangeOp::kRevert;
-      r.target_revision = o.revision;
-      r.teacher = o.teacher;
-      return write(o, {r});
-    }
-    (void)serve_cmd;
-    return serve(o);
+    return run_command(commands, o);
   } catch (const std::exception& e) {
     return fail(e.what());
   }
