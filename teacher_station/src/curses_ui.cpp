@@ -1,6 +1,7 @@
 #include "curses_ui.hpp"
 
 #include <curses.h>
+#include <spdlog/spdlog.h>
 #include <term.h>
 #include <termios.h>
 #include <unistd.h>
@@ -13,6 +14,7 @@
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/station/screen.hpp"
 #include "cdemo/util/signals.hpp"
+#include "cdemo/util/wait.hpp"
 #include "event_apply.hpp"
 
 namespace cdemo::station_app {
@@ -191,8 +193,8 @@ class Terminal {
     nonl();
     keypad(stdscr, TRUE);
     curs_set(0);
-    timeout(50);       // getch returns within 50 ms: the loop never sits on input
-    set_escdelay(25);  // Esc closes overlays without a long wait for a sequence
+    nodelay(stdscr, TRUE);  // the loop waits in poll(); getch only takes what came
+    set_escdelay(25);       // Esc closes overlays without a long wait for a sequence
     colour_ = has_colors();
     if (colour_) {
       start_color();
@@ -235,11 +237,39 @@ class Terminal {
   bool colour_ = false;
 };
 
+// Hands a key to the model and its command to the link; false once the teacher quits.
+bool handle_key(station_link::StationLink& link, station::StationModel& model, int ch) {
+  if (ch == KEY_RESIZE) return true;  // redrawn on the next pass
+  auto key = map_key(ch);
+  if (!key) return true;
+  auto command = model.handle_key(*key, dds::wall_clock_ns());
+  if (!command) return true;
+  bool go_on = true;
+  std::visit(
+      [&](const auto& c) {
+        using T = std::decay_t<decltype(c)>;
+        if constexpr (std::is_same_v<T, station::Answer>) {
+          link.send_async(c);
+        } else if constexpr (std::is_same_v<T, station::UndoCommand>) {
+          link.undo_async(c.correction_id);
+        } else if constexpr (std::is_same_v<T, station::RedoCommand>) {
+          link.redo_async(c.correction);
+        } else {
+          go_on = false;
+        }
+      },
+      *command);
+  return go_on;
+}
+
 }  // namespace
 
-int run_curses(station_link::StationLink& link, station::StationModel& model, double max_range_m) {
+int run_curses(station_link::StationLink& link, station::StationModel& model, double max_range_m,
+               std::chrono::milliseconds idle_redraw) {
   Terminal terminal;
   bool quit = false;
+  std::uint64_t wakeups = 0;
+  std::uint64_t timer_wakeups = 0;
   while (!quit && !util::StopSignal::requested()) {
     const std::uint64_t now = dds::wall_clock_ns();
     for (const auto& event : link.drain()) apply_event(model, event, now);
@@ -251,27 +281,15 @@ int run_curses(station_link::StationLink& link, station::StationModel& model, do
     getmaxyx(stdscr, height, width);
     model.set_screen_complete(width >= station::kMinWidth && height >= station::kMinHeight);
     terminal.draw(station::render(model, width, height, now, max_range_m));
-    const int ch = getch();
-    if (ch == ERR || ch == KEY_RESIZE) continue;  // a resize is redrawn on the next pass
-    auto key = map_key(ch);
-    if (!key) continue;
-    auto command = model.handle_key(*key, dds::wall_clock_ns());
-    if (!command) continue;
-    std::visit(
-        [&](const auto& c) {
-          using T = std::decay_t<decltype(c)>;
-          if constexpr (std::is_same_v<T, station::Answer>) {
-            link.send_async(c);
-          } else if constexpr (std::is_same_v<T, station::UndoCommand>) {
-            link.undo_async(c.correction_id);
-          } else if constexpr (std::is_same_v<T, station::RedoCommand>) {
-            link.redo_async(c.correction);
-          } else {
-            quit = true;
-          }
-        },
-        *command);
+    const auto redraw =
+        model.queue().empty() ? idle_redraw : std::min(idle_redraw, std::chrono::milliseconds(100));
+    const unsigned ready =
+        util::wait_readable({STDIN_FILENO, link.event_fd(), util::StopSignal::wake_fd()}, redraw);
+    ++wakeups;
+    if (ready == 0) ++timer_wakeups;
+    for (int ch = getch(); ch != ERR && !quit; ch = getch()) quit = !handle_key(link, model, ch);
   }
+  spdlog::info("screen loop: {} wake-ups, {} of them redraw timeouts", wakeups, timer_wakeups);
   if (quit) {
     model.log("quit with " + std::to_string(model.queue().size()) + " request(s) pending",
               dds::wall_clock_ns(), !model.queue().empty());

@@ -2,9 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <deque>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <type_traits>
 #include <utility>
@@ -12,6 +14,7 @@
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/station/truth_buffer.hpp"
 #include "cdemo/util/signals.hpp"
+#include "cdemo/util/wait.hpp"
 
 namespace cdemo::station_app {
 namespace {
@@ -61,6 +64,8 @@ class HeadlessTeacher {
     }
     sent_[Key{request.robot_id, request.request_id}] = {*reply, std::chrono::steady_clock::now()};
     ++counters_.answers;
+    // An answer given on the DDS thread wakes the loop, which stops at max_answers.
+    if (options_.max_answers > 0 && counters_.answers >= options_.max_answers) done_.notify();
     if (reply->revise) ++counters_.revisions;
     const std::string why = policy_.explain_last();
     spdlog::info("R{} #{} {}: {} ({}{}{})", request.robot_id, request.request_id,
@@ -71,6 +76,36 @@ class HeadlessTeacher {
   [[nodiscard]] std::uint64_t answers() {
     std::lock_guard lock(mutex_);
     return counters_.answers;
+  }
+
+  // The loop's thread: one return from its wait (`timed_out`: with nothing readable).
+  void note_wakeup(bool timed_out) {
+    ++wakeups_;
+    if (timed_out) ++timer_wakeups_;
+    if (options_.stats != nullptr) {
+      ++options_.stats->wakeups;
+      if (timed_out) ++options_.stats->timer_wakeups;
+    }
+  }
+
+  // Readable once max_answers answers were given.
+  [[nodiscard]] int done_fd() const { return done_.fd(); }
+
+  // When expire_waiting() next has something to do: the earliest request that waits for
+  // its truth gives up (its own wait, or 50 ms before its deadline); nullopt: none waits.
+  [[nodiscard]] std::optional<std::chrono::steady_clock::time_point> next_expiry() const {
+    std::optional<std::chrono::steady_clock::time_point> earliest;
+    const auto now = std::chrono::steady_clock::now();
+    const std::uint64_t wall_now = dds::wall_clock_ns();
+    for (const auto& [key, waiting] : waiting_) {
+      const std::uint64_t late_ns = waiting.request.deadline_ns > 50'000'000ULL
+                                        ? waiting.request.deadline_ns - 50'000'000ULL
+                                        : 0;
+      const auto late = now + std::chrono::nanoseconds(late_ns > wall_now ? late_ns - wall_now : 0);
+      const auto due = std::min(waiting.give_up, late);
+      if (!earliest || due < *earliest) earliest = due;
+    }
+    return earliest;
   }
 
   void on_event(station_link::Event& event) {
@@ -111,9 +146,11 @@ class HeadlessTeacher {
 
   void summary(const char* what) {
     std::lock_guard lock(mutex_);
-    spdlog::info("{}{}: {} answers ({} revisions), {} left unanswered, {} without truth",
-                 policy_.name(), what, counters_.answers, counters_.revisions, counters_.unanswered,
-                 counters_.without_truth);
+    spdlog::info(
+        "{}{}: {} answers ({} revisions), {} left unanswered, {} without truth; {} loop "
+        "wake-ups ({} timeouts)",
+        policy_.name(), what, counters_.answers, counters_.revisions, counters_.unanswered,
+        counters_.without_truth, wakeups_, timer_wakeups_);
   }
 
  private:
@@ -175,9 +212,12 @@ class HeadlessTeacher {
   station_link::StationLink& link_;
   station::Policy& policy_;
   const HeadlessOptions& options_;
+  util::Wakeup done_;
   std::mutex mutex_;  // counters_ and the policy, shared with the DDS thread
   Counters counters_;
   station::TruthBuffer truths_;
+  std::uint64_t wakeups_ = 0;  // of the loop, on its thread only
+  std::uint64_t timer_wakeups_ = 0;
   std::map<Key, Waiting> waiting_;
   std::set<Key> handled_;  // answered or left unanswered, under mutex_
   std::deque<Key> handled_order_;
@@ -195,14 +235,21 @@ int run_headless(station_link::StationLink& link, station::Policy& policy,
       return true;
     });
   }
-  auto last_summary = std::chrono::steady_clock::now();
+  // Sleeps until a sample, a stop, the last answer or the next timeout (no tick): an
+  // answer never waits for the loop, and an idle station does not wake at all.
+  auto next_summary = std::chrono::steady_clock::now() + options.summary_interval;
   while (!util::StopSignal::requested()) {
     if (options.max_answers > 0 && teacher.answers() >= options.max_answers) break;
-    link.wait(std::chrono::milliseconds(20));
+    auto due = next_summary;
+    if (const auto expiry = teacher.next_expiry(); expiry && *expiry < due) due = *expiry;
+    const unsigned ready =
+        util::wait_readable({link.event_fd(), util::StopSignal::wake_fd(), teacher.done_fd()},
+                            due - std::chrono::steady_clock::now());
+    teacher.note_wakeup(ready == 0);
     for (auto& event : link.drain()) teacher.on_event(event);
     teacher.expire_waiting();
-    if (std::chrono::steady_clock::now() - last_summary >= options.summary_interval) {
-      last_summary = std::chrono::steady_clock::now();
+    if (std::chrono::steady_clock::now() >= next_summary) {
+      next_summary = std::chrono::steady_clock::now() + options.summary_interval;
       teacher.summary("");
     }
   }

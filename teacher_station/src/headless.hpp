@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 
@@ -7,6 +8,13 @@
 #include "cdemo/station_link/station_link.hpp"
 
 namespace cdemo::station_app {
+
+// What woke the headless loop: it sleeps in poll() until an event, a stop or the next
+// timeout it has (a request's wait for its truth, the summary line), never on a tick.
+struct HeadlessStats {
+  std::atomic<std::uint64_t> wakeups{0};        // returns from the wait, for any reason
+  std::atomic<std::uint64_t> timer_wakeups{0};  // of them, a timeout with nothing readable
+};
 
 struct HeadlessOptions {
   // How long a policy that wants the ground truth waits for it after the request.
@@ -18,6 +26,8 @@ struct HeadlessOptions {
   std::uint64_t silent_after = 0;
   // A summary line this often.
   std::chrono::seconds summary_interval{10};
+  // Counted here when not null (tests; the summary line counts them anyway).
+  HeadlessStats* stats = nullptr;
 };
 
 // Answers every request with `policy` until stopped; returns the exit code.

@@ -12,6 +12,7 @@
 #include "cdemo/formats/config_files.hpp"
 #include "cdemo/station/policy.hpp"
 #include "cdemo/station/station_model.hpp"
+#include "cdemo/station_link/ping_echo.hpp"
 #include "cdemo/station_link/station_link.hpp"
 #include "cdemo/util/cli_checks.hpp"
 #include "cdemo/util/logging.hpp"
@@ -42,6 +43,8 @@ struct StationOptions {
   station_app::HeadlessOptions headless;
   long truth_wait_ms = station_app::HeadlessOptions{}.truth_wait.count();
   station_app::OracleOptions oracle;
+  long idle_redraw_ms = 1000;
+  bool answer_pings = false;
 };
 
 void add_options(CLI::App& app, StationOptions& o) {
@@ -64,8 +67,16 @@ void add_options(CLI::App& app, StationOptions& o) {
                  "store client id for undo (default: 100000 + process id)")
       ->check(util::in_range<std::uint32_t>(1, UINT32_MAX));
   app.add_option("--auto", o.auto_policy,
-                 "answer headless with a scripted teacher: approve-all, revise-all, alternate, "
-                 "silent or oracle");
+                 "answer headless with a scripted teacher: approve-all, approve-after-truth, "
+                 "revise-all, alternate, silent or oracle");
+  app.add_option("--idle-redraw-ms", o.idle_redraw_ms,
+                 "interactive: redraw this often while no request is pending (keys and "
+                 "samples redraw at once)")
+      ->check(util::in_range(10L, 3600000L))
+      ->capture_default_str();
+  app.add_flag("--answer-pings", o.answer_pings,
+               "echo raw DDS pings (cdemo/ping -> cdemo/pong), the floor the round-trip bench "
+               "measures against");
   app.add_option("--config", o.config_path, "decision configuration (YAML)");
   app.add_option("--max-answers", o.headless.max_answers,
                  "headless: stop after N answers (0: never)")
@@ -118,7 +129,8 @@ bool make_policy(const StationOptions& o, const core::DecisionConfig& decision_c
   }
   if (!policy) {
     spdlog::error(
-        "--auto: unknown policy '{}' (approve-all, revise-all, alternate, silent, oracle)",
+        "--auto: unknown policy '{}' (approve-all, approve-after-truth, revise-all, alternate, "
+        "silent, oracle)",
         o.auto_policy);
     return false;
   }
@@ -152,7 +164,8 @@ int run_interactive(const StationOptions& o, station_link::StationLink& link,
   model.log("teacher " + o.teacher_id + " on domain " + std::to_string(o.dds.domain_id) +
                 "; waiting for robots",
             0);
-  return station_app::run_curses(link, model, decision_config.max_range_m);
+  return station_app::run_curses(link, model, decision_config.max_range_m,
+                                 std::chrono::milliseconds(o.idle_redraw_ms));
 }
 
 int run_station(StationOptions& o) {
@@ -173,6 +186,8 @@ int run_station(StationOptions& o) {
   util::StopSignal stop;  // before ncurses, so that SIGINT/SIGTERM stay ours
   dds::Participant participant(o.dds, "teacher_station/" + o.teacher_id);
   station_link::StationLink link(participant, decision_config, o.teacher_id, o.client_id);
+  std::unique_ptr<station_link::PingEcho> pings;
+  if (o.answer_pings) pings = std::make_unique<station_link::PingEcho>(participant);
   if (!policy) return run_interactive(o, link, decision_config);
   spdlog::info("teacher {} answering headless with {} on domain {}", o.teacher_id, policy->name(),
                o.dds.domain_id);

@@ -17,3 +17,5 @@ cdemo_add_test(NAME malformed_samples_test SOURCES malformed_samples_test.cpp
 add_dependencies(malformed_samples_test teacher_station robot_agent)
 cdemo_add_test(NAME station_link_test SOURCES station_link_test.cpp
   LIBS cdemo_station_link LABELS teacher_station threaded TIMEOUT 60)
+cdemo_add_test(NAME headless_loop_test SOURCES headless_loop_test.cpp
+  LIBS cdemo_station_headless LABELS teacher_station threaded TIMEOUT 60)

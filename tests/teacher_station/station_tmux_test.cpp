@@ -326,6 +326,41 @@ TEST_P(StationInTmux, ShowsTheSituationTheOutcomeAndTheHistoryAndNeverLosesARequ
       << logged;
 }
 
+// Issue 16: the screen loop used to look for samples only between 50 ms waits for a
+// key. It now sleeps in poll() on the terminal and the link, so with a redraw timer far
+// longer than the test a request still shows at once and a key answers it at once.
+TEST(StationInTmuxLoop, ShowsARequestAndSendsTheAnswerWithoutWaitingForTheRedrawTimer) {
+  if (run("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir dir;
+  const int domain_id = test::unique_domain_id();
+  Tmux tmux(80, 24);
+  const std::string station =
+      test::binary("teacher_station/teacher_station") + " --domain " + std::to_string(domain_id) +
+      " --teacher-id bob --idle-redraw-ms 60000 --log-file " + dir.file("station.log");
+  ASSERT_TRUE(tmux.start(station));
+  ASSERT_TRUE(tmux.wait_for("cdemo teacher | bob", 10s)) << tmux.screen();
+  Robot robot(domain_id);
+  ASSERT_TRUE(test::wait_until([&] { return robot.maker.teachers_matched() > 0; }, 10s));
+  std::this_thread::sleep_for(500ms);  // its feedback writer matches the robot's reader
+  for (std::uint64_t counter : {31U, 32U}) {
+    auto pending = robot.ask(counter);
+    // Both bounds are far below the 60 s redraw timer and far above a loaded machine's
+    // delays: a loop that did not wake on the sample would show it only after 60 s.
+    ASSERT_TRUE(tmux.wait_for("R9 #" + std::to_string(counter), 15s)) << tmux.screen();
+    ASSERT_TRUE(tmux.wait_for("proposal: shoot", 5s)) << tmux.screen();
+    tmux.keys("a");
+    ASSERT_EQ(pending.wait_for(15s), std::future_status::ready) << tmux.screen();
+    EXPECT_EQ(pending.get().source, core::DecisionSource::kTeacher);
+  }
+  ASSERT_TRUE(tmux.wait_for("0 pending", 5s)) << tmux.screen();
+  tmux.keys("q");
+  EXPECT_TRUE(tmux.wait_ended(10s)) << tmux.screen();
+  std::ifstream log(dir.file("station.log"));
+  const std::string logged((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(logged.find("R9 #31 action: approve"), std::string::npos) << logged;
+  EXPECT_NE(logged.find("screen loop: "), std::string::npos) << logged;
+}
+
 INSTANTIATE_TEST_SUITE_P(Sizes, StationInTmux,
                          ::testing::Values(std::pair{80, 24}, std::pair{160, 48}),
                          [](const auto& info) {

@@ -1,5 +1,6 @@
 #include "cdemo/util/signals.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <condition_variable>
@@ -14,6 +15,18 @@ namespace {
 std::atomic<bool> g_stop{false};
 std::atomic<int> g_signal{0};
 std::atomic<bool> g_installed{false};
+// The self-pipe: a byte written on the first stop wakes every poll() on its read end.
+// write() is async-signal-safe, and the pipe is non-blocking so that it never blocks.
+std::atomic<int> g_pipe_read{-1};
+std::atomic<int> g_pipe_write{-1};
+
+void wake_pollers() {
+  const int fd = g_pipe_write.load();
+  if (fd >= 0) {
+    const char byte = 1;
+    (void)!write(fd, &byte, 1);
+  }
+}
 
 extern "C" void on_stop_signal(int signal) {
   if (g_stop.exchange(true)) {
@@ -21,12 +34,21 @@ extern "C" void on_stop_signal(int signal) {
     _exit(128 + signal);
   }
   g_signal.store(signal);
+  wake_pollers();
 }
 
 }  // namespace
 
 StopSignal::StopSignal() {
   if (g_installed.exchange(true)) throw std::logic_error("StopSignal: only one per process");
+  int fds[2] = {-1, -1};
+  if (pipe2(fds, O_CLOEXEC | O_NONBLOCK) != 0) {
+    g_installed.store(false);
+    throw std::runtime_error("StopSignal: pipe2 failed");
+  }
+  g_pipe_read.store(fds[0]);
+  g_pipe_write.store(fds[1]);
+  if (g_stop.load()) wake_pollers();  // requested before we were installed
   struct sigaction action {};
   action.sa_handler = on_stop_signal;
   sigemptyset(&action.sa_mask);
@@ -37,12 +59,19 @@ StopSignal::StopSignal() {
 StopSignal::~StopSignal() {
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  const int read_end = g_pipe_read.exchange(-1);
+  const int write_end = g_pipe_write.exchange(-1);
+  if (read_end >= 0) close(read_end);
+  if (write_end >= 0) close(write_end);
   g_installed.store(false);
 }
 
 bool StopSignal::requested() { return g_stop.load(); }
 int StopSignal::signal_number() { return g_signal.load(); }
-void StopSignal::request() { g_stop.store(true); }
+void StopSignal::request() {
+  if (!g_stop.exchange(true)) wake_pollers();
+}
+int StopSignal::wake_fd() { return g_pipe_read.load(); }
 
 bool StopSignal::wait_for(std::chrono::milliseconds timeout) {
   // Polling keeps this async-signal-safe; 5 ms granularity is plenty for shutdown.

@@ -137,6 +137,9 @@ StationLink::~StationLink() {
 void StationLink::push(Event event) {
   {
     std::lock_guard lock(mutex_);
+    // The first queued event makes the eventfd readable; drain() clears it, both under
+    // the lock, so it is readable exactly while there is something to drain.
+    if (events_.empty()) events_ready_.notify();
     events_.push_back(std::move(event));
   }
   changed_.notify_all();
@@ -193,6 +196,7 @@ std::vector<Event> StationLink::drain() {
   std::lock_guard lock(mutex_);
   std::vector<Event> out;
   out.swap(events_);
+  if (!out.empty()) events_ready_.clear();
   return out;
 }
 

@@ -55,11 +55,12 @@ std::optional<Answer> AlternatePolicy::answer(const RequestView& request, const 
 }
 
 std::vector<std::string> simple_policy_names() {
-  return {"approve-all", "revise-all", "alternate", "silent"};
+  return {"approve-all", "approve-after-truth", "revise-all", "alternate", "silent"};
 }
 
 std::unique_ptr<Policy> make_simple_policy(const std::string& name) {
   if (name == "approve-all") return std::make_unique<ApproveAllPolicy>();
+  if (name == "approve-after-truth") return std::make_unique<ApproveAfterTruthPolicy>();
   if (name == "revise-all") return std::make_unique<ReviseAllPolicy>();
   if (name == "alternate") return std::make_unique<AlternatePolicy>(2);
   if (name == "silent") return std::make_unique<SilentPolicy>();

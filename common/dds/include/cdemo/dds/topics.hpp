@@ -18,6 +18,12 @@ inline constexpr const char* kStoreStatusTopic = "cdemo/store_status";
 inline constexpr const char* kRobotStatusTopic = "cdemo/robot_status";
 inline constexpr const char* kWorldTruthTopic = "cdemo/world_truth";
 inline constexpr const char* kTrialResultTopic = "cdemo/trial_result";
+// A raw DDS echo (`teacher_station --answer-pings`): a DecisionRequest on kPingTopic
+// comes straight back as a TeacherFeedback on kPongTopic, written on the DDS thread
+// with the command profiles. The floor of the teacher round trip, measured between
+// the same two processes (bench/teacher_roundtrip_bench.cpp).
+inline constexpr const char* kPingTopic = "cdemo/ping";
+inline constexpr const char* kPongTopic = "cdemo/pong";
 
 // Reliable, volatile, keep-last 1 per request key: requests, answers, submissions, replies.
 inline constexpr const char* kCommandWriterProfile = "cdemo_command_writer";

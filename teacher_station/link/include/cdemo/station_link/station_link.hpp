@@ -19,6 +19,7 @@
 #include "cdemo/dds/participant.hpp"
 #include "cdemo/station/views.hpp"
 #include "cdemo/store_client/store_client.hpp"
+#include "cdemo/util/wait.hpp"
 
 namespace cdemo::station_link {
 
@@ -48,8 +49,10 @@ using Event = std::variant<station::RequestView, station::RobotView, RobotAlive,
 
 // The teacher station's side of DDS. Samples arrive on DDS threads, are validated
 // and queued as events; the UI (or the headless loop) drains them when it likes,
-// so it never waits on the network. Answers go out on the feedback topic; undo
-// retracts in the store on a worker thread.
+// so it never waits on the network. event_fd() is readable while events are queued,
+// so that a loop can sleep in poll() beside its other inputs (a terminal, the stop
+// signal) and wake when a sample arrives rather than on a timer. Answers go out on the feedback
+// topic; undo retracts in the store on a worker thread.
 class StationLink {
  public:
   // Throws std::invalid_argument for an empty or too long teacher id or client id 0,
@@ -64,6 +67,8 @@ class StationLink {
   [[nodiscard]] std::vector<Event> drain();
   // Waits until an event is queued or `timeout` passes; true if one is.
   bool wait(std::chrono::milliseconds timeout);
+  // Readable (for poll()) from the time an event is queued until drain() takes it.
+  [[nodiscard]] int event_fd() const { return events_ready_.fd(); }
 
   // Writes the answer from the calling thread.
   [[nodiscard]] Result<void> send(const station::Answer& answer);
@@ -100,6 +105,7 @@ class StationLink {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::vector<Event> events_;
+  util::Wakeup events_ready_;  // set exactly while events_ is not empty
   RequestHandler request_handler_;
   int handler_calls_ = 0;  // DDS threads inside a copy of a request handler
   std::condition_variable handler_idle_;

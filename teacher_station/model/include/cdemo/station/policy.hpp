@@ -33,6 +33,15 @@ class ApproveAllPolicy : public Policy {
   [[nodiscard]] std::string name() const override { return "approve-all"; }
 };
 
+// Approves like ApproveAllPolicy, but only once the request's world truth has come (or
+// its wait for it ran out): the oracle's answer path, through the station's queue and
+// the truth matching, without the oracle's simulations. For the round-trip bench.
+class ApproveAfterTruthPolicy : public ApproveAllPolicy {
+ public:
+  [[nodiscard]] bool wants_truth() const override { return true; }
+  [[nodiscard]] std::string name() const override { return "approve-after-truth"; }
+};
+
 // Revises every proposal: the other action, or the offered slot farthest from the
 // proposed one (ties to the freer slot). For tests that need corrections.
 class ReviseAllPolicy : public Policy {
@@ -70,7 +79,8 @@ class SilentPolicy : public Policy {
 // The revision ReviseAllPolicy gives, exposed for tests.
 [[nodiscard]] Answer revise_answer(const RequestView& request);
 
-// approve-all, revise-all, alternate, silent (the oracle is made by the app).
+// approve-all, approve-after-truth, revise-all, alternate, silent (the oracle is made
+// by the app).
 [[nodiscard]] std::vector<std::string> simple_policy_names();
 [[nodiscard]] std::unique_ptr<Policy> make_simple_policy(const std::string& name);
 
