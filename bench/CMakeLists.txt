@@ -22,10 +22,11 @@ add_dependencies(store_soak corrections_store)
 add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE cdemo_sim benchmark::benchmark cdemo_warnings)
 target_compile_definitions(sim_bench PRIVATE CDEMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# Teacher round trip: decision request to the scripted teacher's answer, p50/p99.
+# Teacher round trip per answer path (DDS thread, headless loop, curses), beside a raw
+# DDS round trip to the same station process; --domain and a profile for other hosts.
 add_executable(teacher_roundtrip_bench teacher_roundtrip_bench.cpp)
-target_link_libraries(teacher_roundtrip_bench PRIVATE cdemo_teacher_link benchmark::benchmark
-  cdemo_warnings)
+target_link_libraries(teacher_roundtrip_bench PRIVATE cdemo_teacher_link CLI11::CLI11
+  spdlog::spdlog util cdemo_warnings)
 target_compile_definitions(teacher_roundtrip_bench PRIVATE
   CDEMO_TEACHER_STATION="$<TARGET_FILE:teacher_station>")
 add_dependencies(teacher_roundtrip_bench teacher_station)

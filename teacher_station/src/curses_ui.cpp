@@ -249,7 +249,12 @@ bool handle_key(station_link::StationLink& link, station::StationModel& model, i
       [&](const auto& c) {
         using T = std::decay_t<decltype(c)>;
         if constexpr (std::is_same_v<T, station::Answer>) {
-          link.send_async(c);
+          // From this thread, before the next redraw: a write to the reliable keep-last
+          // feedback writer does not block, and the worker's hand-off and the redraw
+          // would both sit on the answer's way to the robot.
+          if (auto sent = link.send(c); !sent) {
+            model.log(sent.error().message, dds::wall_clock_ns(), true);
+          }
         } else if constexpr (std::is_same_v<T, station::UndoCommand>) {
           link.undo_async(c.correction_id);
         } else if constexpr (std::is_same_v<T, station::RedoCommand>) {
