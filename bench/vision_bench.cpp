@@ -64,6 +64,33 @@ BENCHMARK(BM_DetectFrame)
     ->Repetitions(10)
     ->ReportAggregatesOnly(true);
 
+// The floor under free-space detection: a bare pass over the same scan grid (every 5th
+// column, every 2nd row, bottom up per column as the detector reads it), summing the
+// three channels of each sample and nothing else.
+void BM_FreeSpaceGridFloor(benchmark::State& state) {
+  const CameraModel camera;
+  cdemo::vision::Renderer renderer(camera);
+  auto world = case1();
+  world.head_pan = kScanPans[2];
+  cv::Mat image;
+  renderer.render(world, image);
+  const cdemo::vision::FreeSpaceConfig config;
+  for (auto _ : state) {
+    unsigned sum = 0;
+    for (int u = config.column_step / 2; u < image.cols; u += config.column_step) {
+      for (int v = image.rows - 1; v >= 0; v -= config.row_step) {
+        const std::uint8_t* p = image.ptr<std::uint8_t>(v) + 3 * u;
+        sum += p[0] + p[1] + p[2];
+      }
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+}
+BENCHMARK(BM_FreeSpaceGridFloor)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(10)
+    ->ReportAggregatesOnly(true);
+
 void BM_RenderFrame(benchmark::State& state) {
   const CameraModel camera;
   cdemo::vision::RendererConfig config;
@@ -207,6 +234,15 @@ int main(int argc, char** argv) {
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
+  const auto grid_floor = reporter.medians.find("BM_FreeSpaceGridFloor/repeats:10");
+  for (const auto& [name, detect] : reporter.medians) {
+    if (name.find("BM_DetectFrame/") != 0 || grid_floor == reporter.medians.end()) continue;
+    std::printf(
+        "free-space detection %s: median CPU %.2f us (target 25 us: %s), floor (scan-grid "
+        "read) %.2f us, ratio %.2fx\n",
+        name.substr(15).c_str(), detect, detect <= 25.0 ? "met" : "NOT met", grid_floor->second,
+        detect / grid_floor->second);
+  }
   for (const auto& [name, detect] : reporter.medians) {
     const auto at = name.find("BM_BallDetect/");
     if (at != 0) continue;

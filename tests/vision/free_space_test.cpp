@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
+#include <random>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -260,6 +261,87 @@ TEST_F(FreeSpaceTest, ScanlineWithoutGreenIsFullyOccupied) {
   acc.begin();
   acc.add_points(points);
   EXPECT_EQ(acc.finish()[7], 0.0F);
+}
+
+// Issue 16: over carpet the scan reads every other sample (skip_isolated_samples). Its
+// output must be the reference's, point for point, bit for bit: on rendered scenes with
+// noise and dim light, and on carpet sprinkled with one- and two-sample runs of white
+// and of other colours, where a wrong skip would show first.
+void expect_same_points(std::span<const ScanPoint> fast, std::span<const ScanPoint> reference,
+                        const std::string& what) {
+  ASSERT_EQ(fast.size(), reference.size());
+  for (std::size_t i = 0; i < fast.size(); ++i) {
+    EXPECT_EQ(fast[i].column, reference[i].column) << what << " point " << i;
+    EXPECT_EQ(fast[i].row, reference[i].row) << what << " point " << i;
+    EXPECT_EQ(fast[i].end, reference[i].end) << what << " point " << i;
+    EXPECT_EQ(fast[i].bearing, reference[i].bearing) << what << " point " << i;
+    EXPECT_EQ(fast[i].distance, reference[i].distance) << what << " point " << i;
+  }
+}
+
+TEST_F(FreeSpaceTest, SkippingIsolatedSamplesGivesTheReferenceOutput) {
+  for (const int min_samples : {2, 3}) {
+    for (const bool ball_is_obstacle : {false, true}) {
+      FreeSpaceConfig config;
+      config.min_obstacle_samples = min_samples;
+      config.ball_is_obstacle = ball_is_obstacle;
+      FreeSpaceConfig reference_config = config;
+      reference_config.skip_isolated_samples = false;
+      FreeSpaceDetector fast(camera_, config);
+      FreeSpaceDetector reference(camera_, reference_config);
+      const std::string what =
+          "min " + std::to_string(min_samples) + (ball_is_obstacle ? " ball" : "");
+      // Rendered scenes: the paper's cases and a few more, clean and noisy, five pans.
+      std::vector<sim::WorldState> worlds = {test_scenes::paper_case1(), test_scenes::paper_case2(),
+                                             test_scenes::paper_case3()};
+      sim::WorldState near = test_scenes::world_at(-1.5, 0.0, 0.0);
+      near.defenders = {test_scenes::defender_at(-1.05, 0.0)};
+      worlds.push_back(near);
+      worlds.push_back(test_scenes::world_at(2.0, 1.0, 0.6));
+      int seed = 0;
+      for (auto world : worlds) {
+        for (const double sigma : {0.0, 6.0, 25.0}) {
+          RendererConfig rc;
+          rc.noise_sigma = sigma;
+          rc.brightness = sigma > 20.0 ? 0.8 : 1.0;
+          rc.seed = static_cast<std::uint64_t>(++seed);
+          Renderer renderer(camera_, rc);
+          for (const double pan : kScanPans) {
+            world.head_pan = pan;
+            renderer.render(world, image_);
+            const auto pose = camera_.pose_in_robot_frame(pan, world.head_tilt);
+            const auto points = reference.detect(image_, pose);
+            const std::vector<ScanPoint> expected(points.begin(), points.end());
+            expect_same_points(fast.detect(image_, pose), expected, what + " rendered");
+          }
+        }
+      }
+      // Carpet with runs of 1 to 3 samples of white or another colour, at densities from
+      // sparse to so dense that runs touch.
+      std::mt19937 random(11);
+      const auto pose = camera_.pose_in_robot_frame(0.0, kScanTilt);
+      for (const double density : {0.002, 0.02, 0.1, 0.3}) {
+        image_.create(camera_.height(), camera_.width(), CV_8UC3);
+        image_.setTo(cv::Scalar(40, 150, 50));  // carpet
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        for (int v = 0; v < image_.rows; ++v) {
+          for (int u = 0; u < image_.cols; ++u) {
+            if (unit(random) >= density) continue;
+            const bool white = unit(random) < 0.5;
+            const int length = 1 + static_cast<int>(unit(random) * 6.0);  // 1-3 samples
+            for (int d = 0; d < length && v + d < image_.rows; ++d) {
+              image_.at<cv::Vec3b>(v + d, u) =
+                  white ? cv::Vec3b(230, 230, 230) : cv::Vec3b(90, 60, 200);
+            }
+          }
+        }
+        const auto points = reference.detect(image_, pose);
+        const std::vector<ScanPoint> expected(points.begin(), points.end());
+        expect_same_points(fast.detect(image_, pose), expected,
+                           what + " sprinkled " + std::to_string(density));
+      }
+    }
+  }
 }
 
 TEST_F(FreeSpaceTest, DetectionDoesNotAllocatePerFrame) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -139,18 +140,38 @@ int FreeSpaceDetector::scan_column(const cv::Mat& image, std::size_t column) con
   const std::uint8_t* bottom = image.ptr<std::uint8_t>(rows_.front()) + 3 * u;
   const std::ptrdiff_t step = -static_cast<std::ptrdiff_t>(image.step[0]) * config_.row_step;
   const std::uint8_t* lut = lut_.data();
-  auto class_at = [&](int k) {
-    const std::uint8_t* p = bottom + step * k;
+  // Every scanned column but possibly the last leaves a byte after its pixel within the
+  // row, so the pixel can be loaded as one 32-bit word (colour_table_index_packed).
+  const bool packed = 3 * u + 4 <= 3 * image.cols;
+  auto class_of = [&](const std::uint8_t* p) {
+    if (packed) {
+      std::uint32_t word = 0;
+      std::memcpy(&word, p, sizeof word);
+      return static_cast<PixelClass>(lut[colour_table_index_packed(word)]);
+    }
     return static_cast<PixelClass>(lut[colour_table_index(p[0], p[1], p[2])]);
   };
+  auto class_at = [&](int k) { return class_of(bottom + step * k); };
   auto row_at = [&](int k) { return bottom + step * k - 3 * u; };
   const double max_extent = config_.max_line_extent_m;
+  // FreeSpaceConfig::skip_isolated_samples says why stepping by two over carpet is exact.
+  const int stride = config_.skip_isolated_samples && config_.min_obstacle_samples >= 2 ? 2 : 1;
   bool seen_green = false;
   int k = 0;
   while (true) {
     // Most samples are carpet: skip them in a tight loop.
     const int green_from = k;
-    while (k < samples && class_at(k) == PixelClass::kGreen) ++k;
+    if (k < samples && class_at(k) == PixelClass::kGreen) {
+      // Invariant: sample k is green (at p).
+      const std::uint8_t* p = bottom + step * k;
+      const std::ptrdiff_t jump = step * stride;
+      while (k + stride < samples && class_of(p + jump) == PixelClass::kGreen) {
+        k += stride;
+        p += jump;
+      }
+      ++k;
+      while (k < samples && class_at(k) == PixelClass::kGreen) ++k;
+    }
     seen_green = seen_green || k > green_from;
     if (k == samples) return seen_green ? kFreeToTopSample : kNoGreenSample;
     const int run_start = k;

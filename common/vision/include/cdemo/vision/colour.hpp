@@ -17,4 +17,12 @@ struct Bgr {
   return ((b >> 3) << 10) | ((g >> 3) << 5) | (r >> 3);
 }
 
+// The same index from the pixel's bytes loaded as one little-endian word (b in the low
+// byte, then g, r, and one byte past the pixel that is ignored): one load per pixel
+// instead of three.
+[[nodiscard]] inline int colour_table_index_packed(std::uint32_t bgrx) {
+  return static_cast<int>(((bgrx << 7) & 0x7C00U) | ((bgrx >> 6) & 0x3E0U) |
+                          ((bgrx >> 19) & 0x1FU));
+}
+
 }  // namespace cdemo::vision

@@ -37,6 +37,12 @@ struct FreeSpaceConfig {
   int white_max_spread = 60;  // max channel - min channel at most
   // The ball is what the robot dribbles, so by default it does not end free space.
   bool ball_is_obstacle = false;
+  // Over carpet, read every other sample when the next but one is green too: the one
+  // between is green or a one-sample run between greens, which never ends free space
+  // (with min_obstacle_samples >= 2 it has too few non-green samples, and a one-sample
+  // white run has no ground extent). The output is identical, with about half the
+  // reads; false reads every sample (the reference the tests compare with).
+  bool skip_isolated_samples = true;
 
   // Throws core::ConfigError naming the first invalid key.
   void validate() const;
