@@ -48,6 +48,33 @@ min_abs_diff(const float* const* columns, const float* values, std::size_t pairs
   Ints8 row = {0, 1, 2, 3, 4, 5, 6, 7};
   const Ints8 eight = {8, 8, 8, 8, 8, 8, 8, 8};
   std::size_t r = 0;
+  // Sixteen rows per pass, as two independent sums: each pair's value and column
+  // pointer are loaded once for both, and the two chains of adds overlap. Each row
+  // still adds its pairs in order, so its sum is the same to the bit.
+  Floats8 best_hi = best;
+  Ints8 best_row_hi = best_row;
+  Ints8 row_hi = row + eight;
+  const Ints8 sixteen = eight + eight;
+  for (; r + 16 <= rows; r += 16) {
+    Floats8 acc = {0, 0, 0, 0, 0, 0, 0, 0};
+    Floats8 acc_hi = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (std::size_t p = 0; p < pairs; ++p) {
+      lanes8::add_abs_diff(acc, values[p], columns[p] + r);
+      lanes8::add_abs_diff(acc_hi, values[p], columns[p] + r + 8);
+    }
+    const Ints8 better = acc < best;
+    best = better ? acc : best;
+    best_row = better ? row : best_row;
+    const Ints8 better_hi = acc_hi < best_hi;
+    best_hi = better_hi ? acc_hi : best_hi;
+    best_row_hi = better_hi ? row_hi : best_row_hi;
+    row += sixteen;
+    row_hi += sixteen;
+  }
+  // The upper half's minima into the lower's, the smaller row first on a tie.
+  const Ints8 take_hi = (best_hi < best) | ((best_hi == best) & (best_row_hi < best_row));
+  best = take_hi ? best_hi : best;
+  best_row = take_hi ? best_row_hi : best_row;
   for (; r + 8 <= rows; r += 8) {
     Floats8 acc = {0, 0, 0, 0, 0, 0, 0, 0};
     for (std::size_t p = 0; p < pairs; ++p) lanes8::add_abs_diff(acc, values[p], columns[p] + r);
