@@ -39,8 +39,8 @@ openssl smime -sign -in "$governance_xml" -text -out "$out/ca/governance.p7s" \
 topics_of() {
   case $1 in
     store | store-*) echo "corrections correction_reply catch_up_corrections store_status" ;;
-    robot-*) echo "decision_request correction_submit catch_up robot_status world_truth trial_result" ;;
-    teacher-*) echo "teacher_feedback correction_submit teacher_command catch_up" ;;
+    robot-*) echo "decision_request correction_submit catch_up robot_status world_truth trial_result ping" ;;
+    teacher-*) echo "teacher_feedback correction_submit teacher_command catch_up pong" ;;
     *) return 1 ;;
   esac
 }
