@@ -178,31 +178,59 @@ BENCHMARK(BM_EngineCommit)
     ->MinTime(1.0)
     ->Repetitions(3);
 
-// The conflict scan alone, over `range(0)` live corrections of one decision point.
+// Taught states are not uniform: a robot meets the same situations again. `clusters`
+// centres, each state one of them moved by up to +-0.15 m per slot (0: uniform).
+cdemo::core::ObservedState clustered_state(std::mt19937_64& rng,
+                                           const std::vector<cdemo::core::ObservedState>& centres) {
+  if (centres.empty()) return random_state(rng);
+  std::uniform_real_distribution<float> jitter(-0.15F, 0.15F);
+  auto state = centres[std::uniform_int_distribution<std::size_t>(0, centres.size() - 1)(rng)];
+  for (auto& d : state.slot_dist) d = std::clamp(d + jitter(rng), 0.0F, 4.0F);
+  return state;
+}
+
+// The conflict scan alone, over `range(0)` live corrections of one decision point,
+// uniform (range(1) = 0) or around range(1) cluster centres. Reports the conflicts
+// found per query, so a faster scan is seen giving the same answers.
 void BM_ConflictScan(benchmark::State& state) {
   const cdemo::core::DecisionConfig config;
   cdemo::store::ConflictIndex index(config);
   std::mt19937_64 rng(3);
+  std::vector<cdemo::core::ObservedState> centres;
+  for (std::int64_t i = 0; i < state.range(1); ++i) centres.push_back(random_state(rng));
   for (std::int64_t i = 0; i < state.range(0); ++i) {
     cdemo::core::Correction c;
     c.id = static_cast<std::uint64_t>(i + 1);
     c.point = cdemo::core::DecisionPoint::kAction;
-    c.state = random_state(rng);
+    c.state = clustered_state(rng, centres);
     c.choice = cdemo::core::Choice{
         i % 2 == 0 ? cdemo::core::Action::kShoot : cdemo::core::Action::kDribble, -1};
     c.live = true;
     index.upsert(c);
   }
   std::vector<cdemo::core::ObservedState> queries;
-  for (int i = 0; i < 64; ++i) queries.push_back(random_state(rng));
+  for (int i = 0; i < 64; ++i) queries.push_back(clustered_state(rng, centres));
   std::size_t q = 0;
+  double found = 0.0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(index.conflicts(cdemo::core::DecisionPoint::kAction, queries[q],
-                                             cdemo::core::Choice{cdemo::core::Action::kShoot, -1}));
+    const auto ids = index.conflicts(cdemo::core::DecisionPoint::kAction, queries[q],
+                                     cdemo::core::Choice{cdemo::core::Action::kShoot, -1});
+    found += static_cast<double>(ids.size());
+    benchmark::DoNotOptimize(ids.data());
     q = (q + 1) % queries.size();
   }
+  state.counters["conflicts"] =
+      found / static_cast<double>(std::max<std::int64_t>(state.iterations(), 1));
 }
-BENCHMARK(BM_ConflictScan)->Arg(1000)->Arg(20000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ConflictScan)
+    ->ArgNames({"live", "clusters"})
+    ->Args({1000, 0})
+    ->Args({20000, 0})
+    ->Args({100000, 0})
+    ->Args({1000000, 0})
+    ->Args({100000, 1000})
+    ->Args({1000000, 1000})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -4,6 +4,8 @@ target_link_libraries(store_test_client PRIVATE cdemo_store_client cdemo_util CL
 
 cdemo_add_test(NAME store_engine_test SOURCES store_engine_test.cpp
   LIBS cdemo_store_engine cdemo_store_client cdemo_formats SQLite::SQLite3 LABELS store TIMEOUT 60)
+cdemo_add_test(NAME conflict_index_test SOURCES conflict_index_test.cpp
+  LIBS cdemo_store_engine LABELS store TIMEOUT 120)
 cdemo_add_test(NAME store_dds_test SOURCES store_dds_test.cpp
   LIBS cdemo_store_client cdemo_store_engine cdemo_formats LABELS store multiprocess TIMEOUT 120)
 cdemo_add_test(NAME live_set_gap_test SOURCES live_set_gap_test.cpp
