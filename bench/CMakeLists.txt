@@ -7,7 +7,7 @@ target_link_libraries(vision_bench PRIVATE cdemo_vision cdemo_renderer benchmark
 add_executable(store_bench_robot store_bench_robot.cpp)
 target_link_libraries(store_bench_robot PRIVATE cdemo_store_client cdemo_util CLI11::CLI11 cdemo_warnings)
 add_executable(store_bench store_bench.cpp)
-target_link_libraries(store_bench PRIVATE cdemo_store_client benchmark::benchmark cdemo_warnings)
+target_link_libraries(store_bench PRIVATE cdemo_store_client SQLite::SQLite3 benchmark::benchmark cdemo_warnings)
 target_compile_definitions(store_bench PRIVATE
   CDEMO_STORE_BINARY="$<TARGET_FILE:corrections_store>"
   CDEMO_STORE_BENCH_ROBOT="$<TARGET_FILE:store_bench_robot>")

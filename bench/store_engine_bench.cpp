@@ -20,6 +20,7 @@
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/store/conflict_index.hpp"
 #include "cdemo/store/store.hpp"
+#include "store_floors.hpp"
 
 namespace {
 
@@ -123,6 +124,26 @@ void BM_PlainSqliteCommit(benchmark::State& state) {
 }
 BENCHMARK(BM_PlainSqliteCommit)->Unit(benchmark::kMicrosecond)->MinTime(1.0)->Repetitions(3);
 
+// The floor of an engine commit of `range(0)` adds: plain SQLite inserting the same
+// rows (a version row and a request row per addition) in transactions of that size,
+// WAL, synchronous=FULL, in the same folder (store_floors.hpp).
+void BM_PlainSqliteBatch(benchmark::State& state) {
+  const auto batch = static_cast<std::size_t>(state.range(0));
+  const auto dir = scratch("sqlite_batch");
+  double per_s = 0.0;
+  for (auto _ : state) per_s = cdemo::bench::sqlite_floor_per_s(dir / "floor.db", 20000, batch);
+  state.counters["us_per_add"] = 1e6 / per_s;
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_PlainSqliteBatch)
+    ->ArgName("batch")
+    ->Arg(8)
+    ->Arg(256)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 // CorrectionStore::commit of a batch of adds into a store that already holds
 // `range(1)` corrections: SQLite, validation, idempotency and the conflict scan.
 void BM_EngineCommit(benchmark::State& state) {
@@ -152,11 +173,15 @@ void BM_EngineCommit(benchmark::State& state) {
   for (std::size_t done = 0; done < preloaded; done += 1000) {
     (void)store.commit(make_batch(std::min<std::size_t>(1000, preloaded - done)));
   }
+  double committed_us = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     const auto requests = make_batch(batch);
     state.ResumeTiming();
+    const auto start = std::chrono::steady_clock::now();
     const auto outcomes = store.commit(requests);
+    committed_us +=
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     if (outcomes.back().status != cdemo::store::ChangeOutcome::Status::kCommitted) {
       state.SkipWithError(outcomes.back().reason.c_str());
       break;
@@ -165,6 +190,8 @@ void BM_EngineCommit(benchmark::State& state) {
   state.counters["commits_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations() * static_cast<std::int64_t>(batch)),
                          benchmark::Counter::kIsRate);
+  state.counters["us_per_add"] =
+      committed_us / static_cast<double>(state.iterations() * static_cast<std::int64_t>(batch));
   opened.value().reset();
   fs::remove_all(dir);
 }
@@ -173,6 +200,8 @@ BENCHMARK(BM_EngineCommit)
     ->Args({1, 0})
     ->Args({1, 20000})
     ->Args({8, 20000})
+    ->Args({256, 0})
+    ->Args({256, 100000})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime()
     ->MinTime(1.0)

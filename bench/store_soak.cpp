@@ -6,7 +6,6 @@
 // on the file, process start included) and a floor measured in the same run: plain
 // SQLite inserts of rows of the same size in transactions of the store's average
 // batch size (WAL, synchronous=FULL, same folder). Not run by ctest.
-#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -28,6 +27,7 @@
 #include "cdemo/dds/participant.hpp"
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/util/child_process.hpp"
+#include "store_floors.hpp"
 
 namespace {
 
@@ -115,54 +115,6 @@ double median_ms(const std::string& db, const std::vector<std::string>& args, in
   return times[times.size() / 2];
 }
 
-// The floor: plain SQLite, one row like a version row per addition, `batch` rows per
-// transaction, WAL with synchronous=FULL, in the folder of the store's file.
-double sqlite_floor_per_s(const fs::path& path, std::uint64_t rows, std::size_t batch) {
-  sqlite3* db = nullptr;
-  fs::remove(path);
-  sqlite3_open(path.c_str(), &db);
-  sqlite3_exec(db,
-               "PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL; CREATE TABLE v(revision "
-               "INTEGER PRIMARY KEY, correction_id INTEGER, version INTEGER, op INTEGER, point "
-               "INTEGER, slot_dist BLOB, goal_flags BLOB, goal_angle REAL, goal_dist REAL, "
-               "state_robot INTEGER, state_time_ns INTEGER, action INTEGER, slot INTEGER, "
-               "author_robot INTEGER, teacher TEXT, created_ns INTEGER, live INTEGER); CREATE "
-               "TABLE r(client_id INTEGER, request_id INTEGER, revision INTEGER, correction_id "
-               "INTEGER, conflicts TEXT, PRIMARY KEY(client_id, request_id)) WITHOUT ROWID;",
-               nullptr, nullptr, nullptr);
-  sqlite3_stmt* insert = nullptr;
-  sqlite3_stmt* request = nullptr;
-  sqlite3_prepare_v2(db, "INSERT INTO v VALUES(?1,?1,1,0,0,?2,?3,0.5,2.0,1,1,1,-1,1,'soak',1,1)",
-                     -1, &insert, nullptr);
-  sqlite3_prepare_v2(db, "INSERT INTO r VALUES(?1,?2,?2,?2,'')", -1, &request, nullptr);
-  std::vector<float> slots(15, 1.5F);
-  std::vector<std::uint8_t> flags(15, 0);
-  const auto start = Clock::now();
-  for (std::uint64_t i = 1; i <= rows;) {
-    sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
-    for (std::size_t b = 0; b < batch && i <= rows; ++b, ++i) {
-      sqlite3_reset(insert);
-      sqlite3_bind_int64(insert, 1, static_cast<sqlite3_int64>(i));
-      sqlite3_bind_blob(insert, 2, slots.data(), 60, SQLITE_STATIC);
-      sqlite3_bind_blob(insert, 3, flags.data(), 15, SQLITE_STATIC);
-      sqlite3_step(insert);
-      sqlite3_reset(request);
-      sqlite3_bind_int64(request, 1, static_cast<sqlite3_int64>(i % 4));
-      sqlite3_bind_int64(request, 2, static_cast<sqlite3_int64>(i));
-      sqlite3_step(request);
-    }
-    sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr);
-  }
-  const double rate = static_cast<double>(rows) / seconds_since(start);
-  sqlite3_finalize(insert);
-  sqlite3_finalize(request);
-  sqlite3_close(db);
-  fs::remove(path);
-  fs::remove(path.string() + "-wal");
-  fs::remove(path.string() + "-shm");
-  return rate;
-}
-
 // The store's own figure, from its exit log: submissions per transaction.
 double batch_size_from_log(const std::string& log) {
   std::smatch m;
@@ -235,8 +187,8 @@ int run(const SoakOptions& o) {
   const int stopped = store.stop(SIGTERM, 60s);
   const double batch = batch_size_from_log(store.stderr_text() + store.stdout_text());
   const auto batch_rows = static_cast<std::size_t>(std::max(1.0, batch + 0.5));
-  const double floor =
-      sqlite_floor_per_s(dir / "floor.db", std::min<std::uint64_t>(o.count, 200'000), batch_rows);
+  const double floor = cdemo::bench::sqlite_floor_per_s(
+      dir / "floor.db", std::min<std::uint64_t>(o.count, 200'000), batch_rows);
   const double growth = rates.size() > 1
                             ? static_cast<double>(rss_last - std::min(rss_last, rss_first)) /
                                   static_cast<double>(o.count - o.step)
