@@ -279,27 +279,25 @@ void ConflictIndex::pair_up(Pairing& pairing, const core::ObservedState& state, 
       pair(s2, s1);
     }
   }
-  for (std::size_t s = 0; s < slots(); ++s) {
-    if (weight[s] == 0.0F) continue;
-    pairing.bound_slots.push_back(static_cast<std::uint32_t>(s));
-    pairing.bound_weights.push_back(weight[s]);
-    pairing.bound_values.push_back(value[s]);
-  }
+  pairing.weight = weight;
+  pairing.value = value;
 }
 
 // For any row inside the node's box, sum over pairs of |value - x| is at least this:
-// each pair's term is at least the value's distance to the box's interval. An empty
-// box (lower bound +inf) gives infinity.
+// each pair's term is at least the value's distance to the box's interval. Codes are
+// decoded as code * step (code 0 as 0, which no valid distance is below), the same
+// floats the codes were rounded against; every slot is summed, unpaired ones with
+// weight 0, so the loop has no branch and vectorises.
 float ConflictIndex::lower_bound(const Group& group, std::uint32_t node,
                                  const Pairing& pairing) const {
   const std::uint8_t* lo = group.boxes.data() + static_cast<std::size_t>(node) * 2 * slots();
   const std::uint8_t* hi = lo + slots();
   float sum = 0.0F;
-  for (std::size_t k = 0; k < pairing.bound_slots.size(); ++k) {
-    const std::uint32_t s = pairing.bound_slots[k];
-    const float v = pairing.bound_values[k];
-    const float gap = std::max({lower_[lo[s]] - v, v - upper_[hi[s]], 0.0F});
-    sum += pairing.bound_weights[k] * gap;
+  for (std::size_t s = 0; s < slots(); ++s) {
+    const float v = pairing.value[s];
+    const float below = static_cast<float>(lo[s]) * step_ - v;
+    const float above = v - static_cast<float>(hi[s]) * step_;
+    sum += pairing.weight[s] * std::max(std::max(below, above), 0.0F);
   }
   return sum;
 }

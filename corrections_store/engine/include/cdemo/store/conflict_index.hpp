@@ -90,10 +90,9 @@ class ConflictIndex {
   struct Pairing {
     std::vector<std::uint32_t> slots;  // stored slot of each pair, in summation order
     std::vector<float> values;         // the query's distance of each pair
-    // The same pairs merged by stored slot: slot, how often it is paired, the distance.
-    std::vector<std::uint32_t> bound_slots;
-    std::vector<float> bound_weights;
-    std::vector<float> bound_values;
+    // The same pairs by stored slot: how often it is paired (0, 1, 2), the distance.
+    std::array<float, core::kMaxSlotCount> weight{};
+    std::array<float, core::kMaxSlotCount> value{};
   };
   using Region = std::array<float, 2 * core::kMaxSlotCount>;  // [slot][lo, hi]
 
