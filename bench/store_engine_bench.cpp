@@ -20,6 +20,7 @@
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/store/conflict_index.hpp"
 #include "cdemo/store/store.hpp"
+#include "store_floors.hpp"
 
 namespace {
 
@@ -123,6 +124,26 @@ void BM_PlainSqliteCommit(benchmark::State& state) {
 }
 BENCHMARK(BM_PlainSqliteCommit)->Unit(benchmark::kMicrosecond)->MinTime(1.0)->Repetitions(3);
 
+// The floor of an engine commit of `range(0)` adds: plain SQLite inserting the same
+// rows (a version row and a request row per addition) in transactions of that size,
+// WAL, synchronous=FULL, in the same folder (store_floors.hpp).
+void BM_PlainSqliteBatch(benchmark::State& state) {
+  const auto batch = static_cast<std::size_t>(state.range(0));
+  const auto dir = scratch("sqlite_batch");
+  double per_s = 0.0;
+  for (auto _ : state) per_s = cdemo::bench::sqlite_floor_per_s(dir / "floor.db", 20000, batch);
+  state.counters["us_per_add"] = 1e6 / per_s;
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_PlainSqliteBatch)
+    ->ArgName("batch")
+    ->Arg(8)
+    ->Arg(256)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 // CorrectionStore::commit of a batch of adds into a store that already holds
 // `range(1)` corrections: SQLite, validation, idempotency and the conflict scan.
 void BM_EngineCommit(benchmark::State& state) {
@@ -152,11 +173,15 @@ void BM_EngineCommit(benchmark::State& state) {
   for (std::size_t done = 0; done < preloaded; done += 1000) {
     (void)store.commit(make_batch(std::min<std::size_t>(1000, preloaded - done)));
   }
+  double committed_us = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     const auto requests = make_batch(batch);
     state.ResumeTiming();
+    const auto start = std::chrono::steady_clock::now();
     const auto outcomes = store.commit(requests);
+    committed_us +=
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     if (outcomes.back().status != cdemo::store::ChangeOutcome::Status::kCommitted) {
       state.SkipWithError(outcomes.back().reason.c_str());
       break;
@@ -165,6 +190,8 @@ void BM_EngineCommit(benchmark::State& state) {
   state.counters["commits_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations() * static_cast<std::int64_t>(batch)),
                          benchmark::Counter::kIsRate);
+  state.counters["us_per_add"] =
+      committed_us / static_cast<double>(state.iterations() * static_cast<std::int64_t>(batch));
   opened.value().reset();
   fs::remove_all(dir);
 }
@@ -173,36 +200,66 @@ BENCHMARK(BM_EngineCommit)
     ->Args({1, 0})
     ->Args({1, 20000})
     ->Args({8, 20000})
+    ->Args({256, 0})
+    ->Args({256, 100000})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime()
     ->MinTime(1.0)
     ->Repetitions(3);
 
-// The conflict scan alone, over `range(0)` live corrections of one decision point.
+// Taught states are not uniform: a robot meets the same situations again. `clusters`
+// centres, each state one of them moved by up to +-0.15 m per slot (0: uniform).
+cdemo::core::ObservedState clustered_state(std::mt19937_64& rng,
+                                           const std::vector<cdemo::core::ObservedState>& centres) {
+  if (centres.empty()) return random_state(rng);
+  std::uniform_real_distribution<float> jitter(-0.15F, 0.15F);
+  auto state = centres[std::uniform_int_distribution<std::size_t>(0, centres.size() - 1)(rng)];
+  for (auto& d : state.slot_dist) d = std::clamp(d + jitter(rng), 0.0F, 4.0F);
+  return state;
+}
+
+// The conflict scan alone, over `range(0)` live corrections of one decision point,
+// uniform (range(1) = 0) or around range(1) cluster centres. Reports the conflicts
+// found per query, so a faster scan is seen giving the same answers.
 void BM_ConflictScan(benchmark::State& state) {
   const cdemo::core::DecisionConfig config;
   cdemo::store::ConflictIndex index(config);
   std::mt19937_64 rng(3);
+  std::vector<cdemo::core::ObservedState> centres;
+  for (std::int64_t i = 0; i < state.range(1); ++i) centres.push_back(random_state(rng));
   for (std::int64_t i = 0; i < state.range(0); ++i) {
     cdemo::core::Correction c;
     c.id = static_cast<std::uint64_t>(i + 1);
     c.point = cdemo::core::DecisionPoint::kAction;
-    c.state = random_state(rng);
+    c.state = clustered_state(rng, centres);
     c.choice = cdemo::core::Choice{
         i % 2 == 0 ? cdemo::core::Action::kShoot : cdemo::core::Action::kDribble, -1};
     c.live = true;
     index.upsert(c);
   }
   std::vector<cdemo::core::ObservedState> queries;
-  for (int i = 0; i < 64; ++i) queries.push_back(random_state(rng));
+  for (int i = 0; i < 64; ++i) queries.push_back(clustered_state(rng, centres));
   std::size_t q = 0;
+  double found = 0.0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(index.conflicts(cdemo::core::DecisionPoint::kAction, queries[q],
-                                             cdemo::core::Choice{cdemo::core::Action::kShoot, -1}));
+    const auto ids = index.conflicts(cdemo::core::DecisionPoint::kAction, queries[q],
+                                     cdemo::core::Choice{cdemo::core::Action::kShoot, -1});
+    found += static_cast<double>(ids.size());
+    benchmark::DoNotOptimize(ids.data());
     q = (q + 1) % queries.size();
   }
+  state.counters["conflicts"] =
+      found / static_cast<double>(std::max<std::int64_t>(state.iterations(), 1));
 }
-BENCHMARK(BM_ConflictScan)->Arg(1000)->Arg(20000)->Arg(100000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ConflictScan)
+    ->ArgNames({"live", "clusters"})
+    ->Args({1000, 0})
+    ->Args({20000, 0})
+    ->Args({100000, 0})
+    ->Args({1000000, 0})
+    ->Args({100000, 1000})
+    ->Args({1000000, 1000})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
