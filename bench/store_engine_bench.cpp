@@ -42,58 +42,28 @@ cdemo::core::ObservedState random_state(std::mt19937_64& rng) {
   return state;
 }
 
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return -1.0;
-  std::sort(values.begin(), values.end());
-  return values[std::min(values.size() - 1,
-                         static_cast<std::size_t>(p * static_cast<double>(values.size())))];
-}
+using cdemo::bench::percentile;
 
-// Two pages written and flushed, as a one-row WAL commit does: the floor of any
-// durable acknowledgement on this disk. range(0): idle microseconds before each
-// flush. Back to back is the store under load; 5 ms apart is a teaching session,
-// and on this VM a flush after idle time costs several times more.
+// A page written and flushed, as a one-row WAL commit does: the floor of any durable
+// acknowledgement on this disk (store_floors.hpp, shared with store_bench). range(0):
+// idle microseconds before each flush. Back to back is the store under load; 5 ms apart
+// is a teaching session, and on this VM a flush after idle time costs several times more.
 void BM_DeviceFlush(benchmark::State& state) {
   const auto idle = std::chrono::microseconds(state.range(0));
   const auto dir = scratch("flush");
-  const auto path = dir / "flush.bin";
-  const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_TRUNC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot create " + path.string());
-  std::array<char, 8192> page{};
-  constexpr off_t kSpan = 256 * 8192;
-  for (off_t off = 0; off < kSpan; off += static_cast<off_t>(page.size())) {
-    if (::pwrite(fd, page.data(), page.size(), off) < 0) throw std::runtime_error("pwrite");
-  }
-  (void)::fsync(fd);
-  off_t off = 0;
   std::vector<double> flush_us;
-  for (auto _ : state) {
-    if (idle.count() > 0) {
-      state.PauseTiming();
-      std::this_thread::sleep_for(idle);
-      state.ResumeTiming();
-    }
-    const auto start = std::chrono::steady_clock::now();
-    if (::pwrite(fd, page.data(), page.size(), off) < 0 || ::fdatasync(fd) != 0) {
-      state.SkipWithError("pwrite/fdatasync failed");
-      break;
-    }
-    flush_us.push_back(
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
-            .count());
-    off = (off + static_cast<off_t>(page.size())) % kSpan;
-  }
+  for (auto _ : state) flush_us = cdemo::bench::flush_times_us(dir, 400, idle);
   state.counters["p50_us"] = percentile(flush_us, 0.50);
   state.counters["p99_us"] = percentile(flush_us, 0.99);
-  ::close(fd);
   fs::remove_all(dir);
 }
 BENCHMARK(BM_DeviceFlush)
     ->ArgName("idle_us")
     ->Arg(0)
     ->Arg(5000)
-    ->Unit(benchmark::kMicrosecond)
-    ->MinTime(1.0)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
     ->Repetitions(3);
 
 // One-row transactions in WAL mode with synchronous=FULL: the "plain SQLite".

@@ -38,6 +38,14 @@ std::vector<FixedPolicy> policies_to_play(int slot_count) {
   return out;
 }
 
+// Trial t of the run: the same seeds for every policy (common random numbers).
+sim::Simulator trial_simulator(const sim::Scenario& scenario, const PolicyBoundsConfig& config,
+                               int t) {
+  const auto trial = config.first_trial + static_cast<std::uint32_t>(t);
+  return sim::Simulator(sim::initial_world(scenario), config.sim,
+                        sim::trial_seed(scenario.seed, trial), scenario.time_limit_s);
+}
+
 // Plays the policy's first kick; false if the trial ended before a decision.
 bool play_first(sim::Simulator& sim, const FixedPolicy& policy,
                 const core::HandCodedSelectors& selectors) {
@@ -62,9 +70,7 @@ PolicyFigure play_policy(const sim::Scenario& scenario, const PolicyBoundsConfig
   int goals = 0;
   int fouls = 0;
   for (int t = 0; t < config.trials; ++t) {
-    const auto trial = config.first_trial + static_cast<std::uint32_t>(t);
-    sim::Simulator sim(sim::initial_world(scenario), config.sim,
-                       sim::trial_seed(scenario.seed, trial), scenario.time_limit_s);
+    sim::Simulator sim = trial_simulator(scenario, config, t);
     if (play_first(sim, policy, selectors)) {
       if (policy.every_clear_shot) {
         sim::play_hand_coded_taking_clear_shots(sim, selectors, sim::kDefaultRayStep, kMaxCycles);
@@ -100,9 +106,7 @@ std::vector<core::ObservedState> states_after(const sim::Scenario& scenario,
   clear = 0;
   const FixedPolicy first{FixedPolicy::First::kSlot, slot, false, ""};
   for (int t = 0; t < config.trials; ++t) {
-    const auto trial = config.first_trial + static_cast<std::uint32_t>(t);
-    sim::Simulator sim(sim::initial_world(scenario), config.sim,
-                       sim::trial_seed(scenario.seed, trial), scenario.time_limit_s);
+    sim::Simulator sim = trial_simulator(scenario, config, t);
     if (!play_first(sim, first, selectors) || sim.finished() || !sim::prepare_decision(sim)) {
       continue;
     }
