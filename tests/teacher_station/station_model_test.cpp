@@ -345,6 +345,31 @@ TEST(StationModel, HistoryRetractsAnOlderCorrectionAndRedoesIt) {
   EXPECT_FALSE(model.handle_key(Key::kRedo, kNow).has_value());  // 6 is live
 }
 
+// The stream, a catch-up and the station's own acknowledgements can deliver a newer
+// correction first; the list is in id order anyway, and an arrival while the history is
+// open leaves the cursor on the entry it was on (the tmux test once retracted the newer
+// correction after "up" because the list was in arrival order).
+TEST(StationModel, HistoryIsInIdOrderWhateverTheArrivalOrder) {
+  StationModel model("alice", 15);
+  model.update_correction(
+      CorrectionView{6, 12, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  model.update_correction(
+      CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  ASSERT_EQ(model.history().size(), 2U);
+  EXPECT_EQ(model.history()[0].correction.id, 5U);
+  EXPECT_EQ(model.history()[1].correction.id, 6U);
+  (void)model.handle_key(Key::kHistory, kNow);
+  (void)model.handle_key(Key::kPrevRequest, kNow);  // from the newest up to the older
+  EXPECT_EQ(model.history()[model.history_cursor()].correction.id, 5U);
+  model.update_correction(
+      CorrectionView{4, 9, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  ASSERT_EQ(model.history().size(), 3U);
+  EXPECT_EQ(model.history()[model.history_cursor()].correction.id, 5U);
+  auto retract = model.handle_key(Key::kRetract, kNow);
+  ASSERT_TRUE(retract.has_value());
+  EXPECT_EQ(std::get<UndoCommand>(*retract).correction_id, 5U);
+}
+
 TEST(StationModel, NoKeyActsWhileTheScreenIsIncompleteOrTheHelpIsOpen) {
   StationModel model("alice", 15);
   ASSERT_TRUE(model.add_request(action_request(1, 1, kNow + kSecond), kNow));

@@ -198,8 +198,19 @@ void StationModel::update_correction(const CorrectionView& correction) {
   if (correction.teacher != teacher_id_) return;
   HistoryEntry* entry = history_entry(correction.id);
   if (entry == nullptr) {
-    history_.push_back(HistoryEntry{correction, false, false});
-    if (focus_ != Focus::kHistory) history_cursor_ = history_.size() - 1;
+    // In id order, whatever order the corrections arrive in (the stream, a catch-up
+    // and this station's own acknowledgements interleave), so that the list and its
+    // cursor mean the same thing to the teacher every time.
+    const auto at = std::lower_bound(
+        history_.begin(), history_.end(), correction.id,
+        [](const HistoryEntry& e, std::uint64_t id) { return e.correction.id < id; });
+    const auto index = static_cast<std::size_t>(at - history_.begin());
+    history_.insert(at, HistoryEntry{correction, false, false});
+    if (focus_ != Focus::kHistory) {
+      history_cursor_ = history_.size() - 1;
+    } else if (index <= history_cursor_ && history_.size() > 1) {
+      ++history_cursor_;  // the cursor stays on the entry it was on
+    }
     return;
   }
   if (entry->correction.live && !correction.live) {
