@@ -215,18 +215,26 @@ bool load_offline_corrections(const AgentOptions& options, const core::DecisionC
   return true;
 }
 
+// Waits for a teacher station, and for its world-truth reader too: a station matches
+// the requests first, and a truth written before its reader matched is lost (the
+// oracle then approves that decision for want of it; under load a whole short demo
+// once went by so, with no correction).
 void wait_for_teacher(const AgentOptions& options,
-                      const teacher_link::TeacherDecisionMaker& teacher) {
+                      const teacher_link::TeacherDecisionMaker& teacher,
+                      const WorldTruthPublisher& truths) {
   if (options.wait_teacher_ms <= 0) return;
   const auto deadline =
       std::chrono::steady_clock::now() + std::chrono::milliseconds(options.wait_teacher_ms);
-  while (teacher.teachers_matched() == 0 && std::chrono::steady_clock::now() < deadline &&
+  const auto ready = [&] { return teacher.teachers_matched() > 0 && truths.matched() > 0; };
+  while (!ready() && std::chrono::steady_clock::now() < deadline &&
          !util::StopSignal::requested()) {
     std::this_thread::sleep_for(10ms);
   }
   if (teacher.teachers_matched() == 0) {
     spdlog::warn("no teacher station after {} ms; decisions will fall back at each deadline",
                  options.wait_teacher_ms);
+  } else if (truths.matched() == 0) {
+    spdlog::warn("no teacher station reads the world truth after {} ms", options.wait_teacher_ms);
   }
 }
 
@@ -260,7 +268,6 @@ bool make_teacher_decisions(const AgentOptions& options, const core::DecisionCon
       });
   parts.teacher = maker.get();
   parts.decisions = std::move(maker);
-  wait_for_teacher(options, *parts.teacher);
   return true;
 }
 
@@ -280,6 +287,7 @@ behavior::DecisionMaker* make_decisions(const AgentOptions& options,
   }
   if (!parts.participant || parts.teacher == nullptr) return parts.decisions.get();
   parts.truth_publisher = std::make_unique<WorldTruthPublisher>(*parts.participant);
+  wait_for_teacher(options, *parts.teacher, *parts.truth_publisher);
   parts.truth_wrapper = std::make_unique<TruthPublishingDecisionMaker>(
       *parts.decisions, *parts.truth_publisher, parts.runner);
   return parts.truth_wrapper.get();

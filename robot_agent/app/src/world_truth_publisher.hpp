@@ -29,6 +29,9 @@ class WorldTruthPublisher {
   [[nodiscard]] Result<void> publish(std::uint32_t robot_id, std::uint64_t request_id,
                                      const sim::WorldState& world, const std::string& scenario,
                                      double time_limit_s, std::uint64_t seed);
+  // Readers matched (each teacher station has one): a truth written before its reader
+  // matched is lost, and the oracle then answers that decision without it.
+  [[nodiscard]] int matched() const { return writer_->matched(); }
 
  private:
   std::unique_ptr<dds::Writer<msg::WorldTruthPubSubType>> writer_;
