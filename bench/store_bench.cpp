@@ -268,9 +268,9 @@ void submit_until_done(benchmark::State& state, GetClient client, const std::str
   for (auto _ : state) {
     if (done == 0) start = std::chrono::steady_clock::now();
     const auto sent = std::chrono::steady_clock::now();
-    const auto outcome =
-        client().add(cdemo::core::DecisionPoint::kAction, random_state(rng),
-                     cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench", 10s);
+    const auto outcome = client().add(cdemo::core::DecisionPoint::kAction, random_state(rng),
+                                      cdemo::bench::taught_choice(static_cast<std::uint64_t>(done)),
+                                      1, "bench", 10s);
     round_trip_us.push_back(
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - sent).count());
     if (!outcome.accepted()) ++failed;
@@ -351,7 +351,8 @@ void BM_DurableCommitsPipelined(benchmark::State& state) {
   for (auto _ : state) {
     for (int i = 0; i < kInFlight; ++i) {
       fixture.client->add_async(cdemo::core::DecisionPoint::kAction, random_state(rng),
-                                cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench");
+                                cdemo::bench::taught_choice(static_cast<std::uint64_t>(i)), 1,
+                                "bench");
     }
     if (!fixture.client->wait_idle(60s)) {
       state.SkipWithError("submissions not acknowledged within 60 s");
@@ -437,7 +438,7 @@ void BM_PropagationTo10Robots(benchmark::State& state) {
     for (int i = 0; i < 400; ++i) {
       const auto outcome = fixture.client->add(
           cdemo::core::DecisionPoint::kAction, random_state(rng),
-          cdemo::core::Choice{cdemo::core::Action::kShoot, -1}, 1, "bench", 10s);
+          cdemo::bench::taught_choice(static_cast<std::uint64_t>(i)), 1, "bench", 10s);
       if (outcome.accepted()) ++sent;
       std::this_thread::sleep_for(5ms);  // a busy teaching session, far above human pace
     }

@@ -134,7 +134,7 @@ void BM_EngineCommit(benchmark::State& state) {
       r.request_id = request_id++;
       r.point = cdemo::core::DecisionPoint::kAction;
       r.state = random_state(rng);
-      r.choice = cdemo::core::Choice{cdemo::core::Action::kShoot, -1};
+      r.choice = cdemo::bench::taught_choice(r.request_id);
       r.author_robot = 1;
       r.teacher = "bench";
     }

@@ -16,7 +16,16 @@
 #include <thread>
 #include <vector>
 
+#include "cdemo/core/types.hpp"
+
 namespace cdemo::bench {
+
+// The choice of the n-th benched addition at the ACTION point: shoot and dribble in
+// turn, as a teaching session has both. (All of one choice would leave the conflict
+// check nothing to read: the index does not look at rows of the query's own choice.)
+inline core::Choice taught_choice(std::uint64_t n) {
+  return core::Choice{n % 2 == 0 ? core::Action::kShoot : core::Action::kDribble, -1};
+}
 
 inline double percentile(std::vector<double> values, double p) {
   if (values.empty()) return -1.0;

@@ -79,7 +79,7 @@ void submit_all(cdemo::store_client::StoreClient& client, std::uint64_t quota,
       continue;
     }
     client.add_async(cdemo::core::DecisionPoint::kAction, random_state(rng),
-                     cdemo::core::Choice{cdemo::core::Action::kDribble, -1}, seed, "soak");
+                     cdemo::bench::taught_choice(i), seed, "soak");
     ++i;
     sent.fetch_add(1);
   }

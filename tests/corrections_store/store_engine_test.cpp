@@ -1,7 +1,9 @@
 // The versioned store on real SQLite files, without DDS.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "cdemo/core/free_space.hpp"
@@ -191,6 +193,105 @@ TEST_F(StoreEngineTest, ASimilarCorrectionWithAnotherActionIsCommittedAndReporte
   const auto fresh = random_state(rng_, config_);
   auto batch = db->commit({add(fresh, core::Action::kShoot), add(fresh, core::Action::kDribble)});
   EXPECT_EQ(batch[1].conflicts, (std::vector<std::uint64_t>{batch[0].correction_id}));
+}
+
+// The conflict index follows each batch as it is written (so a change is checked
+// against the earlier ones of its batch); a transaction that fails must leave it as it
+// was. A trigger added from outside makes the batch fail after its retraction.
+TEST_F(StoreEngineTest, AFailedTransactionLeavesTheConflictCheckAsItWas) {
+  auto db = open_store();
+  ASSERT_TRUE(db);
+  const auto state = random_state(rng_, config_);
+  ASSERT_EQ(db->commit({add(state, core::Action::kShoot)})[0].correction_id, 1U);
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(dir_.file("c.db").c_str(), &raw, SQLITE_OPEN_READWRITE, nullptr),
+            SQLITE_OK);
+  auto exec = [raw](const char* sql) {
+    EXPECT_EQ(sqlite3_exec(raw, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(raw);
+  };
+  exec(
+      "CREATE TRIGGER injected_failure BEFORE INSERT ON versions WHEN NEW.teacher = 'boom' "
+      "BEGIN SELECT RAISE(ABORT, 'injected failure'); END");
+  auto boom = add(random_state(rng_, config_), core::Action::kDribble);
+  boom.teacher = "boom";
+  const auto failed = db->commit({change(ChangeOp::kRetract, 1), boom});
+  for (const auto& out : failed) EXPECT_EQ(out.status, ChangeOutcome::Status::kRetryLater);
+  exec("DROP TRIGGER injected_failure");
+  sqlite3_close(raw);
+
+  // Correction 1 is still live, so a dribble at its state conflicts with it.
+  const auto after = db->commit({add(state, core::Action::kDribble)});
+  ASSERT_EQ(after[0].status, ChangeOutcome::Status::kCommitted) << after[0].reason;
+  EXPECT_EQ(after[0].conflicts, (std::vector<std::uint64_t>{1}));
+  EXPECT_TRUE(db->check().empty());
+}
+
+// Batches of adds, supersedes and retractions around a few centres (so that conflicts
+// are common), some touching a correction twice in one batch: every answer's conflicts
+// are those of a plain similarity scan over the live set just before that change.
+TEST_F(StoreEngineTest, ConflictsWithinAndAcrossBatchesMatchAPlainScanOfTheLiveSet) {
+  auto db = open_store();
+  ASSERT_TRUE(db);
+  core::StateSimilarity similarity(config_);
+  std::vector<core::ObservedState> centres;
+  for (int i = 0; i < 4; ++i) centres.push_back(random_state(rng_, config_));
+  std::uniform_real_distribution<float> jitter(-0.1F, 0.1F);
+  std::map<std::uint64_t, core::Correction> live;  // the model
+  std::uint64_t next_id = 1;
+  int conflicts_seen = 0;
+  for (int round = 0; round < 60; ++round) {
+    auto model = live;
+    std::vector<ChangeRequest> batch;
+    std::vector<std::vector<std::uint64_t>> expected;
+    const int size = 1 + static_cast<int>(rng_() % 12);
+    for (int k = 0; k < size; ++k) {
+      const auto op = rng_() % 4;
+      core::Correction c;
+      if (op >= 2 || model.empty()) {
+        c.id = next_id++;
+        c.point = core::DecisionPoint::kAction;
+        c.state = centres[rng_() % centres.size()];
+        for (auto& d : c.state.slot_dist) d = std::clamp(d + jitter(rng_), 0.0F, 4.0F);
+        c.choice =
+            core::Choice{rng_() % 2 == 0 ? core::Action::kShoot : core::Action::kDribble, -1};
+        batch.push_back(add(c.state, c.choice.action));
+      } else {
+        auto it = std::next(model.begin(), static_cast<long>(rng_() % model.size()));
+        c = it->second;
+        if (op == 0) {
+          batch.push_back(change(ChangeOp::kRetract, c.id));
+          model.erase(it);
+          expected.emplace_back();
+          continue;
+        }
+        c.choice.action =
+            c.choice.action == core::Action::kShoot ? core::Action::kDribble : core::Action::kShoot;
+        auto r = change(ChangeOp::kSupersede, c.id);
+        r.choice = c.choice;
+        batch.push_back(r);
+      }
+      std::vector<std::uint64_t> want;
+      for (const auto& [id, other] : model) {
+        if (id != c.id && !(other.choice == c.choice) &&
+            similarity.similarity(c.state, other.state) > config_.tau) {
+          want.push_back(id);
+        }
+      }
+      conflicts_seen += static_cast<int>(want.size());
+      expected.push_back(want);
+      model[c.id] = c;
+    }
+    const auto outcomes = db->commit(batch);
+    ASSERT_EQ(outcomes.size(), expected.size());
+    for (std::size_t i = 0; i < outcomes.size(); ++i) {
+      ASSERT_EQ(outcomes[i].status, ChangeOutcome::Status::kCommitted) << outcomes[i].reason;
+      EXPECT_EQ(outcomes[i].conflicts, expected[i]) << "round " << round << ", change " << i;
+    }
+    live = std::move(model);
+  }
+  EXPECT_GT(conflicts_seen, 100);
+  EXPECT_EQ(db->live_count(), live.size());
+  EXPECT_TRUE(db->check().empty());
 }
 
 TEST_F(StoreEngineTest, ConflictIndexAgreesWithThePlainSimilarity) {

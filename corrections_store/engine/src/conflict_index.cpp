@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "cdemo/core/l1_scan.hpp"
 #include "cdemo/core/selectors.hpp"
@@ -94,8 +95,7 @@ void ConflictIndex::widen(Group& group, std::uint32_t node, const Codes& codes) 
   }
 }
 
-void ConflictIndex::append(Leaf& leaf, const float* row, std::uint64_t id,
-                           const core::Choice& choice) const {
+void ConflictIndex::append(Leaf& leaf, const float* row, std::uint64_t id) const {
   const std::size_t rows = leaf.rows();
   if (rows == leaf.capacity) {
     const std::size_t capacity = std::max<std::size_t>(8, 2 * leaf.capacity);
@@ -107,15 +107,31 @@ void ConflictIndex::append(Leaf& leaf, const float* row, std::uint64_t id,
   }
   for (std::size_t s = 0; s < slots(); ++s) leaf.column(s)[rows] = row[s];
   leaf.ids.push_back(id);
-  leaf.choices.push_back(choice);
+}
+
+std::size_t ConflictIndex::group_for(std::vector<Group>& choices,
+                                     const core::Choice& choice) const {
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    if (choices[i].choice == choice) return i;
+  }
+  // A validated choice is shoot, or dribble to one of slot_count slots (or straight
+  // ahead): a handful per goal slot, and the index must fit Where::choice.
+  if (choices.size() > std::numeric_limits<std::uint8_t>::max()) {
+    throw std::length_error("ConflictIndex: more than 256 distinct choices");
+  }
+  choices.emplace_back();
+  choices.back().choice = choice;
+  make_root(choices.back());
+  return choices.size() - 1;
 }
 
 void ConflictIndex::upsert(const core::Correction& correction) {
   erase(correction.id);
   const int point = correction.point == core::DecisionPoint::kAction ? 0 : 1;
   const int goal = core::goal_slot(correction.state, fan_, config_.goal_slot_rule);
-  auto& group = groups_[static_cast<std::size_t>(point)][static_cast<std::size_t>(goal + 1)];
-  if (group.nodes.empty()) make_root(group);
+  auto& choices = groups_[static_cast<std::size_t>(point)][static_cast<std::size_t>(goal + 1)];
+  const std::size_t choice = group_for(choices, correction.choice);
+  Group& group = choices[choice];
   Region region{};
   for (std::size_t s = 0; s < slots(); ++s) region[2 * s + 1] = upper_[kTopCode];
   const float* row = correction.state.slot_dist.data();
@@ -132,11 +148,14 @@ void ConflictIndex::upsert(const core::Correction& correction) {
   }
   const std::uint32_t leaf_index = group.nodes[node].leaf;
   Leaf& leaf = group.leaves[leaf_index];
-  append(leaf, row, correction.id, correction.choice);
+  append(leaf, row, correction.id);
   if (correction.id >= where_.size()) where_.resize(correction.id + 1);
-  where_[correction.id] =
-      Where{leaf_index, static_cast<std::uint32_t>(leaf.rows() - 1),
-            static_cast<std::uint8_t>(point), static_cast<std::uint8_t>(goal + 1), true};
+  where_[correction.id] = Where{leaf_index,
+                                static_cast<std::uint32_t>(leaf.rows() - 1),
+                                static_cast<std::uint8_t>(point),
+                                static_cast<std::uint8_t>(goal + 1),
+                                static_cast<std::uint8_t>(choice),
+                                true};
   ++size_;
   if (leaf.rows() >= leaf.split_at) split(group, node, region);
 }
@@ -216,18 +235,16 @@ void ConflictIndex::split(Group& group, std::uint32_t node, const Region& start)
       if (row[slot] < value) {
         for (std::size_t s = 0; s < slots(); ++s) old_leaf.column(s)[kept] = row[s];
         old_leaf.ids[kept] = id;
-        old_leaf.choices[kept] = old_leaf.choices[r];
         where_[id].row = static_cast<std::uint32_t>(kept++);
         widen(group, left_node, codes);
       } else {
-        append(new_leaf, row.data(), id, old_leaf.choices[r]);
+        append(new_leaf, row.data(), id);
         where_[id].leaf = new_index;
         where_[id].row = static_cast<std::uint32_t>(new_leaf.rows() - 1);
         widen(group, right_node, codes);
       }
     }
     old_leaf.ids.resize(kept);
-    old_leaf.choices.resize(kept);
     // Both children under the limit: done. Otherwise one is empty; halve the full one.
     if (kept > 0 && new_leaf.rows() > 0) return;
     const bool full_left = kept > 0;
@@ -239,17 +256,16 @@ void ConflictIndex::split(Group& group, std::uint32_t node, const Region& start)
 bool ConflictIndex::erase(std::uint64_t id) {
   if (id >= where_.size() || !where_[id].present) return false;
   const Where w = where_[id];
-  auto& group = groups_[static_cast<std::size_t>(w.point)][static_cast<std::size_t>(w.group)];
+  auto& group = groups_[static_cast<std::size_t>(w.point)][static_cast<std::size_t>(w.goal)]
+                       [static_cast<std::size_t>(w.choice)];
   Leaf& leaf = group.leaves[w.leaf];
   const std::size_t last = leaf.rows() - 1;
   if (w.row != last) {
     for (std::size_t s = 0; s < slots(); ++s) leaf.column(s)[w.row] = leaf.column(s)[last];
     leaf.ids[w.row] = leaf.ids[last];
-    leaf.choices[w.row] = leaf.choices[last];
     where_[leaf.ids[w.row]].row = w.row;
   }
   leaf.ids.pop_back();
-  leaf.choices.pop_back();
   // The boxes above keep their extent: wider than needed is still a valid bound.
   where_[id] = Where{};
   --size_;
@@ -304,8 +320,7 @@ float ConflictIndex::lower_bound(const Group& group, std::uint32_t node,
 
 void ConflictIndex::scan_group(const Group& group, int goal_stored,
                                const core::ObservedState& state, int goal_now,
-                               const core::Choice& choice, std::uint64_t self_id,
-                               std::vector<std::uint64_t>& out) const {
+                               std::uint64_t self_id, std::vector<std::uint64_t>& out) const {
   Pairing pairing;
   pair_up(pairing, state, goal_now, goal_stored);
   // Float sums of at most 64 terms below 4 m: 1e-3 m per pair is far above their error,
@@ -353,7 +368,7 @@ void ConflictIndex::scan_group(const Group& group, int goal_stored,
     core::rows_within_l1(columns.data(), pairing.values.data(), columns.size(), leaf.rows(), bound,
                          candidates);
     for (const auto r : candidates) {
-      if (leaf.choices[r] == choice || leaf.ids[r] == self_id) continue;
+      if (leaf.ids[r] == self_id) continue;
       for (std::size_t s = 0; s < stored.size(); ++s) stored[s] = leaf.column(s)[r];
       const double diff = similarity_.difference(state, goal_now, stored.data(), goal_stored);
       if (similarity_.similarity_from_difference(diff) > config_.tau) out.push_back(leaf.ids[r]);
@@ -369,8 +384,10 @@ std::vector<std::uint64_t> ConflictIndex::conflicts(core::DecisionPoint point,
   const int goal_now = core::goal_slot(state, fan_, config_.goal_slot_rule);
   const auto& per_point = groups_[point == core::DecisionPoint::kAction ? 0 : 1];
   for (std::size_t g = 0; g < per_point.size(); ++g) {
-    if (per_point[g].nodes.empty()) continue;
-    scan_group(per_point[g], static_cast<int>(g) - 1, state, goal_now, choice, self_id, out);
+    for (const Group& group : per_point[g]) {
+      if (group.choice == choice) continue;  // the same choice never conflicts
+      scan_group(group, static_cast<int>(g) - 1, state, goal_now, self_id, out);
+    }
   }
   std::sort(out.begin(), out.end());
   return out;

@@ -889,10 +889,7 @@ Result<void> CorrectionStore::load_checked_counters() {
 // the same batch, and published only once the transaction is durable.
 struct CorrectionStore::Batch {
   explicit Batch(const CorrectionStore& store)
-      : revision(store.revision_),
-        next_id(store.next_id_),
-        counters(store.counters_),
-        similarity(store.options_.decision) {}
+      : revision(store.revision_), next_id(store.next_id_), counters(store.counters_) {}
   std::unordered_map<std::uint64_t, core::Correction> overlay;
   std::map<std::tuple<std::uint64_t, std::uint32_t, std::uint64_t>, std::size_t>
       requests;  // request_key -> index
@@ -900,7 +897,9 @@ struct CorrectionStore::Batch {
   std::uint64_t next_id;
   StoreCounters counters;
   bool wrote = false;
-  core::StateSimilarity similarity;
+  // Each correction the batch changed in the index, with its live version before the
+  // batch (none: it was not in the index), in the order first changed.
+  std::vector<std::pair<std::uint64_t, std::optional<core::Correction>>> index_before;
 };
 
 std::optional<core::Correction> CorrectionStore::read_revision(std::uint64_t revision) const {
@@ -931,6 +930,8 @@ core::Choice head_choice(std::uint8_t live_action, std::int16_t slot) {
 
 std::vector<std::uint64_t> CorrectionStore::live_conflicts(const Batch& batch,
                                                            const core::Correction& c) const {
+  // The index holds the live set as this batch has changed it so far (stage_in_index);
+  // the checks below only guard against it and the heads disagreeing.
   std::vector<std::uint64_t> out;
   for (auto id : index_.conflicts(c.point, c.state, c.choice, c.id)) {
     if (auto it = batch.overlay.find(id); it != batch.overlay.end()) {
@@ -940,20 +941,30 @@ std::vector<std::uint64_t> CorrectionStore::live_conflicts(const Batch& batch,
       out.push_back(id);
     }
   }
-  // Changes earlier in this batch are not in the index yet.
-  for (const auto& [id, other] : batch.overlay) {
-    if (id == c.id || !other.live || other.point != c.point || other.choice == c.choice) continue;
-    if (const Head* h = head(id); h != nullptr && head_live(h->live_action) &&
-                                  head_choice(h->live_action, h->slot) == other.choice) {
-      continue;  // unchanged in the index; already considered
+  return out;  // ascending, from the index
+}
+
+void CorrectionStore::stage_in_index(Batch& batch, const core::Correction& v) {
+  if (batch.overlay.find(v.id) == batch.overlay.end()) {
+    std::optional<core::Correction> before;
+    if (const Head* h = head(v.id); h != nullptr && head_live(h->live_action)) {
+      before = read_revision(h->revision);
     }
-    if (batch.similarity.similarity(c.state, other.state) > options_.decision.tau) {
-      out.push_back(id);
-    }
+    batch.index_before.emplace_back(v.id, std::move(before));
   }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
+  if (v.live) {
+    index_.upsert(v);
+  } else {
+    index_.erase(v.id);
+  }
+}
+
+void CorrectionStore::undo_index(Batch& batch) {
+  for (auto it = batch.index_before.rbegin(); it != batch.index_before.rend(); ++it) {
+    index_.erase(it->first);
+    if (it->second) index_.upsert(*it->second);
+  }
+  batch.index_before.clear();
 }
 
 namespace {
@@ -1182,6 +1193,7 @@ void CorrectionStore::write(Batch& batch, const ChangeRequest& r,
     bind_version(*impl_->insert_version, v, r.op);
     impl_->insert_version->step();
     conflicts = record_conflicts(batch, v);
+    stage_in_index(batch, v);
     batch.overlay[v.id] = v;
   }
   out.status = ChangeOutcome::Status::kCommitted;
@@ -1255,14 +1267,8 @@ void CorrectionStore::make_visible(const Batch& batch,
   revision_ = batch.revision;
   next_id_ = batch.next_id;
   counters_ = batch.counters;
-  for (const auto& [id, c] : batch.overlay) {
-    set_head(c);
-    if (c.live) {
-      index_.upsert(c);
-    } else {
-      index_.erase(id);
-    }
-  }
+  // The index already has the batch (stage_in_index).
+  for (const auto& [id, c] : batch.overlay) set_head(c);
 }
 
 Result<void> CorrectionStore::check_disk_space(std::size_t requests) const {
@@ -1318,6 +1324,7 @@ std::vector<ChangeOutcome> CorrectionStore::commit(const std::vector<ChangeReque
     impl_->commit->reset();
     impl_->commit->step();
   } catch (const std::exception& e) {
+    undo_index(batch);
     roll_back(std::string("storage error: ") + e.what(), outcomes);
     return outcomes;
   }

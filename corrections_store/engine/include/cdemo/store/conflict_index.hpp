@@ -14,7 +14,9 @@ namespace cdemo::store {
 // Finds the stored corrections that conflict with a new one: same decision point, a
 // different choice, and Algorithm 3 similarity above tau.
 //
-// Rows are grouped by (point, stored goal slot); within a group they sit in the leaves
+// Rows are grouped by (point, stored goal slot, choice): rows of the query's own choice
+// cannot conflict with it, so their groups are not read at all. Within a group they sit
+// in the leaves
 // of a binary space partition over the slot distances (each split halves its node's
 // region of [0, max_range] in one slot). Every node keeps the bounding box of the rows
 // ever put under it. A query knows, per group, which stored slot pairs with which of
@@ -55,7 +57,6 @@ class ConflictIndex {
   struct Leaf {
     std::vector<float> data;  // [slot][capacity]
     std::vector<std::uint64_t> ids;
-    std::vector<core::Choice> choices;
     std::size_t capacity = 0;
     std::size_t split_at = 0;  // rows at which the next split is tried
     [[nodiscard]] std::size_t rows() const { return ids.size(); }
@@ -74,6 +75,7 @@ class ConflictIndex {
   // outwards (a box can only be wider than its rows): 2 x slot_count bytes per node, so
   // the nodes a query walks stay in cache.
   struct Group {
+    core::Choice choice;              // of every row in it
     std::vector<Node> nodes;          // [0] is the root once the group has had a row
     std::vector<std::uint8_t> boxes;  // [node][lo of each slot, then hi of each slot]
     std::vector<Leaf> leaves;
@@ -82,7 +84,8 @@ class ConflictIndex {
     std::uint32_t leaf = 0;
     std::uint32_t row = 0;
     std::uint8_t point = 0;
-    std::uint8_t group = 0;
+    std::uint8_t goal = 0;    // stored goal slot + 1
+    std::uint8_t choice = 0;  // the group's index among its goal's choices
     bool present = false;
   };
   // A query's view of one group: for each stored slot, how many times it is paired
@@ -105,7 +108,9 @@ class ConflictIndex {
   void widen(Group& group, std::uint32_t node, const Codes& codes) const;
   [[nodiscard]] std::uint8_t code_below(float v) const;
   [[nodiscard]] std::uint8_t code_above(float v) const;
-  void append(Leaf& leaf, const float* row, std::uint64_t id, const core::Choice& choice) const;
+  void append(Leaf& leaf, const float* row, std::uint64_t id) const;
+  // The group of rows with this choice, made on first use; its index in `choices`.
+  std::size_t group_for(std::vector<Group>& choices, const core::Choice& choice) const;
   void split(Group& group, std::uint32_t node, const Region& region);
   [[nodiscard]] bool choose_split(const Leaf& leaf, const Region& region, std::uint32_t& slot,
                                   float& value) const;
@@ -114,8 +119,7 @@ class ConflictIndex {
   [[nodiscard]] float lower_bound(const Group& group, std::uint32_t node,
                                   const Pairing& pairing) const;
   void scan_group(const Group& group, int goal_stored, const core::ObservedState& state,
-                  int goal_now, const core::Choice& choice, std::uint64_t self_id,
-                  std::vector<std::uint64_t>& out) const;
+                  int goal_now, std::uint64_t self_id, std::vector<std::uint64_t>& out) const;
 
   core::DecisionConfig config_;
   core::SlotFan fan_;
@@ -124,10 +128,11 @@ class ConflictIndex {
   std::size_t leaf_rows_;
   float step_;  // the box grid
   float per_step_;
-  std::array<float, 256> lower_{};            // a lower bound's value by code; 255: +inf (empty)
-  std::array<float, 256> upper_{};            // an upper bound's value by code; 255: +inf
-  std::array<std::vector<Group>, 2> groups_;  // [point][goal slot + 1]
-  std::vector<Where> where_;                  // by id
+  std::array<float, 256> lower_{};  // a lower bound's value by code; 255: +inf (empty)
+  std::array<float, 256> upper_{};  // an upper bound's value by code; 255: +inf
+  // [point][goal slot + 1][one group per choice, in order of first use]
+  std::array<std::vector<std::vector<Group>>, 2> groups_;
+  std::vector<Where> where_;  // by id
   std::size_t size_ = 0;
 };
 

@@ -239,6 +239,11 @@ class CorrectionStore {
   void write(Batch& batch, const ChangeRequest& r, std::vector<core::Correction> versions,
              ChangeOutcome& out);
   std::vector<std::uint64_t> record_conflicts(Batch& batch, const core::Correction& v);
+  // The conflict index follows the batch as it is written, so that each change is
+  // checked against the earlier ones of its batch by the index (not a scan of the
+  // batch); undo_index() puts it back if the transaction fails.
+  void stage_in_index(Batch& batch, const core::Correction& v);
+  void undo_index(Batch& batch);
   void write_counters(const StoreCounters& counters);
   void roll_back(const std::string& reason, std::vector<ChangeOutcome>& outcomes);
   void checkpoint_if_large();
