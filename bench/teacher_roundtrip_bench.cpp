@@ -160,6 +160,56 @@ class Station {
   int pty_ = -1;
 };
 
+// The floor of the terminal's part of the curses path: a byte written to a pty, read by
+// a process on its other side (raw, no echo, as the station's terminal is set) and
+// written back, read here. The station's path has this hop twice over (the screen to
+// the teacher, the key to the station), so one echo is the pair of them.
+class PtyEcho {
+ public:
+  PtyEcho() {
+    const std::array<const char*, 4> argv{"/bin/sh", "-c", "stty raw -echo && exec cat", nullptr};
+    winsize size{};
+    size.ws_row = 24;
+    size.ws_col = 80;
+    pid_ = forkpty(&pty_, nullptr, nullptr, &size);
+    if (pid_ < 0) throw std::runtime_error("forkpty failed");
+    if (pid_ == 0) {
+      execv(argv[0], const_cast<char* const*>(argv.data()));
+      _exit(127);
+    }
+    // Ready once an echo comes back (stty has run); the bytes before it are discarded.
+    for (int i = 0; i < 200 && !echo(50ms); ++i) {
+    }
+  }
+  ~PtyEcho() {
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    close(pty_);
+  }
+  PtyEcho(const PtyEcho&) = delete;
+  PtyEcho& operator=(const PtyEcho&) = delete;
+
+  // Microseconds for one byte there and back, or nullopt if none came in `timeout`.
+  std::optional<double> time_echo() {
+    const auto start = Clock::now();
+    if (!echo(100ms)) return std::nullopt;
+    return std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+  }
+
+ private:
+  bool echo(std::chrono::milliseconds timeout) {
+    const char key = 'a';
+    if (write(pty_, &key, 1) != 1) return false;
+    pollfd p{pty_, POLLIN, 0};
+    if (poll(&p, 1, static_cast<int>(timeout.count())) <= 0) return false;
+    std::array<char, 256> buffer{};
+    return read(pty_, buffer.data(), buffer.size()) > 0;
+  }
+
+  pid_t pid_ = -1;
+  int pty_ = -1;
+};
+
 msg::DecisionRequest ping_request(std::uint64_t id, const cdemo::core::DecisionConfig& config) {
   msg::DecisionRequest r;
   r.robot_id(kRobot);
@@ -212,9 +262,10 @@ class Pinger {
 struct Figures {
   std::vector<double> path_us;
   std::vector<double> floor_us;
-  int misses = 0;       // requests not answered by the teacher before the deadline
-  int lost_pings = 0;   // pings with no echo in 2 s
-  int key_repeats = 0;  // curses: `a` pressed again because the first press found no request
+  std::vector<double> pty_us;  // curses: the terminal's floor (PtyEcho)
+  int misses = 0;              // requests not answered by the teacher before the deadline
+  int lost_pings = 0;          // pings with no echo in 2 s
+  int key_repeats = 0;         // curses: `a` pressed again because the first press found no request
 };
 
 // The robot's end of one path: the decision maker, the pinger, and a truth writer.
@@ -292,6 +343,8 @@ Figures measure(const Options& o, const std::string& path) {
   std::this_thread::sleep_for(500ms);  // the station's writers match a little after
   if (station && path == "curses") station->drain(200ms);
   Station* screen = path == "curses" && station ? &*station : nullptr;
+  std::optional<PtyEcho> terminal;
+  if (screen != nullptr) terminal.emplace();
 
   cdemo::behavior::DecisionContext context;
   context.robot_id = kRobot;
@@ -306,6 +359,9 @@ Figures measure(const Options& o, const std::string& path) {
       const auto us = robot.pinger.ping(ping_request(++counter, robot.decision_config));
       if (!us) ++figures.lost_pings;
       if (us && keep) figures.floor_us.push_back(*us);
+      if (!terminal) continue;
+      const auto echoed = terminal->time_echo();
+      if (echoed && keep) figures.pty_us.push_back(*echoed);
     }
     for (int i = 0; i < kBlock; ++i) {
       context.request_id = ++counter;
@@ -350,6 +406,18 @@ void report(const std::string& path, const Figures& f) {
       floor50, percentile(f.floor_us, 0.9), floor99, percentile(f.floor_us, 1.0), f.floor_us.size(),
       f.lost_pings, "", floor50 > 0 ? p50 / floor50 : 0.0, floor99 > 0 ? p99 / floor99 : 0.0,
       floor99 > 0 && p99 <= 2.0 * floor99 ? "met" : "NOT met");
+  if (!f.pty_us.empty()) {
+    // The path's own floor: the DDS round trip plus the terminal's, which no station
+    // drawn on a terminal can avoid (percentiles added: an upper bound of the sum's).
+    const double pty50 = percentile(f.pty_us, 0.5);
+    const double pty99 = percentile(f.pty_us, 0.99);
+    std::printf(
+        "%-20s floor (pty echo, raw mode, same host) us: p50 %7.1f p90 %7.1f p99 %7.1f max "
+        "%8.1f (%zu)\n"
+        "%-20s ratio to DDS + pty floors: p50 %.2fx, p99 %.2fx\n",
+        "", pty50, percentile(f.pty_us, 0.9), pty99, percentile(f.pty_us, 1.0), f.pty_us.size(), "",
+        p50 / (floor50 + pty50), p99 / (floor99 + pty99));
+  }
   std::fflush(stdout);
 }
 

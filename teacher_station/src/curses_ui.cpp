@@ -209,6 +209,7 @@ class Terminal {
       init_pair(kPairRobot, COLOR_BLACK, COLOR_CYAN);
       init_pair(kPairGood, COLOR_GREEN, -1);
     }
+    leave_initial_state();
   }
   ~Terminal() {
     if (g_curses_active != 0) {
@@ -234,6 +235,19 @@ class Terminal {
   }
 
  private:
+  // ncurses (6.4, and upstream still) flushes its output after every cursor move while
+  // the screen is in its initial state (`_nc_mvcur`: "screen has not been initialized,
+  // e.g. low-level terminfo programs"), and doupdate only leaves that state when it
+  // resumes after endwin(). Left there, one frame of the request pane went out in about
+  // 60 write()s, each a system call (7-9 us on this VM) and, over SSH, a packet. One
+  // endwin() and refresh() before the first frame resumes the screen the documented
+  // way (modes, keypad and cursor are restored by the refresh), and from then on a
+  // frame is flushed once, at the end of its refresh.
+  static void leave_initial_state() {
+    endwin();
+    refresh();
+  }
+
   bool colour_ = false;
 };
 

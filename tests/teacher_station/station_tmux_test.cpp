@@ -361,6 +361,51 @@ TEST(StationInTmuxLoop, ShowsARequestAndSendsTheAnswerWithoutWaitingForTheRedraw
   EXPECT_NE(logged.find("screen loop: "), std::string::npos) << logged;
 }
 
+// ncurses flushes after every cursor move until the screen has been resumed once
+// (curses_ui.cpp, leave_initial_state): a frame of the request pane went out in about 60
+// write()s, each a packet over SSH. Counted with strace: the writes to the terminal,
+// against the frames the station says it drew (one per wake-up, plus the first).
+TEST(StationInTmuxLoop, AFrameGoesToTheTerminalInAFewWrites) {
+  if (run("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  if (run("command -v strace").empty()) GTEST_SKIP() << "strace is not installed";
+  test::TempDir dir;
+  const int domain_id = test::unique_domain_id();
+  Tmux tmux(80, 24);
+  const std::string station =
+      "strace -qq -e trace=write -o " + dir.file("writes.trace") + " " +
+      test::binary("teacher_station/teacher_station") + " --domain " + std::to_string(domain_id) +
+      " --teacher-id bob --idle-redraw-ms 60000 --log-file " + dir.file("station.log");
+  ASSERT_TRUE(tmux.start(station));
+  ASSERT_TRUE(tmux.wait_for("cdemo teacher | bob", 15s)) << tmux.screen();
+  Robot robot(domain_id);
+  ASSERT_TRUE(test::wait_until([&] { return robot.maker.teachers_matched() > 0; }, 15s));
+  std::this_thread::sleep_for(500ms);
+  for (std::uint64_t counter : {41U, 42U, 43U}) {
+    auto pending = robot.ask(counter);
+    ASSERT_TRUE(tmux.wait_for("R9 #" + std::to_string(counter), 15s)) << tmux.screen();
+    ASSERT_TRUE(tmux.wait_for("proposal: shoot", 5s)) << tmux.screen();
+    tmux.keys("a");
+    ASSERT_EQ(pending.wait_for(15s), std::future_status::ready) << tmux.screen();
+  }
+  ASSERT_TRUE(tmux.wait_for("0 pending", 5s)) << tmux.screen();
+  tmux.keys("q");
+  ASSERT_TRUE(tmux.wait_ended(15s)) << tmux.screen();
+  std::ifstream log(dir.file("station.log"));
+  const std::string logged((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  const auto at = logged.find("screen loop: ");
+  ASSERT_NE(at, std::string::npos) << logged;
+  const int frames = 1 + std::stoi(logged.substr(at + std::string("screen loop: ").size()));
+  std::ifstream trace(dir.file("writes.trace"));
+  int writes = 0;
+  for (std::string line; std::getline(trace, line);) {
+    if (line.rfind("write(1,", 0) == 0) ++writes;
+  }
+  // A frame is one write, two when it is larger than ncurses' buffer; the exit adds a few.
+  std::cout << writes << " writes to the terminal for " << frames << " frames\n";
+  EXPECT_GT(writes, 0);
+  EXPECT_LE(writes, 3 * frames + 8) << writes << " writes for " << frames << " frames";
+}
+
 INSTANTIATE_TEST_SUITE_P(Sizes, StationInTmux,
                          ::testing::Values(std::pair{80, 24}, std::pair{160, 48}),
                          [](const auto& info) {
