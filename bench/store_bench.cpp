@@ -302,7 +302,7 @@ void shared_client(benchmark::State& state, const fs::path& base, const std::str
 }
 
 // One DDS participant and client per submitter, as robots or teacher stations have.
-void own_clients(benchmark::State& state, const fs::path& base) {
+void own_clients(benchmark::State& state, const fs::path& base, const std::string& figure) {
   if (state.thread_index() == 0) g_fixture = std::make_unique<Fixture>("own_clients", base);
   auto participant = std::make_unique<cdemo::dds::Participant>(
       bench_dds_options(), "submitter" + std::to_string(state.thread_index()));
@@ -310,8 +310,10 @@ void own_clients(benchmark::State& state, const fs::path& base) {
       *participant, static_cast<std::uint32_t>(100 + state.thread_index()),
       cdemo::core::DecisionConfig{});
   if (!client->wait_for_store(10s)) state.SkipWithError("store not reachable");
+  // With a figure name, so that thread 0 also takes this run's count out of g_done
+  // (without one, it was left there and counted into the next run's rate).
   submit_until_done(
-      state, [&]() -> cdemo::store_client::StoreClient& { return *client; }, "");
+      state, [&]() -> cdemo::store_client::StoreClient& { return *client; }, figure);
   client.reset();
   participant.reset();
   if (state.thread_index() == 0) g_fixture.reset();
@@ -324,7 +326,7 @@ void BM_DurableCommits(benchmark::State& state) {
 BENCHMARK(BM_DurableCommits)->Threads(1)->Threads(8)->UseRealTime()->MinTime(2.0);
 
 void BM_DurableCommitsOwnClients(benchmark::State& state) {
-  own_clients(state, fs::temp_directory_path());
+  own_clients(state, fs::temp_directory_path(), "durable_own_clients_per_s");
 }
 BENCHMARK(BM_DurableCommitsOwnClients)->Threads(8)->UseRealTime()->MinTime(2.0);
 
@@ -387,7 +389,9 @@ void BM_CommitsWithoutFlush(benchmark::State& state) {
 }
 BENCHMARK(BM_CommitsWithoutFlush)->Threads(1)->Threads(8)->UseRealTime()->MinTime(2.0);
 
-void BM_CommitsWithoutFlushOwnClients(benchmark::State& state) { own_clients(state, "/dev/shm"); }
+void BM_CommitsWithoutFlushOwnClients(benchmark::State& state) {
+  own_clients(state, "/dev/shm", "tmpfs_own_clients_per_s");
+}
 BENCHMARK(BM_CommitsWithoutFlushOwnClients)->Threads(8)->UseRealTime()->MinTime(2.0);
 
 // Delays (ms) from files of nanoseconds, one per robot.
@@ -493,10 +497,12 @@ double figure(const char* name) {
 
 void print_row(const char* what, double value, double floor, double ratio, const char* target,
                bool met) {
+  if (value < 0 || floor < 0) {  // a benchmark left out by --benchmark_filter
+    std::printf("%-44s %12s %12s %8s  %-10s not measured\n", what, "-", "-", "-", target);
+    return;
+  }
   std::printf("%-44s %12.1f %12.1f %8.2f  %-10s %s\n", what, value, floor, ratio, target,
-              value < 0 || floor < 0 ? "not measured"
-              : met                  ? "met"
-                                     : "NOT met");
+              met ? "met" : "NOT met");
 }
 
 // Issue 16's store targets, each a ratio of two figures of this run.
@@ -518,6 +524,13 @@ void print_summary() {
   const double eight = figure("durable_8_per_s");
   print_row("8 waiting submitters, /s (floor: 1 submitter)", eight, one, eight / one, ">= 5",
             eight / one >= 5.0);
+  const double tmpfs_one = figure("tmpfs_1_per_s");
+  const double tmpfs_eight = figure("tmpfs_8_per_s");
+  if (tmpfs_one > 0 && tmpfs_eight > 0) {
+    std::printf(
+        "(not durable, database on tmpfs: 1 submitter %.0f/s, 8 submitters %.0f/s, %.2fx)\n",
+        tmpfs_one, tmpfs_eight, tmpfs_eight / tmpfs_one);
+  }
   const double engine = figure("engine_us_per_add");
   const double sqlite = figure("sqlite_us_per_add");
   std::printf("pipelined: %.1f submissions per transaction\n", figure("pipelined_batch"));

@@ -25,6 +25,7 @@
 
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/dds/participant.hpp"
+#include "cdemo/dds/topics.hpp"
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/util/child_process.hpp"
 #include "store_floors.hpp"
@@ -43,6 +44,8 @@ struct SoakOptions {
   std::uint64_t step = 100'000;
   std::string dir;
   int domain = 0;
+  std::string participant_profile = cdemo::dds::kLoopbackParticipantProfile;
+  std::string qos_file;  // empty: the installed or built-in profiles
   bool keep = false;
 };
 
@@ -128,11 +131,22 @@ int run(const SoakOptions& o) {
   fs::create_directories(dir);
   const std::string db = (dir / "soak.db").string();
   const int domain = o.domain != 0 ? o.domain : 20 + static_cast<int>((getpid() + 57) % 200);
-  cdemo::util::ChildProcess store(
-      CDEMO_STORE_BINARY, {"--db", db, "--domain", std::to_string(domain), "--log-level", "info"},
-      (dir / "store").string());
+  // The store and this process join DDS the same way (so the soak can use the LAN
+  // profile or another QoS file).
+  std::vector<std::string> store_args{"--db",
+                                      db,
+                                      "--domain",
+                                      std::to_string(domain),
+                                      "--log-level",
+                                      "info",
+                                      "--participant-profile",
+                                      o.participant_profile};
+  if (!o.qos_file.empty()) store_args.insert(store_args.end(), {"--qos-file", o.qos_file});
+  cdemo::util::ChildProcess store(CDEMO_STORE_BINARY, store_args, (dir / "store").string());
   cdemo::dds::DdsOptions dds;
   dds.domain_id = domain;
+  dds.participant_profile = o.participant_profile;
+  dds.qos_file = o.qos_file;
   cdemo::dds::Participant participant(dds, "store_soak");
   cdemo::store_client::ClientOptions client_options;
   client_options.retry_interval = 5s;  // a slow reply is not a lost one
@@ -223,6 +237,12 @@ int main(int argc, char** argv) {
   app.add_option("--runs", o.runs, "runs of stats and list for the median")->capture_default_str();
   app.add_option("--dir", o.dir, "where the database goes (default $TMPDIR)");
   app.add_option("--domain", o.domain, "DDS domain (default from the pid)");
+  app.add_option(
+         "--participant-profile", o.participant_profile,
+         "participant profile of the store and the clients (cdemo_loopback, cdemo_lan, ...)")
+      ->capture_default_str();
+  app.add_option("--qos-file", o.qos_file, "Fast DDS XML profiles file for both")
+      ->check(CLI::ExistingFile);
   app.add_flag("--keep", o.keep, "keep the database and the store's log");
   CLI11_PARSE(app, argc, argv);
   if (o.clients < 1 || o.step == 0 || o.count < o.step || o.runs < 1) {
