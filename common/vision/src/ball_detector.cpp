@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -137,13 +138,30 @@ void BallDetector::mark_grid(const cv::Mat& image, const CameraPose& pose) {
   const int first_row =
       std::clamp(static_cast<int>(std::floor((horizon - config_.row_step / 2) / config_.row_step)),
                  0, grid_height_);
+  // Locals, not members, in the loop: the grid cells are bytes, which may alias any
+  // member, so the compiler would reload the step, width and table at every cell.
+  const int step = config_.column_step;
+  const int width = grid_width_;
+  const std::uint8_t* lut = lut_.data();
+  const int last_u = (width - 1) * step + step / 2;
   for (int gy = first_row; gy < grid_height_; ++gy) {
     const int v = gy * config_.row_step + config_.row_step / 2;
-    const std::uint8_t* row = image.ptr<std::uint8_t>(v);
-    std::uint8_t* cells = grid_.data() + static_cast<std::size_t>(gy) * grid_width_;
-    int u = config_.column_step / 2;
-    for (int gx = 0; gx < grid_width_; ++gx, u += config_.column_step) {
-      cells[gx] = class_of(row + 3 * u) == kOrange ? 1 : 0;
+    const std::uint8_t* pixel = image.ptr<std::uint8_t>(v) + 3 * (step / 2);
+    std::uint8_t* cells = grid_.data() + static_cast<std::size_t>(gy) * width;
+    // A pixel read as a word takes the next pixel's first byte too, so the row's last
+    // pixel, if the grid has it, is read byte by byte.
+    const int packed = last_u + 1 < image.cols ? width : width - 1;
+    int gx = 0;
+    for (; gx < packed; ++gx, pixel += 3 * step) {
+      std::uint32_t bgrx = 0;
+      std::memcpy(&bgrx, pixel, sizeof bgrx);  // one load; the fourth byte is ignored
+      cells[gx] = lut[static_cast<std::size_t>(colour_table_index_packed(bgrx))] == kOrange ? 1 : 0;
+    }
+    for (; gx < width; ++gx, pixel += 3 * step) {
+      cells[gx] =
+          lut[static_cast<std::size_t>(colour_table_index(pixel[0], pixel[1], pixel[2]))] == kOrange
+              ? 1
+              : 0;
     }
   }
 }
@@ -151,8 +169,12 @@ void BallDetector::mark_grid(const cv::Mat& image, const CameraPose& pose) {
 void BallDetector::find_blobs() {
   blobs_.clear();
   constexpr std::uint8_t kVisited = 2;
+  const std::uint8_t* cells = grid_.data();
   for (std::size_t start = 0; start < grid_.size(); ++start) {
-    if (grid_[start] != 1) continue;
+    // Most cells are not orange: memchr skips them many at a time.
+    const void* next = std::memchr(cells + start, 1, grid_.size() - start);
+    if (next == nullptr) break;
+    start = static_cast<std::size_t>(static_cast<const std::uint8_t*>(next) - cells);
     // Flood fill over 4-neighbours; the ball is convex, so diagonals add nothing.
     int gx0 = grid_width_;
     int gx1 = -1;
