@@ -264,6 +264,8 @@ void submit_until_done(benchmark::State& state, GetClient client, const std::str
   round_trip_us.reserve(1 << 16);
   std::int64_t failed = 0;
   std::int64_t done = 0;
+  constexpr int kMaxFailuresInARow = 3;
+  int failed_in_a_row = 0;
   std::chrono::steady_clock::time_point start;
   for (auto _ : state) {
     if (done == 0) start = std::chrono::steady_clock::now();
@@ -273,8 +275,19 @@ void submit_until_done(benchmark::State& state, GetClient client, const std::str
                                       1, "bench", 10s);
     round_trip_us.push_back(
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - sent).count());
-    if (!outcome.accepted()) ++failed;
     ++done;
+    if (outcome.accepted()) {
+      failed_in_a_row = 0;
+      continue;
+    }
+    ++failed;
+    // A submitter whose replies stop coming (seen twice in own-clients runs: the
+    // participants' receive threads spun in Fast DDS's processGapMsg, docs/store.md)
+    // ends the run with an error instead of waiting 10 s for each remaining iteration.
+    if (++failed_in_a_row == kMaxFailuresInARow) {
+      state.SkipWithError("3 submissions in a row without a reply in 10 s");
+      break;
+    }
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
