@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <future>
+#include <initializer_list>
 #include <iostream>
 #include <sstream>
 
@@ -329,20 +330,18 @@ TEST_P(StationInTmux, ShowsTheSituationTheOutcomeAndTheHistoryAndNeverLosesARequ
 // Issue 16: the screen loop used to look for samples only between 50 ms waits for a
 // key. It now sleeps in poll() on the terminal and the link, so with a redraw timer far
 // longer than the test a request still shows at once and a key answers it at once.
-TEST(StationInTmuxLoop, ShowsARequestAndSendsTheAnswerWithoutWaitingForTheRedrawTimer) {
-  if (run("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
-  test::TempDir dir;
-  const int domain_id = test::unique_domain_id();
-  Tmux tmux(80, 24);
-  const std::string station =
-      test::binary("teacher_station/teacher_station") + " --domain " + std::to_string(domain_id) +
-      " --teacher-id bob --idle-redraw-ms 60000 --log-file " + dir.file("station.log");
-  ASSERT_TRUE(tmux.start(station));
-  ASSERT_TRUE(tmux.wait_for("cdemo teacher | bob", 10s)) << tmux.screen();
-  Robot robot(domain_id);
-  ASSERT_TRUE(test::wait_until([&] { return robot.maker.teachers_matched() > 0; }, 10s));
+// Teacher bob's station on `domain`, with no redraw timer to speak of: only samples and
+// keys wake its screen.
+std::string quiet_station(int domain, const std::string& log_file) {
+  return test::binary("teacher_station/teacher_station") + " --domain " + std::to_string(domain) +
+         " --teacher-id bob --idle-redraw-ms 60000 --log-file " + log_file;
+}
+
+// The robot asks each request in turn and the teacher approves it as soon as it shows.
+void approve_in_turn(Tmux& tmux, Robot& robot, std::initializer_list<std::uint64_t> counters) {
+  ASSERT_TRUE(test::wait_until([&] { return robot.maker.teachers_matched() > 0; }, 15s));
   std::this_thread::sleep_for(500ms);  // its feedback writer matches the robot's reader
-  for (std::uint64_t counter : {31U, 32U}) {
+  for (const std::uint64_t counter : counters) {
     auto pending = robot.ask(counter);
     // Both bounds are far below the 60 s redraw timer and far above a loaded machine's
     // delays: a loop that did not wake on the sample would show it only after 60 s.
@@ -352,6 +351,17 @@ TEST(StationInTmuxLoop, ShowsARequestAndSendsTheAnswerWithoutWaitingForTheRedraw
     ASSERT_EQ(pending.wait_for(15s), std::future_status::ready) << tmux.screen();
     EXPECT_EQ(pending.get().source, core::DecisionSource::kTeacher);
   }
+}
+
+TEST(StationInTmuxLoop, ShowsARequestAndSendsTheAnswerWithoutWaitingForTheRedrawTimer) {
+  if (run("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir dir;
+  const int domain_id = test::unique_domain_id();
+  Tmux tmux(80, 24);
+  ASSERT_TRUE(tmux.start(quiet_station(domain_id, dir.file("station.log"))));
+  ASSERT_TRUE(tmux.wait_for("cdemo teacher | bob", 10s)) << tmux.screen();
+  Robot robot(domain_id);
+  ASSERT_NO_FATAL_FAILURE(approve_in_turn(tmux, robot, {31U, 32U}));
   ASSERT_TRUE(tmux.wait_for("0 pending", 5s)) << tmux.screen();
   tmux.keys("q");
   EXPECT_TRUE(tmux.wait_ended(10s)) << tmux.screen();
@@ -371,22 +381,11 @@ TEST(StationInTmuxLoop, AFrameGoesToTheTerminalInAFewWrites) {
   test::TempDir dir;
   const int domain_id = test::unique_domain_id();
   Tmux tmux(80, 24);
-  const std::string station =
-      "strace -qq -e trace=write -o " + dir.file("writes.trace") + " " +
-      test::binary("teacher_station/teacher_station") + " --domain " + std::to_string(domain_id) +
-      " --teacher-id bob --idle-redraw-ms 60000 --log-file " + dir.file("station.log");
-  ASSERT_TRUE(tmux.start(station));
+  ASSERT_TRUE(tmux.start("strace -qq -e trace=write -o " + dir.file("writes.trace") + " " +
+                         quiet_station(domain_id, dir.file("station.log"))));
   ASSERT_TRUE(tmux.wait_for("cdemo teacher | bob", 15s)) << tmux.screen();
   Robot robot(domain_id);
-  ASSERT_TRUE(test::wait_until([&] { return robot.maker.teachers_matched() > 0; }, 15s));
-  std::this_thread::sleep_for(500ms);
-  for (std::uint64_t counter : {41U, 42U, 43U}) {
-    auto pending = robot.ask(counter);
-    ASSERT_TRUE(tmux.wait_for("R9 #" + std::to_string(counter), 15s)) << tmux.screen();
-    ASSERT_TRUE(tmux.wait_for("proposal: shoot", 5s)) << tmux.screen();
-    tmux.keys("a");
-    ASSERT_EQ(pending.wait_for(15s), std::future_status::ready) << tmux.screen();
-  }
+  ASSERT_NO_FATAL_FAILURE(approve_in_turn(tmux, robot, {41U, 42U, 43U}));
   ASSERT_TRUE(tmux.wait_for("0 pending", 5s)) << tmux.screen();
   tmux.keys("q");
   ASSERT_TRUE(tmux.wait_ended(15s)) << tmux.screen();
