@@ -928,29 +928,18 @@ core::Choice head_choice(std::uint8_t live_action, std::int16_t slot) {
 
 }  // namespace
 
-std::vector<std::uint64_t> CorrectionStore::live_conflicts(const Batch& batch,
-                                                           const core::Correction& c) const {
-  // The index holds the live set as this batch has changed it so far (stage_in_index);
-  // the checks below only guard against it and the heads disagreeing.
-  std::vector<std::uint64_t> out;
-  for (auto id : index_.conflicts(c.point, c.state, c.choice, c.id)) {
-    if (auto it = batch.overlay.find(id); it != batch.overlay.end()) {
-      if (it->second.live && !(it->second.choice == c.choice)) out.push_back(id);
-    } else if (const Head* h = head(id); h != nullptr && head_live(h->live_action) &&
-                                         !(head_choice(h->live_action, h->slot) == c.choice)) {
-      out.push_back(id);
-    }
-  }
-  return out;  // ascending, from the index
+std::vector<std::uint64_t> CorrectionStore::live_conflicts(const core::Correction& c) const {
+  // The index holds the live set as this batch has changed it so far (stage_in_index),
+  // so its answer is the live conflicts, ascending.
+  return index_.conflicts(c.point, c.state, c.choice, c.id);
 }
 
-void CorrectionStore::stage_in_index(Batch& batch, const core::Correction& v) {
+void CorrectionStore::stage_in_index(Batch& batch, const core::Correction& v,
+                                     const std::optional<core::Correction>& before) {
+  // First changed in this batch: `before` is the committed version, in the index if live.
   if (batch.overlay.find(v.id) == batch.overlay.end()) {
-    std::optional<core::Correction> before;
-    if (const Head* h = head(v.id); h != nullptr && head_live(h->live_action)) {
-      before = read_revision(h->revision);
-    }
-    batch.index_before.emplace_back(v.id, std::move(before));
+    batch.index_before.emplace_back(
+        v.id, before && before->live ? before : std::optional<core::Correction>{});
   }
   if (v.live) {
     index_.upsert(v);
@@ -1161,10 +1150,9 @@ std::vector<core::Correction> CorrectionStore::versions_for(Batch& batch, const 
 
 // Keeps the conflicts table and the counters true for version `v`, written in this
 // batch: the pairs of its previous live version go, those of a live `v` come.
-std::vector<std::uint64_t> CorrectionStore::record_conflicts(Batch& batch,
-                                                             const core::Correction& v) {
+std::vector<std::uint64_t> CorrectionStore::record_conflicts(
+    Batch& batch, const core::Correction& v, const std::optional<core::Correction>& before) {
   auto& n = batch.counters;
-  const auto before = newest_in(batch, v.id);
   if (!before) {
     ++n.corrections;
   } else if (before->live) {
@@ -1174,7 +1162,7 @@ std::vector<std::uint64_t> CorrectionStore::record_conflicts(Batch& batch,
   }
   if (!v.live) return {};
   (v.point == core::DecisionPoint::kAction ? n.live_action : n.live_dribble) += 1;
-  auto conflicts = live_conflicts(batch, v);
+  auto conflicts = live_conflicts(v);
   for (auto other : conflicts) {
     impl_->insert_conflict->reset()
         .bind_u(1, std::min(v.id, other))
@@ -1192,8 +1180,9 @@ void CorrectionStore::write(Batch& batch, const ChangeRequest& r,
     v.revision = ++batch.revision;
     bind_version(*impl_->insert_version, v, r.op);
     impl_->insert_version->step();
-    conflicts = record_conflicts(batch, v);
-    stage_in_index(batch, v);
+    const auto before = newest_in(batch, v.id);  // read once, for both
+    conflicts = record_conflicts(batch, v, before);
+    stage_in_index(batch, v, before);
     batch.overlay[v.id] = v;
   }
   out.status = ChangeOutcome::Status::kCommitted;

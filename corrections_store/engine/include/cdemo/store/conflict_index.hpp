@@ -16,9 +16,8 @@ namespace cdemo::store {
 //
 // Rows are grouped by (point, stored goal slot, choice): rows of the query's own choice
 // cannot conflict with it, so their groups are not read at all. Within a group they sit
-// in the leaves
-// of a binary space partition over the slot distances (each split halves its node's
-// region of [0, max_range] in one slot). Every node keeps the bounding box of the rows
+// in the leaves of a binary space partition over the slot distances (each split halves
+// its node's region of [0, max_range] in one slot). Every node keeps the bounding box of the rows
 // ever put under it. A query knows, per group, which stored slot pairs with which of
 // its own slot distances and how often (the goal pair twice under kTwice), so a box
 // gives a lower bound on the L1 sum of every row under it; a subtree whose bound is

@@ -235,14 +235,17 @@ class CorrectionStore {
   // The newest version of `id` (this batch's, else the file's); nullopt if unknown.
   std::optional<core::Correction> newest_in(const Batch& batch, std::uint64_t id) const;
   std::optional<core::Correction> read_revision(std::uint64_t revision) const;
-  std::vector<std::uint64_t> live_conflicts(const Batch& batch, const core::Correction& c) const;
+  std::vector<std::uint64_t> live_conflicts(const core::Correction& c) const;
   void write(Batch& batch, const ChangeRequest& r, std::vector<core::Correction> versions,
              ChangeOutcome& out);
-  std::vector<std::uint64_t> record_conflicts(Batch& batch, const core::Correction& v);
+  // `before`: the newest version of v's correction before v (in the batch or stored).
+  std::vector<std::uint64_t> record_conflicts(Batch& batch, const core::Correction& v,
+                                              const std::optional<core::Correction>& before);
   // The conflict index follows the batch as it is written, so that each change is
   // checked against the earlier ones of its batch by the index (not a scan of the
   // batch); undo_index() puts it back if the transaction fails.
-  void stage_in_index(Batch& batch, const core::Correction& v);
+  void stage_in_index(Batch& batch, const core::Correction& v,
+                      const std::optional<core::Correction>& before);
   void undo_index(Batch& batch);
   void write_counters(const StoreCounters& counters);
   void roll_back(const std::string& reason, std::vector<ChangeOutcome>& outcomes);
