@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,7 +32,38 @@ TempDir::~TempDir() {
   fs::remove_all(path_, ignored);
 }
 
-int unique_domain_id() { return 20 + static_cast<int>(getpid() % 200); }
+namespace {
+
+// Test processes that run at once (ctest -j) must not share a DDS domain: with
+// 20 + pid % 200 two of them could, and Sizes/StationInTmux once saw another test's store
+// on its domain. Each process claims a block of kDomainsPerBlock ids (tests use the first
+// and up to two more) by an flock on a file in /tmp, shared by every build tree of the
+// machine; the lock is the open descriptor's, so it is released when the process ends,
+// however it ends.
+constexpr int kFirstDomain = 20;
+constexpr int kDomainsPerBlock = 4;
+constexpr int kDomainBlocks = 50;  // domains 20..219
+
+}  // namespace
+
+int claim_domain_block() {
+  const int start = static_cast<int>(getpid() % kDomainBlocks);
+  for (int i = 0; i < kDomainBlocks; ++i) {
+    const int block = (start + i) % kDomainBlocks;
+    const std::string path = "/tmp/cdemo_test_domains_" + std::to_string(block) + ".lock";
+    const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) continue;
+    if (flock(fd, LOCK_EX | LOCK_NB) == 0) return kFirstDomain + kDomainsPerBlock * block;
+    close(fd);
+  }
+  throw std::runtime_error("no free block of DDS domains: all " + std::to_string(kDomainBlocks) +
+                           " are held by running tests (/tmp/cdemo_test_domains_*.lock)");
+}
+
+int unique_domain_id() {
+  static const int domain = claim_domain_block();  // the descriptor stays open: held
+  return domain;
+}
 
 int processes_mentioning(const std::string& needle) {
   int count = 0;
@@ -39,8 +71,15 @@ int processes_mentioning(const std::string& needle) {
     const auto name = entry.path().filename().string();
     if (name.find_first_not_of("0123456789") != std::string::npos) continue;
     if (std::stoi(name) == getpid()) continue;
-    std::ifstream in(entry.path() / "cmdline");
-    std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // A process may end while it is read: its cmdline then fails to read (ESRCH, which
+    // the stream reports by throwing), and an ended process mentions nothing.
+    std::string cmdline;
+    try {
+      std::ifstream in(entry.path() / "cmdline");
+      cmdline.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    } catch (const std::exception&) {
+      continue;
+    }
     for (auto& c : cmdline) {
       if (c == '\0') c = ' ';
     }

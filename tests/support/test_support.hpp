@@ -24,9 +24,15 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-// A DDS domain id of this test process's own, in [20, 219], so that tests running in
-// parallel do not cross. Stable within one process.
+// The first of four DDS domain ids of this test process's own, in [20, 219] (it may use
+// the next three too), so that tests running in parallel do not cross. Stable within
+// one process: claimed once with claim_domain_block().
 [[nodiscard]] int unique_domain_id();
+
+// Claims a block of four domain ids that no other holder has (an flock on
+// /tmp/cdemo_test_domains_<block>.lock, held until this process ends) and returns its
+// first id. Each call claims another block; throws when all 50 are held.
+[[nodiscard]] int claim_domain_block();
 
 // Polls `condition` every 5 ms until it holds or `timeout` passes.
 bool wait_until(const std::function<bool()>& condition, std::chrono::milliseconds timeout);
