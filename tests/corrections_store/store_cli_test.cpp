@@ -2,6 +2,7 @@
 // and how the store treats files that are not its own.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -121,6 +122,53 @@ TEST_F(StoreCliTest, ImportExportRevertAndAsOfListRoundTripOnTheFile) {
   r = cli({"import", dir_.file("bad.json")});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_EQ(cli({"stats"}).out.find("revision        8") != std::string::npos, true);
+}
+
+// Issue 26: `export c.db` while the store served c.db exited 0 and the next start found
+// "not an SQLite database" (100 acknowledged corrections gone); `export c.db-wal` and a
+// kill -9 lost all 30. An export never lands on the database, its side files or its
+// lock, however they are spelled (a symlink, another path); a FIFO is written through
+// or refused, never replaced.
+TEST_F(StoreCliTest, ExportNeverReplacesTheServedDatabaseItsSideFilesOrAFifo) {
+  const std::string in = dir_.file("in.json");
+  ASSERT_TRUE(formats::write_corrections_file(in, sample_file(4)).ok());
+  ASSERT_EQ(cli({"import", in, "--create"}).exit_code, 0);
+  StoreProcess store(dir_, db_, "store");
+  dds::Participant participant(dds_options(), "cli_test_export");
+  store_client::StoreClient client(participant, 9, config_);
+  ASSERT_TRUE(client.wait_for_store(10s)) << store.process().stderr_text();
+  std::filesystem::create_symlink(db_, dir_.file("link.json"));
+  ASSERT_EQ(::mkfifo(dir_.file("out.fifo").c_str(), 0600), 0);
+  const std::vector<std::string> targets{db_,
+                                         db_ + "-wal",
+                                         db_ + "-shm",
+                                         db_ + ".lock",
+                                         dir_.file("./c.db"),
+                                         dir_.file("link.json"),
+                                         dir_.file("out.fifo"),
+                                         ""};
+  for (const auto& target : targets) {
+    const auto r = cli({"export", target});
+    EXPECT_EQ(r.exit_code, 1) << "export " << target << ":\n" << r.err;
+    EXPECT_NE(r.err.find(target.empty() ? "the output path is empty" : target), std::string::npos)
+        << r.err;
+  }
+  struct stat st{};
+  ASSERT_EQ(::lstat(dir_.file("out.fifo").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced";
+  // The store still serves and keeps what it acknowledges, through a restart.
+  for (int i = 0; i < 5; ++i) {
+    const auto out = client.add(core::DecisionPoint::kAction, random_state(rng_, config_),
+                                core::Choice{core::Action::kShoot, -1}, 1, "t", 5s);
+    ASSERT_TRUE(out.accepted()) << out.reason;
+  }
+  ASSERT_EQ(store.process().stop(SIGTERM, 10s), 0) << store.process().stderr_text();
+  const auto listed = cli({"list"});
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  EXPECT_NE(listed.out.find("revision 9: 9 live"), std::string::npos) << listed.out;
+  // A plain file is still exported to.
+  const auto ok = cli({"export", dir_.file("out.json")});
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
 }
 
 TEST_F(StoreCliTest, WritesGoThroughTheRunningStoreSoRobotsSeeThem) {

@@ -1,2 +1,2 @@
 cdemo_add_test(NAME formats_test SOURCES json_formats_test.cpp config_files_test.cpp input_test.cpp
-  LIBS cdemo_formats LABELS formats)
+  output_file_test.cpp LIBS cdemo_formats cdemo_util SQLite::SQLite3 LABELS formats)

@@ -1,4 +1,5 @@
 #include "cdemo/plot/trajectory_plot.hpp"
+#include "cdemo/util/output_file.hpp"
 
 #include <png.h>
 
@@ -8,6 +9,7 @@
 #include <cstdio>
 #include <memory>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 namespace cdemo::plot {
 namespace {
@@ -87,22 +89,30 @@ void draw_field(cv::Mat& img, const Canvas& c, const sim::FieldGeometry& f) {
 
 // libpng directly rather than OpenCV's imgcodecs: Debian's imgcodecs drags GDAL, GDCM
 // and poppler into the process, some 30 MB of resident libraries in every robot.
+// Encoded in memory, then written under util::write_output_file's rules (never onto a
+// database, a device written through, a symlink followed).
+void append_png_bytes(png_structp png, png_bytep data, png_size_t length) {
+  auto* out = static_cast<std::string*>(png_get_io_ptr(png));
+  out->append(reinterpret_cast<const char*>(data), length);
+}
+
+void no_flush(png_structp) {}
+
 Result<void> write_png(const std::string& path, const cv::Mat& bgr) {
-  std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "wb"), &std::fclose);
-  if (!file) return Error{path + ": cannot open for writing"};
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png != nullptr ? png_create_info_struct(png) : nullptr;
   if (png == nullptr || info == nullptr) {
     png_destroy_write_struct(&png, &info);
     return Error{path + ": cannot start the PNG encoder"};
   }
-  // libpng reports errors by longjmp; nothing with a destructor lives in this frame
-  // between here and the end of the encoding.
+  std::string encoded;
+  // libpng reports errors by longjmp; nothing with a destructor is made in this frame
+  // between here and the end of the encoding (`encoded` lives before the setjmp).
   if (setjmp(png_jmpbuf(png))) {  // NOLINT(cert-err52-cpp)
     png_destroy_write_struct(&png, &info);
     return Error{path + ": PNG encoding failed"};
   }
-  png_init_io(png, file.get());
+  png_set_write_fn(png, &encoded, &append_png_bytes, &no_flush);
   png_set_IHDR(png, info, static_cast<png_uint_32>(bgr.cols), static_cast<png_uint_32>(bgr.rows), 8,
                PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
@@ -113,8 +123,7 @@ Result<void> write_png(const std::string& path, const cv::Mat& bgr) {
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  if (std::fflush(file.get()) != 0) return Error{path + ": write failed"};
-  return ok_result();
+  return util::write_output_file(path, encoded);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "cdemo/util/output_file.hpp"
 #include "cdemo/util/signals.hpp"
 
 namespace cdemo::util {
@@ -31,22 +32,23 @@ int run_program(const std::function<void()>& validate, const std::function<int()
 
 void check_writable(const std::string& flag, const std::string& path) {
   if (path.empty()) return;
-  namespace fs = std::filesystem;
   const auto refuse = [&](const std::string& why) {
-    throw std::invalid_argument(flag + ": " + path + ": " + why);
+    throw std::invalid_argument(flag + ": " + why);
   };
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) refuse("is a directory");
-  if (fs::exists(path, ec)) {
-    if (::access(path.c_str(), W_OK) != 0)
-      refuse(std::string("cannot write: ") + std::strerror(errno));
-    return;
+  auto target = resolve_output(path);
+  if (!target) refuse(target.error().message);
+  const std::string& file = target.value().path;
+  if (target.value().write_through || std::filesystem::exists(file)) {
+    if (::access(file.c_str(), W_OK) != 0) {
+      refuse(path + ": cannot write: " + std::strerror(errno));
+    }
+    if (target.value().write_through) return;
   }
-  fs::path folder = fs::path(path).parent_path();
+  // Replaced through a temporary file beside it: its folder must be writable.
+  std::filesystem::path folder = std::filesystem::path(file).parent_path();
   if (folder.empty()) folder = ".";
-  if (!fs::is_directory(folder, ec)) refuse("folder " + folder.string() + " does not exist");
   if (::access(folder.c_str(), W_OK) != 0) {
-    refuse("cannot write in " + folder.string() + ": " + std::strerror(errno));
+    refuse(path + ": cannot write in " + folder.string() + ": " + std::strerror(errno));
   }
 }
 

@@ -51,12 +51,15 @@ enum class BadEntries { kRefuse, kSkip };
                                                             BadEntries bad = BadEntries::kRefuse);
 [[nodiscard]] std::string corrections_to_text(const CorrectionsFile& file);
 // Atomic and durable (write_text_file_durably): a crash leaves the old or the new file.
-[[nodiscard]] Result<void> write_corrections_file(const std::string& path,
-                                                  const CorrectionsFile& file);
-// Writes `text` to "<path>.tmp", fsyncs it, renames it over `path` and fsyncs the
-// folder. One writer per path at a time (the temporary name is fixed).
-[[nodiscard]] Result<void> write_text_file_durably(const std::string& path,
-                                                   const std::string& text);
+[[nodiscard]] Result<void> write_corrections_file(
+    const std::string& path, const CorrectionsFile& file,
+    const std::vector<std::string>& protected_paths = {});
+// util::write_output_file: a temporary file beside the target, fsync'd, renamed over it,
+// the folder fsync'd; never onto an SQLite database, its side files or
+// `protected_paths`; a symlink followed; a device or FIFO written through.
+[[nodiscard]] Result<void> write_text_file_durably(
+    const std::string& path, const std::string& text,
+    const std::vector<std::string>& protected_paths = {});
 
 [[nodiscard]] nlohmann::json choice_to_json(core::DecisionPoint point, const core::Choice& choice);
 [[nodiscard]] nlohmann::json decision_to_json(const core::Decision& decision);

@@ -11,9 +11,10 @@ namespace cdemo::util {
 [[nodiscard]] int run_program(const std::function<void()>& validate,
                               const std::function<int()>& run);
 
-// Throws std::invalid_argument ("<flag>: <path>: <why>") unless `path` can be written:
-// its folder exists and is writable, and it is not a directory or a read-only file.
-// An empty path (the flag not given) passes.
+// Throws std::invalid_argument ("<flag>: <path>: <why>") unless `path` can be written
+// under util::write_output_file's rules (not a database or its side file, not a
+// directory; a device or FIFO written through) and its folder, or the device, is
+// writable. An empty path (the flag not given) passes.
 void check_writable(const std::string& flag, const std::string& path);
 
 }  // namespace cdemo::util
