@@ -19,6 +19,18 @@ int print_status(const dds::DdsOptions& options, std::chrono::milliseconds timeo
   std::printf("store %u: %s, revision %llu, %u live corrections\n", monitor.store_id(),
               health.c_str(), static_cast<unsigned long long>(monitor.revision()),
               monitor.live_count());
+  // Why, here and not only in the store's log (issue 26).
+  if (const std::string reason = monitor.reason(); health != "healthy" && !reason.empty()) {
+    std::printf("reason: %s\n", reason.c_str());
+  }
+  // A participant without credentials matches only stores without them, and one with
+  // them only stores with them (allow_unauthenticated_participants is false), so this
+  // command's own setting is the store's.
+  if (options.security_dir.empty()) {
+    std::printf("DDS Security: off (anyone on domain %d can read and write)\n", options.domain_id);
+  } else {
+    std::printf("DDS Security: on (%s)\n", options.security_dir.c_str());
+  }
   return health == "healthy" ? 0 : 1;
 }
 

@@ -34,8 +34,8 @@ openssl smime -sign -in "$governance_xml" -text -out "$out/ca/governance.p7s" \
   -signer "$out/ca/ca.pem" -inkey "$out/ca/ca.key"
 
 # The topics (after cdemo/) each role may publish; every role may subscribe to all.
-# Retract and revert travel on teacher_command, which only teachers may publish: the
-# store refuses both on correction_submit, the one a robot may publish.
+# Supersede, retract and revert travel on teacher_command, which only teachers may publish:
+# the store refuses them on correction_submit, the one a robot may publish (additions only).
 topics_of() {
   case $1 in
     store | store-*) echo "corrections correction_reply catch_up_corrections store_status" ;;

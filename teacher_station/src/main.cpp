@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cdemo/dds/cli_options.hpp"
 #include "cdemo/dds/participant.hpp"
 #include "cdemo/formats/config_files.hpp"
 #include "cdemo/station/policy.hpp"
@@ -49,18 +50,7 @@ struct StationOptions {
 
 void add_options(CLI::App& app, StationOptions& o) {
   app.set_config("--settings", "", "read these options from a TOML/INI file");
-  app.add_option("--domain", o.dds.domain_id, "DDS domain id")
-      ->check(util::in_range(0, util::kMaxDomainId));
-  app.add_option("--qos-file", o.dds.qos_file, "Fast DDS XML profiles file");
-  app.add_option("--participant-profile", o.dds.participant_profile,
-                 "participant profile in the QoS file")
-      ->capture_default_str();
-  app.add_option("--partition", o.dds.partition, "DDS partition");
-  app.add_option("--interface", o.dds.interface,
-                 "network interface for DDS: an IPv4 address or a name (eth0)");
-  app.add_option("--security-dir", o.dds.security_dir,
-                 "DDS Security: folder with this identity's ca.pem, identity.pem, identity.key, "
-                 "governance.p7s, permissions.p7s");
+  dds::add_dds_options(app, o.dds);
   app.add_option("--teacher-id", o.teacher_id, "who the answers and corrections come from")
       ->capture_default_str();
   app.add_option("--client-id", o.client_id,
@@ -172,15 +162,12 @@ int run_station(StationOptions& o) {
   o.headless.truth_wait = std::chrono::milliseconds(o.truth_wait_ms);
   if (o.client_id == 0) o.client_id = 100000U + static_cast<std::uint32_t>(getpid());
   dds::validate(o.dds);
-  core::DecisionConfig decision_config;
-  if (!o.config_path.empty()) {
-    auto loaded = formats::load_decision_config(o.config_path);
-    if (!loaded) {
-      spdlog::error("{}", loaded.error().message);
-      return 2;
-    }
-    decision_config = loaded.value();
+  auto loaded = formats::decision_config_or_default(o.config_path);
+  if (!loaded) {
+    spdlog::error("{}", loaded.error().message);
+    return 2;
   }
+  const core::DecisionConfig decision_config = loaded.value();
   std::unique_ptr<station::Policy> policy;
   if (!make_policy(o, decision_config, policy)) return 2;
   util::StopSignal stop;  // before ncurses, so that SIGINT/SIGTERM stay ours
@@ -201,6 +188,7 @@ int main(int argc, char** argv) {
   StationOptions o;
   add_options(app, o);
   CLI11_PARSE(app, argc, argv);
+  if (const int bad = cdemo::util::refuse_bad_settings(app); bad != 0) return bad;
   if (auto logging = util::init_logging("teacher_station", o.log_level); !logging) {
     std::cerr << "teacher_station: " << logging.error().message << "\n";
     return 2;

@@ -97,10 +97,11 @@ TEST_F(StoreDdsTest, CommitsAValidSubmissionAndRejectsBadOnesWithAReason) {
   EXPECT_EQ(next.revision, 2U);
 }
 
-// Retract and revert are teacher commands: on cdemo/correction_submit, the topic a robot
-// may publish, the store answers them REJECTED and changes nothing; on
-// cdemo/teacher_command (where StoreClient sends them) they commit.
-TEST_F(StoreDdsTest, RetractAndRevertAreRefusedOnTheSubmissionTopic) {
+// Supersede, retract and revert are teacher commands: on cdemo/correction_submit, the
+// topic a robot may publish, the store answers them REJECTED and changes nothing; on
+// cdemo/teacher_command (where StoreClient sends them) they commit. Issue 26: a
+// robot's supersede on correction_submit was committed.
+TEST_F(StoreDdsTest, SupersedeRetractAndRevertAreRefusedOnTheSubmissionTopic) {
   const auto added = add(random_state(rng_, config_), core::Action::kDribble);
   ASSERT_TRUE(added.accepted()) << added.reason;
   constexpr std::uint32_t kRogue = 77;
@@ -115,11 +116,15 @@ TEST_F(StoreDdsTest, RetractAndRevertAreRefusedOnTheSubmissionTopic) {
       {}, kRogue);
   dds::Writer<msg::CorrectionSubmitPubSubType> writer(*participant_, dds::kCorrectionSubmitTopic,
                                                       dds::kCommandWriterProfile);
-  for (const auto op : {msg::OP_RETRACT, msg::OP_REVERT}) {
-    auto sample = StoreClient::make_change(op, added.correction_id, 0, std::nullopt, "robot");
+  std::uint64_t next_request = 0;
+  for (const auto op : {msg::OP_RETRACT, msg::OP_REVERT, msg::OP_SUPERSEDE}) {
+    const auto choice = op == msg::OP_SUPERSEDE
+                            ? std::optional<core::Choice>(core::Choice{core::Action::kShoot, -1})
+                            : std::nullopt;
+    auto sample = StoreClient::make_change(op, added.correction_id, 0, choice, "robot");
     sample.client_id(kRogue);
     sample.incarnation(0xbad);
-    sample.request_id(op == msg::OP_RETRACT ? 1 : 2);
+    sample.request_id(++next_request);
     std::optional<msg::CorrectionReply> reply;
     for (int i = 0; i < 50 && !reply; ++i) {
       if (writer.matched() > 0 && reader.matched() > 0) {
@@ -134,13 +139,17 @@ TEST_F(StoreDdsTest, RetractAndRevertAreRefusedOnTheSubmissionTopic) {
     EXPECT_NE(reply->reason().to_string().find("teacher command"), std::string::npos)
         << reply->reason().to_string();
   }
-  // Nothing changed: the retract through StoreClient is the next revision.
+  // Nothing changed: the supersede through StoreClient is the next revision.
+  const auto superseded = client_->supersede(added.correction_id,
+                                             core::Choice{core::Action::kShoot, -1}, "teacher", 5s);
+  ASSERT_TRUE(superseded.accepted()) << superseded.reason;
+  EXPECT_EQ(superseded.revision, added.revision + 1);
   const auto retracted = client_->retract(added.correction_id, "teacher", 5s);
   ASSERT_TRUE(retracted.accepted()) << retracted.reason;
-  EXPECT_EQ(retracted.revision, added.revision + 1);
+  EXPECT_EQ(retracted.revision, added.revision + 2);
   const auto reverted = client_->revert(added.revision, "teacher", 5s);
   ASSERT_TRUE(reverted.accepted()) << reverted.reason;
-  EXPECT_EQ(reverted.revision, added.revision + 2);
+  EXPECT_EQ(reverted.revision, added.revision + 3);
 }
 
 TEST_F(StoreDdsTest, ARepeatedRequestIdIsAnsweredWithTheOriginalRevision) {

@@ -1,5 +1,6 @@
 // What a rogue (or buggy) robot would do to change stored corrections: a plain DDS
-// program that writes one CorrectionSubmit with the op it is given (retract, revert)
+// program that writes one CorrectionSubmit with the op it is given (retract, revert,
+// supersede)
 // on the topic it is given, straight through the DDS API, not through StoreClient
 // and its routing, and waits for the store's reply.
 //   --topic submit   cdemo/correction_submit (a robot identity may publish it)
@@ -43,6 +44,12 @@ cdemo::msg::CorrectionSubmit make_sample(const Options& o, std::uint32_t client_
   if (o.op == "retract") {
     s.op(cdemo::msg::OP_RETRACT);
     s.target_id(o.target);
+  } else if (o.op == "supersede") {
+    // What the issue-26 battery committed: a robot's supersede of a teacher's correction.
+    s.op(cdemo::msg::OP_SUPERSEDE);
+    s.target_id(o.target);
+    s.choice().action(cdemo::msg::ACTION_DRIBBLE);
+    s.choice().slot(7);
   } else {
     s.op(cdemo::msg::OP_REVERT);
     s.target_revision(o.target);
@@ -118,7 +125,7 @@ int main(int argc, char** argv) {
   app.add_option("--topic", o.topic, "submit | teacher")
       ->capture_default_str()
       ->check(CLI::IsMember({"submit", "teacher"}));
-  app.add_option("--op", o.op, "retract | revert")
+  app.add_option("--op", o.op, "retract | revert | supersede")
       ->capture_default_str()
       ->check(CLI::IsMember({"retract", "revert"}));
   app.add_option("--target", o.target, "correction id (retract) or revision (revert)")

@@ -156,13 +156,16 @@ rogue() {  # name, then rogue_submitter's arguments; sets rogue_rc
 before=$(store_state --security-dir "$pki/robot-1")
 [[ "$before" =~ ^revision\ [1-9][0-9]*,\ [1-9][0-9]*\ live$ ]] ||
   fail "unexpected store state before the retracts: '$before'"
-for op in retract revert; do
+# Supersede too (issue 26: a robot's supersede of alice's correction was committed).
+for op in retract revert supersede; do
   target=1
   [[ $op == revert ]] && target=0
-  cli robot_$op --security-dir "$pki/robot-1" $op $target &&
-    fail "the CLI with a robot identity could $op"
-  grep -q "cdemo/teacher_command" "$work/robot_$op.err" ||
-    fail "robot $op through the CLI: failed, but not on cdemo/teacher_command"
+  if [[ $op != supersede ]]; then  # the CLI has no supersede command
+    cli robot_$op --security-dir "$pki/robot-1" $op $target &&
+      fail "the CLI with a robot identity could $op"
+    grep -q "cdemo/teacher_command" "$work/robot_$op.err" ||
+      fail "robot $op through the CLI: failed, but not on cdemo/teacher_command"
+  fi
   rogue rogue_submit_$op --security-dir "$pki/robot-1" --topic submit --op $op --target $target
   [[ $rogue_rc -eq 1 ]] && grep -q "rejected.*teacher command" "$work/rogue_submit_$op.out" ||
     fail "a robot identity's $op on correction_submit: exit $rogue_rc, $(cat "$work/rogue_submit_$op.out")"
@@ -177,7 +180,7 @@ after=$(store_state --security-dir "$pki/robot-1")
 [[ "$after" == "$before" ]] || fail "the store changed under the refused commands: $before -> $after"
 grep -q "refused a sample on cdemo/correction_submit from writer .*teacher command" \
   "$work/store.err" || fail "the store did not log the refused teacher commands"
-pass "robot identity cannot retract or revert, nor can an unauthenticated one ($after)"
+pass "robot identity cannot retract, revert or supersede, nor can an unauthenticated one ($after)"
 
 # A teacher identity retracts, then reverts to before the retract.
 rev_before=${before#revision }

@@ -15,6 +15,7 @@
 #include <fastdds/dds/topic/IContentFilter.hpp>
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <filesystem>
+#include <mutex>
 #include <sstream>
 #include <system_error>
 #include <unordered_map>
@@ -262,6 +263,13 @@ fdds::DomainParticipantQos participant_qos(const DdsOptions& options) {
 Participant::Participant(const DdsOptions& options, const std::string& name)
     : domain_id_(options.domain_id) {
   validate(options);
+  // Once a process (issue 26: a settings typo turned security off and nothing said so).
+  if (options.security_dir.empty()) {
+    static std::once_flag said;
+    std::call_once(said, [&] {
+      spdlog::warn("DDS Security is off: anyone on domain {} can read and write", domain_id_);
+    });
+  }
   load_profiles(resolve_qos_file(options));
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos = participant_qos(options);

@@ -9,6 +9,7 @@
 
 #include "cdemo/experiment/policy_bounds.hpp"
 #include "cdemo/formats/config_files.hpp"
+#include "cdemo/util/cli_checks.hpp"
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/program.hpp"
 #include "cdemo/util/signals.hpp"
@@ -74,6 +75,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (const int bad = cdemo::util::refuse_bad_settings(app); bad != 0) return bad;
   if (auto logging = cdemo::util::init_logging("policy_bounds", o.log_level); !logging) {
     std::cerr << logging.error().message << "\n";
     return 2;

@@ -9,6 +9,7 @@
 
 #include "cdemo/agent/agent_app.hpp"
 #include "cdemo/agent/status_command.hpp"
+#include "cdemo/dds/cli_options.hpp"
 #include "cdemo/util/cli_checks.hpp"
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/program.hpp"
@@ -47,8 +48,12 @@ void add_run_options(CLI::App& app, cdemo::agent::AgentOptions& o, std::string& 
                  "ha+cd without a store: a corrections file (JSON)");
   app.add_option("--cache", o.cache_path, "local cache of the live correction set (JSON)");
   app.add_option("--outbox", o.outbox_path,
-                 "demo/ask: journal of corrections not yet acknowledged by the store (JSON "
-                 "lines, fsync'd); resubmitted at the next start");
+                 "journal of corrections not yet acknowledged by the store (JSON lines, "
+                 "fsync'd), resubmitted at the next start in any mode (default: "
+                 "robot<id>_outbox.jsonl beside --cache, else in $STATE_DIRECTORY, "
+                 "$XDG_STATE_HOME/cdemo or ~/.local/state/cdemo)");
+  app.add_flag("--no-outbox", o.no_outbox,
+               "keep unacknowledged corrections in memory only (lost at exit)");
   app.add_option("--deadline-ms", o.deadline_ms, "demo/ask: time the teacher has to answer")
       ->capture_default_str()
       ->check(in_range(1, 3600000));
@@ -84,22 +89,6 @@ void add_run_options(CLI::App& app, cdemo::agent::AgentOptions& o, std::string& 
   app.add_flag("!--no-progress", o.progress, "no progress display on stderr");
 }
 
-// Where and how to reach the other programs over DDS.
-void add_dds_options(CLI::App& app, cdemo::agent::AgentOptions& o) {
-  app.add_option("--domain", o.dds.domain_id, "DDS domain id")
-      ->capture_default_str()
-      ->check(in_range(0, kMaxDomainId));
-  app.add_option("--qos-file", o.dds.qos_file, "Fast DDS XML profiles (default: deploy/qos)");
-  app.add_option("--participant-profile", o.dds.participant_profile,
-                 "participant profile: cdemo_loopback (one host) or cdemo_lan")
-      ->capture_default_str();
-  app.add_option("--partition", o.dds.partition, "DDS partition (keeps teams apart)");
-  app.add_option("--interface", o.dds.interface,
-                 "network interface for DDS: an IPv4 address or a name (eth0)");
-  app.add_option("--security-dir", o.dds.security_dir,
-                 "DDS Security: folder with this identity's ca.pem, identity.pem, identity.key, "
-                 "governance.p7s, permissions.p7s");
-}
 
 struct StatusOptions {
   std::uint32_t robot_id = 0;  // 0: every robot on the domain
@@ -129,13 +118,14 @@ int main(int argc, char** argv) {
   app.fallthrough();
   std::string mode_text(cdemo::agent::to_string(o.mode));
   add_run_options(app, o, mode_text);
-  add_dds_options(app, o);
+  cdemo::dds::add_dds_options(app, o.dds);
   StatusOptions status;
   auto* status_cmd = add_status_command(app, status);
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
   std::string log_file;
   app.add_option("--log-file", log_file, "append the log to this file instead of stderr");
   CLI11_PARSE(app, argc, argv);
+  if (const int bad = cdemo::util::refuse_bad_settings(app); bad != 0) return bad;
 
   if (auto logging = cdemo::util::init_logging("robot_agent", o.log_level, log_file); !logging) {
     std::cerr << logging.error().message << "\n";

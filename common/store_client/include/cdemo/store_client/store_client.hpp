@@ -75,7 +75,7 @@ struct ClientOptions {
   // The wall clock the client reads (the time an outbox entry was queued); tests
   // inject one that steps back. Null: the system clock.
   std::shared_ptr<const WallClock> clock;
-  // Create the writer of cdemo/teacher_command (retract, revert) at once, so that the
+  // Create the writer of cdemo/teacher_command (supersede, retract, revert) at once, so that the
   // store has matched it before the first one. Without it, the first retract or
   // revert creates it. Under DDS Security only a teacher identity may (docs/security.md).
   bool teacher_commands = false;
@@ -106,8 +106,8 @@ class StoreClient {
                                         const std::string& teacher,
                                         std::chrono::milliseconds timeout,
                                         std::uint64_t target_revision = 0);
-  // Retract and revert go on cdemo/teacher_command, the others on
-  // cdemo/correction_submit. Throw std::runtime_error when the teacher-command writer
+  // Supersede, retract and revert go on cdemo/teacher_command, additions on
+  // cdemo/correction_submit (a robot submits additions only). Throw std::runtime_error when the teacher-command writer
   // cannot be created (under DDS Security: not a teacher identity).
   [[nodiscard]] SubmitOutcome retract(std::uint64_t id, const std::string& teacher,
                                       std::chrono::milliseconds timeout);
@@ -183,7 +183,13 @@ class StoreClient {
   mutable std::condition_variable changed_;
   std::map<RequestKey, std::shared_ptr<Waiter>> waiting_;
   std::map<RequestKey, AsyncEntry> async_;
+  // Answered entries whose "done" line the async thread is to journal: the fdatasync
+  // runs there, not on the DDS listener thread under mutex_ (issue 26: each
+  // acknowledgement stalled the receive thread and every submit() waiter).
+  std::vector<std::pair<RequestKey, std::string>> to_journal_;
+  std::size_t journaling_ = 0;  // taken from to_journal_, not yet on disk
   bool stopping_ = false;
+  void journal_done(const std::vector<std::pair<RequestKey, std::string>>& answered);
 
   dds::Participant& participant_;
   dds::Writer<cdemo::msg::CorrectionSubmitPubSubType> writer_;

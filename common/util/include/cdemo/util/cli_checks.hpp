@@ -3,9 +3,12 @@
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <string>
 #include <type_traits>
+
+#include "cdemo/util/settings_file.hpp"
 
 // Range checks for numeric flags. CLI11 2.1 parses "-1" into an unsigned option as
 // 18446744073709551615 and CLI::Range then compares the wrapped value, so these parse
@@ -40,6 +43,42 @@ template <typename T>
     return {};
   };
   return CLI::Validator(check, kind + " in " + range, "in_range");
+}
+
+// The keys a --settings file may hold: the long names of the program's options, and
+// in a [section] those of the subcommand it names.
+[[nodiscard]] inline SettingsKeys settings_keys(const CLI::App& app) {
+  SettingsKeys keys;
+  for (const CLI::Option* o : app.get_options()) {
+    for (const auto& name : o->get_lnames()) keys.top.insert(name);
+  }
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    auto& section = keys.sections[sub->get_name()];
+    for (const CLI::Option* o : sub->get_options()) {
+      for (const auto& name : o->get_lnames()) section.insert(name);
+    }
+  }
+  return keys;
+}
+
+// After CLI11 parsed: the --settings file given, if any, holds no key the program does
+// not know, no binary and no line that is not a setting (util/settings_file.hpp).
+// CLI11 itself ignores unknown keys. Every main calls it and exits 2 on an error.
+[[nodiscard]] inline Result<void> check_settings(const CLI::App& app) {
+  const CLI::Option* settings = app.get_config_ptr();
+  if (settings == nullptr || settings->count() == 0) return ok_result();
+  return check_settings_file(settings->as<std::string>(), settings_keys(app));
+}
+
+// check_settings for a main: 0 when the settings are fine, else prints the error on
+// stderr and returns the usage exit code, 2.
+[[nodiscard]] inline int refuse_bad_settings(const CLI::App& app) {
+  auto checked = check_settings(app);
+  if (checked) return 0;
+  const std::string& name = app.get_name();
+  std::fprintf(stderr, "%s: --settings: %s\n", name.substr(name.find_last_of('/') + 1).c_str(),
+               checked.error().message.c_str());
+  return 2;
 }
 
 // DDS domain ids Fast DDS accepts with its default port mapping.
