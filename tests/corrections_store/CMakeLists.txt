@@ -38,3 +38,7 @@ cdemo_add_test(NAME input_fuzz_replay_test SOURCES input_fuzz_replay_test.cpp
   LIBS cdemo_input_fuzz_targets LABELS store TIMEOUT 120)
 target_compile_definitions(input_fuzz_replay_test PRIVATE
   INPUT_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus")
+# A storage error during a catch-up, injected through an SQLite VFS (issue 26).
+cdemo_add_test(NAME catch_up_storage_error_test SOURCES catch_up_storage_error_test.cpp
+  LIBS cdemo_store_service cdemo_store_client cdemo_store_engine SQLite::SQLite3 LABELS store
+  TIMEOUT 60)

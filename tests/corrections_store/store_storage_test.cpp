@@ -11,6 +11,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -72,6 +74,58 @@ class StoreStorageTest : public ::testing::Test {
                                                core::Choice{core::Action::kShoot, -1}, 1, "t");
   }
 
+  // A database of 2 corrections that is root's (0644) in a folder open to all (for the
+  // lock file), served by a store running as nobody: a real read-only file.
+  std::unique_ptr<test::ChildProcess> start_read_only_store(const std::string& db, int domain) {
+    fs::create_directories(fs::path(db).parent_path());
+    make_database(db, 2);
+    fs::permissions(fs::path(db).parent_path(), fs::perms::all | fs::perms::sticky_bit);
+    return std::make_unique<test::ChildProcess>(
+        "/usr/bin/setpriv",
+        as_nobody({store_binary(), "--db", db, "--domain", std::to_string(domain), "--log-level",
+                   "info"}),
+        dir_.file("store"));
+  }
+  // The store on a 2 MB tmpfs in a private mount namespace (the tmpfs dies with it),
+  // `filler_bytes` of it taken first; after the store stops, the tmpfs's used KB
+  // ("used_kb N") and `stats` of what it kept, in the same namespace. Exit 77: no tmpfs.
+  std::unique_ptr<test::ChildProcess> start_on_small_disk(int domain, std::size_t filler_bytes,
+                                                          int reserve_mb) {
+    const fs::path mount = dir_.path() / "small";
+    fs::create_directories(mount);
+    const std::string m = "'" + mount.string() + "'";
+    const std::string db = "'" + (mount / "c.db").string() + "'";
+    const std::string store = "'" + store_binary() + "'";
+    const std::string script =
+        "mount -t tmpfs -o size=2m cdemo_small " + m + " || exit 77; head -c " +
+        std::to_string(filler_bytes) + " /dev/zero > " + m + "/filler; " + store + " --db " + db +
+        " --disk-reserve-mb " + std::to_string(reserve_mb) + " --log-level info --domain " +
+        std::to_string(domain) +
+        " & pid=$!; trap 'kill -TERM $pid' TERM; wait $pid; code=$?; "
+        "if [ $code -gt 128 ]; then wait $pid; code=$?; fi; df -k " + m +
+        " | tail -1 | awk '{print \"used_kb \" $3}'; " + store + " stats --db " + db +
+        "; exit $code";
+    return std::make_unique<test::ChildProcess>(
+        "/usr/bin/unshare",
+        std::vector<std::string>{"-m", "--propagation", "private", "sh", "-c", script},
+        dir_.file("store"));
+  }
+  // Submits one at a time (each one-add transaction grows the WAL by a few pages) until
+  // the store refuses one; returns how many it committed, and the refusal.
+  std::uint64_t submit_until_refused(store_client::StoreClient& client,
+                                     store_client::SubmitOutcome& refused) {
+    std::uint64_t committed = 0;
+    for (int i = 0; i < 20000; ++i) {
+      const auto outcome = client.submit(an_add(), 10s);
+      if (outcome.status != store_client::SubmitOutcome::Status::kCommitted) {
+        refused = outcome;
+        break;
+      }
+      ++committed;
+    }
+    return committed;
+  }
+
   test::TempDir dir_;
   core::DecisionConfig config_;
   std::mt19937_64 rng_{13};
@@ -80,18 +134,11 @@ class StoreStorageTest : public ::testing::Test {
 
 TEST_F(StoreStorageTest, AReadOnlyDatabaseAnswersRetryLaterAndTheStoreSaysUnhealthy) {
   if (!can_run_as_nobody()) GTEST_SKIP() << "needs root and setpriv to run the store as nobody";
-  // The folder is open to all (for the lock file), the database is root's, 0644.
-  const fs::path folder = dir_.path() / "shared";
-  fs::create_directories(folder);
-  const std::string db = (folder / "c.db").string();
-  make_database(db, 2);
-  fs::permissions(folder, fs::perms::all | fs::perms::sticky_bit);
-  const std::string before = read_bytes(db);
+  const std::string db = dir_.file("shared/c.db");
   const int domain = test::unique_domain_id();
-  test::ChildProcess store("/usr/bin/setpriv",
-                           as_nobody({store_binary(), "--db", db, "--domain",
-                                      std::to_string(domain), "--log-level", "info"}),
-                           dir_.file("store"));
+  auto started = start_read_only_store(db, domain);
+  auto& store = *started;
+  const std::string before = read_bytes(db);
   dds::DdsOptions options;
   options.domain_id = domain;
   dds::Participant participant(options, "readonly_client");
@@ -122,26 +169,42 @@ TEST_F(StoreStorageTest, AReadOnlyDatabaseAnswersRetryLaterAndTheStoreSaysUnheal
   EXPECT_NE(cli({"stats"}, db).out.find("revision        2"), std::string::npos);
 }
 
+// Issue 26: `status` said HEALTHY on a read-only file until the first submission
+// failed. The store probes its storage at start: with no submission at all, `status`
+// exits 1 and prints why; the empty side files a read-only store leaves are not
+// reported as "the committed data is still in c.db-wal".
+TEST_F(StoreStorageTest, StatusSaysUnhealthyWithItsReasonOnAReadOnlyFileBeforeAnySubmission) {
+  if (!can_run_as_nobody()) GTEST_SKIP() << "needs root and setpriv to run the store as nobody";
+  const int domain = test::unique_domain_id();
+  auto started = start_read_only_store(dir_.file("shared/c.db"), domain);
+  auto& store = *started;
+  dds::DdsOptions options;
+  options.domain_id = domain;
+  dds::Participant participant(options, "readonly_status");
+  store_client::StoreStatusMonitor monitor(participant);
+  ASSERT_TRUE(monitor.wait_reachable(10s)) << store.stderr_text();
+  test::ChildProcess status(store_binary(),
+                            {"status", "--timeout", "10", "--domain", std::to_string(domain)},
+                            dir_.file("status"));
+  EXPECT_EQ(status.wait(30s), 1) << status.stdout_text() << status.stderr_text();
+  EXPECT_NE(status.stdout_text().find("unhealthy"), std::string::npos) << status.stdout_text();
+  EXPECT_NE(status.stdout_text().find("reason: "), std::string::npos) << status.stdout_text();
+  EXPECT_NE(status.stdout_text().find("readonly"), std::string::npos) << status.stdout_text();
+  EXPECT_NE(status.stdout_text().find("DDS Security: off"), std::string::npos)
+      << status.stdout_text();
+  (void)store.stop(SIGTERM, 10s);
+  EXPECT_EQ(store.stderr_text().find("the committed data is still in"), std::string::npos)
+      << store.stderr_text();
+}
+
 TEST_F(StoreStorageTest, ADiskNearlyFullIsRefusedBeforeItIsFullAndNothingAcknowledgedIsLost) {
   if (geteuid() != 0 || !fs::exists("/usr/bin/unshare")) {
     GTEST_SKIP() << "needs root and unshare for a tmpfs in a private mount namespace";
   }
-  const fs::path mount = dir_.path() / "small";
-  fs::create_directories(mount);
-  const std::string db = (mount / "c.db").string();
   const int domain = test::unique_domain_id();
-  // The store on a 2 MB tmpfs keeping 1 MB in reserve; after it stops, `stats` in the
-  // same namespace (the tmpfs dies with it) says what was kept.
-  const std::string script = "mount -t tmpfs -o size=2m cdemo_small '" + mount.string() +
-                             "' || exit 77; '" + store_binary() + "' --db '" + db +
-                             "' --disk-reserve-mb 1 --log-level info --domain " +
-                             std::to_string(domain) +
-                             " & pid=$!; trap 'kill -TERM $pid' TERM; wait $pid; code=$?; "
-                             "if [ $code -gt 128 ]; then wait $pid; code=$?; fi; '" +
-                             store_binary() + "' stats --db '" + db + "'; exit $code";
-  test::ChildProcess store("/usr/bin/unshare",
-                           {"-m", "--propagation", "private", "sh", "-c", script},
-                           dir_.file("store"));
+  // 1 MB in reserve.
+  auto started = start_on_small_disk(domain, 0, 1);
+  auto& store = *started;
   dds::DdsOptions options;
   options.domain_id = domain;
   dds::Participant participant(options, "disk_client");
@@ -152,18 +215,8 @@ TEST_F(StoreStorageTest, ADiskNearlyFullIsRefusedBeforeItIsFullAndNothingAcknowl
     if (code == 77) GTEST_SKIP() << "cannot mount a tmpfs here: " << store.stderr_text();
     FAIL() << "store not reachable: " << store.stderr_text();
   }
-  std::uint64_t committed = 0;
   store_client::SubmitOutcome refused;
-  for (int i = 0; i < 5000; ++i) {
-    // One at a time: each one-add transaction grows the WAL by a few pages.
-    const auto outcome = client.submit(an_add(), 10s);
-    if (outcome.status == store_client::SubmitOutcome::Status::kCommitted) {
-      ++committed;
-      continue;
-    }
-    refused = outcome;
-    break;
-  }
+  const std::uint64_t committed = submit_until_refused(client, refused);
   ASSERT_GT(committed, 0U) << store.stderr_text();
   EXPECT_EQ(refused.status, store_client::SubmitOutcome::Status::kRetryLater)
       << store_client::to_string(refused.status) << ": " << refused.reason;
@@ -177,6 +230,43 @@ TEST_F(StoreStorageTest, ADiskNearlyFullIsRefusedBeforeItIsFullAndNothingAcknowl
             std::string::npos)
       << committed << " acknowledged; stats:\n"
       << store.stdout_text() << store.stderr_text();
+}
+
+// Issue 26: the check counted the WAL as needed room but never checkpointed it, so with
+// no reserve and 600 KB of filler on a 2 MB tmpfs the store refused everything at 46
+// corrections with the disk half used, until a restart. The store now folds the WAL
+// into the file to make room and goes on until the disk is really nearly full.
+TEST_F(StoreStorageTest, AGrowingWalIsCheckpointedToMakeRoomInsteadOfStallingHalfFull) {
+  if (geteuid() != 0 || !fs::exists("/usr/bin/unshare")) {
+    GTEST_SKIP() << "needs root and unshare for a tmpfs in a private mount namespace";
+  }
+  const int domain = test::unique_domain_id();
+  auto started = start_on_small_disk(domain, 600 * 1024, 0);
+  auto& store = *started;
+  dds::DdsOptions options;
+  options.domain_id = domain;
+  dds::Participant participant(options, "disk_client");
+  store_client::StoreClient client(participant, 8, config_);
+  if (!client.wait_for_store(10s)) {
+    const int code = store.wait(5s);
+    if (code == 77) GTEST_SKIP() << "cannot mount a tmpfs here: " << store.stderr_text();
+    FAIL() << "store not reachable: " << store.stderr_text();
+  }
+  store_client::SubmitOutcome refused;
+  const std::uint64_t committed = submit_until_refused(client, refused);
+  EXPECT_NE(refused.reason.find("disk nearly full"), std::string::npos) << refused.reason;
+  (void)store.stop(SIGTERM, 20s);
+  const std::string out = store.stdout_text();
+  // Every acknowledged correction kept.
+  EXPECT_NE(out.find("revision        " + std::to_string(committed) + "\n"), std::string::npos)
+      << committed << " acknowledged; stats:\n"
+      << out << store.stderr_text();
+  // Refused only once the 2048 KB were nearly all used (the old check: about half).
+  const auto at = out.find("used_kb ");
+  ASSERT_NE(at, std::string::npos) << out << store.stderr_text();
+  const int used_kb = std::stoi(out.substr(at + 8));
+  std::cout << committed << " corrections committed, " << used_kb << " KB of 2048 used\n";
+  EXPECT_GT(used_kb, 1500) << committed << " corrections; " << store.stderr_text();
 }
 
 TEST_F(StoreStorageTest, AFailedFinalCheckpointIsLoggedAndTheExitCodeIsNotZero) {

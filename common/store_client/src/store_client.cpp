@@ -6,6 +6,8 @@
 #include <ctime>
 #include <filesystem>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/identity.hpp"
@@ -142,6 +144,7 @@ StoreClient::~StoreClient() {
   }
   changed_.notify_all();
   async_thread_.join();
+  if (outbox_) journal_done(std::exchange(to_journal_, {}));  // answered while stopping
   if (!async_.empty() && outbox_) {
     spdlog::warn("store client {}: {} corrections not yet acknowledged by the store; kept in {}",
                  client_id_, async_.size(), outbox_->path());
@@ -154,7 +157,9 @@ StoreClient::~StoreClient() {
 std::uint64_t StoreClient::next_request_id() { return next_request_id_.fetch_add(1); }
 
 dds::Writer<msg::CorrectionSubmitPubSubType>& StoreClient::writer_for(msg::ChangeOp op) {
-  if (op != msg::OP_RETRACT && op != msg::OP_REVERT) return writer_;
+  // Additions only on correction_submit (what a robot may publish); supersede, retract
+  // and revert are teacher commands.
+  if (op == msg::OP_ADD) return writer_;
   std::lock_guard lock(teacher_writer_mutex_);
   if (!teacher_writer_) {
     teacher_writer_ = std::make_unique<dds::Writer<msg::CorrectionSubmitPubSubType>>(
@@ -213,16 +218,19 @@ void StoreClient::on_async_reply(const msg::CorrectionReply& reply) {
       spdlog::error("store client {}: asynchronous submission {} rejected: {}", client_id_,
                     reply.request_id(), outcome.reason);
     }
-    if (outbox_) {
-      if (auto done = outbox_->done(key.first, key.second, std::string(to_string(outcome.status)));
-          !done) {
-        // Kept in the journal: the next run resubmits it and gets DUPLICATE.
-        spdlog::error("{}", done.error().message);
-      }
-    }
+    if (outbox_) to_journal_.emplace_back(key, std::string(to_string(outcome.status)));
     async_.erase(key);
   }
   changed_.notify_all();
+}
+
+void StoreClient::journal_done(const std::vector<std::pair<RequestKey, std::string>>& answered) {
+  for (const auto& [key, status] : answered) {
+    if (auto done = outbox_->done(key.first, key.second, status); !done) {
+      // Kept in the journal: the next run resubmits it and gets DUPLICATE.
+      spdlog::error("{}", done.error().message);
+    }
+  }
 }
 
 SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::milliseconds timeout) {
@@ -347,12 +355,24 @@ std::size_t StoreClient::pending() const {
 
 bool StoreClient::wait_idle(std::chrono::milliseconds timeout) const {
   std::unique_lock lock(mutex_);
-  return changed_.wait_for(lock, timeout, [&] { return async_.empty(); });
+  return changed_.wait_for(lock, timeout, [&] {
+    return async_.empty() && to_journal_.empty() && journaling_ == 0;
+  });
 }
 
 void StoreClient::async_loop() {
   std::unique_lock lock(mutex_);
   while (!stopping_) {
+    if (!to_journal_.empty()) {
+      const auto answered = std::exchange(to_journal_, {});
+      journaling_ = answered.size();
+      lock.unlock();
+      journal_done(answered);
+      lock.lock();
+      journaling_ = 0;
+      changed_.notify_all();
+      continue;
+    }
     const auto now = Clock::now();
     auto wake = now + std::chrono::milliseconds(500);
     std::vector<msg::CorrectionSubmit> due;
@@ -686,6 +706,12 @@ void LiveCorrectionSet::on_reply(const msg::CorrectionReply& reply) {
   {
     std::lock_guard lock(mutex_);
     if (reply.request_id() != catch_up_request_) return;
+    // The store could not read (storage error): the request stays outstanding and is
+    // sent again after catch_up_retry; nothing is known up to reply.revision().
+    if (reply.status() == msg::REPLY_RETRY_LATER) {
+      spdlog::debug("catch-up refused for now: {}", reply.reason());
+      return;
+    }
     catch_up_request_ = 0;
     // One page of a long catch-up (the store sends at most a page per request):
     // ask for the next one at once.

@@ -83,27 +83,30 @@ class Stmt {
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
 
+  Stmt& checked(int rc, int index) {
+    if (rc != SQLITE_OK) {
+      throw std::runtime_error("SQL bind of parameter " + std::to_string(index) +
+                               " failed: " + sqlite3_errstr(rc));
+    }
+    return *this;
+  }
   Stmt& reset() {
     sqlite3_reset(stmt_);
     sqlite3_clear_bindings(stmt_);
     return *this;
   }
-  Stmt& bind(int i, std::int64_t v) {
-    sqlite3_bind_int64(stmt_, i, v);
-    return *this;
-  }
+  // Every bind is checked (issue 26): a failed one (SQLITE_NOMEM, SQLITE_TOOBIG, a bad
+  // index) would otherwise leave NULL in that column and commit it.
+  Stmt& bind(int i, std::int64_t v) { return checked(sqlite3_bind_int64(stmt_, i, v), i); }
   Stmt& bind_u(int i, std::uint64_t v) { return bind(i, static_cast<std::int64_t>(v)); }
-  Stmt& bind(int i, double v) {
-    sqlite3_bind_double(stmt_, i, v);
-    return *this;
-  }
+  Stmt& bind(int i, double v) { return checked(sqlite3_bind_double(stmt_, i, v), i); }
   Stmt& bind(int i, const std::string& v) {
-    sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
-    return *this;
+    return checked(
+        sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT), i);
   }
   Stmt& bind_blob(int i, const void* data, std::size_t size) {
-    sqlite3_bind_blob(stmt_, i, data, static_cast<int>(size), SQLITE_TRANSIENT);
-    return *this;
+    return checked(
+        sqlite3_bind_blob(stmt_, i, data, static_cast<int>(size), SQLITE_TRANSIENT), i);
   }
   // True with a row, false when done; throws on error.
   bool step() {
@@ -1283,6 +1286,23 @@ Result<void> CorrectionStore::check_disk_space(std::size_t requests) const {
   return ok_result();
 }
 
+// The WAL counts against the free space (a checkpoint may copy all of it into the
+// file), so a WAL that only grows made the check refuse with the disk half used
+// (issue 26: 46 corrections on a 2 MB tmpfs with 600 KB of filler, until a restart).
+// A full checkpoint folds it into the file and truncates it; then look again.
+Result<void> CorrectionStore::make_room(std::size_t requests) {
+  auto space = check_disk_space(requests);
+  if (space) return space;
+  std::error_code ec;
+  const auto wal = fs::file_size(options_.db_path + "-wal", ec);
+  if (ec || wal == 0) return space;
+  if (auto folded = checkpoint(std::chrono::milliseconds(200)); !folded) {
+    return Error{space.error().message + "; the checkpoint to make room failed: " +
+                 folded.error().message};
+  }
+  return check_disk_space(requests);
+}
+
 void CorrectionStore::checkpoint_if_large() {
   if (impl_->wal_pages < options_.wal_checkpoint_pages) return;
   int log = 0;
@@ -1300,7 +1320,7 @@ std::vector<ChangeOutcome> CorrectionStore::commit(const std::vector<ChangeReque
     roll_back(options_.db_path + " is open read-only", outcomes);
     return outcomes;
   }
-  if (auto space = check_disk_space(requests.size()); !space) {
+  if (auto space = make_room(requests.size()); !space) {
     roll_back(space.error().message, outcomes);
     return outcomes;
   }
@@ -1543,9 +1563,18 @@ Result<void> CorrectionStore::checkpoint(std::chrono::milliseconds busy_wait) {
       sqlite3_wal_checkpoint_v2(impl_->db.raw(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, &log, &done);
   sqlite3_busy_timeout(impl_->db.raw(), 5000);
   if (rc != SQLITE_OK) {
+    // Say what is where (issue 26: a read-only file with empty leftover side files was
+    // reported as "the committed data is still in c.db-wal" though nothing was).
+    std::error_code ec;
+    const auto wal = fs::file_size(options_.db_path + "-wal", ec);
+    const std::string where =
+        ec || wal == 0 ? "; " + options_.db_path +
+                             "-wal holds nothing, so nothing committed is lost (the data is all in " +
+                             options_.db_path + ")"
+                       : "; the committed data is still in " + options_.db_path + "-wal (" +
+                             std::to_string(wal) + " bytes), and is read from there";
     return Error{options_.db_path + ": WAL checkpoint failed: " + impl_->db.message() + " (" +
-                 sqlite3_errstr(rc) + "); the committed data is still in " + options_.db_path +
-                 "-wal"};
+                 sqlite3_errstr(rc) + ")" + where};
   }
   impl_->wal_pages = 0;
   return ok_result();
@@ -1553,7 +1582,7 @@ Result<void> CorrectionStore::checkpoint(std::chrono::milliseconds busy_wait) {
 
 Result<void> CorrectionStore::probe_writable() {
   if (options_.read_only) return Error{options_.db_path + " is open read-only"};
-  if (auto space = check_disk_space(1); !space) return space;
+  if (auto space = make_room(1); !space) return space;
   // A real write that is rolled back: fails as a commit would on a read-only file.
   auto probed = impl_->db.exec("BEGIN IMMEDIATE");
   if (probed) probed = impl_->db.exec("UPDATE meta SET value = value WHERE key = 'store_id'");

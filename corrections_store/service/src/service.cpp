@@ -93,12 +93,19 @@ Result<store::ChangeRequest> from_msg(const msg::CorrectionSubmit& s,
   return r;
 }
 
+// A robot submits additions only: supersede, retract and revert change what a teacher
+// taught, so they come on the teacher topic, which only teacher identities may publish
+// under DDS Security (deploy/security/make-certs.sh). Issue 26: a robot's supersede of
+// a teacher's correction was committed.
 std::optional<Error> refusal(msg::ChangeOp op, SubmitChannel channel) {
   if (channel == SubmitChannel::kTeacherCommands) return std::nullopt;
-  if (op != msg::OP_RETRACT && op != msg::OP_REVERT) return std::nullopt;
-  return Error{std::string(op == msg::OP_RETRACT ? "retract" : "revert") +
-               " is a teacher command: send it on " + dds::kTeacherCommandTopic + ", not " +
-               dds::kCorrectionSubmitTopic};
+  if (op == msg::OP_ADD) return std::nullopt;
+  const char* name = op == msg::OP_RETRACT   ? "retract"
+                     : op == msg::OP_REVERT  ? "revert"
+                     : op == msg::OP_SUPERSEDE ? "supersede"
+                                               : "this operation";
+  return Error{std::string(name) + " is a teacher command: send it on " +
+               dds::kTeacherCommandTopic + ", not " + dds::kCorrectionSubmitTopic};
 }
 
 msg::CorrectionReply to_reply(std::uint32_t client_id, std::uint64_t request_id,
@@ -266,6 +273,9 @@ void StoreService::publish_status(msg::StoreHealth health) {
 void StoreService::announce_start() {
   spdlog::info("serving {} live corrections at revision {}", store_.live_count(),
                store_.revision());
+  // Storage is probed before the first status, not found failing by the first
+  // submission (issue 26: HEALTHY on a full disk, a read-only file, below the reserve).
+  if (auto probe = store_.probe_writable(); !probe) set_unhealthy(probe.error().message);
   publish_status(unhealthy_ ? msg::STORE_UNHEALTHY : msg::STORE_HEALTHY);
 }
 
@@ -345,7 +355,24 @@ void StoreService::commit_and_reply(const std::vector<store::ChangeRequest>& req
 void StoreService::answer_catch_up(const CatchUp& c, ServiceCounters& delta) {
   // Only to the client that asked: the others already have these versions.
   // One more than a page tells whether there is more, without reading the rest.
-  auto changes = store_.newest_after(c.from_revision, options_.catch_up_page + 1);
+  std::vector<core::Correction> changes;
+  try {
+    changes = store_.newest_after(c.from_revision, options_.catch_up_page + 1);
+  } catch (const std::exception& e) {
+    // A storage error reading: answered "retry later" like a failed commit (the read
+    // holds no transaction past the statement), and the client asks again after its
+    // catch_up_retry. It used to escape the commit thread: std::terminate (issue 26).
+    set_unhealthy(std::string("catch-up read failed: ") + e.what());
+    ++delta.storage_errors;
+    store::ChangeOutcome later;
+    later.status = store::ChangeOutcome::Status::kRetryLater;
+    later.revision = store_.revision();
+    later.reason = std::string("catch-up not answered: ") + e.what();
+    if (!replies_.write(to_reply(c.client_id, c.request_id, c.incarnation, later))) {
+      spdlog::warn("catch-up refusal not written");
+    }
+    return;
+  }
   const bool more = changes.size() > options_.catch_up_page;
   if (more) changes.resize(options_.catch_up_page);  // newest_after is in revision order
   for (const auto& v : changes) {
@@ -407,8 +434,14 @@ ServiceCounters StoreService::serve(const std::vector<Item>& items) {
 void StoreService::report_status(const ServiceCounters& /*delta*/, StatusClock& clock) {
   const auto now = std::chrono::steady_clock::now();
   const bool period_over = now - clock.last >= options_.status_period;
-  // While unhealthy and idle, find out whether storage works again.
-  if (unhealthy_ && period_over) {
+  // While unhealthy, find out whether storage works again; while healthy, whether it
+  // still does (a disk filled by another program, a file made read-only), every
+  // kHealthyProbePeriods status periods.
+  constexpr int kHealthyProbePeriods = 10;
+  const bool probe_due =
+      unhealthy_ ? period_over : now - clock.probed >= kHealthyProbePeriods * options_.status_period;
+  if (probe_due) {
+    clock.probed = now;
     if (auto probe = store_.probe_writable(); probe) {
       set_healthy("a probe write succeeded");
     } else {
@@ -450,7 +483,7 @@ void StoreService::run() {
     add_locked(ServiceCounters{});
   }
   announce_start();
-  StatusClock clock{std::chrono::steady_clock::now(), store_.revision()};
+  StatusClock clock{std::chrono::steady_clock::now(), store_.revision(), std::chrono::steady_clock::now()};
   auto last_refusal_log = std::chrono::steady_clock::now() - 1s;
   std::unique_lock lock(mutex_);
   while (true) {

@@ -250,6 +250,9 @@ class CorrectionStore {
   void write_counters(const StoreCounters& counters);
   void roll_back(const std::string& reason, std::vector<ChangeOutcome>& outcomes);
   void checkpoint_if_large();
+  // check_disk_space, and when it fails with a WAL on disk, a full checkpoint (which
+  // truncates the WAL) and the check again.
+  [[nodiscard]] Result<void> make_room(std::size_t requests);
   void make_visible(const Batch& batch, const std::vector<ChangeRequest>& requests,
                     const std::vector<ChangeOutcome>& outcomes);
 

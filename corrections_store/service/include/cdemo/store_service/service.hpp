@@ -114,6 +114,7 @@ class StoreService {
   struct StatusClock {
     std::chrono::steady_clock::time_point last;  // last status published
     std::uint64_t revision = 0;                  // the revision it told
+    std::chrono::steady_clock::time_point probed;  // last storage probe
   };
 
   // Queues `item` if its writer is within its limits; otherwise answers (at a
