@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -33,6 +34,27 @@ TempDir::~TempDir() {
 }
 
 namespace {
+
+// Robots keep a default outbox in $XDG_STATE_HOME/cdemo when given no --outbox or
+// --cache (issue 26); a test's robots get a folder of this test process's own, so that
+// what one test leaves pending is never delivered into another test's store.
+struct PrivateStateHome {
+  PrivateStateHome()
+      : path(fs::path(CDEMO_BINARY_DIR) / "test-tmp" / ("state" + std::to_string(getpid()))) {
+    std::error_code ec;
+    fs::create_directories(path, ec);
+    ::setenv("XDG_STATE_HOME", path.c_str(), 1);
+    ::unsetenv("STATE_DIRECTORY");
+  }
+  ~PrivateStateHome() {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+  PrivateStateHome(const PrivateStateHome&) = delete;
+  PrivateStateHome& operator=(const PrivateStateHome&) = delete;
+  fs::path path;
+};
+const PrivateStateHome private_state_home;
 
 // Test processes that run at once (ctest -j) must not share a DDS domain: with
 // 20 + pid % 200 two of them could, and Sizes/StationInTmux once saw another test's store

@@ -223,6 +223,50 @@ TEST(DemoSession, RevisionsTaughtWhileTheStoreIsDownReachItExactlyOnceAfterARest
             static_cast<std::size_t>(taught_away + taught_back + taught_last));
 }
 
+// Issue 26: an outbox is delivered in every mode (it was resubmitted in demo/ask only:
+// the same robot restarted in ha+cd delivered 0 of 8 and said nothing), and a robot
+// has one by default (beside its cache), so that one run by hand keeps what the store
+// did not acknowledge. Robot 1 uses the default outbox and comes back in ha+cd; robot 2
+// an explicit one and comes back in ha, which needs no DDS otherwise.
+TEST(DemoSession, AnOutboxIsKeptByDefaultAndDeliveredInEveryMode) {
+  test::TempDir dir;
+  auto station = start_station(dir, "revise-all");
+  const std::vector<std::string> quick{"--wait-store-ms", "300"};
+  std::vector<std::string> explicit_outbox{"--outbox", dir.file("explicit2.jsonl")};
+  explicit_outbox.insert(explicit_outbox.end(), quick.begin(), quick.end());
+  auto away1 = start_robot(dir, 1, "demo", 1, quick);
+  auto away2 = start_robot(dir, 2, "demo", 1, explicit_outbox);
+  ASSERT_EQ(away1->wait(90s), 0) << away1->stderr_text();
+  ASSERT_EQ(away2->wait(90s), 0) << away2->stderr_text();
+  const int taught1 = totals(*away1).teacher_answers;
+  const int taught2 = totals(*away2).teacher_answers;
+  ASSERT_GT(taught1 + taught2, 0);
+  const std::string default_outbox = dir.file("robot1_outbox.jsonl");
+  EXPECT_NE(away1->stderr_text().find("kept in " + default_outbox), std::string::npos)
+      << away1->stderr_text();
+  EXPECT_EQ(lines_in(default_outbox), static_cast<std::size_t>(taught1));
+  (void)station->terminate(5s);
+
+  auto store = start_store(dir, "1");
+  auto back1 = start_robot(dir, 1, "ha+cd", 1, quick);
+  auto back2 = start_robot(dir, 2, "ha", 1, explicit_outbox);
+  ASSERT_EQ(back1->wait(90s), 0) << back1->stderr_text();
+  ASSERT_EQ(back2->wait(90s), 0) << back2->stderr_text();
+  for (const auto* back : {back1.get(), back2.get()}) {
+    EXPECT_NE(back->stderr_text().find("delivering them"), std::string::npos)
+        << back->stderr_text();
+    EXPECT_EQ(back->stderr_text().find("not yet acknowledged"), std::string::npos)
+        << back->stderr_text();
+  }
+  for (const auto& path : {default_outbox, dir.file("explicit2.jsonl")}) {
+    auto journal = store_client::Outbox::open(path, core::DecisionConfig{});
+    ASSERT_TRUE(journal.ok()) << journal.error().message;
+    EXPECT_EQ(journal.value().pending_count(), 0U) << path;
+  }
+  ASSERT_EQ(store->stop(SIGTERM, 10s), 0) << store->stderr_text();
+  EXPECT_EQ(corrections_in_database(dir), static_cast<std::size_t>(taught1 + taught2));
+}
+
 // `robot_agent status` once; returns its exit code and what it printed.
 std::pair<int, std::string> robot_status(const test::TempDir& dir, const std::string& tag) {
   test::ChildProcess status(test::binary("robot_agent/app/robot_agent"),

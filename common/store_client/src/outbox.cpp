@@ -110,6 +110,13 @@ std::string queued_line(const OutboxEntry& e) { return json{{"queued", entry_to_
 
 }  // namespace
 
+Result<std::size_t> Outbox::count_pending(const std::string& path,
+                                          const core::DecisionConfig& config) {
+  auto pending = replay(path, config);
+  if (!pending) return pending.error();
+  return pending.value().size();
+}
+
 Result<Outbox> Outbox::open(const std::string& path, const core::DecisionConfig& config) {
   auto pending = replay(path, config);
   if (!pending) return pending.error();

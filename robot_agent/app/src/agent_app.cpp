@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -19,6 +20,7 @@
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/teacher_link/robot_status_publisher.hpp"
 #include "cdemo/teacher_link/teacher_decision_maker.hpp"
+#include "cdemo/util/output_file.hpp"
 #include "cdemo/util/program.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
@@ -63,7 +65,9 @@ std::string default_plot_path(const AgentOptions& o, const std::string& scenario
   for (auto& c : mode) {
     if (c == '+') c = '_';
   }
-  return "results/" + scenario + "_" + mode + "_robot" + std::to_string(o.robot_id) + ".png";
+  // The scenario's name comes from its file: made safe for a file name (issue 26).
+  return "results/" + util::safe_file_name(scenario) + "_" + mode + "_robot" +
+         std::to_string(o.robot_id) + ".png";
 }
 
 std::uint64_t make_nonce() {
@@ -98,6 +102,28 @@ std::optional<AgentMode> parse_agent_mode(std::string_view text) {
 }
 
 bool asks_teacher(AgentMode mode) { return mode == AgentMode::kDemo || mode == AgentMode::kAsk; }
+
+std::string default_outbox_path(const AgentOptions& o) {
+  if (o.no_outbox) return "";
+  namespace fs = std::filesystem;
+  const std::string robot = "robot" + std::to_string(o.robot_id);
+  if (!o.cache_path.empty()) {
+    return (fs::path(o.cache_path).parent_path() / (robot + "_outbox.jsonl")).string();
+  }
+  const std::string name = robot + "_d" + std::to_string(o.dds.domain_id) + "_outbox.jsonl";
+  fs::path folder;
+  if (const char* state = std::getenv("STATE_DIRECTORY"); state != nullptr && *state != '\0') {
+    const std::string first(state);
+    folder = first.substr(0, first.find(':'));  // systemd lists several with ':'
+  } else if (const char* xdg = std::getenv("XDG_STATE_HOME"); xdg != nullptr && *xdg == '/') {
+    folder = fs::path(xdg) / "cdemo";
+  } else if (const char* home = std::getenv("HOME"); home != nullptr && *home == '/') {
+    folder = fs::path(home) / ".local" / "state" / "cdemo";
+  } else {
+    return "";
+  }
+  return (folder / name).string();
+}
 
 void AgentOptions::validate() const {
   if (scenario_path.empty()) throw std::invalid_argument("--scenario is required");
@@ -271,6 +297,30 @@ bool make_teacher_decisions(const AgentOptions& options, const core::DecisionCon
   return true;
 }
 
+// ha and ha+cd: corrections an earlier run of this robot left in its outbox are
+// delivered too (issue 26: they were resubmitted only in demo/ask; the same robot
+// restarted in ha+cd delivered 0 of 8 and said nothing).
+void deliver_outbox(const AgentOptions& options, const core::DecisionConfig& decision,
+                    AgentParts& parts) {
+  if (parts.store || options.outbox_path.empty()) return;
+  auto pending = store_client::Outbox::count_pending(options.outbox_path, decision);
+  if (!pending) {
+    spdlog::error("{}", pending.error().message);
+    return;
+  }
+  if (pending.value() == 0) return;
+  spdlog::info("outbox {}: {} corrections of an earlier run; delivering them to the store",
+               options.outbox_path, pending.value());
+  if (!parts.participant) {
+    parts.participant = std::make_unique<dds::Participant>(
+        options.dds, "robot_agent_" + std::to_string(options.robot_id));
+  }
+  store_client::ClientOptions client_options;
+  client_options.outbox_path = options.outbox_path;
+  parts.store = std::make_unique<store_client::StoreClient>(
+      *parts.participant, dds::random_client_id(), decision, client_options);
+}
+
 // The decision maker of the mode, wrapped to publish the world truth for a teacher.
 // Returns what decisions go through, or null (logged) when it cannot be built.
 behavior::DecisionMaker* make_decisions(const AgentOptions& options,
@@ -331,8 +381,9 @@ TrialRunner::StepHook status_hook(const AgentOptions& options, AgentParts& parts
   };
 }
 
-void write_decisions(std::ofstream& out, const TrialRecord& record) {
+void write_decisions(util::OutputFile& out, const TrialRecord& record) {
   if (!out.is_open()) return;
+  std::string text;
   for (const auto& d : record.decision_log) {
     auto line = formats::state_to_json(d.state);
     line["point"] = std::string(core::to_string(d.decision.point));
@@ -340,15 +391,17 @@ void write_decisions(std::ofstream& out, const TrialRecord& record) {
                        {"request_id", d.request_id},
                        {"sim_time_s", d.sim_time_s},
                        {"decision", formats::decision_to_json(d.decision)}};
-    out << line.dump() << "\n";
+    text += line.dump() + "\n";
   }
-  out.flush();
+  if (auto written = out.write(text); !written) {
+    throw std::runtime_error("--decisions: " + written.error().message);
+  }
 }
 
 // The trials, until --trials ran, the time budget is spent or a signal came.
 std::vector<TrialRecord> run_trials(const AgentOptions& options, const std::string& name,
                                     TrialRunner& runner, AgentParts& parts,
-                                    std::ofstream& decisions_out) {
+                                    util::OutputFile& decisions_out) {
   const auto publish_status = status_hook(options, parts);
   std::vector<TrialRecord> records;
   const std::string mode(to_string(options.mode));
@@ -420,11 +473,13 @@ void write_outputs(const AgentOptions& options, const sim::Scenario& scenario,
   }
   std::cout.flush();
   if (!options.results_path.empty()) {
-    std::ofstream out(options.results_path);
-    out << results_to_json(name, mode, options.robot_id, records).dump(2) << "\n";
-    out.flush();
     // Checked up front too (validate); a failure here (disk full) still fails the run.
-    if (!out) throw std::runtime_error(options.results_path + ": cannot write results");
+    if (auto written = util::write_output_file(
+            options.results_path,
+            results_to_json(name, mode, options.robot_id, records).dump(2) + "\n");
+        !written) {
+      throw std::runtime_error("--results: " + written.error().message);
+    }
   }
   if (!options.no_plot && !records.empty()) write_plot(options, scenario, records);
 }
@@ -446,26 +501,32 @@ void finish(const AgentOptions& options, AgentParts& parts) {
 
 }  // namespace
 
-int run_agent(const AgentOptions& options) {
+int run_agent(const AgentOptions& given) {
+  AgentOptions options = given;
+  if (options.outbox_path.empty()) options.outbox_path = default_outbox_path(options);
+  if (!options.outbox_path.empty()) {
+    std::error_code ec;
+    const auto folder = std::filesystem::path(options.outbox_path).parent_path();
+    if (!folder.empty()) std::filesystem::create_directories(folder, ec);
+    spdlog::debug("outbox {}", options.outbox_path);
+  }
   auto scenario = sim::load_scenario(options.scenario_path);
   if (!scenario) {
     spdlog::error("{}", scenario.error().message);
     return 2;
   }
-  core::DecisionConfig decision;
-  if (!options.decision_config_path.empty()) {
-    auto loaded = formats::load_decision_config(options.decision_config_path);
-    if (!loaded) {
-      spdlog::error("{}", loaded.error().message);
-      return 2;
-    }
-    decision = loaded.value();
+  auto loaded = formats::decision_config_or_default(options.decision_config_path);
+  if (!loaded) {
+    spdlog::error("{}", loaded.error().message);
+    return 2;
   }
-  std::ofstream decisions_out;
+  const core::DecisionConfig decision = loaded.value();
+  // Written to a temporary file beside the target and renamed over it at the end (a
+  // device or FIFO: straight through); never onto a database (util/output_file.hpp).
+  util::OutputFile decisions_out;
   if (!options.decisions_path.empty()) {
-    decisions_out.open(options.decisions_path, std::ios::trunc);
-    if (!decisions_out) {
-      spdlog::error("{}: cannot open for writing", options.decisions_path);
+    if (auto opened = decisions_out.open(options.decisions_path); !opened) {
+      spdlog::error("--decisions: {}", opened.error().message);
       return 2;
     }
   }
@@ -474,6 +535,7 @@ int run_agent(const AgentOptions& options) {
   connect(options, decision, parts);
   behavior::DecisionMaker* active = make_decisions(options, decision, parts);
   if (active == nullptr) return 2;
+  deliver_outbox(options, decision, parts);
   RunnerConfig runner_config;
   runner_config.robot_id = options.robot_id;
   runner_config.decision = decision;
@@ -489,6 +551,11 @@ int run_agent(const AgentOptions& options) {
     // Stations show the robot as finished, not lost, once its lease lapses.
     parts.last_status->fsm_state = "trials_done";
     (void)parts.status_publisher->publish(*parts.last_status);
+  }
+  if (decisions_out.is_open()) {
+    if (auto committed = decisions_out.commit(); !committed) {
+      throw std::runtime_error("--decisions: " + committed.error().message);
+    }
   }
   write_outputs(options, scenario.value(), records);
   finish(options, parts);

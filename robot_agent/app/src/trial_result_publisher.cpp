@@ -1,28 +1,9 @@
 #include "trial_result_publisher.hpp"
 
+#include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/topics.hpp"
 
 namespace cdemo::agent {
-namespace {
-
-msg::TrialOutcome to_msg(sim::Outcome outcome) {
-  switch (outcome) {
-    case sim::Outcome::kGoal:
-      return msg::OUTCOME_GOAL;
-    case sim::Outcome::kOut:
-      return msg::OUTCOME_OUT;
-    case sim::Outcome::kOwnGoal:
-      return msg::OUTCOME_OWN_GOAL;
-    case sim::Outcome::kMissed:
-      return msg::OUTCOME_MISSED;
-    case sim::Outcome::kTimeout:
-    case sim::Outcome::kNone:
-      break;
-  }
-  return msg::OUTCOME_TIMEOUT;
-}
-
-}  // namespace
 
 TrialResultPublisher::TrialResultPublisher(dds::Participant& participant)
     : writer_(participant, dds::kTrialResultTopic, dds::kCommandWriterProfile) {}
@@ -34,7 +15,7 @@ bool TrialResultPublisher::publish(std::uint32_t robot_id, const std::string& mo
   out.trial(record.trial);
   out.mode(mode.substr(0, 16));
   out.scenario(scenario.substr(0, 64));
-  out.outcome(to_msg(record.outcome));
+  out.outcome(dds::to_msg(record.outcome));
   out.time_s(static_cast<float>(record.time_s));
   out.fouls(static_cast<std::uint32_t>(record.fouls));
   out.decisions(static_cast<std::uint32_t>(record.decisions));

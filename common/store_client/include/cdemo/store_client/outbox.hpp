@@ -38,6 +38,9 @@ class Outbox {
   // unwritable file is an Error.
   [[nodiscard]] static Result<Outbox> open(const std::string& path,
                                            const core::DecisionConfig& config);
+  // How many entries `path` holds unanswered, without rewriting it (a missing file: 0).
+  [[nodiscard]] static Result<std::size_t> count_pending(const std::string& path,
+                                                         const core::DecisionConfig& config);
   Outbox(Outbox&& other) noexcept;
   Outbox& operator=(Outbox&&) = delete;
   Outbox(const Outbox&) = delete;

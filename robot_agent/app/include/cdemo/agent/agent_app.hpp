@@ -38,7 +38,10 @@ struct AgentOptions {
   std::string decision_config_path;  // YAML, docs/formats.md
   std::string corrections_path;      // ha+cd offline: a corrections file instead of the store
   std::string cache_path;            // local cache of the live set ("" = none)
-  std::string outbox_path;           // durable outbox of submissions ("" = memory only)
+  // Durable outbox of submissions; "" = the default (default_outbox_path), unless
+  // no_outbox (memory only).
+  std::string outbox_path;
+  bool no_outbox = false;
   int deadline_ms = 60000;           // demo/ask: how long to wait for the teacher (a person)
   std::string demo_fallback = "hand-coded";
   std::string ask_fallback = "corrected";
@@ -59,6 +62,14 @@ struct AgentOptions {
   void validate() const;
   [[nodiscard]] bool needs_dds() const;
 };
+
+// The outbox a robot uses when --outbox is not given (issue 26: without one, a demo
+// robot run by hand lost its unacknowledged corrections at exit): beside the cache
+// when there is one, else in $STATE_DIRECTORY (systemd's StateDirectory=), else in
+// $XDG_STATE_HOME/cdemo or ~/.local/state/cdemo; named robot<id>_outbox.jsonl, or
+// robot<id>_d<domain>_outbox.jsonl outside a cache's folder (robots of two domains on
+// one host keep theirs apart). "" only with no_outbox or no home at all.
+[[nodiscard]] std::string default_outbox_path(const AgentOptions& options);
 
 // Runs the trials and prints the results; returns the process exit status.
 [[nodiscard]] int run_agent(const AgentOptions& options);
