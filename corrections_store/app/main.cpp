@@ -14,6 +14,7 @@
 #include <set>
 #include <string>
 
+#include "cdemo/dds/cli_options.hpp"
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/identity.hpp"
 #include "cdemo/dds/participant.hpp"
@@ -25,6 +26,7 @@
 #include "cdemo/util/cli_checks.hpp"
 #include "cdemo/util/exit_deadline.hpp"
 #include "cdemo/util/logging.hpp"
+#include "cdemo/util/output_file.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
 #include "status.hpp"
@@ -70,8 +72,7 @@ enum class Access {
 };
 
 Result<core::DecisionConfig> decision_config(const Options& o) {
-  if (o.config.empty()) return core::DecisionConfig{};
-  return formats::load_decision_config(o.config);
+  return formats::decision_config_or_default(o.config);
 }
 
 Result<std::unique_ptr<store::CorrectionStore>> open_store(const Options& o, Access access,
@@ -253,7 +254,10 @@ int export_file(const Options& o) {
                                 live.value(),
                                 db.store_uuid(),
                                 {}};
-  if (auto written = formats::write_corrections_file(o.file, file); !written) {
+  // Never onto the database or its side files (issue 26: `export c.db` replaced the
+  // file the store was serving, and the next start found no database).
+  if (auto written = formats::write_corrections_file(o.file, file, cdemo::util::database_paths(o.db));
+      !written) {
     return fail(written.error().message);
   }
   spdlog::info("exported {} corrections at revision {} to {}", file.corrections.size(),
@@ -294,11 +298,11 @@ Result<std::vector<store::ChangeOutcome>> write_through_store(
   if (!config) return config.error();
   cdemo::dds::Participant participant(o.dds, "corrections_store_cli");
   cdemo::store_client::ClientOptions client_options;
-  // Retract and revert travel on cdemo/teacher_command (teacher identities only).
+  // Supersede, retract and revert travel on cdemo/teacher_command (teacher identities
+  // only); additions on cdemo/correction_submit.
   client_options.teacher_commands =
-      std::any_of(requests.begin(), requests.end(), [](const store::ChangeRequest& r) {
-        return r.op == store::ChangeOp::kRetract || r.op == store::ChangeOp::kRevert;
-      });
+      std::any_of(requests.begin(), requests.end(),
+                  [](const store::ChangeRequest& r) { return r.op != store::ChangeOp::kAdd; });
   std::optional<cdemo::store_client::StoreClient> client_holder;
   try {
     client_holder.emplace(participant, cdemo::dds::random_client_id(), config.value(),
@@ -306,7 +310,7 @@ Result<std::vector<store::ChangeOutcome>> write_through_store(
   } catch (const std::runtime_error& e) {
     return Error{std::string(e.what()) +
                  (client_options.teacher_commands && !o.dds.security_dir.empty()
-                      ? " (retract and revert are teacher commands: this identity, " +
+                      ? " (supersede, retract and revert are teacher commands: this identity, " +
                             o.dds.security_dir + ", may not publish them)"
                       : "")};
   }
@@ -502,21 +506,7 @@ void add_common_options(CLI::App& app, Options& o, std::string& log_file) {
   app.add_option("--config", o.config,
                  "decision config YAML (tau, slot count, ...); default: the paper's");
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
-  app.add_option("--domain", o.dds.domain_id, "DDS domain id")
-      ->capture_default_str()
-      ->check(in_range(0, kMaxDomainId));
-  app.add_option("--qos-file", o.dds.qos_file,
-                 "Fast DDS XML profiles (default: deploy/qos/cdemo_qos.xml)");
-  app.add_option("--participant-profile", o.dds.participant_profile, "participant profile")
-      ->capture_default_str();
-  app.add_option("--partition", o.dds.partition,
-                 "DDS partition (teams sharing a domain; under security, one the permissions "
-                 "grant)");
-  app.add_option("--interface", o.dds.interface,
-                 "network interface for DDS: an IPv4 address or a name (eth0)");
-  app.add_option("--security-dir", o.dds.security_dir,
-                 "DDS Security: folder with this identity's ca.pem, identity.pem, identity.key, "
-                 "governance.p7s, permissions.p7s");
+  cdemo::dds::add_dds_options(app, o.dds);
   app.add_option("--max-batch", o.max_batch, "most submissions per transaction")
       ->capture_default_str()
       ->check(in_range(std::size_t{1}, std::size_t{100000}));
@@ -655,6 +645,7 @@ int main(int argc, char** argv) {
   add_serve_options(app, o);
   add_subcommands(app, o, commands);
   CLI11_PARSE(app, argc, argv);
+  if (const int bad = cdemo::util::refuse_bad_settings(app); bad != 0) return bad;
   o.db_given = app.get_option("--db")->count() > 0;
   if (auto logging = cdemo::util::init_logging("corrections_store", o.log_level, log_file);
       !logging) {

@@ -149,6 +149,23 @@ TEST_F(EdgeBearings, SimilarityAlignsOnTheEdgeSlot) {
   }
 }
 
+// docs/algorithms.md, decided in issue 26: a correction taught with the goal behind is
+// reused with the goal in front at full similarity when the distances are equal (no
+// goal slot to align on, so slot by slot; Algorithm 3 has no bearing term), by the
+// reference and the index alike.
+TEST_F(EdgeBearings, AGoalBehindCorrectionMatchesAGoalInFrontStateWithTheSameDistances) {
+  auto stored = make_open_state(config, 2.5F, 3.0F);  // goal behind
+  auto current = make_open_state(config, 0.2F, 3.0F);  // goal in front
+  for (std::size_t i = 0; i < stored.slot_dist.size(); ++i) {
+    stored.slot_dist[i] = current.slot_dist[i] = 0.5F + 0.1F * static_cast<float>(i);
+  }
+  const StateSimilarity similarity(config);
+  EXPECT_DOUBLE_EQ(similarity.similarity(current, stored), 1.0);
+  CorrectionIndex index(DecisionPoint::kAction, config);
+  ASSERT_TRUE(index.upsert(make(1, stored)).ok());
+  EXPECT_DOUBLE_EQ(index.best_match(current)->similarity, 1.0);
+}
+
 // States travel as float (DDS) or as shortest/9-digit float text (JSON): the goal
 // slot of an edge bearing must survive both, and match the slot of the double bearing.
 TEST_F(EdgeBearings, FloatRoundTripKeepsTheEdgeSlot) {

@@ -31,6 +31,13 @@ TEST(DecisionConfigFile, ReadsEveryKey) {
       "goal_slot_rule: middle_flagged\nslot_replay: goal_relative\n",
       "decision.yaml");
   ASSERT_TRUE(r.ok()) << r.error().message;
+  // Every key read, each checked (issue 26: gamma, k, tau and max_range_m were not).
+  EXPECT_EQ(r.value().gamma, 0.4);
+  EXPECT_EQ(r.value().k, 4.0);
+  EXPECT_EQ(r.value().tau, 0.8);
+  EXPECT_EQ(r.value().max_range_m, 3.5);
+  EXPECT_EQ(r.value().neighbour_weights[0], 0.2);
+  EXPECT_EQ(r.value().neighbour_weights[2], 0.2);
   EXPECT_EQ(r.value().slot_count, 9);
   EXPECT_EQ(r.value().exponent, core::SimilarityExponent::kLinear);
   EXPECT_EQ(r.value().goal_slot_counting, core::GoalSlotCounting::kOnce);

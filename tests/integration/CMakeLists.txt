@@ -17,3 +17,8 @@ add_test(NAME PolicyBoundsCli.PrintsTheTableAndRefusesAMissingScenario
     $<TARGET_FILE:cdemo_policy_bounds> ${PROJECT_SOURCE_DIR})
 set_tests_properties(PolicyBoundsCli.PrintsTheTableAndRefusesAMissingScenario PROPERTIES
   LABELS experiment TIMEOUT 60)
+# The bad-input battery of issue 26: every input kind to the real programs, counted.
+cdemo_add_test(NAME bad_input_battery_test SOURCES bad_input_battery_test.cpp
+  LABELS integration multiprocess TIMEOUT 600)
+add_dependencies(bad_input_battery_test corrections_store robot_agent teacher_station
+  cdemo_experiment cdemo_policy_bounds cdemo_replay_tool)

@@ -1,13 +1,16 @@
 #include "cdemo/core/decision_config.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace cdemo::core {
 namespace {
 
-void require(bool condition, const char* key, const std::string& reason) {
-  if (!condition) throw ConfigError(key, reason);
+std::string shortest(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
 }
 
 }  // namespace
@@ -24,9 +27,12 @@ void DecisionConfig::validate() const {
   require(std::isfinite(max_range_m) && max_range_m > 0.0 && max_range_m <= 20.0, "max_range_m",
           "must be in (0, 20] metres, got " + std::to_string(max_range_m));
   double weight_sum = 0.0;
+  // Relative weights; bounded so that their sum cannot overflow to infinity (issue 26:
+  // [1e308, ...] was accepted and changed the trial result).
+  constexpr double kMaxWeight = 1e6;
   for (double w : neighbour_weights) {
-    require(std::isfinite(w) && w >= 0.0, "neighbour_weights",
-            "each weight must be finite and non-negative");
+    require(std::isfinite(w) && w >= 0.0 && w <= kMaxWeight, "neighbour_weights",
+            "each weight must be in [0, 1e6] (they are relative), got " + shortest(w));
     weight_sum += w;
   }
   require(weight_sum > 0.0, "neighbour_weights", "at least one weight must be positive");

@@ -173,4 +173,9 @@ std::string decision_config_to_yaml(const core::DecisionConfig& c) {
   return std::string(out.c_str()) + "\n";
 }
 
+Result<core::DecisionConfig> decision_config_or_default(const std::string& path) {
+  if (path.empty()) return core::DecisionConfig{};
+  return load_decision_config(path);
+}
+
 }  // namespace cdemo::formats

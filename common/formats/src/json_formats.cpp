@@ -1,10 +1,10 @@
 #include "cdemo/formats/json_formats.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <limits>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +15,7 @@
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/formats/config_files.hpp"
 #include "cdemo/formats/input.hpp"
+#include "cdemo/util/output_file.hpp"
 
 namespace cdemo::formats {
 namespace {
@@ -34,6 +35,16 @@ Result<double> get_number(const json& object, const char* key, bool required, do
   if (!it->is_number())
     return field_error(key, "must be a number, got " + std::string(it->type_name()));
   return it->get<double>();
+}
+
+// Finite JSON numbers beyond float's range became infinities in the state and were
+// reported as "infinite" (issue 26: 1e39).
+bool beyond_float(double value) {
+  return std::isfinite(value) && std::fabs(value) > std::numeric_limits<float>::max();
+}
+
+Error beyond_float_error(const std::string& field, const json& value) {
+  return field_error(field, "beyond the range of a float (3.4e38), got " + short_dump(value));
 }
 
 // Integers the store keeps in SQLite (ids, revisions, times) must fit its signed 64 bits:
@@ -73,6 +84,15 @@ Result<std::string> get_string(const json& object, const char* key, bool require
   if (text.size() > max_length) {
     return field_error(key, "longer than " + std::to_string(max_length) + " characters");
   }
+  // A NUL or another control character would cut or garble the name in the store, the
+  // logs and the station (issue 26).
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 || c == 0x7f) {
+      return field_error(key, "control character " + std::to_string(c) + " at byte " +
+                                  std::to_string(i) + " (names are printable text)");
+    }
+  }
   return text;
 }
 
@@ -104,6 +124,9 @@ Result<core::ObservedState> state_from_json(const json& j, const core::DecisionC
       return field_error("slot_dist[" + std::to_string(i) + "]",
                          "must be a number, got " + short_dump(v));
     }
+    if (beyond_float(v.get<double>())) {
+      return beyond_float_error("slot_dist[" + std::to_string(i) + "]", v);
+    }
     state.slot_dist.push_back(v.get<float>());
   }
   const auto flags = j.find("goal_flags");
@@ -128,6 +151,8 @@ Result<core::ObservedState> state_from_json(const json& j, const core::DecisionC
   if (!robot) return robot.error();
   auto time = get_unsigned(j, "time_ns", false, 0);
   if (!time) return time.error();
+  if (beyond_float(angle.value())) return beyond_float_error("goal_angle", j.at("goal_angle"));
+  if (beyond_float(range.value())) return beyond_float_error("goal_dist", j.at("goal_dist"));
   state.goal_angle = static_cast<float>(angle.value());
   state.goal_dist = static_cast<float>(range.value());
   state.robot_id = static_cast<std::uint32_t>(robot.value());
@@ -329,39 +354,14 @@ std::string corrections_to_text(const CorrectionsFile& file) {
   return j.dump(2) + "\n";
 }
 
-Result<void> write_text_file_durably(const std::string& path, const std::string& text) {
-  const std::string temp = path + ".tmp";
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Error{temp + ": cannot open for writing: " + std::strerror(errno)};
-  std::size_t written = 0;
-  while (written < text.size()) {
-    const auto n = ::write(fd, text.data() + written, text.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string why = std::strerror(errno);
-      ::close(fd);
-      return Error{temp + ": write failed: " + why};
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  const bool synced = ::fsync(fd) == 0;
-  ::close(fd);
-  if (!synced) return Error{temp + ": fsync failed: " + std::strerror(errno)};
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    return Error{path + ": cannot replace with " + temp + ": " + std::strerror(errno)};
-  }
-  // The rename is durable only once the folder is.
-  auto folder = std::filesystem::path(path).parent_path();
-  if (folder.empty()) folder = ".";
-  if (const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dir >= 0) {
-    (void)::fsync(dir);
-    ::close(dir);
-  }
-  return ok_result();
+Result<void> write_text_file_durably(const std::string& path, const std::string& text,
+                                     const std::vector<std::string>& protected_paths) {
+  return util::write_output_file(path, text, protected_paths);
 }
 
-Result<void> write_corrections_file(const std::string& path, const CorrectionsFile& file) {
-  return write_text_file_durably(path, corrections_to_text(file));
+Result<void> write_corrections_file(const std::string& path, const CorrectionsFile& file,
+                                   const std::vector<std::string>& protected_paths) {
+  return write_text_file_durably(path, corrections_to_text(file), protected_paths);
 }
 
 json decision_to_json(const core::Decision& d) {

@@ -92,6 +92,12 @@ Result<void> check_tree(const YAML::Node& root, const std::string& origin) {
                                 : item.first.IsMap()      ? std::string("(a mapping)")
                                 : item.first.IsSequence() ? std::string("(a list)")
                                                           : std::string("(nothing)");
+        // A list or mapping as a key is legal YAML that no cdemo file uses; it gave
+        // "bad conversion" further on (issue 26).
+        if (!item.first.IsScalar()) {
+          return Error{yaml_where(origin, item.first) + ": a key must be a plain name, not " +
+                       key};
+        }
         if (const auto [it, fresh] = seen.emplace(key, item.first.Mark()); !fresh) {
           return Error{yaml_where(origin, item.first) + ": duplicate key '" + key.substr(0, 64) +
                        "' (first at line " + std::to_string(it->second.line + 1) + ")"};
@@ -100,6 +106,75 @@ Result<void> check_tree(const YAML::Node& root, const std::string& origin) {
         pending.push_back(item.second);
       }
     }
+  }
+  return ok_result();
+}
+
+// A quoted scalar must end on the line it starts on. Multi-line quoted scalars are
+// legal YAML, but no cdemo file needs one, and an unterminated quote swallowed the rest
+// of the file: the error was then about a later key being missing ("attacker:
+// missing", issue 26). Block scalars (| and >) are skipped by their indentation.
+Result<void> check_yaml_quotes(std::string_view text, const std::string& origin) {
+  std::size_t line_start = 0;
+  std::size_t block_indent = std::string_view::npos;  // inside a block scalar deeper than this
+  while (line_start <= text.size()) {
+    auto line_end = text.find('\n', line_start);
+    if (line_end == std::string_view::npos) line_end = text.size();
+    const std::string_view line = text.substr(line_start, line_end - line_start);
+    const auto first = line.find_first_not_of(" \t\r");
+    const std::size_t indent = first == std::string_view::npos ? 0 : first;
+    if (block_indent != std::string_view::npos) {
+      if (first == std::string_view::npos || indent > block_indent) {
+        line_start = line_end + 1;
+        continue;
+      }
+      block_indent = std::string_view::npos;
+    }
+    char previous = ' ';
+    char last = ' ';
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (c == '#' && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) break;
+      const bool starts_scalar = previous == ' ' || previous == ':' || previous == '-' ||
+                                 previous == '[' || previous == '{' || previous == ',' ||
+                                 previous == '?';
+      if ((c == '"' || c == '\'') && starts_scalar) {
+        std::size_t j = i + 1;
+        bool closed = false;
+        for (; j < line.size(); ++j) {
+          if (c == '"' && line[j] == '\\') {
+            ++j;
+          } else if (line[j] == c) {
+            if (c == '\'' && j + 1 < line.size() && line[j + 1] == '\'') {
+              ++j;  // '' is a quote inside a single-quoted scalar
+            } else {
+              closed = true;
+              break;
+            }
+          }
+        }
+        if (!closed) {
+          return Error{describe_position(origin, position_at(text, line_start + i)) +
+                       ": a quoted string that does not end on its line (a missing " +
+                       std::string(1, c) + "?)"};
+        }
+        i = j;
+        previous = c;
+        last = c;
+        continue;
+      }
+      // Only the non-blank run before a quote matters (a plain scalar's apostrophe is
+      // not a quote): reset at blanks.
+      if (c != ' ' && c != '\t' && c != '\r') last = c;
+      previous = (c == ' ' || c == '\t') ? ' ' : c;
+    }
+    // "key: |" or "key: >-": a block scalar follows, more indented.
+    if (last == '|' || last == '>' ||
+        ((last == '-' || last == '+') && line.find_last_of("|>") != std::string_view::npos &&
+         line.find_last_of("|>") + 3 > line.find_last_not_of(" \t\r") + 1)) {
+      block_indent = indent;
+    }
+    line_start = line_end + 1;
   }
   return ok_result();
 }
@@ -151,9 +226,17 @@ Result<YAML::Node> parse_yaml_text(std::string_view text, const std::string& ori
                  std::to_string(limits.max_bytes)};
   }
   if (auto depth = check_yaml_depth(text, origin, limits.max_depth); !depth) return depth.error();
+  if (auto quotes = check_yaml_quotes(text, origin); !quotes) return quotes.error();
   YAML::Node root;
   try {
-    root = YAML::Load(std::string(text));
+    // Every document: YAML::Load read the first and ignored a second (issue 26).
+    std::vector<YAML::Node> documents = YAML::LoadAll(std::string(text));
+    if (documents.size() > 1) {
+      return Error{yaml_where(origin, documents[1]) +
+                   ": a second YAML document (a file holds one; remove the '---' or split "
+                   "the file)"};
+    }
+    if (!documents.empty()) root = documents.front();
   } catch (const YAML::Exception& e) {
     return Error{origin + ":" + std::to_string(e.mark.line + 1) + ":" +
                  std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg};

@@ -32,15 +32,12 @@ int main(int argc, char** argv) {
     std::cerr << logging.error().message << "\n";
     return 2;
   }
-  cdemo::core::DecisionConfig config;
-  if (!config_path.empty()) {
-    auto loaded = cdemo::formats::load_decision_config(config_path);
-    if (!loaded) {
-      spdlog::error("{}", loaded.error().message);
-      return 2;
-    }
-    config = loaded.value();
+  auto loaded = cdemo::formats::decision_config_or_default(config_path);
+  if (!loaded) {
+    spdlog::error("{}", loaded.error().message);
+    return 2;
   }
+  const cdemo::core::DecisionConfig config = loaded.value();
   cdemo::core::CorrectionDatabase database(config);
   if (!corrections_path.empty()) {
     auto file = cdemo::formats::read_corrections_file(corrections_path, config);
@@ -64,6 +61,13 @@ int main(int argc, char** argv) {
     // A directory opens as a stream that reads nothing: refuse it by name.
     if (std::error_code ec; std::filesystem::is_directory(input, ec)) {
       spdlog::error("{}: is a directory", input);
+      return 2;
+    }
+    // A FIFO with no writer would block for ever (issue 26); a pipe comes on stdin.
+    if (std::error_code ec; std::filesystem::exists(input, ec) &&
+                            !std::filesystem::is_regular_file(input, ec)) {
+      spdlog::error("{}: is not a regular file ({}); give - to read a pipe on stdin", input,
+                    std::filesystem::is_fifo(input, ec) ? "a FIFO" : "a special file");
       return 2;
     }
     file_in.open(input);

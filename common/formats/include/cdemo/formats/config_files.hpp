@@ -11,6 +11,9 @@ namespace cdemo::formats {
 // defaults; an unknown key, a wrong type or an invalid value is an error that
 // names the file and the key.
 [[nodiscard]] Result<core::DecisionConfig> load_decision_config(const std::string& path);
+// The programs' --config: the paper's defaults when `path` is empty, else
+// load_decision_config(path).
+[[nodiscard]] Result<core::DecisionConfig> decision_config_or_default(const std::string& path);
 [[nodiscard]] Result<core::DecisionConfig> parse_decision_config(const std::string& text,
                                                                  const std::string& origin);
 [[nodiscard]] std::string decision_config_to_yaml(const core::DecisionConfig& config);
