@@ -13,8 +13,9 @@ if command -v ccache >/dev/null; then
 fi
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr \
   -DCDEMO_BUILD_TESTS=OFF -DCDEMO_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
-cmake --build "$build" -j "${CDEMO_JOBS:-2}" --target robot_agent cdemo_replay_tool \
-  teacher_station cdemo_experiment corrections_store
+# Everything (tests and benches are off): a hand-kept list of targets lacked
+# cdemo_policy_bounds, which the station package installs (issue 26).
+cmake --build "$build" -j "${CDEMO_JOBS:-2}"
 (cd "$build" && cpack -G DEB >cpack.log 2>&1) || { cat "$build/cpack.log"; exit 1; }
 for deb in "$build"/cdemo-*.deb; do
   echo "== $deb"
