@@ -3,10 +3,13 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <condition_variable>
+#include <cstring>
 #include <csignal>
 #include <mutex>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 namespace cdemo::util {
@@ -33,8 +36,11 @@ extern "C" void on_stop_signal(int signal) {
     // Second signal: the user insists. _exit is async-signal-safe.
     _exit(128 + signal);
   }
+  // write() may set errno; the interrupted code may be about to read it (issue 26).
+  const int saved_errno = errno;
   g_signal.store(signal);
   wake_pollers();
+  errno = saved_errno;
 }
 
 }  // namespace
@@ -52,8 +58,17 @@ StopSignal::StopSignal() {
   struct sigaction action {};
   action.sa_handler = on_stop_signal;
   sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+  for (const int signal : {SIGINT, SIGTERM}) {
+    if (sigaction(signal, &action, nullptr) != 0) {
+      const std::string why = std::strerror(errno);
+      close(fds[0]);
+      close(fds[1]);
+      g_pipe_read.store(-1);
+      g_pipe_write.store(-1);
+      g_installed.store(false);
+      throw std::runtime_error("StopSignal: sigaction failed: " + why);
+    }
+  }
 }
 
 StopSignal::~StopSignal() {

@@ -35,6 +35,7 @@ class [[nodiscard]] Result {
     check();
     return std::get<T>(std::move(storage_));
   }
+  // std::get throws std::bad_variant_access on a value: defined, if terse.
   [[nodiscard]] const Error& error() const { return std::get<Error>(storage_); }
 
  private:
@@ -52,7 +53,11 @@ class [[nodiscard]] Result<void> {
 
   [[nodiscard]] bool ok() const { return !error_.has_value(); }
   explicit operator bool() const { return ok(); }
-  [[nodiscard]] const Error& error() const { return *error_; }
+  // On success there is no error: a logic error, not undefined behaviour (issue 26).
+  [[nodiscard]] const Error& error() const {
+    if (!error_) throw std::logic_error("Result<void>::error() on success");
+    return *error_;
+  }
 
  private:
   std::optional<Error> error_;
