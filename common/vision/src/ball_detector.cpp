@@ -14,9 +14,7 @@
 namespace cdemo::vision {
 namespace {
 
-void require(bool condition, const char* key, const std::string& reason) {
-  if (!condition) throw core::ConfigError(key, reason);
-}
+using core::require;
 
 // Blobs looked at per image; the SPL world has one orange object.
 constexpr std::size_t kMaxBlobs = 64;

@@ -9,9 +9,7 @@
 namespace cdemo::vision {
 namespace {
 
-void require(bool condition, const char* key, const std::string& reason) {
-  if (!condition) throw core::ConfigError(key, reason);
-}
+using core::require;
 
 Eigen::Matrix2d rotation(double angle) {
   Eigen::Matrix2d r;

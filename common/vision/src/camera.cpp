@@ -10,9 +10,7 @@
 namespace cdemo::vision {
 namespace {
 
-void require(bool condition, const char* key, const std::string& reason) {
-  if (!condition) throw core::ConfigError(key, reason);
-}
+using core::require;
 
 Eigen::Matrix3d rot_z(double a) {
   Eigen::Matrix3d r;

@@ -13,9 +13,7 @@
 namespace cdemo::vision {
 namespace {
 
-void require(bool condition, const char* key, const std::string& reason) {
-  if (!condition) throw core::ConfigError(key, reason);
-}
+using core::require;
 
 bool same_field(const sim::FieldGeometry& a, const sim::FieldGeometry& b) {
   return a.length == b.length && a.width == b.width && a.line_width == b.line_width &&

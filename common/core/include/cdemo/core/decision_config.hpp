@@ -34,6 +34,12 @@ class ConfigError : public std::invalid_argument {
   std::string key_;
 };
 
+// Throws ConfigError(key, reason) unless `condition`: the check every validate() of
+// the decision core, vision and the renderer makes (it was written out seven times).
+inline void require(bool condition, const char* key, const std::string& reason) {
+  if (!condition) throw ConfigError(key, reason);
+}
+
 // Options beyond the paper's reuse rule (docs/algorithms.md, "Beyond the paper"). The
 // defaults are the paper's rule, so a default DecisionConfig reuses as Section IV-B.
 struct ReuseRule {
