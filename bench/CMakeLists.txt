@@ -1,13 +1,15 @@
 # Benchmarks: speed targets are checked here, never in timed unit tests.
 add_executable(core_bench core_bench.cpp)
-target_link_libraries(core_bench PRIVATE cdemo_core benchmark::benchmark cdemo_warnings)
+target_link_libraries(core_bench PRIVATE cdemo_core cdemo_util benchmark::benchmark cdemo_warnings)
 add_executable(vision_bench vision_bench.cpp)
-target_link_libraries(vision_bench PRIVATE cdemo_vision cdemo_renderer benchmark::benchmark cdemo_warnings)
+target_link_libraries(vision_bench PRIVATE cdemo_vision cdemo_renderer cdemo_util benchmark::benchmark
+  cdemo_warnings)
 # Corrections store: durable commits/s and propagation to 10 robot processes.
 add_executable(store_bench_robot store_bench_robot.cpp)
 target_link_libraries(store_bench_robot PRIVATE cdemo_store_client cdemo_util CLI11::CLI11 cdemo_warnings)
 add_executable(store_bench store_bench.cpp)
-target_link_libraries(store_bench PRIVATE cdemo_store_client SQLite::SQLite3 benchmark::benchmark cdemo_warnings)
+target_link_libraries(store_bench PRIVATE cdemo_store_client cdemo_util SQLite::SQLite3 benchmark::benchmark
+  cdemo_warnings)
 target_compile_definitions(store_bench PRIVATE
   CDEMO_STORE_BINARY="$<TARGET_FILE:corrections_store>"
   CDEMO_STORE_BENCH_ROBOT="$<TARGET_FILE:store_bench_robot>")
@@ -26,11 +28,11 @@ target_compile_definitions(sim_bench PRIVATE CDEMO_SOURCE_DIR="${PROJECT_SOURCE_
 # DDS round trip to the same station process; --domain and a profile for other hosts.
 add_executable(teacher_roundtrip_bench teacher_roundtrip_bench.cpp)
 target_link_libraries(teacher_roundtrip_bench PRIVATE cdemo_teacher_link CLI11::CLI11
-  spdlog::spdlog util cdemo_warnings)
+  spdlog::spdlog cdemo_util util cdemo_warnings)
 target_compile_definitions(teacher_roundtrip_bench PRIVATE
   CDEMO_TEACHER_STATION="$<TARGET_FILE:teacher_station>")
 add_dependencies(teacher_roundtrip_bench teacher_station)
 # Corrections store without DDS: commit cost next to the disk's floors; the conflict scan.
 add_executable(store_engine_bench store_engine_bench.cpp)
-target_link_libraries(store_engine_bench PRIVATE cdemo_store_engine SQLite::SQLite3
+target_link_libraries(store_engine_bench PRIVATE cdemo_store_engine cdemo_util SQLite::SQLite3
   benchmark::benchmark cdemo_warnings)

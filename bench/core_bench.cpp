@@ -10,6 +10,7 @@
 
 #include "cdemo/core/correction_index.hpp"
 #include "cdemo/core/similarity.hpp"
+#include "cdemo/util/statistics.hpp"
 
 namespace {
 
@@ -75,10 +76,7 @@ float sum_floats(const std::vector<float>& values) {
   return sum;
 }
 
-double percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
-}
+using cdemo::util::percentile;
 
 // Per-lookup latency, steady and right after an insert, beside the floor: one pass
 // that reads every stored float once (the lookup cannot read less). Reports p50,

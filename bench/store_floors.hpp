@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "cdemo/core/types.hpp"
+#include "cdemo/util/statistics.hpp"
 
 namespace cdemo::bench {
 
@@ -27,12 +28,7 @@ inline core::Choice taught_choice(std::uint64_t n) {
   return core::Choice{n % 2 == 0 ? core::Action::kShoot : core::Action::kDribble, -1};
 }
 
-inline double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return -1.0;
-  std::sort(values.begin(), values.end());
-  return values[std::min(values.size() - 1,
-                         static_cast<std::size_t>(p * static_cast<double>(values.size())))];
-}
+using cdemo::util::percentile;
 
 // `count` flushes (microseconds each) of one page written into a file in `dir`, as a
 // one-row WAL commit does, `idle` apart. Back to back is the store under load; after

@@ -45,6 +45,7 @@
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/topics.hpp"
 #include "cdemo/teacher_link/teacher_decision_maker.hpp"
+#include "cdemo/util/statistics.hpp"
 
 extern char** environ;
 
@@ -375,12 +376,7 @@ Figures measure(const Options& o, const std::string& path) {
   return figures;
 }
 
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const auto index = static_cast<std::size_t>(p * static_cast<double>(values.size() - 1) + 0.5);
-  return values[std::min(index, values.size() - 1)];
-}
+using cdemo::util::percentile;
 
 std::string load_average() {
   std::array<double, 3> load{};

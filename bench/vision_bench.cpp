@@ -19,6 +19,7 @@
 #include "cdemo/vision/free_space_detector.hpp"
 #include "cdemo/vision/perception.hpp"
 #include "cdemo/vision/renderer.hpp"
+#include "cdemo/util/statistics.hpp"
 
 namespace {
 
@@ -143,13 +144,8 @@ BENCHMARK(BM_HeadPanScan)
     ->Repetitions(10)
     ->ReportAggregatesOnly(true);
 
-double percentile_of(const std::vector<double>& values, double p) {
-  std::vector<double> v = values;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5)];
-}
-double p10(const std::vector<double>& v) { return percentile_of(v, 0.1); }
-double p90(const std::vector<double>& v) { return percentile_of(v, 0.9); }
+double p10(const std::vector<double>& v) { return cdemo::util::percentile(v, 0.1); }
+double p90(const std::vector<double>& v) { return cdemo::util::percentile(v, 0.9); }
 
 // One image of the search: the ball `range(0)` cm straight ahead, the top camera at the
 // search tilt (the ball far) or the bottom one (near), carpet and lines around it.

@@ -13,6 +13,7 @@
 #include "cdemo/core/decision_config.hpp"
 #include "cdemo/vision/renderer.hpp"
 #include "scenes.hpp"
+#include "cdemo/util/statistics.hpp"
 
 namespace cdemo::vision {
 namespace {
@@ -62,12 +63,7 @@ struct Cell {
   std::vector<double> errors;
 };
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::min<double>(v.size() - 1, p * (v.size() - 1) + 0.5));
-  return v[i];
-}
+using util::percentile;
 
 TEST(BallDetector, DetectsOverDistancesAndPansWithBoundedError) {
   const Cameras cams;

@@ -1,8 +1,21 @@
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <vector>
 
 namespace cdemo::util {
+
+// The p-quantile (p in [0, 1]) by nearest rank on the sorted values: the value at index
+// round(p * (n - 1)); NaN for no values. The one definition the benches and tests use
+// (issue 26: five copies with three definitions).
+[[nodiscard]] inline double percentile(std::vector<double> values, double p) {
+  if (values.empty()) return NAN;
+  std::sort(values.begin(), values.end());
+  const double at = std::clamp(p, 0.0, 1.0) * static_cast<double>(values.size() - 1);
+  return values[std::min(values.size() - 1, static_cast<std::size_t>(at + 0.5))];
+}
 
 struct MeanStd {
   double mean = 0.0;
