@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cdemo/core/decision_config.hpp"
+#include "cdemo/geometry/nao.hpp"
 
 namespace cdemo::sim {
 namespace {
@@ -53,10 +54,12 @@ void SimConfig::validate() const {
   non_negative(line_up.sd_s, "line_up.sd_s");
   non_negative(line_up.min_s, "line_up.min_s");
   positive(head.pan_speed, "head.pan_speed");
-  if (!std::isfinite(head.pan_limit) || head.pan_limit <= 0.0 || head.pan_limit > 2.0857) {
-    throw core::ConfigError("head.pan_limit",
-                            "must be in (0, 2.0857] rad (the Nao's head yaw range), got " +
-                                std::to_string(head.pan_limit));
+  if (!std::isfinite(head.pan_limit) || head.pan_limit <= 0.0 ||
+      head.pan_limit > geometry::kNaoHeadYawLimit) {
+    throw core::ConfigError("head.pan_limit", "must be in (0, " +
+                                                  std::to_string(geometry::kNaoHeadYawLimit) +
+                                                  "] rad (the Nao's head yaw range), got " +
+                                                  std::to_string(head.pan_limit));
   }
   if (head.scan_steps < 1 || head.scan_steps > 64) {
     throw core::ConfigError("head.scan_steps",

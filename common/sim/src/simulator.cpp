@@ -7,12 +7,13 @@
 #include <string>
 
 #include "cdemo/core/decision_config.hpp"
+#include "cdemo/geometry/nao.hpp"
 
 namespace cdemo::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kHeadYawLimit = 2.0857;  // Nao head yaw range, rad
+constexpr double kHeadYawLimit = geometry::kNaoHeadYawLimit;  // rad
 constexpr int kMaxDetourDepth = 6;
 
 double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
@@ -45,26 +46,6 @@ double positive_mod(double angle) {
 }
 
 }  // namespace
-
-std::string_view to_string(Outcome outcome) {
-  switch (outcome) {
-    case Outcome::kNone:
-      return "running";
-    case Outcome::kGoal:
-      return "goal";
-    case Outcome::kOwnGoal:
-      return "own goal";
-    case Outcome::kOut:
-      return "out";
-    case Outcome::kMissed:
-      return "missed";
-    case Outcome::kTimeout:
-      return "timeout";
-  }
-  return "unknown";
-}
-
-bool is_terminal(Outcome outcome) { return outcome != Outcome::kNone; }
 
 std::string_view to_string(KickStrength strength) {
   return strength == KickStrength::kStrong ? "strong" : "weak";

@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "cdemo/geometry/field.hpp"
+#include "cdemo/geometry/nao.hpp"
 
 // The Nao v3 top camera as a pinhole model. Frames: the field frame of cdemo::geometry
 // (x towards the opponent goal, y left, z up); the robot frame (origin on the ground
@@ -14,9 +15,9 @@ namespace cdemo::vision {
 
 // Nao v3 head joint limits (Aldebaran documentation) for callers that plan head motion;
 // the camera model itself accepts any finite angle so that tests can look anywhere.
-inline constexpr double kHeadYawLimit = 2.0857;   // radians, both sides
-inline constexpr double kHeadPitchMin = -0.6720;  // radians, up
-inline constexpr double kHeadPitchMax = 0.5149;   // radians, down
+inline constexpr double kHeadYawLimit = geometry::kNaoHeadYawLimit;    // radians, both sides
+inline constexpr double kHeadPitchMin = geometry::kNaoHeadPitchMin;    // radians, up
+inline constexpr double kHeadPitchMax = geometry::kNaoHeadPitchMax;    // radians, down
 
 struct CameraConfig {
   int width = 640;
