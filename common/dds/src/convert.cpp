@@ -24,6 +24,39 @@ Result<core::DecisionPoint> from_msg(msg::DecisionPoint point) {
   return Error{"unknown decision point " + std::to_string(static_cast<int>(point))};
 }
 
+msg::TrialOutcome to_msg(core::Outcome outcome) {
+  switch (outcome) {
+    case core::Outcome::kGoal:
+      return msg::OUTCOME_GOAL;
+    case core::Outcome::kOut:
+      return msg::OUTCOME_OUT;
+    case core::Outcome::kOwnGoal:
+      return msg::OUTCOME_OWN_GOAL;
+    case core::Outcome::kMissed:
+      return msg::OUTCOME_MISSED;
+    case core::Outcome::kTimeout:
+    case core::Outcome::kNone:
+      break;
+  }
+  return msg::OUTCOME_TIMEOUT;
+}
+
+Result<core::Outcome> from_msg(msg::TrialOutcome outcome) {
+  switch (outcome) {
+    case msg::OUTCOME_GOAL:
+      return core::Outcome::kGoal;
+    case msg::OUTCOME_OUT:
+      return core::Outcome::kOut;
+    case msg::OUTCOME_OWN_GOAL:
+      return core::Outcome::kOwnGoal;
+    case msg::OUTCOME_MISSED:
+      return core::Outcome::kMissed;
+    case msg::OUTCOME_TIMEOUT:
+      return core::Outcome::kTimeout;
+  }
+  return Error{"unknown outcome " + std::to_string(static_cast<int>(outcome))};
+}
+
 msg::Action to_msg(core::Action action) {
   return action == core::Action::kShoot ? msg::ACTION_SHOOT : msg::ACTION_DRIBBLE;
 }

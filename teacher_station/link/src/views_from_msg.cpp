@@ -67,25 +67,10 @@ Result<station::TrialView> trial_from_msg(const msg::TrialResult& result) {
   station::TrialView out;
   out.robot_id = result.robot_id();
   out.trial = result.trial();
-  switch (result.outcome()) {
-    case msg::OUTCOME_GOAL:
-      out.outcome = "goal";
-      break;
-    case msg::OUTCOME_OUT:
-      out.outcome = "out";
-      break;
-    case msg::OUTCOME_OWN_GOAL:
-      out.outcome = "own goal";
-      break;
-    case msg::OUTCOME_MISSED:
-      out.outcome = "missed";
-      break;
-    case msg::OUTCOME_TIMEOUT:
-      out.outcome = "timeout";
-      break;
-    default:
-      return Error{where + "unknown outcome " + std::to_string(static_cast<int>(result.outcome()))};
-  }
+  // The names the robot and the simulator use (core::Outcome).
+  auto outcome = dds::from_msg(result.outcome());
+  if (!outcome) return Error{where + outcome.error().message};
+  out.outcome = std::string(core::to_string(outcome.value()));
   out.time_s = result.time_s();
   if (!std::isfinite(out.time_s) || out.time_s < 0.0) return Error{where + "time_s not valid"};
   out.fouls = result.fouls();

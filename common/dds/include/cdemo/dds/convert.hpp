@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "cdemo/core/decision_config.hpp"
+#include "cdemo/core/outcome.hpp"
 #include "cdemo/core/result.hpp"
 #include "cdemo/core/types.hpp"
 
@@ -16,6 +17,10 @@ namespace cdemo::dds {
 [[nodiscard]] Result<core::DecisionPoint> from_msg(msg::DecisionPoint point);
 
 // The action enumeration; an unknown wire value gets an Error.
+// A trial's end on cdemo/trial_result; kNone (still running) goes as a timeout.
+[[nodiscard]] msg::TrialOutcome to_msg(core::Outcome outcome);
+[[nodiscard]] Result<core::Outcome> from_msg(msg::TrialOutcome outcome);
+
 [[nodiscard]] msg::Action to_msg(core::Action action);
 [[nodiscard]] Result<core::Action> from_msg(msg::Action action);
 

@@ -7,15 +7,16 @@
 #include <vector>
 
 #include "cdemo/sim/field.hpp"
+#include "cdemo/core/outcome.hpp"
 #include "cdemo/sim/sim_config.hpp"
 #include "cdemo/sim/world_state.hpp"
 
 namespace cdemo::sim {
 
-// How a trial ended (Table I of the paper); kNone while it runs.
-enum class Outcome : std::uint8_t { kNone, kGoal, kOwnGoal, kOut, kMissed, kTimeout };
-[[nodiscard]] std::string_view to_string(Outcome outcome);
-[[nodiscard]] bool is_terminal(Outcome outcome);
+// How a trial ended: core::Outcome, shared with the robot and the station.
+using Outcome = core::Outcome;
+using core::is_terminal;
+using core::to_string;
 
 enum class KickStrength : std::uint8_t { kStrong, kWeak };  // shoot, dribble
 enum class KickVariant : std::uint8_t { kForward, kSideLeft, kSideRight };
