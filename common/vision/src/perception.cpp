@@ -8,9 +8,6 @@
 namespace cdemo::vision {
 namespace {
 
-void require(bool condition, const char* key, const std::string& reason) {
-  if (!condition) throw core::ConfigError(key, reason);
-}
 
 double bearing_to(const geometry::Pose2& pose, const Eigen::Vector2d& world) {
   const Eigen::Vector2d local = to_robot_frame(pose, world);
@@ -18,29 +15,6 @@ double bearing_to(const geometry::Pose2& pose, const Eigen::Vector2d& world) {
 }
 
 }  // namespace
-
-void PoseNoise::validate() const {
-  require(std::isfinite(sigma_xy_m) && sigma_xy_m >= 0.0 && sigma_xy_m <= 2.0, "sigma_xy_m",
-          "must be in [0, 2] metres, got " + std::to_string(sigma_xy_m));
-  require(std::isfinite(sigma_heading_rad) && sigma_heading_rad >= 0.0 && sigma_heading_rad <= 1.0,
-          "sigma_heading_rad",
-          "must be in [0, 1] radians, got " + std::to_string(sigma_heading_rad));
-}
-
-PoseEstimator::PoseEstimator(PoseNoise noise, std::uint64_t seed) : noise_(noise), rng_(seed) {
-  noise_.validate();
-}
-
-geometry::Pose2 PoseEstimator::estimate(const geometry::Pose2& truth) {
-  if (!std::isfinite(truth.x) || !std::isfinite(truth.y) || !std::isfinite(truth.heading)) {
-    throw std::invalid_argument("PoseEstimator::estimate: the true pose must be finite");
-  }
-  geometry::Pose2 e = truth;
-  e.x += noise_.sigma_xy_m * normal_(rng_);
-  e.y += noise_.sigma_xy_m * normal_(rng_);
-  e.heading = wrap_angle(e.heading + noise_.sigma_heading_rad * normal_(rng_));
-  return e;
-}
 
 GoalView view_opponent_goal(const geometry::Pose2& pose, const geometry::FieldGeometry& field) {
   GoalView view;

@@ -1,7 +1,6 @@
 #pragma once
 
 #include <cstdint>
-#include <random>
 #include <span>
 
 #include "cdemo/core/decision_config.hpp"
@@ -10,34 +9,10 @@
 #include "cdemo/geometry/field.hpp"
 #include "cdemo/vision/camera.hpp"
 
-// The parts of the robot's world model the decision core needs besides free space: an
-// estimated pose (a stand-in for localisation), the goal flags derived from it, and a
-// geometric ball detector.
+// The parts of the robot's world model the decision core needs besides free space: the
+// goal flags derived from an estimated pose (localisation's stand-in, which reads the
+// true pose, is the simulator's sim::PoseEstimator), and a geometric ball detector.
 namespace cdemo::vision {
-
-// Gaussian localisation error. The defaults (5 cm per axis, 2 degrees) are a plausible
-// figure for a well-localised SPL robot near the centre of the field.
-struct PoseNoise {
-  double sigma_xy_m = 0.05;
-  double sigma_heading_rad = 2.0 * 3.14159265358979323846 / 180.0;
-
-  // Throws core::ConfigError naming the first invalid key.
-  void validate() const;
-};
-
-// Adds independent zero-mean Gaussian noise to x, y and heading (the heading wrapped into
-// [-pi, pi]). Deterministic for a given seed and call sequence.
-class PoseEstimator {
- public:
-  PoseEstimator(PoseNoise noise, std::uint64_t seed);
-  // Throws std::invalid_argument for a non-finite pose.
-  [[nodiscard]] geometry::Pose2 estimate(const geometry::Pose2& truth);
-
- private:
-  PoseNoise noise_;
-  std::mt19937_64 rng_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
-};
 
 // The opponent goal as seen from a pose: centre bearing and distance, and the bearings of
 // the two posts (left >= right, unwrapped around the centre bearing).
