@@ -24,23 +24,34 @@ std::vector<std::uint8_t> bytes_of(const std::filesystem::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// Runs every file of the corpus folder through `target`; returns how many it ran.
+// Runs every regular file of the corpus folder through `target`, which must return 0
+// and throw nothing (a broken invariant inside aborts the process, failing the test);
+// returns how many it ran. Each corpus holds its seeds and findings: fewer than
+// the files it held when these tests were written means the folder is not what it
+// should be (issue 26: the tests asserted only that it was not empty).
+
 std::size_t replay(const std::string& folder, int (*target)(const std::uint8_t*, std::size_t)) {
   std::size_t count = 0;
+  std::size_t files = 0;
   for (const auto& entry :
        std::filesystem::directory_iterator(std::filesystem::path(INPUT_FUZZ_CORPUS) / folder)) {
+    if (!entry.is_regular_file()) continue;
+    ++files;
     const auto data = bytes_of(entry.path());
     SCOPED_TRACE(entry.path().string());
-    target(data.data(), data.size());
+    int result = -1;
+    EXPECT_NO_THROW(result = target(data.data(), data.size()));
+    EXPECT_EQ(result, 0);
     ++count;
   }
+  EXPECT_EQ(count, files);
   return count;
 }
 
-TEST(InputFuzzReplay, JsonCorpus) { EXPECT_GT(replay("json", json_readers), 0U); }
-TEST(InputFuzzReplay, YamlCorpus) { EXPECT_GT(replay("yaml", yaml_readers), 0U); }
-TEST(InputFuzzReplay, DdsCorpus) { EXPECT_GT(replay("dds", dds_samples), 0U); }
-TEST(InputFuzzReplay, CliImportCorpus) { EXPECT_GT(replay("cli_import", cli_import), 0U); }
+TEST(InputFuzzReplay, JsonCorpus) { EXPECT_GE(replay("json", json_readers), 5U); }
+TEST(InputFuzzReplay, YamlCorpus) { EXPECT_GE(replay("yaml", yaml_readers), 7U); }
+TEST(InputFuzzReplay, DdsCorpus) { EXPECT_GE(replay("dds", dds_samples), 12U); }
+TEST(InputFuzzReplay, CliImportCorpus) { EXPECT_GE(replay("cli_import", cli_import), 2U); }
 
 // A boolean byte other than 0/1 makes Fast CDR throw out of the generated type's
 // deserialize(); only the store's readers caught it, so one such sample ended a robot or

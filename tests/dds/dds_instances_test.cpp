@@ -77,6 +77,14 @@ TEST(DdsInstances, RepliesKeepFlowingFarPastTheHistoryLimitsOfBothSides) {
   dds::Writer<msg::CorrectionReplyPubSubType> writer(writer_side, dds::kCorrectionReplyTopic,
                                                      dds::kCommandWriterProfile);
   ASSERT_TRUE(test::wait_until([&] { return writer.matched() > 0 && reader.matched() > 0; }, 5s));
+  // The edited profiles are the ones in use (issue 26: the test never checked, so with
+  // the replacements matching nothing it would have passed at 4096).
+  const auto writer_qos = writer.raw()->get_qos();
+  const auto reader_qos = reader.raw()->get_qos();
+  ASSERT_EQ(writer_qos.history().depth, 8);
+  ASSERT_EQ(reader_qos.history().depth, 8);
+  ASSERT_EQ(writer_qos.resource_limits().max_samples, 8);
+  ASSERT_EQ(reader_qos.resource_limits().max_samples, 8);
   constexpr int kReplies = 50;  // six times the histories of 8 samples
   int failed = 0;
   for (int i = 1; i <= kReplies; ++i) {

@@ -508,11 +508,11 @@ TEST(MalformedSamples, RobotAndStationSurviveThemAndKeepServingEachOther) {
       robot.stderr_text() + robot.stdout_text() + station.stderr_text() + station.stdout_text();
   EXPECT_NE(logs.find("refused a sample on cdemo/decision_request"), std::string::npos) << logs;
   EXPECT_NE(logs.find("refused a sample on cdemo/teacher_feedback"), std::string::npos) << logs;
-  for (auto* process : {&robot, &station}) {
-    const int status = process->terminate(5s);
-    EXPECT_NE(status, 128 + SIGABRT);
-    EXPECT_NE(status, 128 + SIGSEGV);
-  }
+  // A clean stop on SIGTERM and nothing else: 130 for the robot (stopped mid-run), 0 for
+  // the station. Not merely "not SIGABRT or SIGSEGV": an ASan exit (1), a TSan exit (66)
+  // or a SIGBUS passed that (issue 26).
+  EXPECT_EQ(robot.terminate(5s), 130) << robot.stderr_text();
+  EXPECT_EQ(station.terminate(5s), 0) << station.stderr_text();
 }
 
 }  // namespace
