@@ -87,3 +87,22 @@ TEST(FirstDirection, SlotZeroIsTheRightmost) {
 
 }  // namespace
 }  // namespace cdemo::experiment
+
+namespace cdemo::experiment {
+namespace {
+
+// Issue 26: trials.csv was written without quoting, so a scenario named with a comma
+// or a quote shifted or broke its columns.
+TEST(TrialsCsv, TextFieldsAreQuotedWhenTheyNeedIt) {
+  EXPECT_EQ(csv_field("case1"), "case1");
+  EXPECT_EQ(csv_field("a,b"), "\"a,b\"");
+  EXPECT_EQ(csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
+  EXPECT_EQ(csv_field("two\nlines"), "\"two\nlines\"");
+  Cell cell{"wall, left", "HA", {Trial{0, "goal", 12.5, 120.0, 0, 1, "slot 3"}}};
+  EXPECT_EQ(trials_csv({cell}),
+            "case,config,trial,outcome,time_s,time_limit_s,fouls,corrections_used,first_choice\n"
+            "\"wall, left\",HA,1,goal,12.50,120,0,1,slot 3\n");
+}
+
+}  // namespace
+}  // namespace cdemo::experiment

@@ -23,6 +23,7 @@
 #include "cdemo/experiment/tables.hpp"
 #include "cdemo/formats/input.hpp"
 #include "cdemo/store_client/store_client.hpp"
+#include "cdemo/util/output_file.hpp"
 #include "cdemo/util/child_process.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
@@ -34,7 +35,10 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using util::ChildProcess;
 
-std::string scenario_name(const std::string& path) { return fs::path(path).stem().string(); }
+// Goes into file names: made safe (issue 26).
+std::string scenario_name(const std::string& path) {
+  return util::safe_file_name(fs::path(path).stem().string());
+}
 
 std::string program(const ExperimentOptions& o, const std::string& relative) {
   return (fs::path(o.bin_dir) / relative).string();

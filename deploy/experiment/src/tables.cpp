@@ -268,14 +268,23 @@ nlohmann::json cells_to_json(const std::vector<Cell>& cells) {
   return out;
 }
 
+// One CSV field (RFC 4180): quoted, its quotes doubled, when it holds a comma, a quote or
+// a line end (issue 26: a scenario name with a comma shifted every column after it).
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (const char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
 std::string trials_csv(const std::vector<Cell>& cells) {
   std::string out =
       "case,config,trial,outcome,time_s,time_limit_s,fouls,corrections_used,first_choice\n";
   for (const auto& c : cells) {
     for (const auto& t : c.trials) {
-      out += fmt::format("{},{},{},{},{:.2f},{:.0f},{},{},{}\n", c.scenario, c.mode, t.index + 1,
-                         t.outcome, t.time_s, t.time_limit_s, t.fouls, t.corrections_used,
-                         t.first_choice);
+      out += fmt::format("{},{},{},{},{:.2f},{:.0f},{},{},{}\n", csv_field(c.scenario),
+                         csv_field(c.mode), t.index + 1, csv_field(t.outcome), t.time_s,
+                         t.time_limit_s, t.fouls, t.corrections_used, csv_field(t.first_choice));
     }
   }
   return out;

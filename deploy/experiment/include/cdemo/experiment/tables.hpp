@@ -86,5 +86,7 @@ struct Comparison {
 
 // One CSV row per trial.
 [[nodiscard]] std::string trials_csv(const std::vector<Cell>& cells);
+// One CSV field, quoted (RFC 4180) when it holds a comma, a quote or a line end.
+[[nodiscard]] std::string csv_field(const std::string& text);
 
 }  // namespace cdemo::experiment
