@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cdemo/core/decision_config.hpp"
+#include "cdemo/sim/pose_estimator.hpp"
 #include "cdemo/vision/ball_detector.hpp"
 #include "cdemo/vision/camera.hpp"
 #include "cdemo/vision/free_space_detector.hpp"
@@ -122,7 +123,7 @@ void BM_HeadPanScan(benchmark::State& state) {
   const cdemo::core::DecisionConfig decision;
   cdemo::vision::Renderer renderer(camera);
   cdemo::vision::FreeSpaceAccumulator acc(camera, decision);
-  cdemo::vision::PoseEstimator estimator({}, 1);
+  cdemo::sim::PoseEstimator estimator({}, 1);
   auto world = case1();
   cv::Mat image;
   std::vector<float> slots;

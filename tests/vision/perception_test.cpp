@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cdemo/core/free_space.hpp"
+#include "cdemo/sim/pose_estimator.hpp"
 #include "cdemo/vision/free_space_detector.hpp"
 #include "cdemo/vision/renderer.hpp"
 #include "scenes.hpp"
@@ -85,7 +86,7 @@ TEST(ObservedState, FromRenderedScanIsValid) {
   const core::DecisionConfig config;
   Renderer renderer(camera);
   FreeSpaceAccumulator acc(camera, config);
-  PoseEstimator estimator({}, 3);
+  sim::PoseEstimator estimator({}, 3);
   sim::WorldState world = test_scenes::paper_case1();
   cv::Mat image;
   acc.begin();

@@ -71,7 +71,7 @@ TrialRecord TrialRunner::run_trial(std::uint32_t trial, const StepHook& on_step,
   impl_->simulator = std::make_unique<sim::Simulator>(sim::initial_world(scenario_), config_.sim,
                                                       record.seed, current_time_limit_s_);
   // The pose estimate's noise has its own stream, so it does not shift the world's draws.
-  vision::PoseEstimator estimator(config_.pose_noise, record.seed ^ 0x9E3779B97F4A7C15ULL);
+  sim::PoseEstimator estimator(config_.pose_noise, record.seed ^ 0x9E3779B97F4A7C15ULL);
   sim_backend::SimulatedRobot robot(*impl_->simulator, impl_->top_renderer, impl_->bottom_renderer,
                                     estimator);
 

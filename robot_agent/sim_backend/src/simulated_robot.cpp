@@ -3,7 +3,7 @@
 namespace cdemo::sim_backend {
 
 SimulatedRobot::SimulatedRobot(sim::Simulator& simulator, vision::Renderer& top,
-                               vision::Renderer& bottom, vision::PoseEstimator& pose_estimator)
+                               vision::Renderer& bottom, sim::PoseEstimator& pose_estimator)
     : sim_(simulator), top_(top), bottom_(bottom), pose_estimator_(pose_estimator) {}
 
 hardware::RobotHardware SimulatedRobot::hardware() {

@@ -9,6 +9,7 @@
 #include "cdemo/behavior/decision_maker.hpp"
 #include "cdemo/behavior/dribbling_fsm.hpp"
 #include "cdemo/sim/scenario.hpp"
+#include "cdemo/sim/pose_estimator.hpp"
 #include "cdemo/sim/sim_config.hpp"
 #include "cdemo/sim/simulator.hpp"
 #include "cdemo/vision/perception.hpp"
@@ -49,7 +50,7 @@ struct RunnerConfig {
   std::uint32_t robot_id = 1;
   core::DecisionConfig decision;
   sim::SimConfig sim;
-  vision::PoseNoise pose_noise;
+  sim::PoseNoise pose_noise;
   std::uint64_t request_nonce = 0;  // see FsmConfig
 };
 

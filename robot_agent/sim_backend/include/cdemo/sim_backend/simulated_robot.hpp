@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 
 #include "cdemo/hardware/robot_hardware.hpp"
+#include "cdemo/sim/pose_estimator.hpp"
 #include "cdemo/sim/simulator.hpp"
 #include "cdemo/vision/perception.hpp"
 #include "cdemo/vision/renderer.hpp"
@@ -22,7 +23,7 @@ class SimulatedRobot final : public hardware::Motion,
  public:
   // `top` and `bottom` render the two cameras (each built on its camera's model).
   SimulatedRobot(sim::Simulator& simulator, vision::Renderer& top, vision::Renderer& bottom,
-                 vision::PoseEstimator& pose_estimator);
+                 sim::PoseEstimator& pose_estimator);
 
   [[nodiscard]] hardware::RobotHardware hardware();
 
@@ -48,7 +49,7 @@ class SimulatedRobot final : public hardware::Motion,
   sim::Simulator& sim_;
   vision::Renderer& top_;
   vision::Renderer& bottom_;
-  vision::PoseEstimator& pose_estimator_;
+  sim::PoseEstimator& pose_estimator_;
   cv::Mat image_;
   int frames_ = 0;
 };
