@@ -338,10 +338,15 @@ TEST_F(FsmActions, SearchPansThenTurnsUntilTheBallIsFound) {
   robot.ball = geometry::Vec2(-1.0, 0.1);  // behind the robot: no head pan sees it
   auto fsm = make_fsm();
   fsm.reset(0);
+  // One sweep per step: seven head stops out to the yaw limits, two tilts at each (the
+  // second fills the gap between the two cameras' images), then half a turn; the sweep
+  // after the turn finds the ball.
+  std::vector<std::string> expected(14, "look");
+  expected.push_back("turn");
   EXPECT_EQ(fsm.step(), FsmState::kSearchBall);
-  // Every head stop of the search, then half a turn.
-  EXPECT_EQ(robot.calls,
-            (std::vector<std::string>{"look", "look", "look", "look", "look", "turn"}));
+  EXPECT_EQ(robot.calls, expected);
+  EXPECT_EQ(fsm.last_step().search_rung, "first sweep");
+  EXPECT_EQ(fsm.last_step().sightings.size(), 28U);  // both cameras at every stop
   EXPECT_EQ(fsm.step(), FsmState::kApproachBall);
   ASSERT_TRUE(fsm.ball_estimate().has_value());
   EXPECT_NEAR(fsm.ball_estimate()->position.x(), 1.0, 0.03);
@@ -391,9 +396,14 @@ TEST(FsmConfigTest, RejectsBadValues) {
   c.request_nonce = 5;
   EXPECT_THROW(c.validate(), std::invalid_argument);
   c.request_nonce = 0;
-  c.ball.search_pans.clear();
+  c.ball.search.pans.clear();
   EXPECT_THROW(c.validate(), std::invalid_argument);
-  c.ball.search_pans = {0.0};
+  c.ball.search.pans = {0.0};
+  c.ball.search.tilts.clear();
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c.ball.search.tilts = {0.35, 0.9};  // below the Nao's lowest head pitch
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c.ball.search.tilts = {0.35};
   c.ball.approach_distance_m = -1.0;
   EXPECT_THROW(c.validate(), std::invalid_argument);
 }

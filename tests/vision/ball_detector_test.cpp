@@ -203,6 +203,34 @@ TEST(BallDetector, FindsABallPartlyOutOfTheFrame) {
   }
 }
 
+// The band between the two cameras' images (issue 24): at the search tilt the bottom
+// image ends about 0.55 m ahead and the top one starts about 0.69 m ahead, so a ball there
+// is cut by the bottom edge of one image and the top edge of the other. It must still be
+// found, by one camera or the other, at every distance in 1 cm steps, ahead and panned.
+TEST(BallDetector, FindsABallCutByTheGapBetweenTheCameras) {
+  const Cameras cams;
+  int missed = 0;
+  std::string where;
+  for (double pan : {0.0, 0.75}) {
+    for (int cm = 45; cm <= 80; ++cm) {
+      const double d = cm / 100.0;
+      const auto w = scene({0.0, 0.0, 0.0}, d * geometry::unit_vector(pan), pan);
+      auto bottom = detect(cams.bottom, w);
+      auto top = detect(cams.top, w);
+      const auto* best = bottom ? &*bottom : (top ? &*top : nullptr);
+      if (bottom && top) best = bottom->pixels >= top->pixels ? &*bottom : &*top;
+      if (best == nullptr) {
+        ++missed;
+        where += " " + std::to_string(cm) + " cm (pan " + std::to_string(pan) + ")";
+        continue;
+      }
+      EXPECT_LT((best->position - truth_in_robot_frame(w)).norm(), 0.04)
+          << "ball at " << d << " m, pan " << pan;
+    }
+  }
+  EXPECT_EQ(missed, 0) << "not found at" << where;
+}
+
 TEST(BallDetector, FindsABallPartlyBehindADefenderAndNotOneFullyBehind) {
   const Cameras cams;
   const geometry::Pose2 robot{-1.0, 0.0, 0.0};

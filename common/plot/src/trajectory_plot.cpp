@@ -144,6 +144,20 @@ Result<void> write_trajectory_png(const std::string& path, const PlotInput& inpu
                   c.to_px(a.position() + 0.3 * sim::Vec2(std::cos(a.heading), std::sin(a.heading))),
                   cv::Scalar(150, 80, 230), 2, cv::LINE_AA);
 
+  // The robot's paths first, thin and pale, so that the ball's stay on top: a trial that
+  // never kicked still shows where the robot went.
+  for (std::size_t t = 0; t < input.trials.size(); ++t) {
+    const auto colour = kTrialColours[t % kTrialColours.size()];
+    const cv::Scalar pale((colour[0] + 2 * 255) / 3, (colour[1] + 2 * 255) / 3,
+                          (colour[2] + 2 * 255) / 3);
+    for (const auto& seg : input.trials[t].segments) {
+      if (seg.points.size() < 2 || seg.kind != sim::SegmentKind::kWalk) continue;
+      std::vector<cv::Point> pixels;
+      pixels.reserve(seg.points.size());
+      for (const auto& p : seg.points) pixels.push_back(c.to_px(p));
+      cv::polylines(img, pixels, false, pale, 1, cv::LINE_AA);
+    }
+  }
   for (std::size_t t = 0; t < input.trials.size(); ++t) {
     const auto colour = kTrialColours[t % kTrialColours.size()];
     for (const auto& seg : input.trials[t].segments) {
@@ -170,7 +184,7 @@ Result<void> write_trajectory_png(const std::string& path, const PlotInput& inpu
              cv::Scalar(0, 140, 255), -1, cv::LINE_AA);
 
   int y = kHeader + c.len(2 * c.half_y) + kFooterLine;
-  cv::putText(img, "dashed: dribble   solid: shot   thin: ball replaced after a foul", {10, y},
+  cv::putText(img, "dashed: dribble  solid: shot  thin: ball replaced  pale: robot's path", {10, y},
               cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   for (int t = 0; t < legend_rows; ++t) {
     y += kFooterLine;

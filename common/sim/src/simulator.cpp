@@ -420,8 +420,12 @@ StepReport Simulator::line_up_onto(const Vec2& spot) {
   const LineUpConfig& c = config_.line_up;
   const double duration = std::max(c.min_s, c.mean_s + gauss(c.sd_s));
   if (advance(duration)) {
+    const Vec2 from = world_.attacker.position();
     world_.attacker.x = spot.x();
     world_.attacker.y = spot.y();
+    if (config_.record_trajectory) {
+      trajectory_.push_back({SegmentKind::kWalk, {from, spot}, t0, world_.time_s});
+    }
     (void)touching_defender_fouls(report);
   }
   report.duration_s = world_.time_s - t0;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -22,6 +23,7 @@
 #include "cdemo/util/program.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
+#include "trace_writer.hpp"
 #include "trial_result_publisher.hpp"
 #include "world_truth_publisher.hpp"
 
@@ -119,6 +121,10 @@ void AgentOptions::validate() const {
   // Output files are checked before the trials run, not found unwritable at the end.
   util::check_writable("--results", results_path);
   util::check_writable("--decisions", decisions_path);
+  util::check_writable("--trace", trace_path);
+  if (trace_keep != "all" && trace_keep != "failed") {
+    throw std::invalid_argument("--trace-keep must be all or failed, got '" + trace_keep + "'");
+  }
   if (!no_plot) util::check_writable("--plot", plot_path);
   util::check_writable("--cache", cache_path);
   dds::validate(dds);
@@ -348,8 +354,13 @@ void write_decisions(std::ofstream& out, const TrialRecord& record) {
 // The trials, until --trials ran, the time budget is spent or a signal came.
 std::vector<TrialRecord> run_trials(const AgentOptions& options, const std::string& name,
                                     TrialRunner& runner, AgentParts& parts,
-                                    std::ofstream& decisions_out) {
-  const auto publish_status = status_hook(options, parts);
+                                    std::ofstream& decisions_out, TraceWriter* trace) {
+  const auto status = status_hook(options, parts);
+  const TrialRunner::StepHook publish_status = [&status, trace](const behavior::DribblingFsm& fsm,
+                                                                const sim::WorldState& world) {
+    status(fsm, world);
+    if (trace != nullptr) trace->on_step(fsm, world);
+  };
   std::vector<TrialRecord> records;
   const std::string mode(to_string(options.mode));
   util::Progress progress(name + " " + mode, options.trials, options.progress);
@@ -371,6 +382,11 @@ std::vector<TrialRecord> run_trials(const AgentOptions& options, const std::stri
                   record.decisions, record.wall_s);
     if (util::StopSignal::requested() && record.outcome == sim::Outcome::kNone) break;
     write_decisions(decisions_out, record);
+    if (trace != nullptr) {
+      if (auto written = trace->end_trial(record, name, mode); !written) {
+        throw std::runtime_error(written.error().message);
+      }
+    }
     if (parts.result_publisher &&
         !parts.result_publisher->publish(options.robot_id, mode, name, record)) {
       spdlog::warn("trial {} result not published", record.trial + 1);
@@ -470,6 +486,17 @@ int run_agent(const AgentOptions& options) {
     }
   }
 
+  std::optional<TraceWriter> trace;
+  if (!options.trace_path.empty()) {
+    auto opened =
+        TraceWriter::open(options.trace_path, parse_trace_keep(options.trace_keep).value());
+    if (!opened) {
+      spdlog::error("{}", opened.error().message);
+      return 2;
+    }
+    trace.emplace(std::move(opened).value());
+  }
+
   AgentParts parts;
   connect(options, decision, parts);
   behavior::DecisionMaker* active = make_decisions(options, decision, parts);
@@ -483,7 +510,8 @@ int run_agent(const AgentOptions& options) {
 
   spdlog::info("robot {}: {} trials of {} in mode {}", options.robot_id, options.trials,
                scenario.value().name, to_string(options.mode));
-  const auto records = run_trials(options, scenario.value().name, runner, parts, decisions_out);
+  const auto records = run_trials(options, scenario.value().name, runner, parts, decisions_out,
+                                  trace ? &*trace : nullptr);
   const bool interrupted = util::StopSignal::requested();
   if (parts.status_publisher && parts.last_status && !interrupted) {
     // Stations show the robot as finished, not lost, once its lease lapses.

@@ -81,6 +81,12 @@ void add_run_options(CLI::App& app, cdemo::agent::AgentOptions& o, std::string& 
   app.add_option("--results", o.results_path, "also write the JSON results to this file");
   app.add_option("--decisions", o.decisions_path,
                  "write every decision's state as JSON Lines (input of cdemo_replay)");
+  app.add_option("--trace", o.trace_path,
+                 "write one JSON line per FSM step (belief and truth) and one per trial, with a "
+                 "timeout's cause (docs/formats.md, Trace)");
+  app.add_option("--trace-keep", o.trace_keep, "which trials --trace keeps: all | failed")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"all", "failed"}));
   app.add_flag("!--no-progress", o.progress, "no progress display on stderr");
 }
 

@@ -23,6 +23,10 @@ std::string format_results(const std::string& scenario, const std::string& mode,
     out += fmt::format("{:>5}  {:<24} {:>5} {:>9} {:>11} {:>8}\n", r.trial + 1, table_cell(r),
                        r.kicks, r.decisions, r.corrections_used, r.teacher_answers);
   }
+  for (const auto& r : records) {
+    if (!r.stuck_cause.empty())
+      out += fmt::format("trial {} timed out: {}\n", r.trial + 1, r.stuck_cause);
+  }
   const auto s = summarize(records);
   if (s.goals == 0) {
     out += "no goal: mean and std undefined\n";
@@ -52,6 +56,7 @@ nlohmann::json results_to_json(const std::string& scenario, const std::string& m
                       {"frames", r.frames},
                       {"time_limit_s", r.time_limit_s},
                       {"first_choice", r.first_choice},
+                      {"stuck_cause", r.stuck_cause},
                       {"wall_s", r.wall_s}});
   }
   const auto s = summarize(records);
@@ -60,7 +65,11 @@ nlohmann::json results_to_json(const std::string& scenario, const std::string& m
           {"robot_id", robot_id},
           {"trials", trials},
           {"summary",
-           {{"trials", s.trials}, {"goals", s.goals}, {"mean_s", s.mean_s}, {"std_s", s.std_s}}}};
+           {{"trials", s.trials},
+            {"goals", s.goals},
+            {"mean_s", s.mean_s},
+            {"std_s", s.std_s},
+            {"stuck", s.stuck}}}};
 }
 
 }  // namespace cdemo::agent

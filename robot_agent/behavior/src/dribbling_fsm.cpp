@@ -2,12 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
 #include "cdemo/vision/camera.hpp"
 
 namespace cdemo::behavior {
+namespace {
+
+// "0.35", "-1.20": trace text for people.
+std::string fixed(double value, int decimals) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%.*f", decimals, value);
+  return text;
+}
+
+}  // namespace
 
 std::string_view to_string(FsmState state) {
   switch (state) {
@@ -65,22 +77,22 @@ void BallSkillsConfig::validate() const {
                                   std::to_string(value));
     }
   };
-  if (search_pans.empty()) {
-    throw std::invalid_argument("BallSkillsConfig.search_pans must not be empty");
-  }
-  for (double pan : search_pans)
-    finite_in(pan, -vision::kHeadYawLimit, vision::kHeadYawLimit, "search_pans");
-  finite_in(search_tilt, vision::kHeadPitchMin, vision::kHeadPitchMax, "search_tilt");
+  search.validate();
   finite_in(look_tilt, vision::kHeadPitchMin, vision::kHeadPitchMax, "look_tilt");
-  finite_in(search_turn, -6.3, 6.3, "search_turn");
   finite_in(approach_distance_m, 0.1, 1.0, "approach_distance_m");
   finite_in(skip_walk_m, 0.0, 0.5, "skip_walk_m");
   finite_in(skip_turn_rad, 0.0, 1.0, "skip_turn_rad");
   finite_in(line_up_reach_m, 0.0, 1.0, "line_up_reach_m");
+  finite_in(expected_shot_m, 0.0, 20.0, "expected_shot_m");
+  finite_in(expected_dribble_m, 0.0, 20.0, "expected_dribble_m");
+  if (line_up_retries < 0 || line_up_retries > 100) {
+    throw std::invalid_argument("BallSkillsConfig.line_up_retries must be in [0, 100]");
+  }
 }
 
 void FsmConfig::validate() const {
   ball.validate();
+  stuck.validate();
   if (max_steps <= 0) throw std::invalid_argument("FsmConfig.max_steps must be positive");
   if ((request_nonce & 0xFFFFFFFFULL) != 0) {
     throw std::invalid_argument("FsmConfig.request_nonce must leave the low 32 bits zero");
@@ -96,7 +108,9 @@ DribblingFsm::DribblingFsm(hardware::RobotHardware hardware, DecisionMaker& deci
       ball_(ball),
       config_(config),
       fan_(config.slot_count),
-      next_request_(config.first_request) {
+      next_request_(config.first_request),
+      search_(config.ball.search),
+      stuck_(config.stuck) {
   config_.validate();
 }
 
@@ -109,26 +123,89 @@ void DribblingFsm::reset(std::uint32_t trial) {
   pose_estimate_.reset();
   ball_.reset();
   decisions_.clear();
+  search_.reset();
+  stuck_.reset();
+  trace_ = {};
+  approach_fouls_ = 0;
 }
 
 double DribblingFsm::time_in_state_s() const { return hw_.referee.elapsed_s() - state_entered_s_; }
 
 StepOutcome DribblingFsm::track(const hardware::SkillResult& result) {
   ball_.moved(result.odometry);
-  if (result.ball_lost) ball_.reset();
+  search_.moved(result.odometry);
+  if (result.foul) trace_.foul = true;
+  if (result.ball_lost) {
+    // After a foul the referee put the ball back where the robot did not see it go: the
+    // old belief says nothing about where it is now.
+    if (result.foul) {
+      ball_.reset();
+    } else {
+      forget_ball();
+    }
+  }
   StepOutcome outcome;
   outcome.trial_over = result.trial_over;
   outcome.ball_lost = result.ball_lost;
+  if (result.ball_lost) outcome.why = result.foul ? "foul: the ball was put back" : "ball lost";
   return outcome;
+}
+
+void DribblingFsm::forget_ball() {
+  if (const auto& estimate = ball_.estimate()) search_.set_hint(estimate->position);
+  ball_.reset();
 }
 
 bool DribblingFsm::look_for_ball(double pan, double tilt) {
   ball_.forget_percept();
-  bool seen = false;
+  head_pan_ = pan;
+  head_tilt_ = tilt;
+  bool fused_any = false;
   for (auto camera : {hardware::CameraId::kBottom, hardware::CameraId::kTop}) {
-    seen = ball_.add_frame(hw_.camera.capture(camera), camera, pan, tilt) || seen;
+    const bool fused = ball_.add_frame(hw_.camera.capture(camera), camera, pan, tilt);
+    fused_any = fused || fused_any;
+    BallSighting sighting;
+    sighting.camera = camera;
+    sighting.pan = pan;
+    sighting.tilt = tilt;
+    sighting.fused = fused;
+    if (const auto& percept = ball_.camera_percept()) {
+      sighting.seen = true;
+      sighting.clipped = percept->clipped;
+      sighting.distance = percept->distance;
+      sighting.bearing = percept->bearing;
+    }
+    trace_.sightings.push_back(sighting);
   }
-  return seen;
+  return fused_any;
+}
+
+void DribblingFsm::begin_trace() {
+  trace_ = {};
+  trace_.trial = trial_;
+  trace_.step = steps_;
+  trace_.start_s = hw_.referee.elapsed_s();
+  trace_.state = std::string(to_string(state_));
+}
+
+void DribblingFsm::end_trace(const StepOutcome& outcome, FsmState next) {
+  trace_.end_s = hw_.referee.elapsed_s();
+  trace_.next_state = std::string(to_string(next));
+  trace_.transition = outcome.why;
+  if (trace_.transition.empty()) {
+    if (outcome.trial_over) {
+      trace_.transition = "trial over";
+    } else if (next == state_) {
+      trace_.transition = "again";
+    } else {
+      trace_.transition = "done";
+    }
+  }
+  trace_.head_pan = head_pan_;
+  trace_.head_tilt = head_tilt_;
+  trace_.ball = ball_.estimate();
+  trace_.search_hint = search_.hint();
+  stuck_.observe(trace_);
 }
 
 StepOutcome DribblingFsm::act(FsmState state) {
@@ -157,11 +234,16 @@ StepOutcome DribblingFsm::act(FsmState state) {
 
 FsmState DribblingFsm::step() {
   if (state_ == FsmState::kFinished) return state_;
+  begin_trace();
   StepOutcome outcome = act(state_);
   if (hw_.referee.trial_over()) outcome.trial_over = true;
   ++steps_;
-  if (steps_ >= config_.max_steps) outcome.trial_over = true;
+  if (steps_ >= config_.max_steps) {
+    outcome.trial_over = true;
+    outcome.why = "step limit";
+  }
   const FsmState next = next_state(state_, outcome);
+  end_trace(outcome, next);
   if (next != state_) state_entered_s_ = hw_.referee.elapsed_s();
   state_ = next;
   return state_;
@@ -174,20 +256,48 @@ void DribblingFsm::run(const StepObserver& observer) {
   }
 }
 
-StepOutcome DribblingFsm::search_ball() {
-  const BallSkillsConfig& c = config_.ball;
-  StepOutcome outcome;
-  for (double pan : c.search_pans) {
-    outcome = track(hw_.head.look(pan, c.search_tilt));
-    if (outcome.trial_over) return outcome;
-    if (look_for_ball(pan, c.search_tilt)) {
-      outcome.ball_found = true;
-      return outcome;
+bool DribblingFsm::sweep_for_ball(const SearchSweep& sweep, StepOutcome& outcome) {
+  for (double pan : sweep.pans) {
+    for (double tilt : sweep.tilts) {
+      outcome = track(hw_.head.look(pan, tilt));
+      if (outcome.trial_over) return false;
+      if (look_for_ball(pan, tilt)) return true;
     }
   }
-  // Not in sight from here: turn in place, and the next search looks again.
-  outcome = track(hw_.motion.turn(c.search_turn));
+  return false;
+}
+
+StepOutcome DribblingFsm::search_move(const SearchMove& move) {
+  trace_.action = move.description;
+  switch (move.kind) {
+    case SearchMove::Kind::kTurn:
+      return track(hw_.motion.turn(move.turn_rad));
+    case SearchMove::Kind::kWalk:
+      return track(hw_.motion.walk_to(move.walk_to));
+    case SearchMove::Kind::kNone:
+      break;
+  }
+  return {};
+}
+
+StepOutcome DribblingFsm::search_ball() {
+  const SearchSweep sweep = search_.next_sweep();
+  trace_.search_rung = std::string(search_.rung());
+  trace_.action =
+      "sweep " + std::to_string(sweep.pans.size()) + " pans from " + fixed(sweep.pans.front(), 2);
+  StepOutcome outcome;
+  if (sweep_for_ball(sweep, outcome)) {
+    search_.found();
+    outcome.ball_found = true;
+    outcome.why = "ball found";
+    return outcome;
+  }
+  if (outcome.trial_over) return outcome;
+  // Not in sight from here: climb the search ladder (another tilt, a turn, another spot).
+  const SearchMove move = search_.after_miss(hw_.localization.estimate_pose());
+  outcome = search_move(move);
   outcome.ball_found = false;
+  if (outcome.why.empty()) outcome.why = "not seen: " + move.description;
   return outcome;
 }
 
@@ -196,19 +306,48 @@ StepOutcome DribblingFsm::approach_ball() {
   if (!estimate) {
     StepOutcome lost;
     lost.ball_lost = true;
+    lost.why = "no ball belief";
     return lost;
   }
   const BallSkillsConfig& c = config_.ball;
   const geometry::Vec2 ball = estimate->position;
   const double distance = ball.norm();
   const double bearing = estimate->bearing();
-  if (std::abs(distance - c.approach_distance_m) <= c.skip_walk_m &&
+  // The side the robot comes from: straight from where it stands, unless walking up to
+  // the ball fouled since the last kick (the spot behind it touches a defender); then a
+  // sixty degrees further round the ball each time, alternating sides.
+  const double side = approach_side(approach_fouls_);
+  if (side == 0.0 && std::abs(distance - c.approach_distance_m) <= c.skip_walk_m &&
       std::abs(bearing) <= c.skip_turn_rad) {
     return {};  // already there
   }
-  // Behind the ball on the line from the robot to it, facing it.
-  const geometry::Vec2 spot = ball - c.approach_distance_m * geometry::unit_vector(bearing);
-  return track(hw_.motion.walk_to(geometry::Pose2{spot.x(), spot.y(), bearing}));
+  const double from = bearing + side;  // direction from the spot to the ball
+  const geometry::Vec2 spot = ball - c.approach_distance_m * geometry::unit_vector(from);
+  const geometry::Vec2 to_ball = ball - spot;
+  const double facing = std::atan2(to_ball.y(), to_ball.x());
+  trace_.action =
+      "walk to (" + fixed(spot.x(), 3) + ", " + fixed(spot.y(), 3) + ", " + fixed(facing, 3) + ")";
+  if (side != 0.0) trace_.action += ", coming round by " + fixed(side, 2) + " rad";
+  auto outcome = track(hw_.motion.walk_to(geometry::Pose2{spot.x(), spot.y(), facing}));
+  if (trace_.foul) ++approach_fouls_;
+  return outcome;
+}
+
+double DribblingFsm::approach_side(int fouls) {
+  // 0, +60, -60, +120, -120 degrees, then round again.
+  constexpr double kStep = std::numbers::pi / 3.0;
+  switch (fouls % 5) {
+    case 1:
+      return kStep;
+    case 2:
+      return -kStep;
+    case 3:
+      return 2.0 * kStep;
+    case 4:
+      return -2.0 * kStep;
+    default:
+      return 0.0;
+  }
 }
 
 StepOutcome DribblingFsm::line_up() {
@@ -222,15 +361,23 @@ StepOutcome DribblingFsm::line_up() {
   // walk went astray): the belief starts there. Not seen: search again.
   const bool fused = look_for_ball(pan, c.look_tilt);
   if (!fused && !ball_.restart_at_last_percept()) {
-    ball_.reset();
+    forget_ball();
     outcome.ball_lost = true;
+    outcome.why = "ball not seen before the line-up";
     return outcome;
   }
   const geometry::Vec2 ball = ball_.estimate()->position;
-  if ((ball - geometry::Vec2(c.approach_distance_m, 0.0)).norm() > c.line_up_reach_m) {
+  const double off = (ball - geometry::Vec2(c.approach_distance_m, 0.0)).norm();
+  // The approach missed its spot: walk again, but not for ever; after line_up_retries
+  // the fine steps close a gap of up to twice the reach.
+  const bool retried_enough = stuck_.failed_line_ups() >= c.line_up_retries;
+  const double reach = retried_enough ? 2.0 * c.line_up_reach_m : c.line_up_reach_m;
+  if (off > reach) {
     outcome.ball_far = true;
+    outcome.why = "ball " + fixed(off, 3) + " m from the line-up spot";
     return outcome;
   }
+  trace_.action = "line up on (" + fixed(ball.x(), 3) + ", " + fixed(ball.y(), 3) + ")";
   return track(hw_.motion.line_up(ball));
 }
 
@@ -243,6 +390,7 @@ StepOutcome DribblingFsm::scan_free_space() {
   if (!outcome.trial_over && !outcome.ball_lost) {
     const auto time_ns = static_cast<std::int64_t>(std::llround(hw_.referee.elapsed_s() * 1e9));
     pose_estimate_ = hw_.localization.estimate_pose();
+    trace_.pose_estimate = pose_estimate_;
     observation_ = perception_.finish(*pose_estimate_, config_.robot_id, time_ns);
   }
   return outcome;
@@ -262,6 +410,13 @@ core::Decision DribblingFsm::decide(core::DecisionPoint point) {
   }
   auto decision = decisions_maker_.decide(context);
   decisions_.push_back({context.request_id, context.sim_time_s, context.state, decision});
+  trace_.decided = true;
+  trace_.decision_point = std::string(core::to_string(point));
+  trace_.choice = point == core::DecisionPoint::kAction
+                      ? std::string(core::to_string(decision.final_choice.action))
+                      : "slot " + std::to_string(decision.final_choice.slot);
+  trace_.decision_source = std::string(core::to_string(decision.source));
+  trace_.decision_reason = decision.reason;
   return decision;
 }
 
@@ -298,10 +453,22 @@ StepOutcome DribblingFsm::kick() {
                                   ? ball_.estimate()->position
                                   : geometry::Vec2(config_.ball.approach_distance_m, 0.0);
   const auto result = hw_.motion.kick(kind, bearing, ball);
+  trace_.kicked = true;
+  approach_fouls_ = 0;
+  trace_.kick = std::string(kind == hardware::KickKind::kStrong ? "strong " : "weak ") +
+                fixed(bearing, 3) + " rad";
   if (result.foul) decisions_maker_.on_foul(trial_);
-  StepOutcome outcome = track(result);
-  // Whatever the kick did, the ball is not where it was: find it again.
+  // Whatever the kick did, the ball is not where it was: find it again, first where the
+  // kick should have sent it (unless the referee put it back after a foul).
   ball_.reset();
+  if (!result.foul) {
+    const double roll = kind == hardware::KickKind::kStrong ? config_.ball.expected_shot_m
+                                                            : config_.ball.expected_dribble_m;
+    search_.set_hint(ball + roll * geometry::unit_vector(bearing));
+  }
+  StepOutcome outcome = track(result);
+  outcome.ball_lost = true;
+  outcome.why = result.foul ? "foul: the ball was put back" : "kicked: find the ball again";
   return outcome;
 }
 

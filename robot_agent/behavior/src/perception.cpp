@@ -54,6 +54,7 @@ bool BallPerception::add_frame(const cv::Mat& image, hardware::CameraId camera, 
   vision::BallDetector& detector = camera == hardware::CameraId::kTop ? top_ : bottom_;
   // Robot-frame camera pose, as for free space: the percept comes out in the robot frame.
   auto percept = detector.detect(image, detector.camera().pose_in_robot_frame(head_pan, head_tilt));
+  frame_percept_ = percept;
   if (!percept) return false;
   last_percept_ = percept;
   return filter_.update(*percept);

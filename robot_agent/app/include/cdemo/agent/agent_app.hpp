@@ -49,6 +49,8 @@ struct AgentOptions {
   std::string plot_path;       // "" = results/<scenario>_<mode>_robot<id>.png
   std::string results_path;    // also write the JSON results here
   std::string decisions_path;  // JSON Lines of every decision (replay tool input)
+  std::string trace_path;      // JSON Lines, one per FSM step (docs/formats.md, "Trace")
+  std::string trace_keep = "all";  // all | failed: which trials the trace keeps
   bool no_plot = false;
   std::size_t plot_trials = 10;  // trials drawn in the picture (Fig. 7 draws 5)
   bool publish_results = false;  // also publish every trial on cdemo/trial_result

@@ -3,11 +3,15 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
+#include "cdemo/behavior/ball_search.hpp"
 #include "cdemo/behavior/decision_maker.hpp"
 #include "cdemo/behavior/perception.hpp"
+#include "cdemo/behavior/step_trace.hpp"
+#include "cdemo/behavior/stuck_monitor.hpp"
 #include "cdemo/hardware/robot_hardware.hpp"
 
 namespace cdemo::behavior {
@@ -31,6 +35,7 @@ struct StepOutcome {
   bool ball_lost = false;
   bool ball_far = false;                       // kLineUp: seen, but out of line-up reach
   bool ball_found = true;                      // kSearchBall
+  std::string why;                             // for the trace: why the next state
   core::Action action = core::Action::kShoot;  // kSelectAction
 };
 
@@ -38,15 +43,10 @@ struct StepOutcome {
 [[nodiscard]] FsmState next_state(FsmState current, const StepOutcome& outcome);
 
 // How the behaviour finds and reaches the ball from its own ball estimate (paper Section
-// III-C: pan the head; if the ball is not found, turn in place and look again).
+// III-C: pan the head; if the ball is not found, turn in place and look again; here an
+// escalating search, ball_search.hpp).
 struct BallSkillsConfig {
-  // Head stops of one search, in order, each read with both cameras. With the 47.8 degree
-  // view the pans cover +-110 degrees; at the tilt the bottom camera sees the ground from
-  // the feet to 0.5 m and the top camera from 0.64 m on.
-  std::vector<double> search_pans = {0.0, 0.75, 1.5, -0.75, -1.5};
-  double search_tilt = 0.35;
-  // Turn after a search that saw nothing: half a turn brings the unseen side into view.
-  double search_turn = 3.14159265358979323846;
+  BallSearchConfig search;
   // The approach ends this far behind the believed ball, facing it.
   double approach_distance_m = 0.20;
   // Nearer than this to the approach spot (and facing the ball within skip_turn_rad)
@@ -57,6 +57,14 @@ struct BallSkillsConfig {
   // than line_up_reach_m from the approach spot sends it back to approaching.
   double look_tilt = 0.35;
   double line_up_reach_m = 0.12;
+  // After this many line-ups since the last kick that sent the robot back, it lines up
+  // on whatever it believes: the fine steps reach the ball from anywhere in front
+  // (the approach's own error would otherwise repeat for ever).
+  int line_up_retries = 3;
+  // Where the robot's own kicks usually send the ball (its kick engine's nominal roll on
+  // a clean carpet, as a team calibrates it): the search after a kick looks there first.
+  double expected_shot_m = 4.0;
+  double expected_dribble_m = 1.0;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -72,6 +80,7 @@ struct FsmConfig {
   // A safety bound on steps per trial; the referee's time limit ends trials first.
   int max_steps = 5000;
   BallSkillsConfig ball;
+  StuckMonitorConfig stuck;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -113,6 +122,9 @@ class DribblingFsm {
     return ball_.estimate();
   }
   [[nodiscard]] int steps() const { return steps_; }
+  // What the last step did (for --trace), and the trial's loop watch.
+  [[nodiscard]] const StepTrace& last_step() const { return trace_; }
+  [[nodiscard]] const StuckMonitor& stuck_monitor() const { return stuck_; }
   [[nodiscard]] std::uint32_t next_request() const { return next_request_; }
 
  private:
@@ -128,6 +140,16 @@ class DribblingFsm {
   // The outcome of a skill, after moving the ball belief by the skill's odometry (and
   // forgetting it when the skill lost the ball).
   StepOutcome track(const hardware::SkillResult& result);
+  // Runs one sweep of the search; true when the ball was seen.
+  bool sweep_for_ball(const SearchSweep& sweep, StepOutcome& outcome);
+  // The body move of the search after a sweep that saw nothing.
+  StepOutcome search_move(const SearchMove& move);
+  // The ball belief is gone: remember where it was for the search.
+  void forget_ball();
+  // How far round the ball (radians) the approach comes after `fouls` fouled approaches.
+  [[nodiscard]] static double approach_side(int fouls);
+  void begin_trace();
+  void end_trace(const StepOutcome& outcome, FsmState next);
   // Reads both cameras at the head's current angles into the ball belief; true when a
   // percept was fused.
   bool look_for_ball(double pan, double tilt);
@@ -149,6 +171,12 @@ class DribblingFsm {
   core::Action chosen_action_ = core::Action::kShoot;
   int chosen_slot_ = -1;
   std::vector<DecisionRecord> decisions_;
+  BallSearch search_;
+  StuckMonitor stuck_;
+  StepTrace trace_;
+  double head_pan_ = 0.0;
+  double head_tilt_ = 0.0;
+  int approach_fouls_ = 0;  // approaches that fouled since the last kick
 };
 
 }  // namespace cdemo::behavior

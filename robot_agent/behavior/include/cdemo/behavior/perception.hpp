@@ -63,12 +63,17 @@ class BallPerception {
   [[nodiscard]] const std::optional<vision::BallPercept>& last_percept() const {
     return last_percept_;
   }
+  // The percept of the latest add_frame() alone (none when that image showed no ball).
+  [[nodiscard]] const std::optional<vision::BallPercept>& camera_percept() const {
+    return frame_percept_;
+  }
 
  private:
   vision::BallDetector top_;
   vision::BallDetector bottom_;
   vision::BallFilter filter_;
   std::optional<vision::BallPercept> last_percept_;
+  std::optional<vision::BallPercept> frame_percept_;
 };
 
 }  // namespace cdemo::behavior

@@ -28,10 +28,13 @@ struct TrialRecord {
   int corrections_used = 0;  // decisions answered by a stored correction
   int teacher_answers = 0;   // decisions answered by a teacher
   int deadline_fallbacks = 0;
-  int frames = 0;  // camera images rendered and scanned
+  int frames = 0;             // camera images rendered and scanned
   double time_limit_s = 0.0;  // the limit this trial ran under
   // The trial's first decision: "shoot", "slot N" (a dribble) or "" (none taken).
   std::string first_choice;
+  // A timeout's cause, from the FSM's stuck monitor: "stuck: no ball seen for 212 s",
+  // "stuck: line-up repeated 14 times", "slow: 3 kicks, the last at 540 s"; "" otherwise.
+  std::string stuck_cause;
   double wall_s = 0.0;
   std::vector<sim::TrajectorySegment> trajectory;
   std::vector<behavior::DecisionRecord> decision_log;
@@ -42,7 +45,10 @@ struct TrialSummary {
   int goals = 0;
   double mean_s = 0.0;  // over goals only, as in Table I
   double std_s = 0.0;   // sample standard deviation over goals (0 for one goal)
+  int stuck = 0;        // timeouts whose cause is "stuck: ..."
 };
+// A timeout whose cause is a loop ("stuck: ..."), not a slow but moving trial.
+[[nodiscard]] bool is_stuck(const TrialRecord& record);
 [[nodiscard]] TrialSummary summarize(const std::vector<TrialRecord>& records);
 
 struct RunnerConfig {
@@ -76,8 +82,7 @@ class TrialRunner {
   // `time_limit_s` > 0 ends the trial earlier than the scenario's limit (a session's
   // time budget running out); 0 uses the scenario's.
   [[nodiscard]] TrialRecord run_trial(std::uint32_t trial, const StepHook& on_step = {},
-                                      const StopCheck& should_stop = {},
-                                      double time_limit_s = 0.0);
+                                      const StopCheck& should_stop = {}, double time_limit_s = 0.0);
   // The limit of the trial in progress (or of the last one).
   [[nodiscard]] double current_time_limit_s() const { return current_time_limit_s_; }
 

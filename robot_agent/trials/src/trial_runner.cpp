@@ -19,11 +19,14 @@ TrialSummary summarize(const std::vector<TrialRecord>& records) {
     if (r.outcome == sim::Outcome::kGoal) goal_times.push_back(r.time_s);
   }
   s.goals = static_cast<int>(goal_times.size());
+  for (const auto& r : records) s.stuck += is_stuck(r) ? 1 : 0;
   const auto stats = util::mean_and_std(goal_times);
   s.mean_s = stats.mean;
   s.std_s = stats.std;
   return s;
 }
+
+bool is_stuck(const TrialRecord& record) { return record.stuck_cause.rfind("stuck:", 0) == 0; }
 
 struct TrialRunner::Impl {
   vision::CameraModel top_camera{vision::nao_top_camera()};
@@ -98,6 +101,9 @@ TrialRecord TrialRunner::run_trial(std::uint32_t trial, const StepHook& on_step,
   record.missed_contacts = sim.missed_contacts();
   record.frames = robot.frames_rendered();
   record.trajectory = sim.trajectory();
+  if (record.outcome == sim::Outcome::kTimeout) {
+    record.stuck_cause = fsm.stuck_monitor().timeout_cause(record.time_s);
+  }
   record.decision_log = fsm.decisions();
   if (!fsm.decisions().empty()) {
     const auto& first = fsm.decisions().front().decision;
