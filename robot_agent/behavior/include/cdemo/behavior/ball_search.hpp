@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "cdemo/geometry/nao.hpp"
 #include "cdemo/geometry/pose2.hpp"
 
 // How the robot looks for a ball it does not see: an escalating ladder of head sweeps
@@ -25,7 +26,8 @@ struct BallSearchConfig {
   // sweep covers +-143 degrees and only the +-37 degrees behind need a turn. A sweep starts
   // at the pan nearest the hint (ahead without one), runs out to that side's end, then
   // covers the other side.
-  std::vector<double> pans = {-2.0857, -1.4, -0.7, 0.0, 0.7, 1.4, 2.0857};
+  std::vector<double> pans = {-geometry::kNaoHeadYawLimit, -1.4, -0.7, 0.0, 0.7, 1.4,
+                              geometry::kNaoHeadYawLimit};
   // Head tilts read at each pan, in order, until the ball is seen. At 0.35 the bottom
   // camera sees the ground 0.15-0.55 m ahead and the top one from 0.69 m; at 0.15 the
   // bottom camera sees 0.25-0.84 m and the top one from 1.04 m. Together they leave no
