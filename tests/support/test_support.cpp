@@ -120,6 +120,11 @@ bool wait_until(const std::function<bool()>& condition, std::chrono::millisecond
 }
 
 std::string binary(const std::string& relative) {
+  // CDEMO_TEST_PROGRAMS_DIR: run a test against the programs of another build tree (a
+  // build of main, to see a new test fail there before its fix).
+  if (const char* other = std::getenv("CDEMO_TEST_PROGRAMS_DIR"); other != nullptr && *other != 0) {
+    return (fs::path(other) / relative).string();
+  }
   return (fs::path(CDEMO_BINARY_DIR) / relative).string();
 }
 

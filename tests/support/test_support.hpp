@@ -43,7 +43,8 @@ int processes_mentioning(const std::string& needle);
 // Child processes that are always stopped and reaped (see cdemo/util/child_process.hpp).
 using ChildProcess = util::ChildProcess;
 
-// Path of a program built in this tree, e.g. binary("robot_agent/robot_agent").
+// Path of a program built in this tree, e.g. binary("robot_agent/robot_agent"), or in
+// $CDEMO_TEST_PROGRAMS_DIR when that is set.
 [[nodiscard]] std::string binary(const std::string& relative);
 [[nodiscard]] std::string source_path(const std::string& relative);
 
