@@ -644,8 +644,8 @@ int main(int argc, char** argv) {
   (void)app.add_subcommand("serve", "serve the database over DDS (the default)");
   add_serve_options(app, o);
   add_subcommands(app, o, commands);
+  if (const int bad = cdemo::util::refuse_bad_settings(app, argc, argv); bad != 0) return bad;
   CLI11_PARSE(app, argc, argv);
-  if (const int bad = cdemo::util::refuse_bad_settings(app); bad != 0) return bad;
   o.db_given = app.get_option("--db")->count() > 0;
   if (auto logging = cdemo::util::init_logging("corrections_store", o.log_level, log_file);
       !logging) {

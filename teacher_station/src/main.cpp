@@ -187,8 +187,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Teacher station: approve or revise the robots' decisions over DDS."};
   StationOptions o;
   add_options(app, o);
+  if (const int bad = cdemo::util::refuse_bad_settings(app, argc, argv); bad != 0) return bad;
   CLI11_PARSE(app, argc, argv);
-  if (const int bad = cdemo::util::refuse_bad_settings(app); bad != 0) return bad;
   if (auto logging = util::init_logging("teacher_station", o.log_level); !logging) {
     std::cerr << "teacher_station: " << logging.error().message << "\n";
     return 2;

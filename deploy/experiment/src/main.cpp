@@ -86,8 +86,8 @@ int main(int argc, char** argv) {
   app.add_option("--bin-dir", o.bin_dir, "build tree with the programs (default: this one's)");
   app.add_flag("!--no-progress", o.progress, "no progress display");
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
+  if (const int bad = cdemo::util::refuse_bad_settings(app, argc, argv); bad != 0) return bad;
   CLI11_PARSE(app, argc, argv);
-  if (const int bad = cdemo::util::refuse_bad_settings(app); bad != 0) return bad;
   // A closed pipe on stdout (| head, a terminal gone) must not kill the launcher before
   // it stops its children: writes then fail instead.
   std::signal(SIGPIPE, SIG_IGN);

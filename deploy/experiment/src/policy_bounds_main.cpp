@@ -74,8 +74,8 @@ int main(int argc, char** argv) {
   app.add_option("--first-trial", o.first_trial, "index of the first trial (seeds follow it)")
       ->capture_default_str();
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
+  if (const int bad = cdemo::util::refuse_bad_settings(app, argc, argv); bad != 0) return bad;
   CLI11_PARSE(app, argc, argv);
-  if (const int bad = cdemo::util::refuse_bad_settings(app); bad != 0) return bad;
   if (auto logging = cdemo::util::init_logging("policy_bounds", o.log_level); !logging) {
     std::cerr << logging.error().message << "\n";
     return 2;

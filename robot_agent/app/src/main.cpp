@@ -130,8 +130,8 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
   std::string log_file;
   app.add_option("--log-file", log_file, "append the log to this file instead of stderr");
+  if (const int bad = cdemo::util::refuse_bad_settings(app, argc, argv); bad != 0) return bad;
   CLI11_PARSE(app, argc, argv);
-  if (const int bad = cdemo::util::refuse_bad_settings(app); bad != 0) return bad;
 
   if (auto logging = cdemo::util::init_logging("robot_agent", o.log_level, log_file); !logging) {
     std::cerr << logging.error().message << "\n";

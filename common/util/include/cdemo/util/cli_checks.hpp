@@ -61,23 +61,36 @@ template <typename T>
   return keys;
 }
 
-// After CLI11 parsed: the --settings file given, if any, holds no key the program does
-// not know, no binary and no line that is not a setting (util/settings_file.hpp).
-// CLI11 itself ignores unknown keys. Every main calls it and exits 2 on an error.
-[[nodiscard]] inline Result<void> check_settings(const CLI::App& app) {
-  const CLI::Option* settings = app.get_config_ptr();
-  if (settings == nullptr || settings->count() == 0) return ok_result();
-  return check_settings_file(settings->as<std::string>(), settings_keys(app));
+// The --settings file named on the command line ("--settings F" or "--settings=F"),
+// checked BEFORE CLI11 reads it: it holds no key the program does not know, no binary
+// and no line that is not a setting, and it is a regular file (CLI11 would block for
+// ever on a FIFO). CLI11 itself ignores unknown keys (util/settings_file.hpp).
+[[nodiscard]] inline Result<void> check_settings(const CLI::App& app, int argc,
+                                                 const char* const* argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    std::string path;
+    if (arg == "--settings" && i + 1 < argc) {
+      path = argv[i + 1];
+    } else if (arg.rfind("--settings=", 0) == 0) {
+      path = arg.substr(11);
+    } else {
+      continue;
+    }
+    if (auto checked = check_settings_file(path, settings_keys(app)); !checked) return checked;
+  }
+  return ok_result();
 }
 
-// check_settings for a main: 0 when the settings are fine, else prints the error on
-// stderr and returns the usage exit code, 2.
-[[nodiscard]] inline int refuse_bad_settings(const CLI::App& app) {
-  auto checked = check_settings(app);
+// check_settings for a main, before CLI11_PARSE: 0 when the settings are fine, else
+// prints the error on stderr and returns the usage exit code, 2.
+[[nodiscard]] inline int refuse_bad_settings(const CLI::App& app, int argc,
+                                             const char* const* argv) {
+  auto checked = check_settings(app, argc, argv);
   if (checked) return 0;
-  const std::string& name = app.get_name();
-  std::fprintf(stderr, "%s: --settings: %s\n", name.substr(name.find_last_of('/') + 1).c_str(),
-               checked.error().message.c_str());
+  std::string name = argc > 0 ? argv[0] : "";
+  name = name.substr(name.find_last_of('/') + 1);
+  std::fprintf(stderr, "%s: --settings: %s\n", name.c_str(), checked.error().message.c_str());
   return 2;
 }
 
