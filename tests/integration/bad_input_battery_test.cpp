@@ -220,7 +220,14 @@ TEST(BadInputBattery, EveryInputIsRefusedClearlyWithoutACrashOrAHang) {
   int hangs = 0;
   int unclear = 0;
   int case_number = 0;
+  int missing = 0;
   for (const auto& input : battery()) {
+    // Against another tree's programs (CDEMO_TEST_PROGRAMS_DIR) one may be absent.
+    if (!std::filesystem::exists(test::binary(input.program))) {
+      ++missing;
+      ADD_FAILURE() << input.name << ": no program " << test::binary(input.program);
+      continue;
+    }
     test::TempDir dir;
     const std::string d = dir.path().string();
     if (input.prepare) input.prepare(d);
@@ -263,7 +270,9 @@ TEST(BadInputBattery, EveryInputIsRefusedClearlyWithoutACrashOrAHang) {
     }
   }
   std::cout << "bad-input battery: " << tried << " inputs tried, " << crashes << " crashes, "
-            << hangs << " hangs, " << unclear << " unclear errors\n";
+            << hangs << " hangs, " << unclear << " unclear errors"
+            << (missing > 0 ? ", " + std::to_string(missing) + " not run (no program)" : "")
+            << "\n";
   EXPECT_EQ(crashes + hangs + unclear, 0);
 }
 
