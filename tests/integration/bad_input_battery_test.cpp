@@ -57,13 +57,6 @@ std::function<void(const std::string&)> fifo(const std::string& name) {
   return [name](const std::string& dir) { ::mkfifo((dir + "/" + name).c_str(), 0600); };
 }
 
-std::function<void(const std::string&)> both(std::function<void(const std::string&)> a,
-                                             std::function<void(const std::string&)> b) {
-  return [a, b](const std::string& dir) {
-    a(dir);
-    b(dir);
-  };
-}
 
 // A real corrections database at {dir}/c.db, made by the store's own import.
 std::function<void(const std::string&)> database() {
