@@ -102,15 +102,17 @@ std::vector<BadInput> battery() {
   const std::string case1 = test::source_path("scenarios/case1.yaml");
   std::vector<BadInput> b;
   // Settings files (every program that reads one).
+  // The programs with DDS Security also say which key was meant.
   for (const auto& [name, program] : std::vector<std::pair<std::string, std::string>>{
-           {"store", kStore},
-           {"robot_agent", kAgent},
-           {"teacher_station", kStation},
-           {"cdemo_experiment", kExperiment},
-           {"cdemo_policy_bounds", kBounds}}) {
+           {"store", kStore}, {"robot_agent", kAgent}, {"teacher_station", kStation}}) {
     b.push_back({"settings typo: " + name, program, {"--settings", "{dir}/s.ini"},
                  file("s.ini", typo),
                  {"{dir}/s.ini:2: unknown key 'security_dir' (did you mean 'security-dir'?)"}});
+  }
+  for (const auto& [name, program] : std::vector<std::pair<std::string, std::string>>{
+           {"cdemo_experiment", kExperiment}, {"cdemo_policy_bounds", kBounds}}) {
+    b.push_back({"settings typo: " + name, program, {"--settings", "{dir}/s.ini"},
+                 file("s.ini", typo), {"{dir}/s.ini:2: unknown key 'security_dir'"}});
   }
   b.push_back({"binary settings", kStore, {"--settings", "{dir}/s.ini"},
                file("s.ini", std::string("\x7f" "ELF\x02\x01\x01\x00\x00garbage", 16)),

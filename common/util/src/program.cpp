@@ -1,5 +1,6 @@
 #include "cdemo/util/program.hpp"
 
+#include <fcntl.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -42,7 +43,13 @@ void check_writable(const std::string& flag, const std::string& path) {
     if (::access(file.c_str(), W_OK) != 0) {
       refuse(path + ": cannot write: " + std::strerror(errno));
     }
-    if (target.value().write_through) return;
+    if (target.value().write_through) {
+      // A FIFO must have its reader now: the run would end writing into nothing.
+      const int fd = ::open(file.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+      if (fd < 0 && errno == ENXIO) refuse(path + ": a FIFO that no process reads");
+      if (fd >= 0) ::close(fd);
+      return;
+    }
   }
   // Replaced through a temporary file beside it: its folder must be writable.
   std::filesystem::path folder = std::filesystem::path(file).parent_path();
