@@ -68,3 +68,19 @@ cdemo_add_test(NAME hostile_input_cli_test SOURCES hostile_input_cli_test.cpp
   LIBS cdemo_formats LABELS robot_agent TIMEOUT 300)
 add_dependencies(hostile_input_cli_test robot_agent cdemo_replay_tool corrections_store
   cdemo_experiment)
+
+# The robustness sweep (issue 24), on fixed seeds and small enough for CI: every trial of
+# the hand-coded robot must reach its first decision within 60 s, from start distances
+# 0.3-1.5 m in 2 cm steps (the band 0.57-0.60 m lies between the two cameras' images at
+# one search tilt), and on 20 random layouts.
+add_test(NAME robustness_sweep_start_distances
+  COMMAND cdemo_sweep --scenario ${CMAKE_SOURCE_DIR}/scenarios/case1.yaml --kind start
+    --from 0.3 --to 1.5 --step 0.02 --trials 3 --quick --first-decision-s 60
+    --fail-on-no-decision --jobs 2 --no-progress --worst 5)
+set_tests_properties(robustness_sweep_start_distances PROPERTIES LABELS robot_agent TIMEOUT 300)
+add_test(NAME robustness_sweep_random_layouts
+  COMMAND cdemo_sweep --kind random --layouts 20 --layout-seed 1 --trials 3 --quick
+    --first-decision-s 60 --fail-on-no-decision --jobs 2
+    --no-progress --worst 5)
+set_tests_properties(robustness_sweep_random_layouts PROPERTIES LABELS robot_agent TIMEOUT 300)
+add_dependencies(robot_agent_cli_test cdemo_sweep)

@@ -47,6 +47,77 @@ TEST(RobotAgentCli, RunsHeadlessTrialsAndPrintsJsonAndAPicture) {
   EXPECT_GT(std::filesystem::file_size(dir.file("case2.png")), 10000U);
 }
 
+// --trace (docs/formats.md, "Trace"): a line per FSM step with belief and truth, and per
+// trial its outcome; a trial that cannot finish (the ball inside a ring of defenders)
+// names its cause in the trace, the results JSON and the table.
+TEST(RobotAgentCli, TheTraceOfAStuckTrialNamesItsCause) {
+  test::TempDir dir;
+  test::ChildProcess p(
+      agent(),
+      {"--scenario", test::source_path("tests/robot_agent/data/enclosed_ball.yaml"), "--trials",
+       "2", "--mode", "ha", "--no-plot", "--trace", dir.file("trace.jsonl"), "--results",
+       dir.file("results.json"), "--log-level", "warn", "--no-progress"},
+      dir.file("run"));
+  ASSERT_EQ(p.wait(120s), 0) << p.stderr_text();
+  std::ifstream in(dir.file("trace.jsonl"));
+  std::string line;
+  int steps = 0;
+  int trials = 0;
+  bool saw_looks = false;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] == "step") {
+      ++steps;
+      for (const char* key :
+           {"trial", "step", "t0", "t1", "state", "next", "transition", "head", "truth"}) {
+        EXPECT_TRUE(j.contains(key)) << key << " missing in " << line;
+      }
+      EXPECT_TRUE(j["truth"].contains("ball") && j["truth"].contains("pose")) << line;
+      if (j.contains("looks")) saw_looks = true;
+      continue;
+    }
+    ASSERT_EQ(j["type"], "trial") << line;
+    ++trials;
+    EXPECT_EQ(j["outcome"], "timeout");
+    EXPECT_EQ(j["decisions"], 0);
+    ASSERT_TRUE(j.contains("cause")) << line;
+    EXPECT_EQ(j["cause"].get<std::string>().rfind("stuck: no ball seen for", 0), 0U) << line;
+  }
+  EXPECT_EQ(trials, 2);
+  EXPECT_GT(steps, 4);
+  EXPECT_TRUE(saw_looks);
+  std::ifstream results_file(dir.file("results.json"));
+  const auto results = nlohmann::json::parse(results_file);
+  EXPECT_EQ(results["summary"]["stuck"], 2);
+  for (const auto& t : results["trials"]) {
+    EXPECT_EQ(t["stuck_cause"].get<std::string>().rfind("stuck:", 0), 0U) << t.dump();
+  }
+}
+
+// --trace-keep failed writes the trials that did not score, and only those.
+TEST(RobotAgentCli, TheTraceKeepsOnlyFailedTrialsWhenAsked) {
+  test::TempDir dir;
+  test::ChildProcess p(agent(),
+                       {"--scenario", test::source_path("scenarios/case1.yaml"), "--trials", "6",
+                        "--no-plot", "--json", "--trace", dir.file("trace.jsonl"), "--trace-keep",
+                        "failed", "--log-level", "warn", "--no-progress"},
+                       dir.file("run"));
+  ASSERT_EQ(p.wait(120s), 0) << p.stderr_text();
+  const auto results = nlohmann::json::parse(p.stdout_text());
+  int failed = 0;
+  for (const auto& t : results["trials"]) failed += t["outcome"] == "goal" ? 0 : 1;
+  std::ifstream in(dir.file("trace.jsonl"));
+  std::string line;
+  int trials = 0;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] != "trial") continue;
+    ++trials;
+    EXPECT_NE(j["outcome"], "goal") << line;
+  }
+  EXPECT_EQ(trials, failed);
+}
+
 TEST(RobotAgentCli, BadInputIsRefusedWithTheReason) {
   test::TempDir dir;
   {

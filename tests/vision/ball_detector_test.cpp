@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -203,32 +204,60 @@ TEST(BallDetector, FindsABallPartlyOutOfTheFrame) {
   }
 }
 
-// The band between the two cameras' images (issue 24): at the search tilt the bottom
-// image ends about 0.55 m ahead and the top one starts about 0.69 m ahead, so a ball there
-// is cut by the bottom edge of one image and the top edge of the other. It must still be
-// found, by one camera or the other, at every distance in 1 cm steps, ahead and panned.
-TEST(BallDetector, FindsABallCutByTheGapBetweenTheCameras) {
+// The band between the two cameras' images (issue 24). At the search tilt 0.35 the bottom
+// image ends 0.55 m ahead and the top one starts 0.61 m ahead, and a ball 0.57-0.60 m away
+// lies wholly between them: no pixel of it in either image, whatever the detector. The
+// FSM's search therefore reads a second tilt at each head stop (BallSearchConfig::tilts,
+// 0.35 and 0.15). Here, at every distance of the band in 1 cm steps, ahead and panned:
+//  - an image that holds a visible part of the ball (a cap cut by the image edge, at least
+//    kCutPixels orange pixels) gives a percept within 4 cm of the truth;
+//  - at the two search tilts together the ball is found at every distance.
+TEST(BallDetector, FindsABallCutByTheImageEdgeAndNoneIsLostBetweenTheSearchTilts) {
   const Cameras cams;
+  constexpr std::array<double, 2> kSearchTilts = {0.35, 0.15};
+  constexpr int kCutPixels = 40;
   int missed = 0;
+  int cut_percepts = 0;
   std::string where;
-  for (double pan : {0.0, 0.75}) {
-    for (int cm = 45; cm <= 80; ++cm) {
+  for (double pan : {0.0, 0.7}) {
+    for (int cm = 45; cm <= 85; ++cm) {
       const double d = cm / 100.0;
-      const auto w = scene({0.0, 0.0, 0.0}, d * geometry::unit_vector(pan), pan);
-      auto bottom = detect(cams.bottom, w);
-      auto top = detect(cams.top, w);
-      const auto* best = bottom ? &*bottom : (top ? &*top : nullptr);
-      if (bottom && top) best = bottom->pixels >= top->pixels ? &*bottom : &*top;
-      if (best == nullptr) {
+      bool found = false;
+      for (double tilt : kSearchTilts) {
+        const auto w = scene({0.0, 0.0, 0.0}, d * geometry::unit_vector(pan), pan, tilt);
+        for (const CameraModel* camera : {&cams.bottom, &cams.top}) {
+          Renderer renderer(*camera);
+          BallDetector detector(*camera);
+          cv::Mat image;
+          renderer.render(w, image);
+          int orange = 0;
+          for (int v = 0; v < image.rows; ++v) {
+            for (int u = 0; u < image.cols; ++u) {
+              const auto& p = image.at<cv::Vec3b>(v, u);
+              orange += detector.is_orange({p[0], p[1], p[2]}) ? 1 : 0;
+            }
+          }
+          const auto percept = detector.detect(image, camera->pose_in_robot_frame(pan, tilt));
+          if (percept) {
+            found = true;
+            if (percept->clipped) ++cut_percepts;
+            EXPECT_LT((percept->position - truth_in_robot_frame(w)).norm(), 0.04)
+                << "ball at " << d << " m, pan " << pan << ", tilt " << tilt;
+          } else {
+            EXPECT_LT(orange, kCutPixels)
+                << "a ball cut by the image edge (" << orange << " px) not found at " << d
+                << " m, pan " << pan << ", tilt " << tilt;
+          }
+        }
+      }
+      if (!found) {
         ++missed;
         where += " " + std::to_string(cm) + " cm (pan " + std::to_string(pan) + ")";
-        continue;
       }
-      EXPECT_LT((best->position - truth_in_robot_frame(w)).norm(), 0.04)
-          << "ball at " << d << " m, pan " << pan;
     }
   }
-  EXPECT_EQ(missed, 0) << "not found at" << where;
+  EXPECT_EQ(missed, 0) << "not found at either search tilt at" << where;
+  EXPECT_GT(cut_percepts, 4);  // the band does hold cut balls, and they were found
 }
 
 TEST(BallDetector, FindsABallPartlyBehindADefenderAndNotOneFullyBehind) {

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include "cdemo/sweep/layouts.hpp"
@@ -32,14 +33,21 @@ struct Options {
   cdemo::sweep::SweepConfig sweep;
   std::size_t worst = 10;
   std::string worst_dir;
+  std::string layouts_dir;
   bool fail_on_no_decision = false;
   bool progress = true;
   std::string log_level = "info";
 };
 
 std::vector<cdemo::sim::Scenario> build_layouts(const Options& o) {
-  auto base = cdemo::sim::load_scenario(o.scenario_path);
-  if (!base) throw std::runtime_error(base.error().message);
+  // The base layout is read only when a sweep of it is asked for.
+  std::optional<cdemo::sim::Scenario> base;
+  for (const auto& kind : o.kinds) {
+    if (kind == "random" || base) continue;
+    auto loaded = cdemo::sim::load_scenario(o.scenario_path);
+    if (!loaded) throw std::runtime_error(loaded.error().message);
+    base = std::move(loaded).value();
+  }
   std::vector<cdemo::sim::Scenario> layouts;
   for (const auto& kind : o.kinds) {
     std::vector<cdemo::sim::Scenario> more;
@@ -51,9 +59,9 @@ std::vector<cdemo::sim::Scenario> build_layouts(const Options& o) {
           start.bearings.push_back(deg * std::numbers::pi / 180.0);
         }
       }
-      more = cdemo::sweep::start_sweep(base.value(), start);
+      more = cdemo::sweep::start_sweep(*base, start);
     } else if (kind == "near") {
-      more = cdemo::sweep::near_features(base.value());
+      more = cdemo::sweep::near_features(*base);
     } else {
       more = cdemo::sweep::random_layouts(o.random);
     }
@@ -90,8 +98,20 @@ void write_worst(const Options& o, const std::vector<cdemo::sweep::LayoutResult>
                o.worst_dir);
 }
 
+void write_layouts(const std::string& dir, const std::vector<cdemo::sim::Scenario>& layouts) {
+  std::filesystem::create_directories(dir);
+  for (const auto& layout : layouts) {
+    const auto path = std::filesystem::path(dir) / (layout.name + ".yaml");
+    std::ofstream out(path, std::ios::trunc);
+    out << cdemo::sweep::scenario_to_yaml(layout);
+    if (!out.flush()) throw std::runtime_error(path.string() + ": cannot write");
+  }
+  spdlog::info("{} layouts written to {}", layouts.size(), dir);
+}
+
 int run(const Options& o) {
   const auto layouts = build_layouts(o);
+  if (!o.layouts_dir.empty()) write_layouts(o.layouts_dir, layouts);
   cdemo::util::Progress progress("sweep", layouts.size(), o.progress);
   const auto results = cdemo::sweep::play_layouts(
       layouts, o.sweep, [&progress](std::size_t, std::size_t) { progress.advance(); },
@@ -159,6 +179,8 @@ void add_options(CLI::App& app, Options& o) {
       ->check(in_range(1, 64));
   app.add_option("--worst", o.worst, "worst layouts listed (and written)")->capture_default_str();
   app.add_option("--worst-dir", o.worst_dir, "write the worst layouts as scenario files here");
+  app.add_option("--layouts-dir", o.layouts_dir,
+                 "also write every layout as a scenario file here (to play them elsewhere)");
   app.add_flag("--fail-on-no-decision", o.fail_on_no_decision,
                "exit 1 when any trial reached no decision within --first-decision-s");
   app.add_flag("!--no-progress", o.progress, "no progress display on stderr");
