@@ -14,7 +14,7 @@ fi
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr \
   -DCDEMO_BUILD_TESTS=OFF -DCDEMO_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 cmake --build "$build" -j "${CDEMO_JOBS:-2}" --target robot_agent cdemo_replay_tool \
-  teacher_station cdemo_experiment corrections_store
+  teacher_station cdemo_experiment corrections_store cdemo_policy_bounds cdemo_sweep
 (cd "$build" && cpack -G DEB >cpack.log 2>&1) || { cat "$build/cpack.log"; exit 1; }
 for deb in "$build"/cdemo-*.deb; do
   echo "== $deb"

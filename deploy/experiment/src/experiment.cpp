@@ -175,8 +175,11 @@ Job robot_job(const ExperimentOptions& o, const std::string& label, const std::s
   j.label = label;
   j.program = program(o, "robot_agent/app/robot_agent");
   j.results = results + "/" + label + ".json";
+  // Every trial that did not score keeps its step-by-step trace (docs/formats.md, "Trace").
+  std::filesystem::create_directories(results + "/traces");
   args.insert(args.end(), {"--results", j.results, "--publish-results", "--no-progress",
-                           "--log-level", o.log_level});
+                           "--log-level", o.log_level, "--trace",
+                           results + "/traces/" + label + ".jsonl", "--trace-keep", "failed"});
   j.args = std::move(args);
   return j;
 }

@@ -96,6 +96,8 @@ CellStats cell_stats(const Cell& cell, std::size_t limit) {
     s.times.push_back(goal ? t.time_s : std::max(t.time_s, t.time_limit_s));
     s.foul_counts.push_back(t.fouls);
     if (auto d = first_direction(t.first_choice); !d.empty()) ++s.first[d];
+    if (t.outcome == "timeout") ++s.timeouts;
+    if (t.stuck_cause.rfind("stuck:", 0) == 0) ++s.stuck;
   }
   s.goals = static_cast<int>(s.goal_times.size());
   s.success = util::wilson_interval(s.goals, s.n);
@@ -158,6 +160,7 @@ Cell cell_from_results(const nlohmann::json& j, const std::string& label) {
     trial.fouls = t.at("fouls").get<int>();
     trial.corrections_used = t.at("corrections_used").get<int>();
     trial.first_choice = t.value("first_choice", std::string());
+    trial.stuck_cause = t.value("stuck_cause", std::string());
     cell.trials.push_back(trial);
   }
   return cell;
@@ -210,8 +213,8 @@ std::string format_table_one(const std::vector<Cell>& cells, std::size_t rows) {
 }
 
 std::string format_intervals(const std::vector<Cell>& cells) {
-  std::string out = fmt::format("{:<16}{:<10}{:>4}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", "case",
-                                "config", "n", "success", "goal time (goals)",
+  std::string out = fmt::format("{:<16}{:<10}{:>4}{:>6}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n",
+                                "case", "config", "n", "stuck", "success", "goal time (goals)",
                                 "time, fail = limit", "fouls/trial", "first kick", "verdict");
   for (const auto& s : scenarios_of(cells)) {
     const auto modes = modes_of(cells);
@@ -223,7 +226,7 @@ std::string format_intervals(const std::vector<Cell>& cells) {
       std::string verdict;
       if (c != baseline && baseline != nullptr) verdict = compare(cell_stats(*baseline), st).text;
       out += fmt::format(
-          "{:<16}{:<10}{:>4}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", s, c->mode, st.n,
+          "{:<16}{:<10}{:>4}{:>6}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", s, c->mode, st.n, st.stuck,
           fmt::format("{:.0f}% [{:.0f},{:.0f}]", 100 * st.success.rate, 100 * st.success.low,
                       100 * st.success.high),
           minutes_interval(st.goal_time_s), minutes_interval(st.time_s),
@@ -242,16 +245,18 @@ nlohmann::json cells_to_json(const std::vector<Cell>& cells) {
   const auto modes = modes_of(cells);
   for (const auto& c : cells) {
     const auto s = cell_stats(c);
-    nlohmann::json cell{{"case", c.scenario},
-                        {"config", c.mode},
-                        {"n", s.n},
-                        {"goals", s.goals},
-                        {"success_rate", {{"rate", s.success.rate},
-                                          {"ci95", {s.success.low, s.success.high}}}},
-                        {"goal_time_s", interval(s.goal_time_s)},
-                        {"time_failures_at_limit_s", interval(s.time_s)},
-                        {"fouls_per_trial", interval(s.fouls)},
-                        {"first_kick", s.first}};
+    nlohmann::json cell{
+        {"case", c.scenario},
+        {"config", c.mode},
+        {"n", s.n},
+        {"goals", s.goals},
+        {"success_rate", {{"rate", s.success.rate}, {"ci95", {s.success.low, s.success.high}}}},
+        {"goal_time_s", interval(s.goal_time_s)},
+        {"time_failures_at_limit_s", interval(s.time_s)},
+        {"fouls_per_trial", interval(s.fouls)},
+        {"timeouts", s.timeouts},
+        {"stuck", s.stuck},
+        {"first_kick", s.first}};
     const Cell* baseline = find(cells, c.scenario, modes.front());
     if (baseline != nullptr && baseline != &c) {
       const auto cmp = compare(cell_stats(*baseline), s);
@@ -268,14 +273,31 @@ nlohmann::json cells_to_json(const std::vector<Cell>& cells) {
   return out;
 }
 
+namespace {
+
+// RFC 4180: a field with a comma, a quote or a line break goes in quotes, quotes doubled.
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
 std::string trials_csv(const std::vector<Cell>& cells) {
   std::string out =
-      "case,config,trial,outcome,time_s,time_limit_s,fouls,corrections_used,first_choice\n";
+      "case,config,trial,outcome,time_s,time_limit_s,fouls,corrections_used,first_choice,"
+      "stuck_cause\n";
   for (const auto& c : cells) {
     for (const auto& t : c.trials) {
-      out += fmt::format("{},{},{},{},{:.2f},{:.0f},{},{},{}\n", c.scenario, c.mode, t.index + 1,
-                         t.outcome, t.time_s, t.time_limit_s, t.fouls, t.corrections_used,
-                         t.first_choice);
+      out += fmt::format("{},{},{},{},{:.2f},{:.0f},{},{},{},{}\n", csv_field(c.scenario),
+                         csv_field(c.mode), t.index + 1, csv_field(t.outcome), t.time_s,
+                         t.time_limit_s, t.fouls, t.corrections_used, csv_field(t.first_choice),
+                         csv_field(t.stuck_cause));
     }
   }
   return out;

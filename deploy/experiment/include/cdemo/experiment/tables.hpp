@@ -20,6 +20,7 @@ struct Trial {
   int fouls = 0;
   int corrections_used = 0;
   std::string first_choice;  // "shoot", "slot N" or ""
+  std::string stuck_cause;   // a timeout's cause ("stuck: no ball seen for 212 s", ...)
 };
 
 struct Cell {
@@ -35,11 +36,13 @@ struct Cell {
 struct CellStats {
   int n = 0;
   int goals = 0;
-  util::Proportion success;         // Wilson 95%
-  util::MeanInterval goal_time_s;   // over goals only: the paper's measure
-  util::MeanInterval time_s;        // time to goal, failures counted at the trial's limit
-  util::MeanInterval fouls;         // per trial
+  util::Proportion success;          // Wilson 95%
+  util::MeanInterval goal_time_s;    // over goals only: the paper's measure
+  util::MeanInterval time_s;         // time to goal, failures counted at the trial's limit
+  util::MeanInterval fouls;          // per trial
   std::map<std::string, int> first;  // first_direction -> trials
+  int timeouts = 0;
+  int stuck = 0;  // timeouts whose cause is a loop ("stuck: ...")
   // Raw per-trial figures, for two-sample comparisons.
   std::vector<double> times;
   std::vector<double> foul_counts;
