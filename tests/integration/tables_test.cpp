@@ -98,10 +98,11 @@ TEST(TrialsCsv, TextFieldsAreQuotedWhenTheyNeedIt) {
   EXPECT_EQ(csv_field("a,b"), "\"a,b\"");
   EXPECT_EQ(csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
   EXPECT_EQ(csv_field("two\nlines"), "\"two\nlines\"");
-  Cell cell{"wall, left", "HA", {Trial{0, "goal", 12.5, 120.0, 0, 1, "slot 3"}}};
+  Cell cell{"wall, left", "HA", {Trial{0, "goal", 12.5, 120.0, 0, 1, "slot 3", ""}}};
   EXPECT_EQ(trials_csv({cell}),
-            "case,config,trial,outcome,time_s,time_limit_s,fouls,corrections_used,first_choice\n"
-            "\"wall, left\",HA,1,goal,12.50,120,0,1,slot 3\n");
+            "case,config,trial,outcome,time_s,time_limit_s,fouls,corrections_used,first_choice,"
+            "stuck_cause\n"
+            "\"wall, left\",HA,1,goal,12.50,120,0,1,slot 3,\n");
 }
 
 }  // namespace
