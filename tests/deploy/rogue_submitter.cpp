@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"submit", "teacher"}));
   app.add_option("--op", o.op, "retract | revert | supersede")
       ->capture_default_str()
-      ->check(CLI::IsMember({"retract", "revert"}));
+      ->check(CLI::IsMember({"retract", "revert", "supersede"}));
   app.add_option("--target", o.target, "correction id (retract) or revision (revert)")
       ->capture_default_str();
   app.add_option("--timeout-ms", o.timeout_ms, "wait this long for the reply")
