@@ -353,6 +353,107 @@ TEST_F(FsmActions, SearchPansThenTurnsUntilTheBallIsFound) {
   EXPECT_NEAR(fsm.ball_estimate()->position.y(), -0.1, 0.03);
 }
 
+// A ball that no sweep from here shows (hidden, or in no image): the search does not turn
+// in place for ever; after a sweep, a half turn and a sweep of what was behind, it walks
+// somewhere else, and then somewhere else again.
+TEST_F(FsmActions, ASearchThatSeesNothingMovesTheRobotElsewhere) {
+  robot.ball_visible = false;
+  auto fsm = make_fsm();
+  fsm.reset(0);
+  std::vector<std::string> moves;
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(fsm.step(), FsmState::kSearchBall);
+    moves.push_back(fsm.last_step().action);
+  }
+  EXPECT_EQ(without_looks(robot.calls), (std::vector<std::string>{"turn", "walk", "turn", "walk",
+                                                                  "turn", "walk", "turn", "walk"}));
+  EXPECT_EQ(moves[1], "step left 0.60 m");
+  EXPECT_EQ(moves[3], "step right 1.20 m");
+  EXPECT_EQ(moves[5].rfind("walk to the field spot", 0), 0U) << moves[5];
+  // The sweep after the half turn reads only the three middle pans, at two tilts.
+  EXPECT_EQ(fsm.last_step().sightings.size(), 12U);
+  EXPECT_EQ(fsm.last_step().search_rung, "after turning");
+}
+
+// A ball lost where it was believed (the line-up did not see it): the search starts towards
+// that belief and, when it shows nothing, circles it.
+TEST_F(FsmActions, ALostBallIsLookedForWhereItWasBelievedAndCircled) {
+  auto fsm = make_fsm();
+  fsm.reset(0);
+  EXPECT_EQ(fsm.step(), FsmState::kApproachBall);
+  EXPECT_EQ(fsm.step(), FsmState::kLineUp);
+  robot.ball_visible = false;
+  EXPECT_EQ(fsm.step(), FsmState::kSearchBall);
+  ASSERT_TRUE(fsm.last_step().search_hint.has_value());
+  fsm.step();  // the sweep, then the half turn
+  fsm.step();  // the sweep of what was behind, then a spot round the believed ball
+  EXPECT_EQ(fsm.last_step().action.rfind("circle the last believed ball", 0), 0U)
+      << fsm.last_step().action;
+  ASSERT_FALSE(robot.walk_targets.empty());
+  // The spot is 0.7 m from where the ball was believed, facing it.
+  ASSERT_TRUE(fsm.last_step().search_hint.has_value());
+  EXPECT_NEAR(fsm.last_step().search_hint->norm(), 0.7, 0.05);
+  EXPECT_NEAR(std::atan2(fsm.last_step().search_hint->y(), fsm.last_step().search_hint->x()), 0.0,
+              0.05);
+}
+
+// An approach that fouled (the spot behind the ball touches a defender) is not walked again:
+// the next comes round the ball by 60 degrees, the one after by 60 the other way.
+TEST_F(FsmActions, AnApproachThatFouledComesRoundTheBall) {
+  auto fsm = make_fsm();
+  fsm.reset(0);
+  hardware::SkillResult fouled;
+  fouled.foul = true;
+  fouled.ball_lost = true;
+  EXPECT_EQ(fsm.step(), FsmState::kApproachBall);
+  robot.script = {fouled};
+  EXPECT_EQ(fsm.step(), FsmState::kSearchBall);
+  EXPECT_TRUE(fsm.last_step().foul);
+  EXPECT_EQ(fsm.step(), FsmState::kApproachBall);
+  robot.script = {fouled};
+  fsm.step();
+  fsm.step();
+  fsm.step();  // the third approach
+  ASSERT_EQ(robot.walk_targets.size(), 3U);
+  // The robot faces the ball at the end of each approach; the spot's bearing from the
+  // ball differs by the side it came round.
+  const auto facing = [&](std::size_t i) { return robot.walk_targets[i].heading; };
+  const auto bearing_to_spot = [&](std::size_t i) {
+    const auto& t = robot.walk_targets[i];
+    return std::atan2(t.y, t.x);
+  };
+  EXPECT_NEAR(facing(0), bearing_to_spot(0), 0.05);  // straight from where it stood
+  EXPECT_GT(std::abs(facing(1) - bearing_to_spot(1)), 0.2);
+  EXPECT_NE(fsm.last_step().action.find("coming round by -1.05 rad"), std::string::npos)
+      << fsm.last_step().action;
+}
+
+TEST(StuckMonitorTest, NamesTheCauseOfATimeout) {
+  StuckMonitor monitor;
+  StepTrace step;
+  step.state = "search_ball";
+  step.next_state = "search_ball";
+  step.end_s = 200.0;
+  monitor.observe(step);
+  EXPECT_EQ(monitor.timeout_cause(212.0), "stuck: no ball seen for 212 s");
+  BallSighting seen;
+  seen.seen = true;
+  step.sightings = {seen};
+  monitor.observe(step);
+  step.sightings.clear();
+  step.state = "line_up";
+  step.next_state = "approach_ball";
+  for (int i = 0; i < 7; ++i) monitor.observe(step);
+  EXPECT_EQ(monitor.timeout_cause(210.0), "stuck: line-up repeated 7 times");
+  step.state = "kick";
+  step.next_state = "search_ball";
+  step.kicked = true;
+  monitor.observe(step);
+  EXPECT_EQ(monitor.timeout_cause(210.0), "slow: 1 kick, the last at 200 s");
+  StuckMonitor fresh;
+  EXPECT_EQ(fresh.timeout_cause(10.0), "slow: no kick");
+}
+
 TEST_F(FsmActions, RunsWithTheHandCodedDecisionCore) {
   // The decision core of mode "ha" on the robot side, with no simulator linked.
   HandCodedDecisionMaker hand_coded(config);
