@@ -450,6 +450,12 @@ TEST(StuckMonitorTest, NamesTheCauseOfATimeout) {
   step.kicked = true;
   monitor.observe(step);
   EXPECT_EQ(monitor.timeout_cause(210.0), "slow: 1 kick, the last at 200 s");
+  step.kicked = false;
+  step.foul = true;
+  step.state = "approach_ball";
+  for (int i = 0; i < 6; ++i) monitor.observe(step);
+  EXPECT_EQ(monitor.timeout_cause(210.0),
+            "stuck: 6 fouls since the last clean kick, the ball put back each time");
   StuckMonitor fresh;
   EXPECT_EQ(fresh.timeout_cause(10.0), "slow: no kick");
 }

@@ -19,6 +19,7 @@ StuckMonitor::StuckMonitor(StuckMonitorConfig config) : config_(config) { config
 void StuckMonitor::reset() {
   last_seen_s_ = 0.0;
   last_kick_s_ = -1.0;
+  fouls_since_clean_kick_ = 0;
   failed_line_ups_ = 0;
   lost_before_kick_ = 0;
   kicks_ = 0;
@@ -30,6 +31,8 @@ void StuckMonitor::observe(const StepTrace& step) {
     if (sighting.seen) last_seen_s_ = step.end_s;
   }
   if (step.decided) ++decisions_;
+  if (step.foul) ++fouls_since_clean_kick_;
+  if (step.kicked && !step.foul) fouls_since_clean_kick_ = 0;
   if (step.kicked) {
     ++kicks_;
     last_kick_s_ = step.end_s;
@@ -54,6 +57,12 @@ std::string StuckMonitor::timeout_cause(double now_s) const {
   const double unseen = unseen_s(now_s);
   if (unseen >= config_.no_ball_s) {
     return "stuck: no ball seen for " + std::to_string(std::lround(unseen)) + " s";
+  }
+  // Fouls first: a ball the robot cannot reach without touching a defender sends it back
+  // (the referee puts the ball back) whichever skill touched.
+  if (fouls_since_clean_kick_ >= config_.line_up_repeats) {
+    return "stuck: " + std::to_string(fouls_since_clean_kick_) +
+           " fouls since the last clean kick, the ball put back each time";
   }
   if (failed_line_ups_ >= config_.line_up_repeats) {
     return "stuck: line-up repeated " + std::to_string(failed_line_ups_) + " times";

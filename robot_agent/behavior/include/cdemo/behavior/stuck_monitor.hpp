@@ -35,6 +35,7 @@ class StuckMonitor {
   [[nodiscard]] int decisions() const { return decisions_; }
 
   // Why a trial that ran out of time at `now_s` did: "stuck: no ball seen for 212 s",
+  // "stuck: 9 fouls since the last clean kick, the ball put back each time",
   // "stuck: line-up repeated 14 times", "stuck: ball lost before the kick 9 times", or,
   // when nothing repeated, "slow: 5 kicks, the last at 540 s" or "slow: no kick".
   [[nodiscard]] std::string timeout_cause(double now_s) const;
@@ -45,6 +46,7 @@ class StuckMonitor {
   double last_kick_s_ = -1.0;
   int failed_line_ups_ = 0;
   int lost_before_kick_ = 0;
+  int fouls_since_clean_kick_ = 0;
   int kicks_ = 0;
   int decisions_ = 0;
 };
