@@ -15,12 +15,12 @@
 
 #include "cdemo/core/decision_config.hpp"
 #include "cdemo/sim/pose_estimator.hpp"
+#include "cdemo/util/statistics.hpp"
 #include "cdemo/vision/ball_detector.hpp"
 #include "cdemo/vision/camera.hpp"
 #include "cdemo/vision/free_space_detector.hpp"
 #include "cdemo/vision/perception.hpp"
 #include "cdemo/vision/renderer.hpp"
-#include "cdemo/util/statistics.hpp"
 
 namespace {
 

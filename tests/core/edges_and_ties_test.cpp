@@ -154,7 +154,7 @@ TEST_F(EdgeBearings, SimilarityAlignsOnTheEdgeSlot) {
 // goal slot to align on, so slot by slot; Algorithm 3 has no bearing term), by the
 // reference and the index alike.
 TEST_F(EdgeBearings, AGoalBehindCorrectionMatchesAGoalInFrontStateWithTheSameDistances) {
-  auto stored = make_open_state(config, 2.5F, 3.0F);  // goal behind
+  auto stored = make_open_state(config, 2.5F, 3.0F);   // goal behind
   auto current = make_open_state(config, 0.2F, 3.0F);  // goal in front
   for (std::size_t i = 0; i < stored.slot_dist.size(); ++i) {
     stored.slot_dist[i] = current.slot_dist[i] = 0.5F + 0.1F * static_cast<float>(i);

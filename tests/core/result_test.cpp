@@ -1,11 +1,11 @@
 // Result: an error asked of a success is a logic error, not undefined behaviour
 // (issue 26: Result<void>::error() dereferenced an empty optional).
+#include "cdemo/core/result.hpp"
+
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 #include <variant>
-
-#include "cdemo/core/result.hpp"
 
 namespace cdemo {
 namespace {

@@ -53,17 +53,29 @@ int shim_shm_lock(sqlite3_file* f, int offset, int n, int flags) {
 }
 
 int shim_close(sqlite3_file* f) { return methods_of(f)->xClose(real_of(f)); }
-int shim_write(sqlite3_file* f, const void* b, int n, sqlite3_int64 o) { return methods_of(f)->xWrite(real_of(f), b, n, o); }
-int shim_truncate(sqlite3_file* f, sqlite3_int64 size) { return methods_of(f)->xTruncate(real_of(f), size); }
+int shim_write(sqlite3_file* f, const void* b, int n, sqlite3_int64 o) {
+  return methods_of(f)->xWrite(real_of(f), b, n, o);
+}
+int shim_truncate(sqlite3_file* f, sqlite3_int64 size) {
+  return methods_of(f)->xTruncate(real_of(f), size);
+}
 int shim_sync(sqlite3_file* f, int flags) { return methods_of(f)->xSync(real_of(f), flags); }
-int shim_file_size(sqlite3_file* f, sqlite3_int64* size) { return methods_of(f)->xFileSize(real_of(f), size); }
+int shim_file_size(sqlite3_file* f, sqlite3_int64* size) {
+  return methods_of(f)->xFileSize(real_of(f), size);
+}
 int shim_lock(sqlite3_file* f, int level) { return methods_of(f)->xLock(real_of(f), level); }
 int shim_unlock(sqlite3_file* f, int level) { return methods_of(f)->xUnlock(real_of(f), level); }
-int shim_reserved(sqlite3_file* f, int* out) { return methods_of(f)->xCheckReservedLock(real_of(f), out); }
-int shim_control(sqlite3_file* f, int op, void* arg) { return methods_of(f)->xFileControl(real_of(f), op, arg); }
+int shim_reserved(sqlite3_file* f, int* out) {
+  return methods_of(f)->xCheckReservedLock(real_of(f), out);
+}
+int shim_control(sqlite3_file* f, int op, void* arg) {
+  return methods_of(f)->xFileControl(real_of(f), op, arg);
+}
 int shim_sector(sqlite3_file* f) { return methods_of(f)->xSectorSize(real_of(f)); }
 int shim_device(sqlite3_file* f) { return methods_of(f)->xDeviceCharacteristics(real_of(f)); }
-int shim_shm_map(sqlite3_file* f, int region, int size, int extend, void volatile** p) { return methods_of(f)->xShmMap(real_of(f), region, size, extend, p); }
+int shim_shm_map(sqlite3_file* f, int region, int size, int extend, void volatile** p) {
+  return methods_of(f)->xShmMap(real_of(f), region, size, extend, p);
+}
 void shim_shm_barrier(sqlite3_file* f) { methods_of(f)->xShmBarrier(real_of(f)); }
 int shim_shm_unmap(sqlite3_file* f, int del) { return methods_of(f)->xShmUnmap(real_of(f), del); }
 
@@ -154,7 +166,8 @@ TEST(CatchUpStorageError, IsAnsweredRetryLaterAndTheStoreKeepsServing) {
   ASSERT_TRUE(test::wait_until([&] { return service.counters().storage_errors > 0; }, 15s))
       << "no catch-up reached the store's storage (failed reads " << g_failed << ")";
   EXPECT_GT(g_failed.load(), 0);
-  ASSERT_TRUE(test::wait_until([&] { return monitor.reachable() && monitor.health() == "unhealthy"; }, 10s));
+  ASSERT_TRUE(test::wait_until(
+      [&] { return monitor.reachable() && monitor.health() == "unhealthy"; }, 10s));
   EXPECT_FALSE(monitor.reason().empty());
   // Nothing was read, so nothing up to the store's revision may be taken as known.
   EXPECT_EQ(live.revision(), 0U);

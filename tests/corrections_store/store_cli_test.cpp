@@ -153,7 +153,7 @@ TEST_F(StoreCliTest, ExportNeverReplacesTheServedDatabaseItsSideFilesOrAFifo) {
     EXPECT_NE(r.err.find(target.empty() ? "the output path is empty" : target), std::string::npos)
         << r.err;
   }
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::lstat(dir_.file("out.fifo").c_str(), &st), 0);
   EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced";
   // The store still serves and keeps what it acknowledges, through a restart.

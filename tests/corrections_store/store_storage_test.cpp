@@ -96,15 +96,15 @@ class StoreStorageTest : public ::testing::Test {
     const std::string m = "'" + mount.string() + "'";
     const std::string db = "'" + (mount / "c.db").string() + "'";
     const std::string store = "'" + store_binary() + "'";
-    const std::string script =
-        "mount -t tmpfs -o size=2m cdemo_small " + m + " || exit 77; head -c " +
-        std::to_string(filler_bytes) + " /dev/zero > " + m + "/filler; " + store + " --db " + db +
-        " --disk-reserve-mb " + std::to_string(reserve_mb) + " --log-level info --domain " +
-        std::to_string(domain) +
-        " & pid=$!; trap 'kill -TERM $pid' TERM; wait $pid; code=$?; "
-        "if [ $code -gt 128 ]; then wait $pid; code=$?; fi; df -k " + m +
-        " | tail -1 | awk '{print \"used_kb \" $3}'; " + store + " stats --db " + db +
-        "; exit $code";
+    const std::string script = "mount -t tmpfs -o size=2m cdemo_small " + m +
+                               " || exit 77; head -c " + std::to_string(filler_bytes) +
+                               " /dev/zero > " + m + "/filler; " + store + " --db " + db +
+                               " --disk-reserve-mb " + std::to_string(reserve_mb) +
+                               " --log-level info --domain " + std::to_string(domain) +
+                               " & pid=$!; trap 'kill -TERM $pid' TERM; wait $pid; code=$?; "
+                               "if [ $code -gt 128 ]; then wait $pid; code=$?; fi; df -k " +
+                               m + " | tail -1 | awk '{print \"used_kb \" $3}'; " + store +
+                               " stats --db " + db + "; exit $code";
     return std::make_unique<test::ChildProcess>(
         "/usr/bin/unshare",
         std::vector<std::string>{"-m", "--propagation", "private", "sh", "-c", script},

@@ -1,12 +1,13 @@
 // The rules every output follows (util/output_file.hpp, issue 26): never onto an SQLite
 // database or its side files, a device or FIFO written through (never replaced), a
 // symlink followed, every step checked.
+#include "cdemo/util/output_file.hpp"
+
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <sys/stat.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
@@ -14,7 +15,6 @@
 #include <thread>
 
 #include "cdemo/formats/json_formats.hpp"
-#include "cdemo/util/output_file.hpp"
 #include "support/test_support.hpp"
 
 namespace cdemo {
@@ -40,14 +40,16 @@ class OpenDatabase {
   ~OpenDatabase() { sqlite3_close(db_); }
   OpenDatabase(const OpenDatabase&) = delete;
   OpenDatabase& operator=(const OpenDatabase&) = delete;
-  void exec(const char* sql) { EXPECT_EQ(sqlite3_exec(db_, sql, nullptr, nullptr, nullptr), SQLITE_OK); }
+  void exec(const char* sql) {
+    EXPECT_EQ(sqlite3_exec(db_, sql, nullptr, nullptr, nullptr), SQLITE_OK);
+  }
 
  private:
   sqlite3* db_ = nullptr;
 };
 
 bool is_regular(const std::string& path) {
-  struct stat st{};
+  struct stat st {};
   return ::lstat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
@@ -61,8 +63,7 @@ TEST(OutputFile, NeverReplacesAnSqliteDatabaseOrItsSideFiles) {
   for (const std::string& target : {db, db + "-wal", db + "-shm", db + "-journal"}) {
     auto written = formats::write_text_file_durably(target, "{}\n");
     ASSERT_FALSE(written.ok()) << target << " was replaced";
-    EXPECT_NE(written.error().message.find("SQLite"), std::string::npos)
-        << written.error().message;
+    EXPECT_NE(written.error().message.find("SQLite"), std::string::npos) << written.error().message;
   }
   EXPECT_EQ(read_all(db), db_bytes);
   EXPECT_EQ(read_all(db + "-wal"), wal_bytes);
@@ -84,8 +85,7 @@ TEST(OutputFile, TheProtectedPathsAreRefusedEvenBeforeTheyHoldAnything) {
     EXPECT_FALSE(written.ok()) << p;
   }
   // Spelled another way: the same file.
-  auto written =
-      util::write_output_file(dir.file("./fresh.db-wal"), "x", util::database_paths(db));
+  auto written = util::write_output_file(dir.file("./fresh.db-wal"), "x", util::database_paths(db));
   EXPECT_FALSE(written.ok());
   EXPECT_FALSE(fs::exists(db + "-wal"));
 }
@@ -98,7 +98,7 @@ TEST(OutputFile, AFifoIsWrittenThroughWhenReadAndRefusedAtOnceWhenNot) {
   auto written = formats::write_text_file_durably(fifo, "hello\n");
   ASSERT_FALSE(written.ok());
   EXPECT_NE(written.error().message.find("FIFO"), std::string::npos) << written.error().message;
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
   EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the FIFO was replaced";
   // A reader: the bytes go through it.
@@ -115,7 +115,7 @@ TEST(OutputFile, AFifoIsWrittenThroughWhenReadAndRefusedAtOnceWhenNot) {
 
 TEST(OutputFile, ACharacterDeviceIsWrittenThroughAndItsErrorsReported) {
   ASSERT_TRUE(util::write_output_file("/dev/null", "bytes").ok());
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::stat("/dev/null", &st), 0);
   EXPECT_TRUE(S_ISCHR(st.st_mode));
   if (::access("/dev/full", W_OK) == 0) {

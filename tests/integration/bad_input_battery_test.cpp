@@ -3,9 +3,8 @@
 // and a message that names what and where (file, line, field or key); no program may
 // crash, hang, or accept it silently. The test prints the counts the issue asks for:
 // inputs tried, crashes, hangs, unclear errors.
-#include <sys/stat.h>
-
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -57,7 +56,6 @@ std::function<void(const std::string&)> fifo(const std::string& name) {
   return [name](const std::string& dir) { ::mkfifo((dir + "/" + name).c_str(), 0600); };
 }
 
-
 // A real corrections database at {dir}/c.db, made by the store's own import.
 std::function<void(const std::string&)> database() {
   return [](const std::string& dir) {
@@ -105,107 +103,173 @@ std::vector<BadInput> battery() {
   // The programs with DDS Security also say which key was meant.
   for (const auto& [name, program] : std::vector<std::pair<std::string, std::string>>{
            {"store", kStore}, {"robot_agent", kAgent}, {"teacher_station", kStation}}) {
-    b.push_back({"settings typo: " + name, program, {"--settings", "{dir}/s.ini"},
+    b.push_back({"settings typo: " + name,
+                 program,
+                 {"--settings", "{dir}/s.ini"},
                  file("s.ini", typo),
                  {"{dir}/s.ini:2: unknown key 'security_dir' (did you mean 'security-dir'?)"}});
   }
   for (const auto& [name, program] : std::vector<std::pair<std::string, std::string>>{
            {"cdemo_experiment", kExperiment}, {"cdemo_policy_bounds", kBounds}}) {
-    b.push_back({"settings typo: " + name, program, {"--settings", "{dir}/s.ini"},
-                 file("s.ini", typo), {"{dir}/s.ini:2: unknown key 'security_dir'"}});
+    b.push_back({"settings typo: " + name,
+                 program,
+                 {"--settings", "{dir}/s.ini"},
+                 file("s.ini", typo),
+                 {"{dir}/s.ini:2: unknown key 'security_dir'"}});
   }
-  b.push_back({"binary settings", kStore, {"--settings", "{dir}/s.ini"},
-               file("s.ini", std::string("\x7f" "ELF\x02\x01\x01\x00\x00garbage", 16)),
+  b.push_back({"binary settings",
+               kStore,
+               {"--settings", "{dir}/s.ini"},
+               file("s.ini", std::string("\x7f"
+                                         "ELF\x02\x01\x01\x00\x00garbage",
+                                         16)),
                {"{dir}/s.ini:1: a control character"}});
-  b.push_back({"garbage settings line", kAgent, {"--settings", "{dir}/s.ini"},
+  b.push_back({"garbage settings line",
+               kAgent,
+               {"--settings", "{dir}/s.ini"},
                file("s.ini", "trials = 3\nthis is not a setting\n"),
                {"{dir}/s.ini:2: not 'key = value'"}});
-  b.push_back({"settings FIFO", kStore, {"--settings", "{dir}/s.ini"}, fifo("s.ini"),
+  b.push_back({"settings FIFO",
+               kStore,
+               {"--settings", "{dir}/s.ini"},
+               fifo("s.ini"),
                {"{dir}/s.ini: the settings file is not a regular file"}});
   // FIFOs and other non-regular inputs.
-  b.push_back({"FIFO import file", kStore,
+  b.push_back({"FIFO import file",
+               kStore,
                {"--db", "{dir}/c.db", "--probe-ms", "0", "import", "--create", "{dir}/in.json"},
-               fifo("in.json"), {"{dir}/in.json: is not a regular file (a FIFO)"}});
-  b.push_back({"FIFO --scenario", kAgent, agent_run({"--scenario", "{dir}/s.yaml"}),
-               fifo("s.yaml"), {"{dir}/s.yaml: is not a regular file (a FIFO)"}});
-  b.push_back({"FIFO --config", kAgent,
-               agent_run({"--scenario", case1, "--config", "{dir}/c.yaml"}), fifo("c.yaml"),
+               fifo("in.json"),
+               {"{dir}/in.json: is not a regular file (a FIFO)"}});
+  b.push_back({"FIFO --scenario",
+               kAgent,
+               agent_run({"--scenario", "{dir}/s.yaml"}),
+               fifo("s.yaml"),
+               {"{dir}/s.yaml: is not a regular file (a FIFO)"}});
+  b.push_back({"FIFO --config",
+               kAgent,
+               agent_run({"--scenario", case1, "--config", "{dir}/c.yaml"}),
+               fifo("c.yaml"),
                {"{dir}/c.yaml: is not a regular file (a FIFO)"}});
-  b.push_back({"FIFO --corrections", kAgent,
+  b.push_back({"FIFO --corrections",
+               kAgent,
                {"--scenario", case1, "--trials", "1", "--mode", "ha+cd", "--corrections",
                 "{dir}/c.json", "--no-plot"},
-               fifo("c.json"), {"{dir}/c.json: is not a regular file (a FIFO)"}});
-  b.push_back({"FIFO replay states", kReplay, {"{dir}/s.jsonl"}, fifo("s.jsonl"),
+               fifo("c.json"),
+               {"{dir}/c.json: is not a regular file (a FIFO)"}});
+  b.push_back({"FIFO replay states",
+               kReplay,
+               {"{dir}/s.jsonl"},
+               fifo("s.jsonl"),
                {"{dir}/s.jsonl: is not a regular file (a FIFO)"}});
-  b.push_back({"character device as scenario", kAgent, agent_run({"--scenario", "/dev/zero"}),
-               nullptr, {"/dev/zero: is not a regular file (a character device)"}});
+  b.push_back({"character device as scenario",
+               kAgent,
+               agent_run({"--scenario", "/dev/zero"}),
+               nullptr,
+               {"/dev/zero: is not a regular file (a character device)"}});
   // JSON.
-  b.push_back({"duplicate JSON key", kStore,
+  b.push_back({"duplicate JSON key",
+               kStore,
                {"--db", "{dir}/c.db", "--probe-ms", "0", "import", "--create", "{dir}/d.json"},
                file("d.json", correction("t", "3.0", ", \"action\": \"dribble\"")),
                {"{dir}/d.json:2:", "duplicate key 'action'"}});
-  b.push_back({"duplicate JSON key in a state line", kReplay, {"{dir}/s.jsonl"},
+  b.push_back({"duplicate JSON key in a state line",
+               kReplay,
+               {"{dir}/s.jsonl"},
                file("s.jsonl", state_line("1") + "{\"goal_dist\": 1, \"goal_dist\": 2}\n"),
                {"{dir}/s.jsonl:2:", "duplicate key 'goal_dist'"}});
-  b.push_back({"JSON number overflow (corrections)", kStore,
+  b.push_back({"JSON number overflow (corrections)",
+               kStore,
                {"--db", "{dir}/c.db", "--probe-ms", "0", "import", "--create", "{dir}/o.json"},
                file("o.json", correction("t", "1e999")),
                {"{dir}/o.json:2:", "goal_dist: the number 1e999 is out of range"}});
-  b.push_back({"JSON number overflow (states)", kReplay, {"{dir}/s.jsonl"},
+  b.push_back({"JSON number overflow (states)",
+               kReplay,
+               {"{dir}/s.jsonl"},
                file("s.jsonl", state_line("1") + state_line("1e999")),
                {"{dir}/s.jsonl:2:", "slot_dist: the number 1e999 is out of range"}});
-  b.push_back({"beyond float (1e39)", kReplay, {"{dir}/s.jsonl"},
+  b.push_back({"beyond float (1e39)",
+               kReplay,
+               {"{dir}/s.jsonl"},
                file("s.jsonl", state_line("1e39")),
                {"{dir}/s.jsonl:1", "slot_dist[0]: beyond the range of a float"}});
-  b.push_back({"state line over 1 MiB", kReplay, {"{dir}/s.jsonl"},
-               file("s.jsonl", state_line("1") + "{\"x\": \"" + std::string(1100000, 'a') + "\"}\n"),
-               {"{dir}/s.jsonl:2:", "more than the limit"}});
-  b.push_back({"control character in teacher", kStore,
+  b.push_back(
+      {"state line over 1 MiB",
+       kReplay,
+       {"{dir}/s.jsonl"},
+       file("s.jsonl", state_line("1") + "{\"x\": \"" + std::string(1100000, 'a') + "\"}\n"),
+       {"{dir}/s.jsonl:2:", "more than the limit"}});
+  b.push_back({"control character in teacher",
+               kStore,
                {"--db", "{dir}/c.db", "--probe-ms", "0", "import", "--create", "{dir}/t.json"},
                file("t.json", correction("al\\u0001ice")),
                {"{dir}/t.json:2:", "teacher: control character 1"}});
-  b.push_back({"NUL in teacher", kStore,
+  b.push_back({"NUL in teacher",
+               kStore,
                {"--db", "{dir}/c.db", "--probe-ms", "0", "import", "--create", "{dir}/t.json"},
                file("t.json", correction("al\\u0000ice")),
                {"{dir}/t.json:2:", "teacher: control character 0"}});
   // YAML.
-  b.push_back({"huge neighbour_weights", kAgent,
+  b.push_back({"huge neighbour_weights",
+               kAgent,
                agent_run({"--scenario", case1, "--config", "{dir}/c.yaml"}),
                file("c.yaml", "tau: 0.5\nneighbour_weights: [1e308, 1, 1]\n"),
                {"{dir}/c.yaml:2:", "neighbour_weights", "[0, 1e6]"}});
-  b.push_back({"second YAML document (scenario)", kAgent, agent_run({"--scenario", "{dir}/s.yaml"}),
+  b.push_back({"second YAML document (scenario)",
+               kAgent,
+               agent_run({"--scenario", "{dir}/s.yaml"}),
                file("s.yaml", scenario_text() + "\n---\nname: other\n"),
                {"{dir}/s.yaml:", "a second YAML document"}});
-  b.push_back({"second YAML document (config)", kAgent,
+  b.push_back({"second YAML document (config)",
+               kAgent,
                agent_run({"--scenario", case1, "--config", "{dir}/c.yaml"}),
                file("c.yaml", "tau: 0.5\n---\ntau: 0.9\n"),
                {"{dir}/c.yaml:3:", "a second YAML document"}});
-  b.push_back({"unterminated YAML quote", kAgent, agent_run({"--scenario", "{dir}/s.yaml"}),
+  b.push_back({"unterminated YAML quote",
+               kAgent,
+               agent_run({"--scenario", "{dir}/s.yaml"}),
                file("s.yaml", "name: \"case one\n" + scenario_text()),
                {"{dir}/s.yaml:1:7:", "does not end on its line"}});
-  b.push_back({"complex YAML key", kAgent,
+  b.push_back({"complex YAML key",
+               kAgent,
                agent_run({"--scenario", case1, "--config", "{dir}/c.yaml"}),
-               file("c.yaml", "? [tau, k]\n: 0.5\n"), {"{dir}/c.yaml:1:", "a key must be a plain name"}});
+               file("c.yaml", "? [tau, k]\n: 0.5\n"),
+               {"{dir}/c.yaml:1:", "a key must be a plain name"}});
   // Outputs (never onto a database, a FIFO without a reader refused at once).
-  b.push_back({"export ''", kStore, {"--db", "{dir}/c.db", "export", ""}, database(),
+  b.push_back({"export ''",
+               kStore,
+               {"--db", "{dir}/c.db", "export", ""},
+               database(),
                {"the output path is empty"}});
-  b.push_back({"export onto the database", kStore, {"--db", "{dir}/c.db", "export", "{dir}/c.db"},
-               database(), {"{dir}/c.db: refusing to write an output onto"}});
-  b.push_back({"export onto the -wal", kStore,
-               {"--db", "{dir}/c.db", "export", "{dir}/c.db-wal"}, database(),
+  b.push_back({"export onto the database",
+               kStore,
+               {"--db", "{dir}/c.db", "export", "{dir}/c.db"},
+               database(),
+               {"{dir}/c.db: refusing to write an output onto"}});
+  b.push_back({"export onto the -wal",
+               kStore,
+               {"--db", "{dir}/c.db", "export", "{dir}/c.db-wal"},
+               database(),
                {"{dir}/c.db-wal: refusing to write an output onto"}});
-  b.push_back({"--decisions onto a database", kAgent,
+  b.push_back({"--decisions onto a database",
+               kAgent,
                agent_run({"--scenario", case1, "--no-plot", "--decisions", "{dir}/c.db"}),
-               database(), {"--decisions: {dir}/c.db: refusing to replace an SQLite database"}});
-  b.push_back({"--results onto a -wal name", kAgent,
+               database(),
+               {"--decisions: {dir}/c.db: refusing to replace an SQLite database"}});
+  b.push_back({"--results onto a -wal name",
+               kAgent,
                agent_run({"--scenario", case1, "--no-plot", "--results", "{dir}/c.db-wal"}),
-               database(), {"--results: {dir}/c.db-wal: refusing", "side file"}});
-  b.push_back({"--plot onto a FIFO nobody reads", kAgent,
-               agent_run({"--scenario", case1, "--plot", "{dir}/p.png"}), fifo("p.png"),
+               database(),
+               {"--results: {dir}/c.db-wal: refusing", "side file"}});
+  b.push_back({"--plot onto a FIFO nobody reads",
+               kAgent,
+               agent_run({"--scenario", case1, "--plot", "{dir}/p.png"}),
+               fifo("p.png"),
                {"{dir}/p.png: a FIFO that no process reads"}});
-  b.push_back({"--decisions onto a FIFO nobody reads", kAgent,
+  b.push_back({"--decisions onto a FIFO nobody reads",
+               kAgent,
                agent_run({"--scenario", case1, "--no-plot", "--decisions", "{dir}/d.jsonl"}),
-               fifo("d.jsonl"), {"{dir}/d.jsonl: a FIFO that no process reads"}});
+               fifo("d.jsonl"),
+               {"{dir}/d.jsonl: a FIFO that no process reads"}});
   return b;
 }
 
@@ -253,14 +317,11 @@ TEST(BadInputBattery, EveryInputIsRefusedClearlyWithoutACrashOrAHang) {
       }
       if (!clear) {
         ++unclear;
-        ADD_FAILURE() << input.name << ": exit " << code << ", expected every one of:\n  "
-                      << [&] {
-                           std::string all;
-                           for (const auto& w : input.expect) all += expand(w, d) + "\n  ";
-                           return all;
-                         }()
-                      << "in:\n"
-                      << said;
+        ADD_FAILURE() << input.name << ": exit " << code << ", expected every one of:\n  " << [&] {
+          std::string all;
+          for (const auto& w : input.expect) all += expand(w, d) + "\n  ";
+          return all;
+        }() << "in:\n" << said;
       }
     }
   }

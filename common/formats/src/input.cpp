@@ -6,9 +6,9 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <vector>
-#include <set>
 #include <optional>
+#include <set>
+#include <vector>
 
 namespace cdemo::formats {
 namespace {
@@ -71,7 +71,7 @@ std::string field_at(std::string_view text, std::size_t offset) {
     if (c == ':') {
       const auto close = text.rfind('"', i);
       const auto open = close == std::string_view::npos || close == 0 ? std::string_view::npos
-                                                                       : text.rfind('"', close - 1);
+                                                                      : text.rfind('"', close - 1);
       if (open == std::string_view::npos) return "";
       return std::string(text.substr(open + 1, close - open - 1));
     }
@@ -171,8 +171,8 @@ Result<nlohmann::json> parse_json_text(std::string_view text, const std::string&
   };
   if (text.size() > limits.max_bytes) {
     // With the line (a JSON Lines file's line over the limit named no line: issue 26).
-    return Error{where(0) + ": " + std::to_string(text.size()) +
-                 " bytes, more than the limit of " + std::to_string(limits.max_bytes)};
+    return Error{where(0) + ": " + std::to_string(text.size()) + " bytes, more than the limit of " +
+                 std::to_string(limits.max_bytes)};
   }
   std::size_t too_deep_at = std::string_view::npos;
   scan_json_brackets(text, [&](std::size_t offset, std::size_t depth) {

@@ -1,13 +1,12 @@
 #include "cdemo/formats/json_formats.hpp"
 
-
 #include <cerrno>
-#include <cstdio>
-#include <limits>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -360,7 +359,7 @@ Result<void> write_text_file_durably(const std::string& path, const std::string&
 }
 
 Result<void> write_corrections_file(const std::string& path, const CorrectionsFile& file,
-                                   const std::vector<std::string>& protected_paths) {
+                                    const std::vector<std::string>& protected_paths) {
   return write_text_file_durably(path, corrections_to_text(file), protected_paths);
 }
 

@@ -95,8 +95,7 @@ Result<void> check_tree(const YAML::Node& root, const std::string& origin) {
         // A list or mapping as a key is legal YAML that no cdemo file uses; it gave
         // "bad conversion" further on (issue 26).
         if (!item.first.IsScalar()) {
-          return Error{yaml_where(origin, item.first) + ": a key must be a plain name, not " +
-                       key};
+          return Error{yaml_where(origin, item.first) + ": a key must be a plain name, not " + key};
         }
         if (const auto [it, fresh] = seen.emplace(key, item.first.Mark()); !fresh) {
           return Error{yaml_where(origin, item.first) + ": duplicate key '" + key.substr(0, 64) +

@@ -19,8 +19,8 @@ double wrapped(double angle) {
 }  // namespace
 
 void PoseNoise::validate() const {
-  core::require(std::isfinite(sigma_xy_m) && sigma_xy_m >= 0.0 && sigma_xy_m <= 2.0,
-                "sigma_xy_m", "must be in [0, 2] metres, got " + std::to_string(sigma_xy_m));
+  core::require(std::isfinite(sigma_xy_m) && sigma_xy_m >= 0.0 && sigma_xy_m <= 2.0, "sigma_xy_m",
+                "must be in [0, 2] metres, got " + std::to_string(sigma_xy_m));
   core::require(
       std::isfinite(sigma_heading_rad) && sigma_heading_rad >= 0.0 && sigma_heading_rad <= 1.0,
       "sigma_heading_rad", "must be in [0, 1] radians, got " + std::to_string(sigma_heading_rad));

@@ -355,9 +355,8 @@ std::size_t StoreClient::pending() const {
 
 bool StoreClient::wait_idle(std::chrono::milliseconds timeout) const {
   std::unique_lock lock(mutex_);
-  return changed_.wait_for(lock, timeout, [&] {
-    return async_.empty() && to_journal_.empty() && journaling_ == 0;
-  });
+  return changed_.wait_for(
+      lock, timeout, [&] { return async_.empty() && to_journal_.empty() && journaling_ == 0; });
 }
 
 void StoreClient::async_loop() {

@@ -40,7 +40,7 @@ bool holds_sqlite(const std::string& path) {
 }
 
 bool same_file(const struct stat& a, const std::string& other) {
-  struct stat b{};
+  struct stat b {};
   return ::stat(other.c_str(), &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino;
 }
 
@@ -49,7 +49,7 @@ bool same_file(const struct stat& a, const std::string& other) {
 Result<std::string> follow_links(const std::string& path) {
   std::string current = path;
   for (int hops = 0; hops < 40; ++hops) {
-    struct stat st{};
+    struct stat st {};
     if (::lstat(current.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return current;
     std::array<char, 4096> buffer{};
     const auto n = ::readlink(current.c_str(), buffer.data(), buffer.size() - 1);
@@ -64,7 +64,7 @@ Result<std::string> follow_links(const std::string& path) {
 // Refuses a target that is, or belongs to, an SQLite database.
 Result<void> refuse_database(const std::string& requested, const std::string& target,
                              const std::vector<std::string>& protected_paths) {
-  struct stat st{};
+  struct stat st {};
   const bool exists = ::stat(target.c_str(), &st) == 0;
   const std::string name = normal_name(target);
   for (const auto& p : protected_paths) {
@@ -82,8 +82,9 @@ Result<void> refuse_database(const std::string& requested, const std::string& ta
     if (name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0) {
       const std::string database = name.substr(0, name.size() - s.size());
       if (holds_sqlite(database)) {
-        return Error{requested + ": refusing to write an output onto a side file of the SQLite "
-                                 "database " +
+        return Error{requested +
+                     ": refusing to write an output onto a side file of the SQLite "
+                     "database " +
                      database};
       }
     }
@@ -112,7 +113,7 @@ Result<OutputTarget> resolve_output(const std::string& path,
                                     const std::vector<std::string>& protected_paths) {
   if (path.empty()) return Error{"the output path is empty"};
   OutputTarget target;
-  struct stat st{};
+  struct stat st {};
   if (::stat(path.c_str(), &st) == 0) {
     if (S_ISDIR(st.st_mode)) return Error{path + ": is a directory"};
     if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) {
@@ -183,10 +184,11 @@ Result<void> OutputFile::open(const std::string& path,
   if (folder.empty()) folder = ".";
   std::string pattern = (folder / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
   fd_ = ::mkostemp(pattern.data(), O_CLOEXEC);
-  if (fd_ < 0) return Error{path + ": cannot create a temporary file in " + folder.string() +
-                            ": " + why(errno)};
+  if (fd_ < 0)
+    return Error{path + ": cannot create a temporary file in " + folder.string() + ": " +
+                 why(errno)};
   temp_ = pattern;
-  struct stat st{};
+  struct stat st {};
   const mode_t mode = ::stat(target_.path.c_str(), &st) == 0 ? (st.st_mode & 07777) : 0644;
   if (::fchmod(fd_, mode) != 0) {
     const int e = errno;
@@ -243,13 +245,14 @@ Result<void> OutputFile::commit() {
   fs::path folder = fs::path(target_.path).parent_path();
   if (folder.empty()) folder = ".";
   const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir < 0) return Error{requested_ + ": cannot open the folder " + folder.string() +
-                            " to make the rename durable: " + why(errno)};
+  if (dir < 0)
+    return Error{requested_ + ": cannot open the folder " + folder.string() +
+                 " to make the rename durable: " + why(errno)};
   const bool synced = ::fsync(dir) == 0;
   const int e = errno;
   ::close(dir);
-  if (!synced) return Error{requested_ + ": fsync of the folder " + folder.string() +
-                            " failed: " + why(e)};
+  if (!synced)
+    return Error{requested_ + ": fsync of the folder " + folder.string() + " failed: " + why(e)};
   return ok_result();
 }
 

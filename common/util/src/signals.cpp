@@ -5,8 +5,8 @@
 
 #include <cerrno>
 #include <condition_variable>
-#include <cstring>
 #include <csignal>
+#include <cstring>
 #include <mutex>
 #include <stdexcept>
 #include <string>

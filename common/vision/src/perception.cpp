@@ -8,7 +8,6 @@
 namespace cdemo::vision {
 namespace {
 
-
 double bearing_to(const geometry::Pose2& pose, const Eigen::Vector2d& world) {
   const Eigen::Vector2d local = to_robot_frame(pose, world);
   return std::atan2(local.y(), local.x());

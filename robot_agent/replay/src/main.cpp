@@ -64,8 +64,8 @@ int main(int argc, char** argv) {
       return 2;
     }
     // A FIFO with no writer would block for ever (issue 26); a pipe comes on stdin.
-    if (std::error_code ec; std::filesystem::exists(input, ec) &&
-                            !std::filesystem::is_regular_file(input, ec)) {
+    if (std::error_code ec;
+        std::filesystem::exists(input, ec) && !std::filesystem::is_regular_file(input, ec)) {
       spdlog::error("{}: is not a regular file ({}); give - to read a pipe on stdin", input,
                     std::filesystem::is_fifo(input, ec) ? "a FIFO" : "a special file");
       return 2;

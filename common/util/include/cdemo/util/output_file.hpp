@@ -28,8 +28,8 @@ namespace cdemo::util {
 
 // Where the bytes will go once `path` passed the rules.
 struct OutputTarget {
-  std::string path;              // the file written (a symlink resolved)
-  bool write_through = false;    // a device or FIFO: written in place, never replaced
+  std::string path;            // the file written (a symlink resolved)
+  bool write_through = false;  // a device or FIFO: written in place, never replaced
 };
 
 // Checks the rules without writing anything ("<path>: <why>" on refusal).
@@ -37,9 +37,8 @@ struct OutputTarget {
     const std::string& path, const std::vector<std::string>& protected_paths = {});
 
 // Writes `bytes` to `path` under the rules.
-[[nodiscard]] Result<void> write_output_file(
-    const std::string& path, std::string_view bytes,
-    const std::vector<std::string>& protected_paths = {});
+[[nodiscard]] Result<void> write_output_file(const std::string& path, std::string_view bytes,
+                                             const std::vector<std::string>& protected_paths = {});
 
 // An output written in pieces (decisions as the trials run): the pieces go to a
 // temporary file beside the target (or straight into a device or FIFO) and reach the

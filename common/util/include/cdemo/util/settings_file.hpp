@@ -16,7 +16,7 @@
 namespace cdemo::util {
 
 struct SettingsKeys {
-  std::set<std::string> top;                               // the program's own options
+  std::set<std::string> top;                              // the program's own options
   std::map<std::string, std::set<std::string>> sections;  // a subcommand's options
 };
 
