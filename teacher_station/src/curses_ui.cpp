@@ -9,6 +9,7 @@
 #include <array>
 #include <csignal>
 #include <cstring>
+#include <iostream>
 #include <type_traits>
 
 #include "cdemo/dds/convert.hpp"
@@ -21,6 +22,18 @@ namespace cdemo::station_app {
 namespace {
 
 volatile std::sig_atomic_t g_curses_active = 0;
+
+// Bracketed paste (xterm, and most terminals since): a paste comes between these two
+// sequences, so that it can be told from typing; a terminal without it ignores them.
+constexpr const char* kBracketedPasteOn = "\033[?2004h";
+constexpr const char* kBracketedPasteOff = "\033[?2004l";
+constexpr int kPasteStart = KEY_MAX + 1;
+constexpr int kPasteEnd = KEY_MAX + 2;
+// A key this soon after keys that came together belongs with them (the rest of a paste
+// the terminal wrote in pieces); a person's next key takes longer.
+constexpr std::uint64_t kTogetherNs = 100'000'000ULL;
+// How long a quit waits for the store to answer the undo and redo it started.
+constexpr std::uint64_t kQuitWaitNs = 6'000'000'000ULL;
 
 // What a crash handler needs to give the terminal back, prepared before ncurses
 // starts: the terminal modes as they were, and the escape sequences that leave the
@@ -43,6 +56,10 @@ void append_reset(const char* sequence) {
   g_restore.reset_length += n;
 }
 
+void write_to_terminal(const char* sequence) {
+  (void)!write(STDOUT_FILENO, sequence, std::strlen(sequence));
+}
+
 // Called once ncurses knows the terminal, so that its own strings are used.
 void prepare_reset_sequence() {
   g_restore.reset_length = 0;
@@ -51,6 +68,7 @@ void prepare_reset_sequence() {
   append_reset(tigetstr(const_cast<char*>("rmkx")));
   append_reset(tigetstr(const_cast<char*>("rmcup")));
   if (g_restore.reset_length == 0) append_reset("\033[0m\033[?25h\033[?1049l");  // ANSI
+  append_reset(kBracketedPasteOff);
   append_reset("\r\n");
 }
 
@@ -125,7 +143,7 @@ chtype attribute(station::Style style, bool colour) {
   return A_NORMAL;
 }
 
-std::optional<station::Key> map_key(int ch) {
+station::Key map_key(int ch) {
   using station::Key;
   switch (ch) {
     case 'a':
@@ -176,10 +194,78 @@ std::optional<station::Key> map_key(int ch) {
     case 'q':
     case 'Q':
       return Key::kQuit;
+    case KEY_PPAGE:
+      return Key::kLogOlder;
+    case KEY_NPAGE:
+      return Key::kLogNewer;
     default:
-      return std::nullopt;
+      // Not dropped: an unmapped key still closes the help and the quit question, which
+      // say "any key".
+      return Key::kOther;
   }
 }
+
+// What the teacher would call the key, for showing held keys.
+std::string key_label(int ch) {
+  switch (ch) {
+    case ' ':
+      return "Space";
+    case '\n':
+    case '\r':
+    case KEY_ENTER:
+      return "Enter";
+    case '\t':
+      return "Tab";
+    case 27:
+      return "Esc";
+    case KEY_LEFT:
+      return "<-";
+    case KEY_RIGHT:
+      return "->";
+    case KEY_UP:
+      return "up";
+    case KEY_DOWN:
+      return "down";
+    default:
+      break;
+  }
+  if (ch > 32 && ch < 127) return std::string(1, static_cast<char>(ch));
+  const char* name = keyname(ch);
+  return name != nullptr ? name : "?";
+}
+
+// The keys of one wake-up, and whether they came together: several in one read, inside
+// a bracketed paste, or within kTogetherNs of keys that came together.
+class KeyReader {
+ public:
+  struct Batch {
+    std::vector<station::KeyPress> keys;
+    bool together = false;
+  };
+
+  Batch read(std::uint64_t now_ns) {
+    Batch batch;
+    bool pasted = in_paste_;
+    for (int ch = getch(); ch != ERR; ch = getch()) {
+      if (ch == KEY_RESIZE) continue;  // redrawn on the next pass
+      if (ch == kPasteStart) {
+        in_paste_ = pasted = true;
+      } else if (ch == kPasteEnd) {
+        in_paste_ = false;
+      } else {
+        batch.keys.push_back(station::KeyPress{map_key(ch), key_label(ch)});
+      }
+    }
+    if (batch.keys.empty()) return batch;
+    batch.together = pasted || batch.keys.size() > 1 || now_ns < last_together_ns_ + kTogetherNs;
+    if (batch.together) last_together_ns_ = now_ns;
+    return batch;
+  }
+
+ private:
+  bool in_paste_ = false;
+  std::uint64_t last_together_ns_ = 0;
+};
 
 class Terminal {
  public:
@@ -195,6 +281,10 @@ class Terminal {
     curs_set(0);
     nodelay(stdscr, TRUE);  // the loop waits in poll(); getch only takes what came
     set_escdelay(25);       // Esc closes overlays without a long wait for a sequence
+    define_key("\033[200~", kPasteStart);
+    define_key("\033[201~", kPasteEnd);
+    // Straight to the terminal: putp() goes through stdio's stdout, which nothing flushes.
+    write_to_terminal(kBracketedPasteOn);
     colour_ = has_colors();
     if (colour_) {
       start_color();
@@ -215,6 +305,7 @@ class Terminal {
     if (g_curses_active != 0) {
       g_curses_active = 0;
       endwin();
+      write_to_terminal(kBracketedPasteOff);
     }
   }
   Terminal(const Terminal&) = delete;
@@ -251,13 +342,9 @@ class Terminal {
   bool colour_ = false;
 };
 
-// Hands a key to the model and its command to the link; false once the teacher quits.
-bool handle_key(station_link::StationLink& link, station::StationModel& model, int ch) {
-  if (ch == KEY_RESIZE) return true;  // redrawn on the next pass
-  auto key = map_key(ch);
-  if (!key) return true;
-  auto command = model.handle_key(*key, dds::wall_clock_ns());
-  if (!command) return true;
+// Hands a command of the model to the link; false for the quit.
+bool apply_command(station_link::StationLink& link, station::StationModel& model,
+                   const station::Command& command) {
   bool go_on = true;
   std::visit(
       [&](const auto& c) {
@@ -277,41 +364,73 @@ bool handle_key(station_link::StationLink& link, station::StationModel& model, i
           go_on = false;
         }
       },
-      *command);
+      command);
   return go_on;
+}
+
+std::string joined(const std::vector<std::string>& parts) {
+  std::string out;
+  for (const auto& part : parts) out += (out.empty() ? "" : ", ") + part;
+  return out;
 }
 
 }  // namespace
 
 int run_curses(station_link::StationLink& link, station::StationModel& model, double max_range_m,
                std::chrono::milliseconds idle_redraw) {
-  Terminal terminal;
-  bool quit = false;
-  std::uint64_t wakeups = 0;
-  std::uint64_t timer_wakeups = 0;
-  while (!quit && !util::StopSignal::requested()) {
+  std::vector<std::string> not_done;
+  {
+    Terminal terminal;
+    KeyReader reader;
+    bool quit = false;
+    std::uint64_t wakeups = 0;
+    std::uint64_t timer_wakeups = 0;
+    while (!util::StopSignal::requested()) {
+      const std::uint64_t now = dds::wall_clock_ns();
+      for (const auto& event : link.drain()) apply_event(model, event, now);
+      for (const auto& again : model.take_resends()) link.send_async(again);
+      model.update_store(link.store());
+      model.expire(now);
+      // A quit waits (bounded) for the store to answer the undo and redo it started:
+      // "uuq" typed quickly used to quit with the second retract still queued, lost.
+      if (quit && (model.store_operations().empty() || now >= model.quitting_deadline_ns())) break;
+      int height = 0;
+      int width = 0;
+      getmaxyx(stdscr, height, width);
+      model.set_screen_complete(width >= station::kMinWidth && height >= station::kMinHeight);
+      terminal.draw(station::render(model, width, height, now, max_range_m));
+      const auto redraw = model.queue().empty() && !quit
+                              ? idle_redraw
+                              : std::min(idle_redraw, std::chrono::milliseconds(100));
+      const unsigned ready =
+          util::wait_readable({STDIN_FILENO, link.event_fd(), util::StopSignal::wake_fd()}, redraw);
+      ++wakeups;
+      if (ready == 0) ++timer_wakeups;
+      const std::uint64_t read_at = dds::wall_clock_ns();
+      const auto batch = reader.read(read_at);
+      for (const auto& command : model.handle_input(batch.keys, batch.together, read_at)) {
+        if (!apply_command(link, model, command)) {
+          quit = true;
+          model.set_quitting(read_at + kQuitWaitNs);
+        }
+      }
+    }
+    spdlog::info("screen loop: {} wake-ups, {} of them redraw timeouts", wakeups, timer_wakeups);
     const std::uint64_t now = dds::wall_clock_ns();
-    for (const auto& event : link.drain()) apply_event(model, event, now);
-    for (const auto& again : model.take_resends()) link.send_async(again);
-    model.update_store(link.store());
-    model.expire(now);
-    int height = 0;
-    int width = 0;
-    getmaxyx(stdscr, height, width);
-    model.set_screen_complete(width >= station::kMinWidth && height >= station::kMinHeight);
-    terminal.draw(station::render(model, width, height, now, max_range_m));
-    const auto redraw =
-        model.queue().empty() ? idle_redraw : std::min(idle_redraw, std::chrono::milliseconds(100));
-    const unsigned ready =
-        util::wait_readable({STDIN_FILENO, link.event_fd(), util::StopSignal::wake_fd()}, redraw);
-    ++wakeups;
-    if (ready == 0) ++timer_wakeups;
-    for (int ch = getch(); ch != ERR && !quit; ch = getch()) quit = !handle_key(link, model, ch);
+    if (quit) {
+      model.log("quit with " + std::to_string(model.queue().size()) + " request(s) pending", now,
+                !model.queue().empty());
+    }
+    not_done = model.store_operations();
+    if (!not_done.empty()) {
+      model.log("quit before the store answered: " + joined(not_done) + " (not known to be done)",
+                now, true);
+    }
   }
-  spdlog::info("screen loop: {} wake-ups, {} of them redraw timeouts", wakeups, timer_wakeups);
-  if (quit) {
-    model.log("quit with " + std::to_string(model.queue().size()) + " request(s) pending",
-              dds::wall_clock_ns(), !model.queue().empty());
+  // On the terminal as well, now that ncurses has given it back.
+  if (!not_done.empty()) {
+    std::cerr << "teacher_station: quit before the store answered: " << joined(not_done)
+              << " (not known to be done; the history shows what is stored)\n";
   }
   return 0;
 }

@@ -419,6 +419,91 @@ TEST(Screen, ALargeTerminalShowsTheHistoryBesideTheRequestAndEverySlot) {
   EXPECT_NE(screen.find('R'), std::string::npos) << screen;
 }
 
+// Issue 27: keys that came together are held; y alone does them in order, any other key
+// drops them; an unmapped key closes the quit question; below 80x24 q does nothing.
+TEST(StationModel, KeysThatCameTogetherAreHeldUntilALoneKeyDecides) {
+  StationModel model("alice", 15);
+  model.update_correction(
+      CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  model.update_correction(
+      CorrectionView{6, 12, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  const std::vector<KeyPress> uuqy{
+      {Key::kUndo, "u"}, {Key::kUndo, "u"}, {Key::kQuit, "q"}, {Key::kYes, "y"}};
+  EXPECT_TRUE(model.handle_input(uuqy, true, kNow).empty());
+  EXPECT_EQ(model.held_keys().size(), 4U);
+  EXPECT_NE(render(model, 80, 24, kNow).to_string().find("4 keys came at once"), std::string::npos);
+  EXPECT_TRUE(model.handle_input({{Key::kYes, "y"}}, true, kNow).empty());  // together: held too
+  EXPECT_EQ(model.held_keys().size(), 5U);
+  const auto done = model.handle_input({{Key::kYes, "y"}}, false, kNow);
+  ASSERT_EQ(done.size(), 3U);  // undo, undo, quit; the y after the quit is not done
+  EXPECT_EQ(std::get<UndoCommand>(done[0]).correction_id, 6U);
+  EXPECT_EQ(std::get<UndoCommand>(done[1]).correction_id, 5U);
+  EXPECT_TRUE(std::holds_alternative<QuitCommand>(done[2]));
+  EXPECT_EQ(model.store_operations().size(), 2U);
+  EXPECT_TRUE(model.held_keys().empty());
+
+  StationModel other("alice", 15);
+  other.update_correction(
+      CorrectionView{5, 10, core::DecisionPoint::kAction, {}, 1, true, "alice", {}});
+  (void)other.handle_input({{Key::kUndo, "u"}}, true, kNow);
+  EXPECT_TRUE(other.handle_input({{Key::kOther, "n"}}, false, kNow).empty());
+  EXPECT_TRUE(other.held_keys().empty());
+  EXPECT_TRUE(other.store_operations().empty());
+}
+
+TEST(StationModel, AnUnmappedKeyClosesTheQuitQuestionAndNoKeyActsBelowEightyByTwentyFour) {
+  StationModel model("alice", 15);
+  ASSERT_TRUE(model.add_request(action_request(1, 1, kNow + kSecond), kNow));
+  (void)model.handle_key(Key::kQuit, kNow);
+  ASSERT_TRUE(model.quit_asked());
+  EXPECT_FALSE(model.handle_key(Key::kOther, kNow).has_value());
+  EXPECT_FALSE(model.quit_asked());
+  model.set_screen_complete(false);
+  EXPECT_FALSE(model.handle_key(Key::kQuit, kNow).has_value());
+  EXPECT_FALSE(model.quit_asked());
+  EXPECT_TRUE(model.handle_input({{Key::kApprove, "a"}}, false, kNow).empty());
+  EXPECT_EQ(model.queue().size(), 1U);
+}
+
+// A redone entry says "redone as #N" and r there does nothing; a restarted station
+// knows it from the copy's state and choice.
+TEST(StationModel, ARedoneEntrySaysSoAndIsNotRedoneAgain) {
+  StationModel model("alice", 15);
+  core::DecisionConfig config;
+  const auto state = core::make_open_state(config, 0.2F, 2.5F);
+  const core::Choice dribble{core::Action::kDribble, -1};
+  model.update_correction(
+      CorrectionView{5, 10, core::DecisionPoint::kAction, dribble, 1, false, "alice", state});
+  (void)model.handle_key(Key::kHistory, kNow);
+  auto redo = model.handle_key(Key::kRedo, kNow);
+  ASSERT_TRUE(redo.has_value());
+  model.redo_finished(5, true, 8, "at revision 12", kNow);
+  EXPECT_NE(render(model, 80, 24, kNow).to_string().find("redone as #8"), std::string::npos);
+  EXPECT_FALSE(model.handle_key(Key::kRedo, kNow).has_value());
+
+  StationModel restarted("alice", 15);
+  restarted.update_correction(
+      CorrectionView{5, 10, core::DecisionPoint::kAction, dribble, 1, false, "alice", state});
+  restarted.update_correction(
+      CorrectionView{8, 12, core::DecisionPoint::kAction, dribble, 1, true, "alice", state});
+  EXPECT_EQ(restarted.history()[0].redone_as, 8U);
+}
+
+TEST(Screen, TheLogWrapsLongLinesAndScrollsBack) {
+  StationModel model("alice", 15);
+  for (int i = 0; i < 6; ++i) model.log("line " + std::to_string(i), kNow);
+  model.log(std::string(70, 'x') + " the end of a long warning", kNow, true);
+  std::string screen = render(model, 80, 24, kNow).to_string();
+  EXPECT_NE(screen.find(" warning"), std::string::npos) << screen;  // wrapped, not cut
+  EXPECT_NE(screen.find("xxxxxxxxxx"), std::string::npos) << screen;
+  (void)model.handle_key(Key::kLogOlder, kNow);
+  screen = render(model, 80, 24, kNow).to_string();
+  EXPECT_NE(screen.find("line 4"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("PgDn newer"), std::string::npos) << screen;
+  (void)model.handle_key(Key::kLogNewer, kNow);
+  EXPECT_EQ(model.log_scroll(), 0U);
+}
+
 TEST(Screen, SaysSoWhenTheTerminalIsTooSmall) {
   StationModel model("alice", 15);
   const Canvas canvas = render(model, 60, 20, kNow);

@@ -1,194 +1,19 @@
 // The ncurses station driven in tmux: real terminals of 80x24 and 160x48, real
 // keystrokes, a real robot-side TeacherDecisionMaker in this process (which republishes
 // its pending request), a real RobotStatus and TrialResult, and a real corrections store.
-#include <cdemo/msg/cdemoPubSubTypes.h>
-#include <gtest/gtest.h>
-#include <unistd.h>
+#include "station_tmux.hpp"
 
-#include <array>
-#include <cstdio>
-#include <fstream>
-#include <future>
 #include <initializer_list>
-#include <iostream>
-#include <sstream>
-
-#include "cdemo/core/free_space.hpp"
-#include "cdemo/dds/topics.hpp"
-#include "cdemo/store_client/store_client.hpp"
-#include "cdemo/teacher_link/robot_status_publisher.hpp"
-#include "cdemo/teacher_link/teacher_decision_maker.hpp"
-#include "support/test_support.hpp"
 
 namespace cdemo {
 namespace {
 
 using namespace std::chrono_literals;
-
-std::string run(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return out;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) out += buffer.data();
-  pclose(pipe);
-  return out;
-}
-
-// A tmux server on a socket of its own, killed with everything in it at the end.
-class Tmux {
- public:
-  Tmux(int width, int height)
-      : socket_("cdemo_test_" + std::to_string(getpid()) + "_" + std::to_string(width)),
-        width_(width),
-        height_(height) {}
-  ~Tmux() { (void)run("tmux -L " + socket_ + " kill-server 2>/dev/null"); }
-  Tmux(const Tmux&) = delete;
-  Tmux& operator=(const Tmux&) = delete;
-
-  bool start(const std::string& command) {
-    const std::string line = "tmux -L " + socket_ + " -f /dev/null new-session -d -s station -x " +
-                             std::to_string(width_) + " -y " + std::to_string(height_) + " '" +
-                             command + "' && echo started";
-    return run(line).find("started") != std::string::npos;
-  }
-  void keys(const std::string& keys) {
-    (void)run("tmux -L " + socket_ + " send-keys -t station " + keys);
-  }
-  std::string screen() { return run("tmux -L " + socket_ + " capture-pane -p -t station 2>&1"); }
-  bool wait_for(const std::string& text, std::chrono::milliseconds timeout) {
-    return test::wait_until([&] { return screen().find(text) != std::string::npos; }, timeout);
-  }
-  // The station's process has ended and its session with it.
-  bool wait_ended(std::chrono::milliseconds timeout) {
-    return test::wait_until(
-        [&] {
-          return run("tmux -L " + socket_ + " has-session -t station 2>/dev/null && echo alive")
-              .empty();
-        },
-        timeout);
-  }
-  bool wait_gone(const std::string& text, std::chrono::milliseconds timeout) {
-    return test::wait_until([&] { return screen().find(text) == std::string::npos; }, timeout);
-  }
-
- private:
-  std::string socket_;
-  int width_;
-  int height_;
-};
-
-std::vector<std::string> lines_of(const std::string& screen) {
-  std::vector<std::string> out;
-  std::istringstream in(screen);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
-
-// The screen has exactly `height` lines, none wider than `width`.
-void expect_fits(const std::string& screen, int width, int height) {
-  const auto lines = lines_of(screen);
-  EXPECT_EQ(static_cast<int>(lines.size()), height) << screen;
-  for (const auto& line : lines) EXPECT_LE(static_cast<int>(line.size()), width) << line;
-}
-
-// The field view: the rows under its legend, right of the fan, show the robot R, its
-// ball estimate o and an obstacle D that its scan sees.
-void expect_field_view(const std::string& screen) {
-  const auto lines = lines_of(screen);
-  std::size_t legend = 0;
-  std::size_t column = std::string::npos;
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    column = lines[i].find("R robot o ball D obstacle");
-    if (column != std::string::npos) {
-      legend = i;
-      break;
-    }
-  }
-  ASSERT_NE(column, std::string::npos) << screen;
-  std::string field;
-  for (std::size_t i = legend + 1; i < lines.size() && i < legend + 25; ++i) {
-    if (lines[i].find("proposal:") != std::string::npos) break;
-    if (lines[i].size() > column) field += lines[i].substr(column) + "\n";
-  }
-  EXPECT_NE(field.find('R'), std::string::npos) << field;
-  EXPECT_NE(field.find('o'), std::string::npos) << field;
-  EXPECT_NE(field.find('D'), std::string::npos) << field;
-  EXPECT_NE(field.find('G'), std::string::npos) << field;
-}
-
-// A robot in this process: its teacher link, its status and trial results on DDS.
-struct Robot {
-  explicit Robot(int domain)
-      : participant(options(domain), "robot9"),
-        client(participant, 9, config),
-        live(participant, 9001, config, ""),
-        status(participant),
-        results(participant, dds::kTrialResultTopic, dds::kCommandWriterProfile),
-        maker(participant, 9, teacher_link::TeacherMode::kDemo, config, link_config(), nullptr,
-              [this](const core::Correction& c) {
-                client.add_async(c.point, c.state, c.choice, c.author_robot, c.teacher);
-              }) {}
-
-  static dds::DdsOptions options(int domain) {
-    dds::DdsOptions o;
-    o.domain_id = domain;
-    return o;
-  }
-  static teacher_link::TeacherLinkConfig link_config() {
-    teacher_link::TeacherLinkConfig c;
-    c.deadline = 60s;  // a person's time; the keystrokes end it sooner
-    c.republish = 500ms;
-    return c;
-  }
-  void publish_status() {
-    teacher_link::RobotStatusInfo info;
-    info.robot_id = 9;
-    info.mode = "demo";
-    info.fsm_state = "select_action";
-    info.pose = geometry::Pose2{0.5, 0.3, 0.0};
-    info.ball_seen = true;
-    info.ball = geometry::Vec2(0.75, 0.3);
-    ASSERT_TRUE(status.publish(info).ok());
-  }
-  void publish_goal() {
-    msg::TrialResult r;
-    r.robot_id(9);
-    r.trial(0);
-    r.mode("demo");
-    r.scenario("case1");
-    r.outcome(msg::OUTCOME_GOAL);
-    r.time_s(83.0F);
-    ASSERT_TRUE(results.write(r));
-  }
-  std::future<core::Decision> ask_direction(std::uint64_t counter) {
-    behavior::DecisionContext context;
-    context.point = core::DecisionPoint::kDribbleDirection;
-    context.state = core::make_open_state(config, 0.4F, 2.2F);
-    for (int slot : {5, 6, 7}) context.state.slot_dist[static_cast<std::size_t>(slot)] = 0.9F;
-    context.state.slot_dist[0] = 0.4F;  // a close obstacle on the right edge
-    context.robot_id = 9;
-    context.request_id = (static_cast<std::uint64_t>(getpid()) << 32) | counter;
-    return std::async(std::launch::async, [this, context] { return maker.decide(context); });
-  }
-  std::future<core::Decision> ask(std::uint64_t counter) {
-    behavior::DecisionContext context;
-    context.point = core::DecisionPoint::kAction;
-    context.state = core::make_open_state(config, 0.1F, 2.0F);
-    context.state.slot_dist[7] = 1.2F;  // an obstacle straight ahead, inside the field
-    context.robot_id = 9;
-    context.request_id = (static_cast<std::uint64_t>(getpid()) << 32) | counter;
-    return std::async(std::launch::async, [this, context] { return maker.decide(context); });
-  }
-
-  core::DecisionConfig config;
-  dds::Participant participant;
-  store_client::StoreClient client;
-  store_client::LiveCorrectionSet live;
-  teacher_link::RobotStatusPublisher status;
-  dds::Writer<msg::TrialResultPubSubType> results;
-  teacher_link::TeacherDecisionMaker maker;
-};
+using tmux_test::expect_field_view;
+using tmux_test::expect_fits;
+using tmux_test::Robot;
+using tmux_test::run;
+using tmux_test::Tmux;
 
 void show(const std::string& what, int width, int height, const std::string& screen) {
   std::cout << "---- " << width << "x" << height << ": " << what << " ----\n" << screen << "----\n";
@@ -262,8 +87,8 @@ TEST_P(StationInTmux, ShowsTheSituationTheOutcomeAndTheHistoryAndNeverLosesARequ
   const auto newer = std::max(ids[0].id, ids[1].id);
   tmux.keys("h");
   ASSERT_TRUE(tmux.wait_for("HISTORY:", 5s)) << tmux.screen();
-  tmux.keys("k");
-  tmux.keys("x");
+  tmux.press("k");
+  tmux.press("x");
   ASSERT_TRUE(test::wait_until([&] { return robot.live.size() == 1; }, 10s)) << tmux.screen();
   EXPECT_EQ(robot.live.snapshot().at(0).id, newer);
   ASSERT_TRUE(tmux.wait_for("retracted", 10s)) << tmux.screen();
@@ -280,8 +105,8 @@ TEST_P(StationInTmux, ShowsTheSituationTheOutcomeAndTheHistoryAndNeverLosesARequ
   auto direction = robot.ask_direction(20);
   ASSERT_TRUE(tmux.wait_for("R9 #20", 10s)) << tmux.screen();
   ASSERT_TRUE(tmux.wait_for("proposal: slot", 5s)) << tmux.screen();
-  tmux.keys("Left");
-  tmux.keys("Left");
+  tmux.press("Left");
+  tmux.press("Left");
   ASSERT_TRUE(tmux.wait_for("Enter revises", 5s)) << tmux.screen();
   const std::string fan = tmux.screen();
   show("a dribble-direction request, cursor moved", width, height, fan);

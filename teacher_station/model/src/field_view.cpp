@@ -97,8 +97,14 @@ void draw_fan(Canvas& canvas, int top, int left, int width, int height, const Re
     const int col = left + axis + (slots - 1 - slot) * cell;
     const double dist = request.state.slot_dist[static_cast<std::size_t>(slot)];
     const bool blocked = dist < max_range_m - 1e-3;
-    const int h = std::clamp(static_cast<int>(std::lround(dist / max_range_m * bars)), 1, bars);
     const bool goal = goal_slot(request, slot);
+    // Row i (from the bottom) stands for the distances [i, i + 1) * range / bars: the
+    // obstacle's # sits in the row of its distance, the free space below it. A blocked
+    // goal slot keeps one G under its # however close the obstacle (at 0.8 m it used to
+    // be a lone # on the 0 m row, and the goal slot did not show).
+    const int obstacle_row =
+        std::clamp(static_cast<int>(std::floor(dist / max_range_m * bars)), goal ? 1 : 0, bars - 1);
+    const int h = blocked ? obstacle_row + 1 : bars;
     const bool proposed = direction && slot == request.proposal.slot;
     const bool offered = !direction || request.offers(slot);
     for (int i = 0; i < h; ++i) {

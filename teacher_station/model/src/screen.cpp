@@ -11,7 +11,9 @@ namespace cdemo::station {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kHistoryPaneWidth = 46;  // beside the request from 130 columns
+constexpr int kHistoryPaneWidth = 50;  // beside the request from 130 columns
+// The fan and the field need this many rows; the request's text gets the rest.
+constexpr int kMinPictureRows = 5;
 
 std::string fixed(double value, int decimals) {
   char buffer[32];
@@ -64,24 +66,22 @@ void header(Canvas& canvas, int row, int left, int width, const std::string& tit
               Style::kHeader);
 }
 
-// Writes `text` over as many rows as it needs (at most `rows`); returns rows used.
-int wrapped(Canvas& canvas, int row, int left, int width, const std::string& text, int rows,
-            Style style) {
-  int used = 0;
+// `text` broken into lines of at most `width` characters, at spaces where it can be.
+std::vector<std::string> wrap(const std::string& text, int width) {
+  std::vector<std::string> out;
   std::size_t start = 0;
   const auto w = static_cast<std::size_t>(std::max(1, width));
-  while (start < text.size() && used < rows) {
+  while (start < text.size()) {
     std::size_t len = std::min(w, text.size() - start);
     if (start + len < text.size()) {
       const auto space = text.rfind(' ', start + len);
       if (space != std::string::npos && space > start) len = space - start;
     }
-    canvas.text(row + used, left, text.substr(start, len), style);
+    out.push_back(text.substr(start, len));
     start += len;
     while (start < text.size() && text[start] == ' ') ++start;
-    ++used;
   }
-  return used;
+  return out;
 }
 
 void draw_title(Canvas& canvas, const StationModel& model) {
@@ -217,47 +217,67 @@ std::string tau_line(const RequestView& request) {
                               : (above ? "not reused" : "too far, not reused"));
 }
 
-std::string cursor_text(const StationModel& model, const RequestView& request) {
+// The slot cursor, long ("cursor slot 11 (b) 3.4 m, Enter revises") or short ("cursor
+// 11 (b) 3.4 m, ...") for 80 columns.
+std::string cursor_text(const StationModel& model, const RequestView& request, bool longer) {
   const int cursor = model.slot_cursor();
   if (cursor < 0) return "keys: a approve, s shoot, d dribble";
-  std::string out = "cursor slot " + std::to_string(cursor);
+  std::string out = std::string(longer ? "cursor slot " : "cursor ") + std::to_string(cursor);
   if (cursor >= 10) out += " (" + std::string(1, static_cast<char>('a' + cursor - 10)) + ")";
   if (static_cast<std::size_t>(cursor) < request.state.slot_dist.size()) {
     out += " " + fixed(request.state.slot_dist[static_cast<std::size_t>(cursor)], 1) + " m";
   }
-  return out + (cursor == request.proposal.slot ? " = proposal" : "") + ", Enter revises";
+  return out +
+         (cursor == request.proposal.slot ? " = proposal, Enter approves" : ", Enter revises");
 }
 
-void draw_request_text(Canvas& canvas, const StationModel& model, const RequestView& request,
-                       int top, int rows, int width, std::uint64_t now_ns) {
-  int row = top;
-  const int end = top + rows;
-  row += wrapped(canvas, row, 1, width - 2,
-                 "proposal: " + core::describe(request.point, request.proposal) + " - why: " +
-                     (request.reason.empty() ? "(the robot did not say)" : request.reason),
-                 std::max(1, end - row - 2), Style::kProposal);
-  if (row < end) row += wrapped(canvas, row, 1, width - 2, tau_line(request), 1, Style::kNormal);
-  if (row < end) {
-    const bool behind = core::goal_behind(request.state.goal_angle);
-    const std::string goal = "goal " + std::to_string(degrees(request.state.goal_angle)) + "deg " +
-                             fixed(request.state.goal_dist, 1) + " m" + (behind ? " (behind)" : "");
-    const std::string left = time_left(request.deadline_ns, now_ns);
-    canvas.text(row, 1, goal + " | " + cursor_text(model, request) + " | ", Style::kNormal);
-    canvas.text(
-        row, width - 1 - static_cast<int>(left.size()), left,
-        request.deadline_ns < now_ns + 10'000'000'000ULL ? Style::kWarning : Style::kNormal);
-    ++row;
+struct TextLine {
+  std::string text;
+  Style style = Style::kNormal;
+};
+
+// The request's text under its pictures, every line whole (wrapped, never cut): the
+// proposal and why, the tau line, the goal and the cursor, the slot distances.
+std::vector<TextLine> request_text(const StationModel& model, const RequestView& request,
+                                   int width) {
+  std::vector<TextLine> out;
+  const auto add = [&](const std::string& text, Style style) {
+    for (auto& line : wrap(text, width)) out.push_back(TextLine{std::move(line), style});
+  };
+  add("proposal: " + core::describe(request.point, request.proposal) +
+          " - why: " + (request.reason.empty() ? "(the robot did not say)" : request.reason),
+      Style::kProposal);
+  add(tau_line(request), Style::kNormal);
+  const bool behind = core::goal_behind(request.state.goal_angle);
+  const std::string goal = "goal " + std::to_string(degrees(request.state.goal_angle)) + "deg " +
+                           fixed(request.state.goal_dist, 1) + " m" + (behind ? " (behind)" : "");
+  std::string goal_line = goal + " | " + cursor_text(model, request, true);
+  if (static_cast<int>(goal_line.size()) > width) {
+    goal_line = goal + " | " + cursor_text(model, request, false);
   }
-  if (row < end) {  // when the reason took two rows at 80 columns, the fan says it
-    std::string slots = "slots " + std::to_string(request.state.slot_dist.size() - 1) + "..0 now " +
-                        slot_digits(request.state);
-    if (request.match) {
-      if (const CorrectionView* stored = model.correction(request.match->correction_id)) {
-        slots += "  match #" + std::to_string(stored->id) + " " + slot_digits(stored->state);
-      }
+  add(goal_line, Style::kNormal);
+  std::string slots = "slots " + std::to_string(request.state.slot_dist.size() - 1) + "..0 now " +
+                      slot_digits(request.state);
+  if (request.match) {
+    if (const CorrectionView* stored = model.correction(request.match->correction_id)) {
+      slots += "  match #" + std::to_string(stored->id) + " " + slot_digits(stored->state);
     }
-    canvas.text(row, 1, slots + " (m)", Style::kDim);
   }
+  add(slots + " (m)", Style::kDim);
+  return out;
+}
+
+// "R robot, heading 17deg  o ball ...": the longest legend that fits.
+std::string field_legend(const RobotView* robot, int width) {
+  if (robot == nullptr) return "R robot o ball D obstacle * proposal";
+  const std::string heading = "heading " + std::to_string(degrees(robot->pose_heading)) + "deg";
+  for (const std::string& legend :
+       {"R robot, " + heading + "  o ball  D obstacle  * proposal",
+        "R robot " + heading + "  o ball  D obstacle", "R robot " + heading + " o ball D obstacle",
+        "R " + heading + "  o ball  D obstacle", "R " + heading}) {
+    if (static_cast<int>(legend.size()) <= width) return legend;
+  }
+  return "R " + heading;
 }
 
 void draw_request(Canvas& canvas, const StationModel& model, int top, int rows, int width,
@@ -271,22 +291,39 @@ void draw_request(Canvas& canvas, const StationModel& model, int top, int rows, 
   header(canvas, top, 0, width,
          "Request " + request_name(request->robot_id, request->request_id) + ": " +
              std::string(core::to_string(request->point)) + ", mode " + request->mode);
-  const int text_rows = 4;
+  // The time left at the right of the header, red in the last ten seconds.
+  const std::string left = " " + time_left(request->deadline_ns, now_ns) + " ";
+  canvas.text(top, width - 2 - static_cast<int>(left.size()), left,
+              request->deadline_ns < now_ns + 10'000'000'000ULL ? Style::kWarning : Style::kHeader);
+  auto text = request_text(model, *request, width - 2);
+  const int text_rows =
+      std::min(static_cast<int>(text.size()), std::max(0, rows - 1 - kMinPictureRows));
+  // Not enough room: the reason's later lines (it is in the queue too from 120 columns)
+  // give way first, then the last lines.
+  while (static_cast<int>(text.size()) > text_rows && text.size() > 1 &&
+         text[1].style == Style::kProposal) {
+    text.erase(text.begin() + 1);
+  }
+  text.resize(static_cast<std::size_t>(text_rows));
   const int picture_rows = rows - 1 - text_rows;
   const int fan_width = std::min(width / 2, 5 + 5 * static_cast<int>(model.slot_count()));
   draw_fan(canvas, top + 1, 0, fan_width, picture_rows, *request, model.slot_cursor(), max_range_m);
   const auto robot = model.robots().find(request->robot_id);
+  const RobotView* seen = robot == model.robots().end() ? nullptr : &robot->second;
   const int field_left = fan_width + 1;
-  canvas.text(top + 1, field_left, "R robot o ball D obstacle * proposal", Style::kDim);
-  draw_field(canvas, top + 2, field_left, width - field_left, picture_rows - 1, *request,
-             robot == model.robots().end() ? nullptr : &robot->second, model.slot_cursor(),
-             max_range_m);
-  draw_request_text(canvas, model, *request, top + 1 + picture_rows, text_rows, width, now_ns);
+  canvas.text(top + 1, field_left, field_legend(seen, width - field_left - 1), Style::kDim);
+  draw_field(canvas, top + 2, field_left, width - field_left, picture_rows - 1, *request, seen,
+             model.slot_cursor(), max_range_m);
+  for (int i = 0; i < text_rows; ++i) {
+    const auto& line = text[static_cast<std::size_t>(i)];
+    canvas.text(top + 1 + picture_rows + i, 1, line.text, line.style);
+  }
 }
 
 std::string history_line(const HistoryEntry& entry) {
   const auto& c = entry.correction;
   std::string state = c.live ? "live" : "retracted";
+  if (!c.live && entry.redone_as != 0) state = "redone as #" + std::to_string(entry.redone_as);
   if (entry.undo_pending) state = "retracting";
   if (entry.redo_pending) state = "redoing";
   return pad("#" + std::to_string(c.id), 7) + pad("R" + std::to_string(c.author_robot), 5) +
@@ -330,15 +367,27 @@ void draw_log(Canvas& canvas, const StationModel& model, int top, int rows, int 
   const SessionStats& s = model.stats();
   std::size_t stored = 0;
   for (const auto& entry : model.history()) stored += entry.correction.live ? 1 : 0;
+  const std::size_t back = model.log_scroll();
   header(canvas, top, 0, width,
-         "Log | approved " + std::to_string(s.approved) + ", revised " + std::to_string(s.revised) +
-             ", expired " + std::to_string(s.expired) + ", elsewhere " +
-             std::to_string(s.answered_elsewhere) + ", stored " + std::to_string(stored));
+         back > 0 ? "Log, " + std::to_string(back) + " line(s) back: PgDn newer, PgUp older"
+                  : "Log | approved " + std::to_string(s.approved) + ", revised " +
+                        std::to_string(s.revised) + ", expired " + std::to_string(s.expired) +
+                        ", elsewhere " + std::to_string(s.answered_elsewhere) + ", stored " +
+                        std::to_string(stored));
+  // Newest at the bottom; a long line wraps (a warning is never cut), older lines give way.
   const auto& lines = model.log_lines();
-  const int count = static_cast<int>(lines.size());
-  for (int i = 0; i < rows && i < count; ++i) {
-    const LogLine& line = lines[static_cast<std::size_t>(count - std::min(count, rows) + i)];
-    canvas.text(top + 1 + i, 1, line.text, line.warning ? Style::kWarning : Style::kNormal);
+  std::vector<TextLine> shown;
+  for (auto it = lines.rbegin() + static_cast<std::ptrdiff_t>(std::min(back, lines.size()));
+       it != lines.rend() && static_cast<int>(shown.size()) < rows; ++it) {
+    auto parts = wrap(it->text, width - 2);
+    for (auto part = parts.rbegin(); part != parts.rend(); ++part) {
+      shown.push_back(TextLine{*part, it->warning ? Style::kWarning : Style::kNormal});
+    }
+  }
+  const int count = std::min(rows, static_cast<int>(shown.size()));
+  for (int i = 0; i < count; ++i) {
+    const auto& line = shown[static_cast<std::size_t>(count - 1 - i)];
+    canvas.text(top + 1 + i, 1, line.text, line.style);
   }
 }
 
@@ -361,6 +410,38 @@ void draw_box(Canvas& canvas, const std::vector<std::string>& lines, Style style
                 lines[static_cast<std::size_t>(i)].substr(0, static_cast<std::size_t>(box_w - 4)),
                 style);
   }
+}
+
+// Keys that came at once, held until the next key says what to do with them.
+void draw_held_keys(Canvas& canvas, const StationModel& model) {
+  const auto& held = model.held_keys();
+  if (held.empty()) return;
+  const std::size_t count = held.size() + model.held_dropped();
+  std::string labels;
+  for (const auto& key : held) {
+    if (labels.size() + key.label.size() > 48) {
+      labels += " ...";
+      break;
+    }
+    labels += (labels.empty() ? "" : " ") + key.label;
+  }
+  draw_box(canvas,
+           {std::to_string(count) + (count == 1 ? " key came" : " keys came") +
+                " at once (a paste, or typed ahead):",
+            labels, "None was done.  y: do them in order   any other key: drop them"},
+           Style::kWarning);
+}
+
+void draw_quitting(Canvas& canvas, const StationModel& model, std::uint64_t now_ns) {
+  const auto operations = model.store_operations();
+  std::string waiting;
+  for (const auto& op : operations) waiting += (waiting.empty() ? "" : ", ") + op;
+  const double left = model.quitting_deadline_ns() > now_ns
+                          ? static_cast<double>(model.quitting_deadline_ns() - now_ns) * 1e-9
+                          : 0.0;
+  std::vector<std::string> lines{"Quitting: waiting for the store to answer", waiting.substr(0, 56),
+                                 "at most " + fixed(left, 1) + " s more; Ctrl-C quits now"};
+  draw_box(canvas, lines, Style::kWarning);
 }
 
 void draw_help_line(Canvas& canvas, const StationModel& model, int row) {
@@ -399,8 +480,12 @@ const std::vector<std::string>& help_lines() {
       "u          undo: retract your newest live correction",
       "h          your corrections (history); h or Esc: back to the queue",
       "  up/down  browse    x  retract it    r  redo a retracted one",
+      "PgUp/PgDn  older / newer lines of the log",
       "?          this help",
-      "q          quit (asks first while requests are pending)",
+      "q          quit (asks first while requests are pending; waits for",
+      "           the store to answer your undo and redo)",
+      "Keys that come at once (a paste) are held: y does them, any other",
+      "key drops them.",
       "",
       "Fan: a bar per slot, its height the free space, the robot's left on",
       "the left; # obstacle, G goal slot, P proposal, ^ cursor, a-e = 10-14.",
@@ -469,7 +554,8 @@ Canvas render(const StationModel& model, int width, int height, std::uint64_t no
                     std::to_string(width) + "x" + std::to_string(height));
     canvas.text(2, 0, "keys do nothing");
     canvas.text(3, 0, "until it grows;");
-    canvas.text(4, 0, std::to_string(model.queue().size()) + " pending; q quits");
+    canvas.text(4, 0, std::to_string(model.queue().size()) + " pending;");
+    canvas.text(5, 0, "Ctrl-C quits");
     return canvas;
   }
   draw_title(canvas, model);
@@ -506,6 +592,8 @@ Canvas render(const StationModel& model, int width, int height, std::uint64_t no
               "Quit anyway?  q or y: quit   any other key: stay"},
              Style::kWarning);
   }
+  draw_held_keys(canvas, model);
+  if (model.quitting()) draw_quitting(canvas, model, now_ns);
   return canvas;
 }
 

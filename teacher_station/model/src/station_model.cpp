@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
+#include <utility>
 
 namespace cdemo::station {
 namespace {
@@ -11,6 +12,25 @@ constexpr std::size_t kRememberedRequests = 4096;
 constexpr std::size_t kTrialsPerRobot = 50;
 // Robots republish every second; a copy this long after our answer means it was lost.
 constexpr std::uint64_t kResendAfterNs = 1'500'000'000ULL;
+// Keys held from one paste; more are counted, not kept.
+constexpr std::size_t kMaxHeldKeys = 1000;
+// Log lines PgUp / PgDn move by.
+constexpr std::size_t kLogScrollStep = 2;
+
+bool same_state(const core::ObservedState& a, const core::ObservedState& b) {
+  return a.slot_dist == b.slot_dist && a.goal_flags == b.goal_flags &&
+         a.goal_angle == b.goal_angle && a.goal_dist == b.goal_dist;
+}
+
+// "u u q y", cut with " ..." after about `width` characters.
+std::string key_labels(const std::vector<KeyPress>& keys, std::size_t width) {
+  std::string out;
+  for (const auto& key : keys) {
+    if (out.size() + key.label.size() + 1 > width) return out + " ...";
+    out += (out.empty() ? "" : " ") + key.label;
+  }
+  return out;
+}
 
 std::string seconds_text(double seconds) {
   char buffer[32];
@@ -205,7 +225,8 @@ void StationModel::update_correction(const CorrectionView& correction) {
         history_.begin(), history_.end(), correction.id,
         [](const HistoryEntry& e, std::uint64_t id) { return e.correction.id < id; });
     const auto index = static_cast<std::size_t>(at - history_.begin());
-    history_.insert(at, HistoryEntry{correction, false, false});
+    history_.insert(at, HistoryEntry{correction, false, false, 0});
+    if (correction.live) mark_redone(correction);
     if (focus_ != Focus::kHistory) {
       history_cursor_ = history_.size() - 1;
     } else if (index <= history_cursor_ && history_.size() > 1) {
@@ -218,6 +239,20 @@ void StationModel::update_correction(const CorrectionView& correction) {
   }
   entry->correction = correction;
   if (!correction.live) entry->undo_pending = false;
+}
+
+// A new live correction of this teacher with the state and choice of a retracted one is
+// that one given again (a redo, also one from before a restart): r there does nothing.
+void StationModel::mark_redone(const CorrectionView& correction) {
+  for (auto& entry : history_) {
+    const CorrectionView& old = entry.correction;
+    if (old.id < correction.id && !old.live && entry.redone_as == 0 &&
+        old.point == correction.point && old.choice == correction.choice &&
+        same_state(old.state, correction.state)) {
+      entry.redone_as = correction.id;
+      return;
+    }
+  }
 }
 
 void StationModel::answer_seen(const FeedbackView& feedback, std::uint64_t now_ns) {
@@ -251,8 +286,10 @@ void StationModel::undo_finished(std::uint64_t correction_id, bool ok, const std
 
 void StationModel::redo_finished(std::uint64_t old_id, bool ok, std::uint64_t new_id,
                                  const std::string& detail, std::uint64_t now_ns) {
-  if (HistoryEntry* entry = history_entry(old_id)) entry->redo_pending = false;
+  HistoryEntry* entry = history_entry(old_id);
+  if (entry != nullptr) entry->redo_pending = false;
   if (ok) {
+    if (entry != nullptr) entry->redone_as = new_id;
     log("redo: correction " + std::to_string(old_id) + " stored again as " +
             std::to_string(new_id) + " " + detail,
         now_ns);
@@ -265,6 +302,18 @@ void StationModel::log(std::string text, std::uint64_t now_ns, bool warning) {
   log_.push_back(LogLine{now_ns, warning, std::move(text)});
   if (log_sink_) log_sink_(log_.back());
   while (log_.size() > log_capacity_) log_.pop_front();
+  // Scrolled back, the pane keeps showing the lines the teacher is reading.
+  if (log_scroll_ > 0) log_scroll_ = std::min(log_scroll_ + 1, log_.size() - 1);
+}
+
+std::vector<std::string> StationModel::store_operations() const {
+  std::vector<std::string> out;
+  for (const auto& entry : history_) {
+    const std::string id = "#" + std::to_string(entry.correction.id);
+    if (entry.undo_pending) out.push_back("retract of " + id);
+    if (entry.redo_pending) out.push_back("redo of " + id);
+  }
+  return out;
 }
 
 const RequestView* StationModel::selected() const {
@@ -359,6 +408,26 @@ std::optional<Command> StationModel::retract(HistoryEntry& entry, std::uint64_t 
   return Command{UndoCommand{entry.correction.id}};
 }
 
+std::optional<Command> StationModel::redo(HistoryEntry& entry, std::uint64_t now_ns) {
+  const std::string name = "correction " + std::to_string(entry.correction.id);
+  if (entry.redone_as != 0) {
+    log(name + " was redone as #" + std::to_string(entry.redone_as) + " already: nothing to do",
+        now_ns, true);
+    return std::nullopt;
+  }
+  if (entry.redo_pending || entry.correction.live) {
+    log(name + (entry.redo_pending ? " is being redone"
+                                   : " is live: only a retracted one can be redone"),
+        now_ns, true);
+    return std::nullopt;
+  }
+  entry.redo_pending = true;
+  log("redo: storing " + name + " again (" +
+          core::describe(entry.correction.point, entry.correction.choice) + ")",
+      now_ns);
+  return Command{RedoCommand{entry.correction}};
+}
+
 std::optional<Command> StationModel::undo_key(std::uint64_t now_ns) {
   const auto target = undo_target();
   if (!target) {
@@ -388,20 +457,9 @@ std::optional<Command> StationModel::history_key(Key key, std::uint64_t now_ns) 
     case Key::kRetract:
       return retract(entry, now_ns);
     case Key::kRedo:
-      if (entry.correction.live || entry.redo_pending) {
-        log("correction " + std::to_string(entry.correction.id) +
-                " is live: only a retracted one can be redone",
-            now_ns, true);
-        return std::nullopt;
-      }
-      entry.redo_pending = true;
-      log("redo: storing correction " + std::to_string(entry.correction.id) + " again (" +
-              core::describe(entry.correction.point, entry.correction.choice) + ")",
-          now_ns);
-      return Command{RedoCommand{entry.correction}};
+      return redo(entry, now_ns);
     default:
-      log("the history has the keys: up/down browse, x retract, r redo, h back to the queue",
-          now_ns, true);
+      log("history keys: up/down browse, x retract, r redo, h or Esc back", now_ns, true);
       return std::nullopt;
   }
 }
@@ -419,14 +477,74 @@ std::optional<Command> StationModel::quit_key(Key key, std::uint64_t now_ns) {
   return std::nullopt;
 }
 
+std::vector<Command> StationModel::handle_input(const std::vector<KeyPress>& keys, bool together,
+                                                std::uint64_t now_ns) {
+  std::vector<Command> out;
+  // Nothing acts on what is not on screen, nor once the teacher quit.
+  if (keys.empty() || !screen_complete_ || quitting()) return out;
+  if (together) {
+    if (held_.empty()) {
+      log(std::to_string(keys.size()) +
+              " key(s) came at once (a paste?): held, y does them, any other key drops them",
+          now_ns, true);
+    }
+    for (const auto& key : keys) {
+      if (held_.size() < kMaxHeldKeys) {
+        held_.push_back(key);
+      } else {
+        ++held_dropped_;
+      }
+    }
+    return out;
+  }
+  if (!held_.empty()) return release_held(keys.front().key, now_ns);
+  for (const auto& key : keys) {
+    auto command = handle_key(key.key, now_ns);
+    if (!command) continue;
+    out.push_back(*command);
+    if (std::holds_alternative<QuitCommand>(*command)) break;
+  }
+  return out;
+}
+
+std::vector<Command> StationModel::release_held(Key decision, std::uint64_t now_ns) {
+  const std::vector<KeyPress> held = std::exchange(held_, {});
+  const std::size_t count = held.size() + std::exchange(held_dropped_, 0);
+  const std::string what =
+      std::to_string(count) + " key(s) that came at once: " + key_labels(held, 40);
+  std::vector<Command> out;
+  if (decision != Key::kYes) {
+    log("dropped the " + what, now_ns);
+    return out;
+  }
+  log("doing the " + what, now_ns);
+  for (const auto& key : held) {
+    auto command = handle_key(key.key, now_ns);
+    if (!command) continue;
+    out.push_back(*command);
+    if (std::holds_alternative<QuitCommand>(*command)) break;  // the rest is not done
+  }
+  return out;
+}
+
 std::optional<Command> StationModel::handle_key(Key key, std::uint64_t now_ns) {
+  // Nothing acts on what is not on screen (below 80x24 every key does nothing but
+  // Ctrl-C, a signal), nor once the teacher quit.
+  if (!screen_complete_ || quitting()) return std::nullopt;
   if (quit_asked_ || key == Key::kQuit) return quit_key(key, now_ns);
   if (help_open_) {
     help_open_ = false;  // any key closes the overlay, and does nothing else
     return std::nullopt;
   }
-  if (!screen_complete_) return std::nullopt;  // nothing acts on what is not on screen
   switch (key) {
+    case Key::kOther:
+      return std::nullopt;
+    case Key::kLogOlder:
+      if (!log_.empty()) log_scroll_ = std::min(log_scroll_ + kLogScrollStep, log_.size() - 1);
+      return std::nullopt;
+    case Key::kLogNewer:
+      log_scroll_ -= std::min(log_scroll_, kLogScrollStep);
+      return std::nullopt;
     case Key::kHelp:
       help_open_ = true;
       return std::nullopt;

@@ -34,6 +34,16 @@ enum class Key {
   kYes,            // y: confirms a question
   kCancel,         // Esc: closes the overlay / the question / the history
   kQuit,           // q
+  kLogOlder,       // PgUp: the log pane shows older lines
+  kLogNewer,       // PgDn: newer lines
+  kOther,          // any other key: does nothing, but closes an overlay or a question
+};
+
+// A key as it came from the terminal, with what the teacher would call it ("u",
+// "Enter"), for showing keys that were held.
+struct KeyPress {
+  Key key = Key::kOther;
+  std::string label;
 };
 
 struct UndoCommand {
@@ -65,6 +75,7 @@ struct HistoryEntry {
   CorrectionView correction;
   bool undo_pending = false;
   bool redo_pending = false;
+  std::uint64_t redone_as = 0;  // the correction a redo stored (0: not redone)
 };
 
 enum class Focus { kQueue, kHistory };
@@ -107,6 +118,26 @@ class StationModel {
   // Turns a key into what the station must do, updating the selection. An answer
   // taken from the queue is removed from it.
   [[nodiscard]] std::optional<Command> handle_key(Key key, std::uint64_t now_ns);
+  // Keys as they came from the terminal. `together`: they came at once (several in one
+  // read, a bracketed paste, or right after such keys): a paste or keys typed ahead,
+  // which are held and shown, not done. The next key alone decides: y does the held keys
+  // in order (a quit among them ends them), any other key drops them. Below 80x24 and
+  // while quitting no key does anything.
+  [[nodiscard]] std::vector<Command> handle_input(const std::vector<KeyPress>& keys, bool together,
+                                                  std::uint64_t now_ns);
+  // Keys that came together and wait for y (or any other key, which drops them).
+  [[nodiscard]] const std::vector<KeyPress>& held_keys() const { return held_; }
+  [[nodiscard]] std::size_t held_dropped() const { return held_dropped_; }
+  // The store operations this station started and has no answer for yet, as the teacher
+  // is told of them ("retract of #2", "redo of #1").
+  [[nodiscard]] std::vector<std::string> store_operations() const;
+  // The teacher quit; the screen waits (at most until deadline_ns) for the store
+  // operations above, and no key acts any more.
+  void set_quitting(std::uint64_t deadline_ns) { quitting_deadline_ns_ = deadline_ns; }
+  [[nodiscard]] bool quitting() const { return quitting_deadline_ns_ != 0; }
+  [[nodiscard]] std::uint64_t quitting_deadline_ns() const { return quitting_deadline_ns_; }
+  // How many lines the log pane is scrolled back from the newest (PgUp / PgDn).
+  [[nodiscard]] std::size_t log_scroll() const { return log_scroll_; }
   // Removes a request answered by other means (e.g. a policy).
   bool remove_request(std::uint32_t robot_id, std::uint64_t request_id);
   // Answers to send again: a robot still republishing a request this station answered
@@ -156,6 +187,9 @@ class StationModel {
   std::optional<Command> quit_key(Key key, std::uint64_t now_ns);
   std::optional<Command> undo_key(std::uint64_t now_ns);
   std::optional<Command> retract(HistoryEntry& entry, std::uint64_t now_ns);
+  std::optional<Command> redo(HistoryEntry& entry, std::uint64_t now_ns);
+  void mark_redone(const CorrectionView& correction);
+  std::vector<Command> release_held(Key decision, std::uint64_t now_ns);
 
   std::string teacher_id_;
   int slot_count_;
@@ -180,7 +214,11 @@ class StationModel {
   std::map<RequestKey, std::pair<Answer, std::uint64_t>> sent_;  // answer, when (among done_)
   std::vector<Answer> resends_;
   std::deque<LogLine> log_;
+  std::size_t log_scroll_ = 0;
   SessionStats stats_;
+  std::vector<KeyPress> held_;
+  std::size_t held_dropped_ = 0;  // keys beyond the held maximum
+  std::uint64_t quitting_deadline_ns_ = 0;
 };
 
 // "R11 #3": the robot and the counter part of the request id (the run nonce in the
