@@ -152,6 +152,7 @@ int run_interactive(const StationOptions& o, station_link::StationLink& link,
     spdlog::set_default_logger(logger);
   }
   station::StationModel model(o.teacher_id, decision_config.slot_count);
+  model.set_decision_config(decision_config);
   // Every line of the log pane (each decision, expiry, undo, redo, outcome) goes to
   // the log file too.
   model.set_log_sink([](const station::LogLine& line) {

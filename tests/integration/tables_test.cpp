@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "cdemo/util/statistics.hpp"
 
 namespace cdemo::experiment {
@@ -75,6 +77,26 @@ TEST(Verdict, SlowerIsWorseAndOverlapIsNoDifference) {
   const auto same = cell_stats(make_cell("HA+CD", repeat({95, 125, 140}, 10), 0));
   EXPECT_EQ(compare(ha, same).verdict, Verdict::kNoDifference);
   EXPECT_EQ(compare(ha, cell_stats(make_cell("HA+CD", {100}, 0))).verdict, Verdict::kUndecided);
+}
+
+// Issue 27: the results table wrapped at 80 columns ("time, fail" / "= limit"); its lines
+// now fit, with the longest case names and intervals the experiment prints.
+TEST(Intervals, EveryLineFitsEightyColumns) {
+  std::vector<Cell> cells;
+  for (const char* mode : {"ha", "ha+cd"}) {
+    Cell c = make_cell(mode, repeat({61.5, 83.0, 599.0}, 10), 5, 1);
+    c.scenario = "case3_three_defenders";
+    cells.push_back(c);
+  }
+  const std::string table = format_intervals(cells);
+  std::istringstream lines(table);
+  int count = 0;
+  for (std::string line; std::getline(lines, line); ++count) {
+    EXPECT_LE(line.size(), 80U) << line << "\n" << table;
+  }
+  EXPECT_GE(count, 6) << table;
+  EXPECT_NE(table.find("time, fail = limit"), std::string::npos) << table;
+  EXPECT_NE(table.find("ha+cd vs ha:"), std::string::npos) << table;
 }
 
 TEST(FirstDirection, SlotZeroIsTheRightmost) {

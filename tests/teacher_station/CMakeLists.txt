@@ -14,6 +14,9 @@ add_dependencies(station_keys_tmux_test teacher_station corrections_store)
 cdemo_add_test(NAME station_layout_tmux_test SOURCES station_layout_tmux_test.cpp
   LIBS cdemo_teacher_link cdemo_store_client LABELS teacher_station multiprocess TIMEOUT 240)
 add_dependencies(station_layout_tmux_test teacher_station corrections_store)
+cdemo_add_test(NAME station_answers_tmux_test SOURCES station_answers_tmux_test.cpp
+  LIBS cdemo_teacher_link cdemo_store_client LABELS teacher_station multiprocess TIMEOUT 240)
+add_dependencies(station_answers_tmux_test teacher_station corrections_store)
 cdemo_add_test(NAME teacher_session_test SOURCES session_test.cpp
   LIBS cdemo_store_client cdemo_formats nlohmann_json::nlohmann_json LABELS teacher_station
   multiprocess TIMEOUT 240)

@@ -504,6 +504,75 @@ TEST(Screen, TheLogWrapsLongLinesAndScrollsBack) {
   EXPECT_EQ(model.log_scroll(), 0U);
 }
 
+// Issue 27: what came of an answer (a foul in the same trial, the trial's end, the next
+// request), a state answered before, and the robot's own tallies.
+TEST(StationModel, AnAnswersResultComesFromWhatTheRobotDoesNext) {
+  StationModel model("alice", 15);
+  RobotView robot;
+  robot.robot_id = 1;
+  robot.mode = "demo";
+  model.update_robot(robot);
+  ASSERT_TRUE(model.add_request(action_request(1, 1, kNow + kSecond), kNow));
+  ASSERT_TRUE(model.handle_key(Key::kReviseDribble, kNow).has_value());
+  ASSERT_NE(model.last_answer(1), nullptr);
+  EXPECT_TRUE(model.last_answer(1)->result.empty());
+  ASSERT_TRUE(model.add_request(action_request(1, 2, kNow + kSecond), kNow));
+  EXPECT_EQ(model.last_answer(1)->short_result, "then #2");
+  robot.trial_fouls = 1;  // reported after the next request: the foul still wins
+  model.update_robot(robot);
+  EXPECT_EQ(model.last_answer(1)->short_result, "foul");
+  EXPECT_NE(render(model, 80, 24, kNow).to_string().find("#1 dribble: foul"), std::string::npos);
+  ASSERT_TRUE(model.handle_key(Key::kApprove, kNow).has_value());  // #2, shoot
+  model.add_trial(TrialView{1, 0, "goal", 83.0, 1, "case1"}, kNow);
+  EXPECT_EQ(model.last_answer(1)->result, "trial 1 ended: goal in 1:23");
+}
+
+TEST(StationModel, ARequestInAStateThisTeacherAnsweredIsFlagged) {
+  StationModel model("alice", 15);
+  const auto request = action_request(1, 1, kNow + kSecond);
+  model.update_correction(CorrectionView{4,
+                                         10,
+                                         core::DecisionPoint::kAction,
+                                         {core::Action::kDribble, -1},
+                                         1,
+                                         true,
+                                         "alice",
+                                         request.state});
+  model.update_correction(CorrectionView{5,
+                                         11,
+                                         core::DecisionPoint::kAction,
+                                         {core::Action::kShoot, -1},
+                                         1,
+                                         true,
+                                         "bob",
+                                         request.state});
+  ASSERT_TRUE(model.add_request(request, kNow));
+  const auto repeat = model.answered_before(request);
+  ASSERT_TRUE(repeat.has_value());
+  EXPECT_EQ(repeat->correction_id, 4U);  // this teacher's, not bob's
+  EXPECT_NE(render(model, 80, 24, kNow).to_string().find("you answered dribble here before (#4"),
+            std::string::npos);
+  auto elsewhere = action_request(1, 2, kNow + kSecond);
+  core::DecisionConfig config;
+  elsewhere.state = core::make_open_state(config, 1.2F, 1.0F);
+  for (auto& d : elsewhere.state.slot_dist) d = 0.5F;
+  EXPECT_FALSE(model.answered_before(elsewhere).has_value());
+}
+
+TEST(Screen, TheRobotsTalliesWinWhenItCountedMoreTrials) {
+  StationModel model("alice", 15);
+  RobotView robot;
+  robot.robot_id = 2;
+  robot.trials_ended = 3;
+  robot.goals = 2;
+  robot.last_outcome = "goal";
+  robot.last_time_s = 83.0;
+  model.update_robot(robot);
+  model.add_trial(TrialView{2, 2, "goal", 83.0, 0, "case1"}, kNow);  // the one seen here
+  EXPECT_NE(render(model, 80, 24, kNow).to_string().find("goals 2/3, last goal 1:23"),
+            std::string::npos);
+}
+
 TEST(Screen, SaysSoWhenTheTerminalIsTooSmall) {
   StationModel model("alice", 15);
   const Canvas canvas = render(model, 60, 20, kNow);

@@ -168,7 +168,7 @@ struct Robot {
     c.republish = 500ms;
     return c;
   }
-  void publish_status(double heading = 0.0) {
+  static teacher_link::RobotStatusInfo status_info(double heading = 0.0) {
     teacher_link::RobotStatusInfo info;
     info.robot_id = 9;
     info.mode = "demo";
@@ -176,6 +176,12 @@ struct Robot {
     info.pose = geometry::Pose2{0.5, 0.3, heading};
     info.ball_seen = true;
     info.ball = geometry::Vec2(0.75, 0.3);
+    return info;
+  }
+  void publish_status(double heading = 0.0) {
+    ASSERT_TRUE(status.publish(status_info(heading)).ok());
+  }
+  void publish_status(const teacher_link::RobotStatusInfo& info) {
     ASSERT_TRUE(status.publish(info).ok());
   }
   void publish_goal() {

@@ -77,7 +77,7 @@ TEST_P(StationInTmux, ShowsTheSituationTheOutcomeAndTheHistoryAndNeverLosesARequ
 
   // An outcome appears.
   robot.publish_goal();
-  ASSERT_TRUE(tmux.wait_for("last goal 1:23", 10s)) << tmux.screen();
+  ASSERT_TRUE(tmux.wait_for("goals 1/1", 10s)) << tmux.screen();
 
   // The history: retract the older of the two corrections.
   ASSERT_TRUE(tmux.wait_for("rev 2", 10s)) << tmux.screen();

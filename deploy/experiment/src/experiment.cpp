@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -197,7 +198,8 @@ std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const st
   if (o.teacher == "tui") {
     args.insert(args.end(), {"--log-file", logs + "/teacher_station.log"});
     std::cout << "The teacher station opens now: answer the robots' requests "
-                 "(? shows the keys). The evaluation starts when the robots are done.\n";
+                 "(? shows the keys). When the robots are done it shows a summary; q closes "
+                 "it and the evaluation starts.\n";
     std::cout.flush();
     ChildProcess::Options terminal;
     terminal.inherit_terminal = true;
@@ -215,6 +217,12 @@ std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const st
   }
   return std::make_unique<ChildProcess>(program(o, "teacher_station/teacher_station"), args,
                                         logs + "/teacher");
+}
+
+// The robots are done: the station in this terminal shows its summary (the last outcome
+// used to flash by as it was closed 0.2 s later) until the teacher presses q, or Ctrl-C.
+void wait_for_teacher_to_close(util::ChildProcess& teacher) {
+  while (teacher.running() && !util::StopSignal::requested()) std::this_thread::sleep_for(100ms);
 }
 
 struct DemoSummary {
@@ -266,6 +274,7 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
   const bool ok = run_jobs(demo, static_cast<int>(demo.size()), logs, "demonstration",
                            o.demo_trials * o.cases.size(), counter,
                            o.progress && o.teacher != "tui", teacher.get());
+  if (teacher && ok && o.teacher == "tui") wait_for_teacher_to_close(*teacher);
   if (teacher) teacher->terminate(5s);
   if (!ok) return false;
   for (const auto& j : demo) {
@@ -354,7 +363,15 @@ void report(const ExperimentOptions& o, const std::string& results, const std::v
 std::string ExperimentOptions::person_name() const {
   if (!teacher_name.empty()) return teacher_name;
   const char* user = std::getenv("USER");
-  return user != nullptr && *user != '\0' ? std::string(user) : std::string("teacher");
+  if (user != nullptr && *user != '\0') return user;
+  // Said once: the name is on every answer and correction, and "teacher" names no one.
+  static std::once_flag warned;
+  std::call_once(warned, [] {
+    spdlog::warn(
+        "$USER is empty: your answers and corrections are signed 'teacher'; "
+        "--teacher-name NAME signs them with your name");
+  });
+  return "teacher";
 }
 
 void ExperimentOptions::validate() const {

@@ -209,10 +209,34 @@ std::string format_table_one(const std::vector<Cell>& cells, std::size_t rows) {
   return out;
 }
 
+// Rows of cells, each column as wide as its widest cell and two spaces apart.
+std::string aligned(const std::vector<std::vector<std::string>>& rows) {
+  std::vector<std::size_t> widths;
+  for (const auto& row : rows) {
+    widths.resize(std::max(widths.size(), row.size()), 0);
+    for (std::size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], row[i].size());
+  }
+  std::string out;
+  for (const auto& row : rows) {
+    std::string line;
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      line += i + 1 < row.size() ? fmt::format("{:<{}}  ", row[i], widths[i]) : row[i];
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
+// Three tables and the verdicts, so that each line fits 80 columns (the one wide table
+// wrapped at 80): success and goal time; time with failures at the limit and fouls; the
+// first kicks; then each configuration against the case's first.
 std::string format_intervals(const std::vector<Cell>& cells) {
-  std::string out = fmt::format("{:<16}{:<10}{:>4}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", "case",
-                                "config", "n", "success", "goal time (goals)",
-                                "time, fail = limit", "fouls/trial", "first kick", "verdict");
+  std::vector<std::vector<std::string>> outcomes{
+      {"case", "config", "n", "success", "goal time (goals)"}};
+  std::vector<std::vector<std::string>> costs{
+      {"case", "config", "time, fail = limit", "fouls/trial"}};
+  std::vector<std::vector<std::string>> kicks{{"case", "config", "first kick"}};
+  std::string verdicts;
   for (const auto& s : scenarios_of(cells)) {
     const auto modes = modes_of(cells);
     const Cell* baseline = find(cells, s, modes.front());
@@ -220,18 +244,23 @@ std::string format_intervals(const std::vector<Cell>& cells) {
       const Cell* c = find(cells, s, m);
       if (c == nullptr) continue;
       const auto st = cell_stats(*c);
-      std::string verdict;
-      if (c != baseline && baseline != nullptr) verdict = compare(cell_stats(*baseline), st).text;
-      out += fmt::format(
-          "{:<16}{:<10}{:>4}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", s, c->mode, st.n,
-          fmt::format("{:.0f}% [{:.0f},{:.0f}]", 100 * st.success.rate, 100 * st.success.low,
-                      100 * st.success.high),
-          minutes_interval(st.goal_time_s), minutes_interval(st.time_s),
-          fmt::format("{:.2f} [{:.2f},{:.2f}]", st.fouls.mean, st.fouls.low, st.fouls.high),
-          first_kicks(st), verdict);
+      outcomes.push_back({s, c->mode, std::to_string(st.n),
+                          fmt::format("{:.0f}% [{:.0f},{:.0f}]", 100 * st.success.rate,
+                                      100 * st.success.low, 100 * st.success.high),
+                          minutes_interval(st.goal_time_s)});
+      costs.push_back(
+          {s, c->mode, minutes_interval(st.time_s),
+           fmt::format("{:.2f} [{:.2f},{:.2f}]", st.fouls.mean, st.fouls.low, st.fouls.high)});
+      kicks.push_back({s, c->mode, first_kicks(st)});
+      if (c != baseline && baseline != nullptr) {
+        const std::string against = s + " " + c->mode + " vs " + baseline->mode + ":";
+        const std::string text = compare(cell_stats(*baseline), st).text;
+        verdicts += against + (against.size() + 1 + text.size() <= 80 ? " " : "\n  ") + text + "\n";
+      }
     }
   }
-  return out;
+  return aligned(outcomes) + "\n" + aligned(costs) + "\n" + aligned(kicks) +
+         (verdicts.empty() ? "" : "\n" + verdicts);
 }
 
 nlohmann::json cells_to_json(const std::vector<Cell>& cells) {
@@ -242,16 +271,16 @@ nlohmann::json cells_to_json(const std::vector<Cell>& cells) {
   const auto modes = modes_of(cells);
   for (const auto& c : cells) {
     const auto s = cell_stats(c);
-    nlohmann::json cell{{"case", c.scenario},
-                        {"config", c.mode},
-                        {"n", s.n},
-                        {"goals", s.goals},
-                        {"success_rate", {{"rate", s.success.rate},
-                                          {"ci95", {s.success.low, s.success.high}}}},
-                        {"goal_time_s", interval(s.goal_time_s)},
-                        {"time_failures_at_limit_s", interval(s.time_s)},
-                        {"fouls_per_trial", interval(s.fouls)},
-                        {"first_kick", s.first}};
+    nlohmann::json cell{
+        {"case", c.scenario},
+        {"config", c.mode},
+        {"n", s.n},
+        {"goals", s.goals},
+        {"success_rate", {{"rate", s.success.rate}, {"ci95", {s.success.low, s.success.high}}}},
+        {"goal_time_s", interval(s.goal_time_s)},
+        {"time_failures_at_limit_s", interval(s.time_s)},
+        {"fouls_per_trial", interval(s.fouls)},
+        {"first_kick", s.first}};
     const Cell* baseline = find(cells, c.scenario, modes.front());
     if (baseline != nullptr && baseline != &c) {
       const auto cmp = compare(cell_stats(*baseline), s);

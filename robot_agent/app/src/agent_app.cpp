@@ -312,6 +312,9 @@ TrialRunner::StepHook status_hook(const AgentOptions& options, AgentParts& parts
         status->ball = geometry::to_parent(pose, fsm.ball_estimate()->position);
     }
     status->trial = fsm.trial();
+    if (parts.runner != nullptr) {
+      status->trial_fouls = static_cast<std::uint32_t>(parts.runner->current_fouls());
+    }
     if (!fsm.decisions().empty()) {
       teacher_link::record_decision(*status, fsm.decisions().back().decision);
     }
@@ -329,6 +332,18 @@ TrialRunner::StepHook status_hook(const AgentOptions& options, AgentParts& parts
       spdlog::debug("status not published: {}", sent.error().message);
     }
   };
+}
+
+// The run's tallies in the status, for stations that start late or again (issue 27).
+void count_in_status(AgentParts& parts, const TrialRecord& record) {
+  if (!parts.last_status) return;
+  auto& status = *parts.last_status;
+  ++status.trials_ended;
+  if (record.outcome == sim::Outcome::kGoal) ++status.goals;
+  status.fouls += static_cast<std::uint32_t>(record.fouls);
+  status.trial_fouls = 0;
+  status.last_outcome = std::string(sim::to_string(record.outcome));
+  status.last_time_s = static_cast<float>(record.time_s);
 }
 
 void write_decisions(std::ofstream& out, const TrialRecord& record) {
@@ -375,6 +390,7 @@ std::vector<TrialRecord> run_trials(const AgentOptions& options, const std::stri
         !parts.result_publisher->publish(options.robot_id, mode, name, record)) {
       spdlog::warn("trial {} result not published", record.trial + 1);
     }
+    count_in_status(parts, record);
     // Long runs keep only what the results need: the picture draws the first trials.
     record.decision_log.clear();
     if (records.size() >= options.plot_trials) record.trajectory.clear();

@@ -58,6 +58,8 @@ const sim::WorldState* TrialRunner::current_world() const {
   return impl_->simulator ? &impl_->simulator->world() : nullptr;
 }
 
+int TrialRunner::current_fouls() const { return impl_->simulator ? impl_->simulator->fouls() : 0; }
+
 TrialRecord TrialRunner::run_trial(std::uint32_t trial, const StepHook& on_step,
                                    const StopCheck& should_stop, double time_limit_s) {
   const auto wall_start = std::chrono::steady_clock::now();

@@ -43,6 +43,12 @@ Result<void> RobotStatusPublisher::publish(const RobotStatusInfo& status) {
   out.deadline_misses(status.deadline_misses);
   out.pending_corrections(status.pending_corrections);
   out.store_reachable(status.store_reachable);
+  out.trials_ended(status.trials_ended);
+  out.goals(status.goals);
+  out.fouls(status.fouls);
+  out.trial_fouls(status.trial_fouls);
+  out.last_outcome(status.last_outcome.substr(0, 16));
+  out.last_time_s(status.last_time_s);
   out.time_ns(dds::wall_clock_ns());
   if (!writer_->write(out)) {
     return Error{"robot status: write failed for robot " + std::to_string(status.robot_id)};

@@ -134,6 +134,16 @@ Result<station::RobotView> robot_from_msg(const msg::RobotStatus& status) {
   out.live_corrections = status.live_corrections();
   out.trial = status.trial();
   out.deadline_misses = status.deadline_misses();
+  if (status.goals() > status.trials_ended()) return Error{where + "more goals than trials"};
+  if (!std::isfinite(status.last_time_s()) || status.last_time_s() < 0.0F) {
+    return Error{where + "last_time_s is not a finite time"};
+  }
+  out.trials_ended = status.trials_ended();
+  out.goals = status.goals();
+  out.fouls = status.fouls();
+  out.trial_fouls = status.trial_fouls();
+  out.last_outcome = status.last_outcome().to_string();
+  out.last_time_s = status.last_time_s();
   out.alive = true;
   return out;
 }

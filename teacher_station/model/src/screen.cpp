@@ -99,9 +99,15 @@ void draw_title(Canvas& canvas, const StationModel& model) {
   for (const auto& [id, robot] : model.robots()) {
     alive += robot.alive && !StationModel::finished(robot) ? 1 : 0;
   }
-  const std::string text = " cdemo teacher | " + model.teacher_id() + " | " + store_text + " | " +
-                           std::to_string(alive) + "/" + std::to_string(model.robots().size()) +
-                           " robots | " + std::to_string(model.queue().size()) + " pending";
+  const std::string robots = std::to_string(alive) + "/" + std::to_string(model.robots().size());
+  const std::string pending = std::to_string(model.queue().size()) + " pending";
+  std::string text = " cdemo teacher | " + model.teacher_id() + " | " + store_text + " | " +
+                     robots + " robots | " + pending;
+  if (static_cast<int>(text.size()) >= canvas.width()) {  // large counts at 80 columns
+    if (store.seen) store_text.erase(0, std::string("store ").size());
+    text = " cdemo | " + model.teacher_id() + " | " + store_text + " | " + robots + " robots | " +
+           pending;
+  }
   canvas.text(0, 0, text, Style::kTitle);
   if (store.seen && !store.reachable) {
     const auto at = text.find("UNREACHABLE");
@@ -109,8 +115,16 @@ void draw_title(Canvas& canvas, const StationModel& model) {
   }
 }
 
-// "goals 2 of 3, last: out 0:45, 1 foul"
-std::string trial_summary(const std::vector<TrialView>& trials) {
+// "goals 2/3, last out 0:45, fouls 1": from the trial results this station saw, or from
+// the robot's own tallies when it counted more (this station started later).
+std::string trial_summary(const std::vector<TrialView>& trials, const RobotView& robot) {
+  if (robot.trials_ended > trials.size()) {
+    return "goals " + std::to_string(robot.goals) + "/" + std::to_string(robot.trials_ended) +
+           (robot.last_outcome.empty()
+                ? std::string()
+                : ", last " + robot.last_outcome + " " + clock_text(robot.last_time_s)) +
+           (robot.fouls > 0 ? ", fouls " + std::to_string(robot.fouls) : "");
+  }
   if (trials.empty()) return "no trial ended yet";
   int goals = 0;
   std::uint32_t fouls = 0;
@@ -125,17 +139,36 @@ std::string trial_summary(const std::vector<TrialView>& trials) {
 }
 
 std::string robot_line(const StationModel& model, const RobotView& robot, int width) {
+  std::string summary = trial_summary(model.trials(robot.robot_id), robot);
+  const AnswerResult* answer = model.last_answer(robot.robot_id);
+  const bool answered = answer != nullptr && !answer->result.empty();
+  // Below 120 columns the longest state is shortened, so that the tallies fit 80.
+  const bool narrow = width < 120;
+  const std::string state = narrow && robot.fsm_state == "select_dribble_direction"
+                                ? std::string("select_direction")
+                                : robot.fsm_state;
   std::string line = pad("R" + std::to_string(robot.robot_id), 5) + pad(robot.mode, 6) +
-                     pad(robot.fsm_state, 25) + pad("trial " + std::to_string(robot.trial + 1), 9) +
-                     trial_summary(model.trials(robot.robot_id));
+                     pad(state, narrow ? 17 : 25) +
+                     pad("trial " + std::to_string(robot.trial + 1), 9);
+  if (narrow && answered) {
+    // At 80 columns what came of the latest answer takes the place of the last outcome.
+    summary = model.trials(robot.robot_id).empty() && robot.trials_ended == 0
+                  ? "goals 0/0"
+                  : summary.substr(0, summary.find(','));
+    return line + summary + " | #" + std::to_string(answer->request_id & 0xFFFFFFFFULL) + " " +
+           core::describe(answer->point, answer->choice) + ": " + answer->short_result;
+  }
+  line += summary;
   if (width >= 120) {
     line = pad(line, 78) + "pose (" + fixed(robot.pose_x, 1) + "," + fixed(robot.pose_y, 1) + ") " +
            std::to_string(degrees(robot.pose_heading)) + "deg  " +
            (robot.ball_seen ? "ball (" + fixed(robot.ball_x, 1) + "," + fixed(robot.ball_y, 1) + ")"
                             : std::string("no ball")) +
-           (robot.last_decision.empty()
-                ? std::string()
-                : "  last " + robot.last_decision + " (" + robot.last_decider + ")");
+           (answered ? "  answer #" + std::to_string(answer->request_id & 0xFFFFFFFFULL) + " " +
+                           core::describe(answer->point, answer->choice) + ": " + answer->result
+                     : (robot.last_decision.empty()
+                            ? std::string()
+                            : "  last " + robot.last_decision + " (" + robot.last_decider + ")"));
   }
   return line;
 }
@@ -247,6 +280,12 @@ std::vector<TextLine> request_text(const StationModel& model, const RequestView&
   add("proposal: " + core::describe(request.point, request.proposal) +
           " - why: " + (request.reason.empty() ? "(the robot did not say)" : request.reason),
       Style::kProposal);
+  if (const auto repeat = model.answered_before(request)) {
+    add("you answered " + core::describe(request.point, repeat->choice) + " here before (#" +
+            std::to_string(repeat->correction_id) + ", similarity " + fixed(repeat->similarity, 2) +
+            " > tau " + fixed(request.tau, 2) + ")",
+        Style::kWarning);
+  }
   add(tau_line(request), Style::kNormal);
   const bool behind = core::goal_behind(request.state.goal_angle);
   const std::string goal = "goal " + std::to_string(degrees(request.state.goal_angle)) + "deg " +
@@ -432,6 +471,39 @@ void draw_held_keys(Canvas& canvas, const StationModel& model) {
            Style::kWarning);
 }
 
+// Every robot finished and nothing waits: the session's summary stays up until q (the
+// launcher used to close the station 0.2 s after the last robot, outcome unseen).
+bool all_finished(const StationModel& model) {
+  if (model.robots().empty() || !model.queue().empty()) return false;
+  for (const auto& [id, robot] : model.robots()) {
+    if (!StationModel::finished(robot)) return false;
+  }
+  return true;
+}
+
+void draw_summary(Canvas& canvas, const StationModel& model) {
+  std::vector<std::string> lines{
+      "All " + std::to_string(model.robots().size()) + " robot(s) finished their trials.", ""};
+  std::size_t shown = 0;
+  for (const auto& [id, robot] : model.robots()) {
+    if (++shown > 6) {
+      lines.push_back("+" + std::to_string(model.robots().size() - 6) + " more");
+      break;
+    }
+    lines.push_back(pad("R" + std::to_string(id), 5) +
+                    trial_summary(model.trials(id), robot).substr(0, 56));
+  }
+  const SessionStats& s = model.stats();
+  std::size_t stored = 0;
+  for (const auto& entry : model.history()) stored += entry.correction.live ? 1 : 0;
+  lines.push_back("");
+  lines.push_back("You approved " + std::to_string(s.approved) + ", revised " +
+                  std::to_string(s.revised) + ", let " + std::to_string(s.expired) + " expire; " +
+                  std::to_string(stored) + " correction(s) stored.");
+  lines.push_back("q closes the station.");
+  draw_box(canvas, lines, Style::kTitle);
+}
+
 void draw_quitting(Canvas& canvas, const StationModel& model, std::uint64_t now_ns) {
   const auto operations = model.store_operations();
   std::string waiting;
@@ -591,6 +663,9 @@ Canvas render(const StationModel& model, int width, int height, std::uint64_t no
              {std::to_string(model.queue().size()) + " request(s) pending: robots wait for you.",
               "Quit anyway?  q or y: quit   any other key: stay"},
              Style::kWarning);
+  }
+  if (all_finished(model) && !model.help_open() && !model.history_shown()) {
+    draw_summary(canvas, model);
   }
   draw_held_keys(canvas, model);
   if (model.quitting()) draw_quitting(canvas, model, now_ns);

@@ -39,6 +39,12 @@ std::string seconds_text(double seconds) {
   return buffer;
 }
 
+core::DecisionConfig config_of(int slot_count) {
+  core::DecisionConfig config;
+  config.slot_count = std::max(1, slot_count);
+  return config;
+}
+
 }  // namespace
 
 bool RequestView::offers(int slot) const {
@@ -55,13 +61,79 @@ std::string request_name(std::uint32_t robot_id, std::uint64_t request_id) {
 }
 
 StationModel::StationModel(std::string teacher_id, int slot_count, std::size_t log_capacity)
-    : teacher_id_(std::move(teacher_id)), slot_count_(slot_count), log_capacity_(log_capacity) {
+    : teacher_id_(std::move(teacher_id)),
+      slot_count_(slot_count),
+      log_capacity_(log_capacity),
+      similarity_(config_of(slot_count)) {
   if (teacher_id_.empty()) throw std::invalid_argument("StationModel: teacher id is empty");
   if (slot_count_ < 1) throw std::invalid_argument("StationModel: slot_count must be >= 1");
   if (log_capacity_ == 0) throw std::invalid_argument("StationModel: log_capacity must be > 0");
 }
 
+void StationModel::set_decision_config(const core::DecisionConfig& config) {
+  similarity_ = core::StateSimilarity(config);
+}
+
+const AnswerResult* StationModel::last_answer(std::uint32_t robot_id) const {
+  const auto it = answers_.find(robot_id);
+  return it == answers_.end() ? nullptr : &it->second;
+}
+
+void StationModel::note_answer(const Answer& answer, const RequestView& request) {
+  AnswerResult& noted = answers_[answer.robot_id];
+  noted = AnswerResult{};
+  noted.request_id = answer.request_id;
+  noted.point = request.point;
+  noted.choice = answer.revise ? answer.revised : request.proposal;
+  noted.revised = answer.revise;
+  if (const auto robot = robots_.find(answer.robot_id); robot != robots_.end()) {
+    noted.trial = robot->second.trial;
+    noted.fouls_at_answer = robot->second.trial_fouls;
+  }
+}
+
+// A result once known is logged; "then R9 #18" may still give way to a foul the robot's
+// status reports late (status and requests come on different topics).
+void StationModel::set_result(std::uint32_t robot_id, std::string result, std::string short_result,
+                              bool final, std::uint64_t now_ns) {
+  const auto it = answers_.find(robot_id);
+  if (it == answers_.end() || it->second.final) return;
+  if (!final && !it->second.result.empty()) return;
+  AnswerResult& noted = it->second;
+  noted.result = std::move(result);
+  noted.short_result = std::move(short_result);
+  noted.final = final;
+  log(request_name(robot_id, noted.request_id) + " " + core::describe(noted.point, noted.choice) +
+          (noted.revised ? " (your revision)" : " (approved)") + ": " + noted.result,
+      now_ns, final && noted.short_result != "goal");
+}
+
+void StationModel::result_from_status(const RobotView& robot) {
+  const AnswerResult* noted = last_answer(robot.robot_id);
+  if (noted == nullptr || noted->final) return;
+  if (robot.trial == noted->trial && robot.trial_fouls > noted->fouls_at_answer) {
+    set_result(robot.robot_id, "foul, ball replaced", "foul", true, 0);
+  }
+}
+
+std::optional<Repeat> StationModel::answered_before(const RequestView& request) const {
+  std::optional<Repeat> best;
+  for (const auto& entry : history_) {
+    const CorrectionView& c = entry.correction;
+    if (!c.live || c.point != request.point ||
+        c.state.slot_dist.size() != request.state.slot_dist.size()) {
+      continue;
+    }
+    const double similarity = similarity_.similarity(request.state, c.state);
+    if (similarity > request.tau && (!best || similarity > best->similarity)) {
+      best = Repeat{c.id, c.choice, similarity};
+    }
+  }
+  return best;
+}
+
 void StationModel::update_robot(const RobotView& robot) {
+  result_from_status(robot);
   const auto before = robots_.find(robot.robot_id);
   const bool inserted = before == robots_.end();
   const bool was_finished = !inserted && finished(before->second);
@@ -84,6 +156,13 @@ void StationModel::set_robot_alive(std::uint32_t robot_id, bool alive) {
 }
 
 void StationModel::add_trial(const TrialView& trial, std::uint64_t now_ns) {
+  if (const AnswerResult* noted = last_answer(trial.robot_id);
+      noted != nullptr && noted->trial == trial.trial && noted->result.empty()) {
+    set_result(trial.robot_id,
+               "trial " + std::to_string(trial.trial + 1) + " ended: " + trial.outcome + " in " +
+                   seconds_text(trial.time_s),
+               trial.outcome, true, now_ns);
+  }
   auto& list = trials_[trial.robot_id];
   list.push_back(trial);
   if (list.size() > kTrialsPerRobot) list.erase(list.begin());
@@ -159,8 +238,21 @@ bool StationModel::add_request(const RequestView& request, std::uint64_t now_ns)
   }
   const auto robot = robots_.find(request.robot_id);
   if (robot != robots_.end() && finished(robot->second)) return false;
+  if (const AnswerResult* noted = last_answer(request.robot_id);
+      noted != nullptr && noted->request_id != request.request_id) {
+    const std::string next = request_name(request.robot_id, request.request_id);
+    set_result(request.robot_id,
+               "then " + next + " (" + std::string(core::to_string(request.point)) + ")",
+               "then #" + std::to_string(request.request_id & 0xFFFFFFFFULL), false, now_ns);
+  }
   queue_.push_back(request);
   if (queue_.size() == 1) select(0);
+  if (const auto repeat = answered_before(request)) {
+    log(request_name(request.robot_id, request.request_id) + ": you answered " +
+            core::describe(request.point, repeat->choice) + " here before (#" +
+            std::to_string(repeat->correction_id) + ")",
+        now_ns, true);
+  }
   return true;
 }
 
@@ -365,6 +457,7 @@ std::optional<Command> StationModel::take_answer(Answer answer, std::uint64_t no
   log(request_name(answer.robot_id, answer.request_id) + " " + std::string(core::to_string(point)) +
           ": " + describe(answer, point),
       now_ns);
+  note_answer(answer, *request);
   remove_request(answer.robot_id, answer.request_id);
   remember(answer.robot_id, answer.request_id);
   sent_[{answer.robot_id, answer.request_id}] = {answer, now_ns};

@@ -71,6 +71,8 @@ class TrialRunner {
   // The world of the trial in progress (valid inside hooks and decide()).
   [[nodiscard]] const sim::WorldState* current_world() const;
   [[nodiscard]] std::uint64_t current_seed() const { return current_seed_; }
+  // Fouls the referee called in the trial in progress so far (0 between trials).
+  [[nodiscard]] int current_fouls() const;
   [[nodiscard]] const sim::Scenario& scenario() const { return scenario_; }
 
   // `time_limit_s` > 0 ends the trial earlier than the scenario's limit (a session's

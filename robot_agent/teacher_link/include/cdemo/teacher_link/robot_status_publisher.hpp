@@ -29,6 +29,13 @@ struct RobotStatusInfo {
   std::uint32_t deadline_misses = 0;
   std::uint32_t pending_corrections = 0;  // revisions the store has not acknowledged
   bool store_reachable = false;
+  // This run's tallies (RobotStatus in the IDL says what each is).
+  std::uint32_t trials_ended = 0;
+  std::uint32_t goals = 0;
+  std::uint32_t fouls = 0;
+  std::uint32_t trial_fouls = 0;
+  std::string last_outcome;
+  float last_time_s = 0.0F;
 };
 
 // Fills last_decision and last_decider from a decision.

@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "cdemo/core/similarity.hpp"
 #include "cdemo/station/views.hpp"
 
 namespace cdemo::station {
@@ -80,6 +81,29 @@ struct HistoryEntry {
 
 enum class Focus { kQueue, kHistory };
 
+// What came of this station's latest answer to a robot, as far as the station can tell
+// from what the robot does next: a foul (its status counts one more in the same trial),
+// the trial's end (its outcome), or its next request.
+struct AnswerResult {
+  std::uint64_t request_id = 0;
+  core::DecisionPoint point = core::DecisionPoint::kAction;
+  core::Choice choice;  // what the robot was told to do
+  bool revised = false;
+  std::uint32_t trial = 0;
+  std::uint32_t fouls_at_answer = 0;
+  bool final = false;        // a foul or the trial's end; "then R9 #18" may still become one
+  std::string result;        // "" while nothing is known: "goal in 1:23", "foul, ball replaced"
+  std::string short_result;  // for the robot row: "goal", "foul", "then #18"
+};
+
+// A correction of this teacher that the state of a request matches above its tau: the
+// teacher answered this situation before.
+struct Repeat {
+  std::uint64_t correction_id = 0;
+  core::Choice choice;
+  double similarity = 0.0;
+};
+
 // The state behind the station's screen: robots and their trials, the queue of
 // pending requests (oldest first), the selection and slot cursor, the store, this
 // teacher's corrections (history), the session's statistics and a log. Plain C++,
@@ -111,8 +135,10 @@ class StationModel {
                      std::uint64_t now_ns);
   void redo_finished(std::uint64_t old_id, bool ok, std::uint64_t new_id, const std::string& detail,
                      std::uint64_t now_ns);
-  // Whether the screen can show everything (at least 80x24); below, keys do nothing
-  // but q.
+  // The similarity that "answered here before" is measured with (default: a default
+  // DecisionConfig of this slot count).
+  void set_decision_config(const core::DecisionConfig& config);
+  // Whether the screen can show everything (at least 80x24); below, keys do nothing.
   void set_screen_complete(bool complete) { screen_complete_ = complete; }
 
   // Turns a key into what the station must do, updating the selection. An answer
@@ -145,6 +171,11 @@ class StationModel {
   [[nodiscard]] std::vector<Answer> take_resends();
 
   [[nodiscard]] const std::string& teacher_id() const { return teacher_id_; }
+  // This station's latest answer to the robot and what came of it; null before one.
+  [[nodiscard]] const AnswerResult* last_answer(std::uint32_t robot_id) const;
+  // This teacher's live correction at the request's point most similar to its state, if
+  // that similarity is above the request's tau.
+  [[nodiscard]] std::optional<Repeat> answered_before(const RequestView& request) const;
   [[nodiscard]] int slot_count() const { return slot_count_; }
   [[nodiscard]] const std::map<std::uint32_t, RobotView>& robots() const { return robots_; }
   [[nodiscard]] const std::vector<TrialView>& trials(std::uint32_t robot_id) const;
@@ -189,6 +220,10 @@ class StationModel {
   std::optional<Command> retract(HistoryEntry& entry, std::uint64_t now_ns);
   std::optional<Command> redo(HistoryEntry& entry, std::uint64_t now_ns);
   void mark_redone(const CorrectionView& correction);
+  void note_answer(const Answer& answer, const RequestView& request);
+  void set_result(std::uint32_t robot_id, std::string result, std::string short_result, bool final,
+                  std::uint64_t now_ns);
+  void result_from_status(const RobotView& robot);
   std::vector<Command> release_held(Key decision, std::uint64_t now_ns);
 
   std::string teacher_id_;
@@ -219,6 +254,8 @@ class StationModel {
   std::vector<KeyPress> held_;
   std::size_t held_dropped_ = 0;  // keys beyond the held maximum
   std::uint64_t quitting_deadline_ns_ = 0;
+  std::map<std::uint32_t, AnswerResult> answers_;
+  core::StateSimilarity similarity_;
 };
 
 // "R11 #3": the robot and the counter part of the request id (the run nonce in the

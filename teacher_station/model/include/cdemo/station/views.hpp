@@ -50,6 +50,13 @@ struct RobotView {
   std::uint32_t live_corrections = 0;
   std::uint32_t trial = 0;
   std::uint32_t deadline_misses = 0;
+  // The run's tallies as the robot counts them (a station started again has them too).
+  std::uint32_t trials_ended = 0;
+  std::uint32_t goals = 0;
+  std::uint32_t fouls = 0;        // over the ended trials
+  std::uint32_t trial_fouls = 0;  // in the trial running
+  std::string last_outcome;       // of the last ended trial, "" before one ended
+  double last_time_s = 0.0;
   bool alive = true;  // within its liveliness lease
 };
 
