@@ -55,8 +55,10 @@ TEST(Experiment, ReducedRunPrintsACompleteTableAndLeavesNothingRunning) {
   for (const char* row : {"\n1 ", "\n5 ", "\nmean", "\nstd"}) {
     EXPECT_NE(out.find(row), std::string::npos) << row << "\n" << out;
   }
-  for (const char* line : {"case1           HA   ", "case1           HA+CD",
-                           "case2           HA   ", "case2           HA+CD"}) {
+  // The intervals: a row per case and configuration in each of its tables (issue 27: in
+  // columns as wide as their cells, so that they fit 80 columns).
+  for (const char* line : {"\ncase1  HA      ", "\ncase1  HA+CD   ", "\ncase2  HA      ",
+                           "\ncase2  HA+CD   ", "case1 HA+CD vs HA:"}) {
     EXPECT_NE(out.find(line), std::string::npos) << line << "\n" << out;
   }
   EXPECT_NE(out.find("Demonstration: 4 trials"), std::string::npos) << out;

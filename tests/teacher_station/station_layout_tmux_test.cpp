@@ -46,6 +46,16 @@ void show(const std::string& what, int width, int height, const std::string& scr
   std::cout << "---- " << width << "x" << height << ": " << what << " ----\n" << screen << "----\n";
 }
 
+// The screen as it is now, shown in the test's output, of exactly width x height with no
+// line cut.
+std::string whole_screen(Session& s, const std::string& what, int width, int height) {
+  const std::string screen = s.tmux.screen();
+  show(what, width, height, screen);
+  expect_fits(screen, width, height);
+  expect_no_line_reaches_the_edge(screen, width);
+  return screen;
+}
+
 class StationLayout : public ::testing::TestWithParam<std::pair<int, int>> {};
 
 // The three lines the issue found cut at 80 columns, the dribble reason that pushed the
@@ -61,10 +71,7 @@ TEST_P(StationLayout, NoLineIsCutOnTheActionDirectionAndHistoryScreens) {
                                 core::make_open_state(s.robot->config, 1.64F, 2.7F));
   ASSERT_TRUE(s.tmux.wait_for("R9 #21", 10s)) << s.tmux.screen();
   ASSERT_TRUE(s.tmux.wait_for("(behind)", 5s)) << s.tmux.screen();
-  std::string screen = s.tmux.screen();
-  show("an action request, the goal behind", width, height, screen);
-  expect_fits(screen, width, height);
-  expect_no_line_reaches_the_edge(screen, width);
+  std::string screen = whole_screen(s, "an action request, the goal behind", width, height);
   EXPECT_TRUE(ends_with(line_with(screen, "goal 94deg 2.7 m (behind)"), "d dribble")) << screen;
   EXPECT_NE(line_with(screen, "Request R9 #21").find(" left "), std::string::npos) << screen;
   EXPECT_NE(screen.find("heading 17deg"), std::string::npos) << screen;
@@ -80,10 +87,7 @@ TEST_P(StationLayout, NoLineIsCutOnTheActionDirectionAndHistoryScreens) {
   EXPECT_TRUE(ends_with(line_with(screen, "= proposal"), "Enter approves")) << screen;
   for (int i = 0; i < 9; ++i) s.tmux.press("Left");
   ASSERT_TRUE(s.tmux.wait_for("11 (b)", 5s)) << s.tmux.screen();
-  screen = s.tmux.screen();
-  show("a dribble-direction request, cursor on slot 11", width, height, screen);
-  expect_fits(screen, width, height);
-  expect_no_line_reaches_the_edge(screen, width);
+  screen = whole_screen(s, "a dribble-direction request, cursor on slot 11", width, height);
   EXPECT_TRUE(ends_with(line_with(screen, "11 (b)"), "Enter revises")) << screen;
   EXPECT_NE(screen.find("only)"), std::string::npos) << screen;  // the reason's end, wrapped
   EXPECT_NE(screen.find("slots 14..0 now"), std::string::npos) << screen;
@@ -98,10 +102,7 @@ TEST_P(StationLayout, NoLineIsCutOnTheActionDirectionAndHistoryScreens) {
   ASSERT_TRUE(s.tmux.wait_for("HISTORY:", 5s)) << s.tmux.screen();
   s.tmux.press("a");
   ASSERT_TRUE(s.tmux.wait_for("history keys:", 5s)) << s.tmux.screen();
-  screen = s.tmux.screen();
-  show("the history after a key it does not use", width, height, screen);
-  expect_fits(screen, width, height);
-  expect_no_line_reaches_the_edge(screen, width);
+  screen = whole_screen(s, "the history after a key it does not use", width, height);
   EXPECT_TRUE(ends_with(line_with(screen, "history keys:"), "h or Esc back")) << screen;
 }
 

@@ -573,6 +573,15 @@ TEST(Screen, TheRobotsTalliesWinWhenItCountedMoreTrials) {
             std::string::npos);
 }
 
+TEST(Screen, TheWholeHelpFitsEightyByTwentyFour) {
+  StationModel model("alice", 15);
+  (void)model.handle_key(Key::kHelp, kNow);
+  const std::string screen = render(model, 80, 24, kNow).to_string();
+  for (const auto& line : help_lines()) {
+    EXPECT_NE(screen.find(line), std::string::npos) << line << "\n" << screen;
+  }
+}
+
 TEST(Screen, SaysSoWhenTheTerminalIsTooSmall) {
   StationModel model("alice", 15);
   const Canvas canvas = render(model, 60, 20, kNow);

@@ -327,8 +327,9 @@ void report(const ExperimentOptions& o, const std::string& results, const std::v
             const DemoSummary& demo, const Collected& collected, double wall_s, int domain) {
   std::cout << "\n" << format_table_one(cells, o.table_rows) << "\n";
   std::cout << "Over " << o.eval_trials
-            << " trials per cell, 95% intervals; time with failures counted at the trial's "
-               "limit; verdict against HA (docs/algorithms.md, \"How a result is judged\"):\n"
+            << " trials per cell, 95% intervals; time with failures counted at the\n"
+               "trial's limit; verdict against HA (docs/algorithms.md, \"How a result is "
+               "judged\"):\n"
             << format_intervals(cells) << "\n";
   std::cout << fmt::format(
       "Demonstration: {} trials, {} of simulated time{}; corrections: {} action, {} dribble "

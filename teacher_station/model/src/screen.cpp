@@ -543,7 +543,6 @@ void draw_help_line(Canvas& canvas, const StationModel& model, int row) {
 const std::vector<std::string>& help_lines() {
   static const std::vector<std::string> lines{
       "Keys (any key closes this)",
-      "",
       "a          approve the robot's proposal (nothing is stored)",
       "s / d      revise the action to shoot / dribble (the proposal: approve)",
       "<- / ->    move the slot cursor ^ among the offered slots",
@@ -552,13 +551,11 @@ const std::vector<std::string>& help_lines() {
       "u          undo: retract your newest live correction",
       "h          your corrections (history); h or Esc: back to the queue",
       "  up/down  browse    x  retract it    r  redo a retracted one",
-      "PgUp/PgDn  older / newer lines of the log",
-      "?          this help",
+      "PgUp/PgDn  older / newer log lines     ?  this help",
       "q          quit (asks first while requests are pending; waits for",
       "           the store to answer your undo and redo)",
       "Keys that come at once (a paste) are held: y does them, any other",
       "key drops them.",
-      "",
       "Fan: a bar per slot, its height the free space, the robot's left on",
       "the left; # obstacle, G goal slot, P proposal, ^ cursor, a-e = 10-14.",
       "Field: R robot, o ball, D obstacle seen, G goal, * proposal, + cursor.",
