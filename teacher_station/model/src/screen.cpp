@@ -160,15 +160,16 @@ std::string robot_line(const StationModel& model, const RobotView& robot, int wi
   }
   line += summary;
   if (width >= 120) {
-    line = pad(line, 78) + "pose (" + fixed(robot.pose_x, 1) + "," + fixed(robot.pose_y, 1) + ") " +
-           std::to_string(degrees(robot.pose_heading)) + "deg  " +
-           (robot.ball_seen ? "ball (" + fixed(robot.ball_x, 1) + "," + fixed(robot.ball_y, 1) + ")"
-                            : std::string("no ball")) +
-           (answered ? "  answer #" + std::to_string(answer->request_id & 0xFFFFFFFFULL) + " " +
-                           core::describe(answer->point, answer->choice) + ": " + answer->result
-                     : (robot.last_decision.empty()
-                            ? std::string()
-                            : "  last " + robot.last_decision + " (" + robot.last_decider + ")"));
+    line =
+        pad(line, 78) + "pose (" + fixed(robot.pose_x, 1) + "," + fixed(robot.pose_y, 1) + ") " +
+        std::to_string(degrees(robot.pose_heading)) + "deg  " +
+        (robot.ball_seen ? "ball (" + fixed(robot.ball_x, 1) + "," + fixed(robot.ball_y, 1) + ")"
+                         : std::string("no ball")) +
+        (answered ? "  answer #" + std::to_string(answer->request_id & 0xFFFFFFFFULL) + " " +
+                        core::describe(answer->point, answer->choice) + ": " + answer->short_result
+                  : (robot.last_decision.empty()
+                         ? std::string()
+                         : "  last " + robot.last_decision + " (" + robot.last_decider + ")"));
   }
   return line;
 }
