@@ -13,6 +13,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
 include(CdemoOptions)
 include(CdemoDependencies)
+include(CdemoEtcd)
 
 enable_testing()
 

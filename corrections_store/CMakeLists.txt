@@ -14,3 +14,15 @@ target_link_libraries(corrections_store PRIVATE cdemo_store_service cdemo_store_
   cdemo_formats cdemo_util CLI11::CLI11 spdlog::spdlog cdemo_warnings)
 
 add_subdirectory(fuzz)
+
+# The etcd storage engine (cmake/CdemoEtcd.cmake): built only when gRPC and etcd's
+# protos are installed; corrections_store then takes --backend etcd.
+if(CDEMO_HAVE_ETCD)
+  add_library(cdemo_store_etcd STATIC engine/src/etcd_client.cpp engine/src/etcd_store.cpp
+    engine/src/etcd_codec.cpp)
+  target_include_directories(cdemo_store_etcd PUBLIC engine/include)
+  target_link_libraries(cdemo_store_etcd PUBLIC cdemo_store_engine PRIVATE cdemo_etcd_proto
+    cdemo_warnings)
+  target_compile_definitions(cdemo_store_etcd PUBLIC CDEMO_HAVE_ETCD=1)
+  target_link_libraries(corrections_store PRIVATE cdemo_store_etcd)
+endif()

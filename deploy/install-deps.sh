@@ -16,6 +16,10 @@ PACKAGES=(
   tmux procps
   openssl dpkg-dev
   iproute2 nftables util-linux debootstrap
+  # The etcd storage engine: the server and etcdctl for tests and operators, gRPC and protobuf for
+  # the client, and the Go source trees that ship etcd's .proto files and the ones they import.
+  etcd-server etcd-client libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
+  golang-etcd-server-dev golang-github-gogo-protobuf-dev golang-github-grpc-ecosystem-grpc-gateway-dev
 )
 
 missing=()

@@ -38,3 +38,14 @@ cdemo_add_test(NAME input_fuzz_replay_test SOURCES input_fuzz_replay_test.cpp
   LIBS cdemo_input_fuzz_targets LABELS store TIMEOUT 120)
 target_compile_definitions(input_fuzz_replay_test PRIVATE
   INPUT_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus")
+
+# The storage engines (issue 23): the conformance suite on SQLite and on a real etcd,
+# and the etcd engine's failure tests (leader loss, NOSPACE, compaction). Without the
+# etcd engine the etcd halves skip with the reason.
+set(_etcd_libs "")
+if(CDEMO_HAVE_ETCD)
+  set(_etcd_libs cdemo_store_etcd)
+endif()
+cdemo_add_test(NAME store_conformance_test SOURCES store_conformance_test.cpp
+  LIBS cdemo_store_engine ${_etcd_libs} cdemo_store_client LABELS store etcd TIMEOUT 180)
+target_compile_definitions(store_conformance_test PRIVATE CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")

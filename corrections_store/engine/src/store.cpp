@@ -1562,6 +1562,33 @@ Result<void> CorrectionStore::probe_writable() {
   return ok_result();
 }
 
+void CorrectionStore::each_version(std::uint64_t after_revision,
+                                   const std::function<void(const StoredVersion&)>& visit) const {
+  Stmt s(impl_->db, (std::string("SELECT ") + kVersionColumns +
+                     ", op FROM versions WHERE revision > ?1 ORDER BY revision")
+                        .c_str());
+  s.bind_u(1, after_revision);
+  while (s.step()) {
+    auto c = read_version(s, options_.decision);
+    if (!c) throw std::runtime_error(c.error().message);
+    const auto op = s.i64(17);
+    if (op < 0 || op > static_cast<std::int64_t>(ChangeOp::kRevert)) {
+      throw std::runtime_error("revision " + std::to_string(c.value().revision) + ": bad op");
+    }
+    visit(StoredVersion{std::move(c).value(), static_cast<ChangeOp>(op)});
+  }
+}
+
+void CorrectionStore::each_request(const std::function<void(const StoredRequest&)>& visit) const {
+  Stmt s(impl_->db,
+         "SELECT incarnation, client_id, request_id, revision, correction_id, conflicts FROM "
+         "requests ORDER BY revision, incarnation, client_id, request_id");
+  while (s.step()) {
+    visit(StoredRequest{s.u64(0), static_cast<std::uint32_t>(s.u64(1)), s.u64(2), s.u64(3),
+                        s.u64(4), decode_ids(s.text(5))});
+  }
+}
+
 Result<std::optional<FileLock>> FileLock::try_acquire(const std::string& db_path) {
   const std::string path = db_path + ".lock";
   const auto parent = fs::path(path).parent_path();

@@ -157,7 +157,7 @@ void StoreService::enqueue(const WriterId& writer, RequestKind kind, const Addre
   }
 }
 
-StoreService::StoreService(dds::Participant& participant, store::CorrectionStore& store,
+StoreService::StoreService(dds::Participant& participant, store::StorageEngine& store,
                            ServiceOptions options)
     : store_(store),
       options_(options),

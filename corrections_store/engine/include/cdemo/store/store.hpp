@@ -129,8 +129,90 @@ struct DiffEntry {
   std::optional<core::Correction> after;   // live version at the second revision
 };
 
+// What the store's DDS service and its CLI need of a storage engine (docs/store.md,
+// "Storage engines"): the SQLite file (CorrectionStore, the default) or an etcd
+// cluster (EtcdStore). Both keep the store's own contiguous revisions, idempotent
+// requests and the conflict check; a commit is durable when it returns.
+// One stored version with the operation that wrote it, in revision order (migrate).
+struct StoredVersion {
+  core::Correction correction;
+  ChangeOp op = ChangeOp::kAdd;
+};
+
+// One idempotency record: the answer a repeat of (incarnation, client, request) gets.
+struct StoredRequest {
+  std::uint64_t incarnation = 0;
+  std::uint32_t client_id = 0;  // 0 when the incarnation is set
+  std::uint64_t request_id = 0;
+  std::uint64_t revision = 0;
+  std::uint64_t correction_id = 0;
+  std::vector<std::uint64_t> conflicts;
+};
+
+class StorageEngine {
+ public:
+  virtual ~StorageEngine() = default;
+  StorageEngine() = default;
+  StorageEngine(const StorageEngine&) = delete;
+  StorageEngine& operator=(const StorageEngine&) = delete;
+
+  // "sqlite" or "etcd", and where (the file, or the endpoints and key prefix).
+  [[nodiscard]] virtual std::string engine_name() const = 0;
+  [[nodiscard]] virtual std::string location() const = 0;
+
+  // Validates and commits every request as one group commit, durable when this
+  // returns. One outcome per request, in order; when the commit fails nothing is
+  // changed and every would-be change gets kRetryLater with the reason.
+  [[nodiscard]] virtual std::vector<ChangeOutcome> commit(
+      const std::vector<ChangeRequest>& requests) = 0;
+
+  [[nodiscard]] virtual std::uint64_t revision() const = 0;
+  [[nodiscard]] virtual std::size_t live_count() const = 0;
+  [[nodiscard]] virtual bool read_only() const = 0;
+  [[nodiscard]] virtual std::uint32_t store_id() const = 0;
+  [[nodiscard]] virtual std::uint64_t store_uuid() const = 0;
+  [[nodiscard]] virtual int schema_version() const = 0;
+  [[nodiscard]] virtual const core::DecisionConfig& decision_config() const = 0;
+
+  // The newest version of every correction whose newest revision is above
+  // `after_revision` (retracted ones included), in revision order; at most `limit`
+  // (0: all). Throws std::runtime_error on a storage error.
+  virtual void each_newest_after(std::uint64_t after_revision,
+                                 const std::function<void(const core::Correction&)>& visit,
+                                 std::size_t limit = 0) const = 0;
+  [[nodiscard]] virtual std::vector<core::Correction> newest_after(std::uint64_t after_revision,
+                                                                   std::size_t limit = 0) const = 0;
+  [[nodiscard]] virtual Result<std::vector<core::Correction>> live_at(
+      std::optional<std::uint64_t> revision = std::nullopt, std::size_t limit = 0) const = 0;
+  [[nodiscard]] virtual Result<std::vector<std::pair<std::uint64_t, std::uint64_t>>>
+  live_conflict_pairs(const std::vector<std::uint64_t>& ids = {}) const = 0;
+  [[nodiscard]] virtual Result<std::vector<core::Correction>> history(std::uint64_t id) const = 0;
+  [[nodiscard]] virtual Result<std::vector<DiffEntry>> diff(std::uint64_t from,
+                                                            std::uint64_t to) const = 0;
+  [[nodiscard]] virtual std::vector<std::pair<std::uint64_t, std::uint64_t>> conflict_pairs(
+      const std::vector<core::Correction>& corrections) const = 0;
+  [[nodiscard]] virtual StoreStats stats() const = 0;
+  // The store's invariants (contiguous revisions and versions, one request record per
+  // change, counters); empty when all is well.
+  [[nodiscard]] virtual std::vector<std::string> check() const = 0;
+  // Clean shutdown (SQLite: the final WAL checkpoint; etcd: nothing to do).
+  [[nodiscard]] virtual Result<void> checkpoint(
+      std::chrono::milliseconds busy_wait = std::chrono::milliseconds(5000)) = 0;
+  // Whether the storage takes writes now; the service probes with it while unhealthy.
+  [[nodiscard]] virtual Result<void> probe_writable() = 0;
+  // Picks up what other writers committed (another gateway in front of the same
+  // cluster); true when the revision moved. SQLite: the only writer, nothing to do.
+  virtual Result<bool> refresh() { return false; }
+
+  // Every version in revision order from `after_revision` + 1 and every request
+  // record, for `migrate`. Throws std::runtime_error on a storage error.
+  virtual void each_version(std::uint64_t after_revision,
+                            const std::function<void(const StoredVersion&)>& visit) const = 0;
+  virtual void each_request(const std::function<void(const StoredRequest&)>& visit) const = 0;
+};
+
 // One store file. Not thread-safe: the service serialises access on its commit thread.
-class CorrectionStore {
+class CorrectionStore final : public StorageEngine {
  public:
   // Opens (or creates) the file. A file that is not an SQLite database, belongs to
   // another schema, comes from a newer version, or fails the integrity check is
@@ -143,19 +225,22 @@ class CorrectionStore {
   // Validates and commits every request in one transaction (group commit), durable
   // when this returns. One outcome per request, in order. If the transaction fails
   // nothing is changed and every would-be change gets kRetryLater.
-  [[nodiscard]] std::vector<ChangeOutcome> commit(const std::vector<ChangeRequest>& requests);
+  [[nodiscard]] std::vector<ChangeOutcome> commit(
+      const std::vector<ChangeRequest>& requests) override;
 
-  [[nodiscard]] std::uint64_t revision() const { return revision_; }
-  [[nodiscard]] std::size_t live_count() const {
+  [[nodiscard]] std::uint64_t revision() const override { return revision_; }
+  [[nodiscard]] std::size_t live_count() const override {
     return counters_.live_action + counters_.live_dribble;
   }
-  [[nodiscard]] bool read_only() const { return options_.read_only; }
-  [[nodiscard]] std::uint32_t store_id() const { return store_id_; }
+  [[nodiscard]] bool read_only() const override { return options_.read_only; }
+  [[nodiscard]] std::uint32_t store_id() const override { return store_id_; }
   // Random 64-bit identity drawn when the database was created (or, for an older
   // file, when it was first opened for writing): a recreated database has another.
-  [[nodiscard]] std::uint64_t store_uuid() const { return store_uuid_; }
-  [[nodiscard]] int schema_version() const { return kSchemaVersion; }
-  [[nodiscard]] const core::DecisionConfig& decision_config() const { return options_.decision; }
+  [[nodiscard]] std::uint64_t store_uuid() const override { return store_uuid_; }
+  [[nodiscard]] int schema_version() const override { return kSchemaVersion; }
+  [[nodiscard]] const core::DecisionConfig& decision_config() const override {
+    return options_.decision;
+  }
 
   // The newest version of every correction whose newest revision is above
   // `after_revision` (retracted ones included), in revision order.
@@ -164,37 +249,43 @@ class CorrectionStore {
   // At most `limit` of them (0: all).
   void each_newest_after(std::uint64_t after_revision,
                          const std::function<void(const core::Correction&)>& visit,
-                         std::size_t limit = 0) const;
+                         std::size_t limit = 0) const override;
   [[nodiscard]] std::vector<core::Correction> newest_after(std::uint64_t after_revision,
-                                                           std::size_t limit = 0) const;
+                                                           std::size_t limit = 0) const override;
   // The live corrections at `revision` (default: now), by id; the first `limit`
   // (0: all), read through the versions_by_correction index.
   [[nodiscard]] Result<std::vector<core::Correction>> live_at(
-      std::optional<std::uint64_t> revision = std::nullopt, std::size_t limit = 0) const;
+      std::optional<std::uint64_t> revision = std::nullopt, std::size_t limit = 0) const override;
   // The recorded conflicting pairs (a < b) of the current live set that involve one of
   // `ids` (all pairs when `ids` is empty), from the conflicts table.
   [[nodiscard]] Result<std::vector<std::pair<std::uint64_t, std::uint64_t>>> live_conflict_pairs(
-      const std::vector<std::uint64_t>& ids = {}) const;
+      const std::vector<std::uint64_t>& ids = {}) const override;
   // Every version of one correction, oldest first; an error if the id is unknown.
-  [[nodiscard]] Result<std::vector<core::Correction>> history(std::uint64_t id) const;
+  [[nodiscard]] Result<std::vector<core::Correction>> history(std::uint64_t id) const override;
   // Corrections whose live version differs between the two revisions.
-  [[nodiscard]] Result<std::vector<DiffEntry>> diff(std::uint64_t from, std::uint64_t to) const;
+  [[nodiscard]] Result<std::vector<DiffEntry>> diff(std::uint64_t from,
+                                                    std::uint64_t to) const override;
   // Conflicting pairs (a < b) among `corrections`.
   [[nodiscard]] std::vector<std::pair<std::uint64_t, std::uint64_t>> conflict_pairs(
-      const std::vector<core::Correction>& corrections) const;
-  [[nodiscard]] StoreStats stats() const;
+      const std::vector<core::Correction>& corrections) const override;
+  [[nodiscard]] StoreStats stats() const override;
   // PRAGMA integrity_check plus the store's invariants (contiguous revisions and
   // versions, one request row per change). Empty when all is well.
-  [[nodiscard]] std::vector<std::string> check() const;
+  [[nodiscard]] std::vector<std::string> check() const override;
   // Copies the WAL into the main file and truncates it (on clean shutdown); an Error
   // with SQLite's message when it cannot (the data is then still in the -wal). It
   // waits at most `busy_wait` for readers in the way (the store's shutdown has a
   // deadline of its own, so its final checkpoint must give up first).
   [[nodiscard]] Result<void> checkpoint(
-      std::chrono::milliseconds busy_wait = std::chrono::milliseconds(5000));
+      std::chrono::milliseconds busy_wait = std::chrono::milliseconds(5000)) override;
   // Whether the file takes writes now (free space, a write lock and an update that is
   // rolled back); the service probes with it while unhealthy.
-  [[nodiscard]] Result<void> probe_writable();
+  [[nodiscard]] Result<void> probe_writable() override;
+  [[nodiscard]] std::string engine_name() const override { return "sqlite"; }
+  [[nodiscard]] std::string location() const override { return options_.db_path; }
+  void each_version(std::uint64_t after_revision,
+                    const std::function<void(const StoredVersion&)>& visit) const override;
+  void each_request(const std::function<void(const StoredRequest&)>& visit) const override;
   // Free bytes on the database's file system, and what a batch of `requests` needs.
   [[nodiscard]] Result<void> check_disk_space(std::size_t requests) const;
 

@@ -86,7 +86,7 @@ struct ServiceCounters {
 // stream keeps no history, so nothing is republished at start (clients catch up).
 class StoreService {
  public:
-  StoreService(dds::Participant& participant, store::CorrectionStore& store,
+  StoreService(dds::Participant& participant, store::StorageEngine& store,
                ServiceOptions options = {});
   ~StoreService();
   StoreService(const StoreService&) = delete;
@@ -149,7 +149,7 @@ class StoreService {
   // The sample of a version, with this store's store_uuid.
   [[nodiscard]] cdemo::msg::Correction versioned_msg(const core::Correction& correction) const;
 
-  store::CorrectionStore& store_;
+  store::StorageEngine& store_;
   ServiceOptions options_;
   std::chrono::steady_clock::time_point started_;
 
