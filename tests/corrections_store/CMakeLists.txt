@@ -49,3 +49,9 @@ endif()
 cdemo_add_test(NAME store_conformance_test SOURCES store_conformance_test.cpp
   LIBS cdemo_store_engine ${_etcd_libs} cdemo_store_client LABELS store etcd TIMEOUT 180)
 target_compile_definitions(store_conformance_test PRIVATE CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
+if(CDEMO_HAVE_ETCD)
+  cdemo_add_test(NAME store_etcd_failure_test SOURCES store_etcd_failure_test.cpp
+    LIBS cdemo_store_etcd cdemo_store_client LABELS store etcd multiprocess TIMEOUT 240)
+  target_compile_definitions(store_etcd_failure_test PRIVATE
+    CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
+endif()

@@ -1,0 +1,270 @@
+// The etcd engine under failure, on real etcd members (Debian's etcd-server) on free
+// loopback ports: two writers on one head, the leader killed mid-burst, the NOSPACE
+// alarm, and a reader behind a compacted etcd revision.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "cdemo/store/etcd_store.hpp"
+#include "etcd_fixture.hpp"
+#include "store_fixture.hpp"
+
+namespace cdemo::store {
+namespace {
+
+using namespace std::chrono_literals;
+using store_test::random_state;
+
+class EtcdFailureTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (auto why = etcd_test::etcd_unavailable()) GTEST_SKIP() << *why;
+  }
+  void start(int members, std::int64_t quota = 0) {
+    cluster_ = std::make_unique<etcd_test::EtcdCluster>(
+        dir_, etcd_test::EtcdCluster::Options{members, quota});
+    ASSERT_TRUE(cluster_->wait_ready()) << "etcd did not become ready";
+  }
+  std::unique_ptr<EtcdStore> open_store(std::chrono::milliseconds call_timeout = 3000ms) {
+    EtcdStoreOptions o;
+    o.client.endpoints = cluster_->endpoints();
+    o.client.call_timeout = call_timeout;
+    o.prefix = "/team/";
+    auto opened = EtcdStore::open(o);
+    EXPECT_TRUE(opened.ok()) << (opened.ok() ? "" : opened.error().message);
+    return opened.ok() ? std::move(opened).value() : nullptr;
+  }
+  ChangeRequest add(std::mt19937_64& rng, std::uint64_t incarnation, std::uint64_t request_id) {
+    ChangeRequest r;
+    r.client_id = 1;
+    r.incarnation = incarnation;
+    r.request_id = request_id;
+    r.op = ChangeOp::kAdd;
+    r.point = core::DecisionPoint::kAction;
+    r.state = random_state(rng, config_);
+    r.choice = core::Choice{core::Action::kShoot, -1};
+    r.author_robot = static_cast<std::uint32_t>(incarnation);
+    r.teacher = "t";
+    return r;
+  }
+
+  test::TempDir dir_;
+  core::DecisionConfig config_;
+  std::unique_ptr<etcd_test::EtcdCluster> cluster_;
+};
+
+// Two gateways on one cluster, the second opened before the first wrote: its commit
+// must not land on the head it last saw (seen failing with the head compare removed:
+// the second was answered revisions 1..10 over the first's, and check found 10
+// corrections for 20 request records).
+TEST_F(EtcdFailureTest, TwoWritersNeverCommitOnTheSameHead) {
+  start(1);
+  auto a = open_store();
+  auto b = open_store();
+  ASSERT_TRUE(a && b);
+  std::mt19937_64 rng(1);
+  std::vector<ChangeRequest> first;
+  std::vector<ChangeRequest> second;
+  for (std::uint64_t i = 1; i <= 10; ++i) first.push_back(add(rng, 11, i));
+  for (std::uint64_t i = 1; i <= 10; ++i) second.push_back(add(rng, 22, i));
+  for (const auto& o : a->commit(first)) ASSERT_EQ(o.status, ChangeOutcome::Status::kCommitted);
+  const auto out = b->commit(second);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    ASSERT_EQ(out[i].status, ChangeOutcome::Status::kCommitted) << out[i].reason;
+    EXPECT_EQ(out[i].revision, 11 + i);
+    EXPECT_EQ(out[i].correction_id, 11 + i);
+  }
+  ASSERT_TRUE(a->refresh().ok());
+  EXPECT_EQ(a->revision(), 20U);
+  EXPECT_EQ(a->newest_after(10).size(), 10U);
+  auto fresh = open_store();
+  ASSERT_TRUE(fresh);
+  EXPECT_EQ(fresh->revision(), 20U);
+  EXPECT_EQ(fresh->live_count(), 20U);
+  EXPECT_EQ(fresh->check(), std::vector<std::string>{});
+}
+
+// Three submitting clients (each its own gateway) on a 3-member cluster; the leader is
+// SIGKILLed mid-burst and restarted. Every client resubmits what was answered retry
+// later (the same request ids), as a robot's outbox does. Seen failing with the head
+// compare removed (360 acknowledged requests in 156 revisions: the writers overwrote
+// each other's).
+TEST_F(EtcdFailureTest, LeaderKilledMidBurstLosesAndDoublesNothing) {
+  start(3);
+  constexpr int kClients = 3;
+  constexpr std::uint64_t kPerClient = 120;
+  constexpr std::uint64_t kBatch = 4;
+  std::atomic<std::uint64_t> acknowledged{0};
+  std::atomic<bool> failed{false};
+  std::mutex mutex;
+  std::map<std::pair<std::uint64_t, std::uint64_t>, std::uint64_t> ids;  // (inc, req) -> id
+  std::vector<std::thread> clients;
+  std::atomic<int> retries{0};
+  for (int c = 0; c < kClients; ++c) {
+    clients.emplace_back([&, c] {
+      auto store = open_store(2000ms);
+      if (!store) {
+        failed = true;
+        return;
+      }
+      std::mt19937_64 rng(static_cast<std::uint64_t>(c) + 100);
+      const std::uint64_t incarnation = 1000 + static_cast<std::uint64_t>(c);
+      const auto deadline = std::chrono::steady_clock::now() + 120s;
+      for (std::uint64_t first = 1; first <= kPerClient && !failed; first += kBatch) {
+        std::vector<ChangeRequest> batch;
+        for (std::uint64_t i = first; i < first + kBatch; ++i) batch.push_back(add(rng, incarnation, i));
+        while (!batch.empty()) {
+          if (std::chrono::steady_clock::now() > deadline) {
+            failed = true;
+            return;
+          }
+          const auto out = store->commit(batch);
+          std::vector<ChangeRequest> again;
+          for (std::size_t i = 0; i < out.size(); ++i) {
+            if (out[i].status == ChangeOutcome::Status::kRetryLater) {
+              again.push_back(batch[i]);
+              continue;
+            }
+            if (out[i].status == ChangeOutcome::Status::kRejected) {
+              failed = true;
+              return;
+            }
+            std::lock_guard lock(mutex);
+            auto [it, inserted] = ids.emplace(std::pair{incarnation, batch[i].request_id},
+                                              out[i].correction_id);
+            if (inserted) {
+              ++acknowledged;
+            } else if (it->second != out[i].correction_id) {
+              failed = true;  // answered with another correction the second time
+            }
+          }
+          if (!again.empty()) {
+            ++retries;
+            std::this_thread::sleep_for(100ms);
+          }
+          batch = std::move(again);
+        }
+      }
+    });
+  }
+  ASSERT_TRUE(test::wait_until([&] { return acknowledged >= kClients * kPerClient / 3; }, 60s));
+  const auto leader = cluster_->leader();
+  ASSERT_TRUE(leader.has_value());
+  const auto killed_at = std::chrono::steady_clock::now();
+  cluster_->kill(*leader);
+  const auto before_kill = acknowledged.load();
+  ASSERT_TRUE(test::wait_until([&] { return acknowledged > before_kill + 3; }, 30s))
+      << "no commit after the leader was killed";
+  const auto recovered_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                                std::chrono::steady_clock::now() - killed_at)
+                                .count();
+  std::this_thread::sleep_for(500ms);
+  cluster_->start(*leader);
+  for (auto& t : clients) t.join();
+  ASSERT_FALSE(failed) << "a client was rejected, timed out or answered twice differently";
+  std::cout << "leader killed: first acknowledged commit after " << recovered_ms << " ms; "
+            << retries.load() << " resubmitted batches\n";
+  auto check = open_store();
+  ASSERT_TRUE(check);
+  EXPECT_EQ(ids.size(), kClients * kPerClient);
+  std::set<std::uint64_t> distinct;
+  for (const auto& [key, id] : ids) distinct.insert(id);
+  EXPECT_EQ(distinct.size(), ids.size()) << "two requests were given one correction";
+  // 0 doubled: one correction (and one revision) per request; 0 lost: each acknowledged id.
+  EXPECT_EQ(check->revision(), kClients * kPerClient);
+  EXPECT_EQ(check->live_count(), kClients * kPerClient);
+  EXPECT_EQ(check->stats().requests, kClients * kPerClient);
+  auto live = check->live_at();
+  ASSERT_TRUE(live.ok());
+  std::set<std::uint64_t> stored;
+  for (const auto& c : live.value()) stored.insert(c.id);
+  for (auto id : distinct) EXPECT_EQ(stored.count(id), 1U) << "acknowledged correction " << id << " lost";
+  EXPECT_EQ(check->check(), std::vector<std::string>{});
+}
+
+// Past the backend quota etcd raises NOSPACE: the submitter is told to retry later
+// with the reason, nothing crashes, and once an operator deletes, compacts,
+// defragments and disarms, commits go through again. Seen failing with NOSPACE not
+// told apart from other refusals (the reason was etcd's bare message).
+TEST_F(EtcdFailureTest, NoSpaceIsRetryLaterWithTheReasonAndRecoversAfterCompactionAndDefrag) {
+  start(1, 4LL << 20);
+  auto store = open_store();
+  ASSERT_TRUE(store);
+  std::mt19937_64 rng(3);
+  ASSERT_EQ(store->commit({add(rng, 5, 1)})[0].status, ChangeOutcome::Status::kCommitted);
+  auto& client = store->client();
+  const std::string junk(256 << 10, 'x');
+  bool full = false;
+  for (int i = 0; i < 200 && !full; ++i) {
+    auto r = client.txn({}, {etcd::Op{etcd::Op::Kind::kPut, "/junk/" + std::to_string(i), junk, {}}});
+    full = r.status == etcd::CallStatus::kNoSpace;
+  }
+  ASSERT_TRUE(full) << "etcd never raised NOSPACE";
+  const auto out = store->commit({add(rng, 5, 2)});
+  ASSERT_EQ(out[0].status, ChangeOutcome::Status::kRetryLater);
+  EXPECT_NE(out[0].reason.find("retry later: the etcd cluster is out of space"), std::string::npos)
+      << out[0].reason;
+  EXPECT_FALSE(store->probe_writable().ok());
+  EXPECT_EQ(store->revision(), 1U);
+  // The operator's recovery.
+  auto deleted = client.txn({}, {etcd::Op{etcd::Op::Kind::kDeleteRange, "/junk/", {},
+                                          etcd::prefix_end("/junk/")}});
+  ASSERT_EQ(deleted.status, etcd::CallStatus::kOk) << deleted.message;
+  ASSERT_TRUE(client.compact(deleted.header_revision).ok());
+  ASSERT_TRUE(client.defragment_all().ok());
+  ASSERT_TRUE(client.disarm_alarms().ok());
+  EXPECT_TRUE(store->probe_writable().ok());
+  const auto again = store->commit({add(rng, 5, 2)});
+  ASSERT_EQ(again[0].status, ChangeOutcome::Status::kCommitted) << again[0].reason;
+  EXPECT_EQ(again[0].revision, 2U);
+  EXPECT_EQ(store->check(), std::vector<std::string>{});
+}
+
+// Our history is keys of our own, never etcd's MVCC history: a gateway (or robot
+// catch-up) far behind an etcd compaction still gets every change.
+TEST_F(EtcdFailureTest, AReaderBehindACompactedRevisionStillCatchesUp) {
+  start(1);
+  auto writer = open_store();
+  auto behind = open_store();
+  ASSERT_TRUE(writer && behind);
+  std::mt19937_64 rng(4);
+  for (std::uint64_t round = 0; round < 6; ++round) {
+    std::vector<ChangeRequest> batch;
+    for (std::uint64_t i = 1; i <= 10; ++i) batch.push_back(add(rng, 9, round * 10 + i));
+    for (const auto& o : writer->commit(batch)) ASSERT_EQ(o.status, ChangeOutcome::Status::kCommitted);
+  }
+  ASSERT_EQ(writer->commit({[&] {
+              ChangeRequest r;
+              r.client_id = 1;
+              r.incarnation = 9;
+              r.request_id = 1000;
+              r.op = ChangeOp::kRetract;
+              r.target_id = 5;
+              return r;
+            }()})[0].status,
+            ChangeOutcome::Status::kCommitted);
+  auto& client = writer->client();
+  auto now = client.range("/team/head");
+  ASSERT_EQ(now.status, etcd::CallStatus::kOk);
+  ASSERT_TRUE(client.compact(now.header_revision).ok());
+  ASSERT_TRUE(client.defragment_all().ok());
+  EXPECT_EQ(behind->revision(), 0U);
+  auto moved = behind->refresh();
+  ASSERT_TRUE(moved.ok()) << moved.error().message;
+  EXPECT_TRUE(moved.value());
+  EXPECT_EQ(behind->revision(), 61U);
+  EXPECT_EQ(behind->newest_after(0).size(), 60U);
+  EXPECT_EQ(behind->live_count(), 59U);
+  auto history = behind->history(5);
+  ASSERT_TRUE(history.ok());
+  EXPECT_EQ(history.value().size(), 2U);
+  EXPECT_EQ(behind->check(), std::vector<std::string>{});
+}
+
+}  // namespace
+}  // namespace cdemo::store
