@@ -107,5 +107,7 @@ set(CPACK_COMPONENT_DISCOVERY_DESCRIPTION
 # Shell tools the scripts and units call; shared libraries come from dpkg-shlibdeps.
 set(CPACK_DEBIAN_COMMON_PACKAGE_DEPENDS "openssl, procps")
 set(CPACK_DEBIAN_DISCOVERY_PACKAGE_DEPENDS "fastdds-tools")
-set(CPACK_DEBIAN_STORE_PACKAGE_RECOMMENDS "sqlite3")
+# The etcd engine (--backend etcd): the server on the cluster hosts, etcdctl for the
+# runbook (docs/deployment.md); libgrpc++ comes in through the shared-library Depends.
+set(CPACK_DEBIAN_STORE_PACKAGE_RECOMMENDS "sqlite3, etcd-server, etcd-client")
 include(CPack)

@@ -9,7 +9,7 @@ target_include_directories(cdemo_store_service PUBLIC service/include)
 target_link_libraries(cdemo_store_service PUBLIC cdemo_store_engine cdemo_dds
   PRIVATE spdlog::spdlog cdemo_warnings)
 
-add_executable(corrections_store app/main.cpp app/status.cpp)
+add_executable(corrections_store app/main.cpp app/status.cpp app/backend.cpp)
 target_link_libraries(corrections_store PRIVATE cdemo_store_service cdemo_store_client
   cdemo_formats cdemo_util CLI11::CLI11 spdlog::spdlog cdemo_warnings)
 

@@ -27,6 +27,7 @@
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
+#include "backend.hpp"
 #include "status.hpp"
 
 namespace {
@@ -60,6 +61,8 @@ struct Options {
   bool remote = false;    // writes: through the store serving the domain, wherever it is
   bool db_given = false;  // --db (or a settings file's db =) was given
   int probe_ms = 1000;    // writes on the file: look this long for a store on the domain
+  cdemo::store_app::BackendOptions backend;  // --backend sqlite|etcd and the etcd options
+  std::string migrate_to;                    // migrate --to etcd|sqlite
 };
 
 // How a command opens the file.
@@ -74,10 +77,14 @@ Result<core::DecisionConfig> decision_config(const Options& o) {
   return formats::load_decision_config(o.config);
 }
 
-Result<std::unique_ptr<store::CorrectionStore>> open_store(const Options& o, Access access,
-                                                           bool make_folder = false) {
+Result<std::unique_ptr<store::StorageEngine>> open_store(const Options& o, Access access,
+                                                         bool make_folder = false) {
   auto config = decision_config(o);
   if (!config) return config.error();
+  if (o.backend.etcd()) {
+    return cdemo::store_app::open_etcd(o.backend, config.value(), access != Access::kRead,
+                                       access == Access::kCreate);
+  }
   store::StoreOptions so;
   so.db_path = o.db;
   so.decision = config.value();
@@ -85,7 +92,9 @@ Result<std::unique_ptr<store::CorrectionStore>> open_store(const Options& o, Acc
   so.create_if_missing = access == Access::kCreate;
   so.create_folder = make_folder;
   so.disk_reserve_bytes = o.disk_reserve_mb << 20;
-  return store::CorrectionStore::open(so);
+  auto opened = store::CorrectionStore::open(so);
+  if (!opened) return opened.error();
+  return std::unique_ptr<store::StorageEngine>(std::move(opened).value());
 }
 
 std::string describe(const core::Correction& c) {
@@ -101,15 +110,22 @@ int fail(const std::string& message) {
 }
 
 int serve(const Options& o) {
-  auto lock = store::FileLock::try_acquire(o.db);
-  if (!lock) return fail(lock.error().message);
-  if (!lock.value())
-    return fail("another corrections_store is serving " + o.db + " (" + o.db + ".lock is held)");
+  // SQLite: one server per file (its lock). etcd: any number of gateways; the head
+  // compare of every commit keeps them from committing on the same head.
+  std::optional<store::FileLock> file_lock;
+  if (!o.backend.etcd()) {
+    auto lock = store::FileLock::try_acquire(o.db);
+    if (!lock) return fail(lock.error().message);
+    if (!lock.value())
+      return fail("another corrections_store is serving " + o.db + " (" + o.db + ".lock is held)");
+    file_lock = std::move(std::move(lock).value());
+  }
   auto opened = open_store(o, Access::kCreate, true);
   if (!opened) return fail("cannot open the store: " + opened.error().message);
   auto& db = *opened.value();
-  spdlog::info("store {} at {}: revision {}, {} live corrections, schema {}", db.store_id(), o.db,
-               db.revision(), db.live_count(), db.schema_version());
+  spdlog::info("store {} at {}: revision {}, {} live corrections, schema {}", db.store_id(),
+               o.backend.etcd() ? "etcd " + db.location() : o.db, db.revision(), db.live_count(),
+               db.schema_version());
   // Before the participant, so that it also bounds the participant's teardown.
   std::optional<cdemo::util::ExitDeadline> deadline;
   cdemo::dds::Participant participant(o.dds, "corrections_store");
@@ -166,7 +182,7 @@ int serve(const Options& o) {
 // The conflicting pairs among `live`: now, from the store's conflicts table (only
 // those of the listed ones); as of an older revision, worked out from that live set.
 Result<std::vector<std::pair<std::uint64_t, std::uint64_t>>> conflicts_of(
-    const store::CorrectionStore& db, const Options& o, const std::vector<core::Correction>& live) {
+    const store::StorageEngine& db, const Options& o, const std::vector<core::Correction>& live) {
   if (o.as_of && *o.as_of < db.revision()) return db.conflict_pairs(live);
   if (o.limit == 0) return db.live_conflict_pairs();
   std::vector<std::uint64_t> ids;
@@ -280,8 +296,9 @@ int check(const Options& o) {
   if (!opened) return fail(opened.error().message);
   const auto problems = opened.value()->check();
   for (const auto& p : problems) std::cout << "problem: " << p << '\n';
-  if (!problems.empty()) return fail(o.db + ": " + std::to_string(problems.size()) + " problems");
-  std::cout << o.db << ": ok, revision " << opened.value()->revision() << '\n';
+  const std::string where = o.backend.etcd() ? "etcd " + opened.value()->location() : o.db;
+  if (!problems.empty()) return fail(where + ": " + std::to_string(problems.size()) + " problems");
+  std::cout << where << ": ok, revision " << opened.value()->revision() << '\n';
   return 0;
 }
 
@@ -388,9 +405,26 @@ Result<void> check_direct_write(const Options& o, std::uint64_t file_uuid) {
   return cdemo::ok_result();
 }
 
+// A write on etcd: straight into the cluster, whatever gateways run (each commit's
+// head compare orders it with theirs; they follow it and publish it).
+int write_etcd(const Options& o, std::vector<store::ChangeRequest> requests) {
+  auto opened = open_store(o, o.create ? Access::kCreate : Access::kWrite);
+  if (!opened) return fail(opened.error().message);
+  const std::uint64_t incarnation = cdemo::dds::random_incarnation();
+  for (std::size_t i = 0; i < requests.size(); ++i) {
+    requests[i].client_id = 1;
+    requests[i].incarnation = incarnation;
+    requests[i].request_id = i + 1;
+  }
+  const auto outcomes = opened.value()->commit(requests);
+  spdlog::info("wrote to etcd {}", opened.value()->location());
+  return report_outcomes(requests, outcomes);
+}
+
 // A write: on the file when no store serves it, else through the store so that every
 // robot sees it.
 int write(const Options& o, std::vector<store::ChangeRequest> requests) {
+  if (o.backend.etcd()) return write_etcd(o, std::move(requests));
   // Without --db, a store on the domain is the one meant (issue 12: an import on
   // another host wrote to a new local file while the real store ran).
   std::optional<ServedStore> served;
@@ -563,6 +597,7 @@ struct Subcommands {
   CLI::App* stats = nullptr;
   CLI::App* check = nullptr;
   CLI::App* status = nullptr;
+  CLI::App* migrate = nullptr;
   double status_timeout_s = 5.0;
 };
 
@@ -609,6 +644,11 @@ void add_subcommands(CLI::App& app, Options& o, Subcommands& c) {
   c.status->add_option("--timeout", c.status_timeout_s, "seconds to wait for the store's status")
       ->capture_default_str()
       ->check(in_range(0.1, 600.0));
+  c.migrate = app.add_subcommand(
+      "migrate", "copy the store between engines: the --db file into etcd, or etcd into a new --db");
+  c.migrate->add_option("--to", o.migrate_to, "the engine to copy into")
+      ->required()
+      ->check(CLI::IsMember({"etcd", "sqlite"}));
 }
 
 store::ChangeRequest teacher_command(const Options& o, store::ChangeOp op) {
@@ -629,8 +669,20 @@ int run_command(const Subcommands& c, const Options& o) {
   if (c.stats->parsed()) return stats(o);
   if (c.check->parsed()) return check(o);
   if (c.status->parsed()) {
-    return cdemo::store_app::print_status(
-        o.dds, std::chrono::milliseconds(static_cast<long>(c.status_timeout_s * 1000)));
+    const auto timeout = std::chrono::milliseconds(static_cast<long>(c.status_timeout_s * 1000));
+    if (o.backend.etcd()) {
+      auto config = decision_config(o);
+      if (!config) return fail(config.error().message);
+      const int engine = cdemo::store_app::print_etcd_status(o.backend, config.value());
+      const int served = cdemo::store_app::print_status(o.dds, timeout);
+      return std::max(engine, served);
+    }
+    return cdemo::store_app::print_status(o.dds, timeout);
+  }
+  if (c.migrate->parsed()) {
+    auto config = decision_config(o);
+    if (!config) return fail(config.error().message);
+    return cdemo::store_app::migrate(o.backend, o.db, config.value(), o.migrate_to);
   }
   if (c.retract->parsed()) return write(o, {teacher_command(o, store::ChangeOp::kRetract)});
   if (c.revert->parsed()) return write(o, {teacher_command(o, store::ChangeOp::kRevert)});
@@ -648,6 +700,7 @@ int main(int argc, char** argv) {
   std::string log_file;
   Subcommands commands;
   add_common_options(app, o, log_file);
+  cdemo::store_app::add_backend_options(app, o.backend);
   app.set_config("--settings", "", "read these options from a TOML/INI file");
   app.require_subcommand(0, 1);
   app.fallthrough();

@@ -55,3 +55,9 @@ if(CDEMO_HAVE_ETCD)
   target_compile_definitions(store_etcd_failure_test PRIVATE
     CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
 endif()
+if(CDEMO_HAVE_ETCD)
+  cdemo_add_test(NAME store_etcd_cli_test SOURCES store_etcd_cli_test.cpp
+    LIBS cdemo_store_etcd cdemo_store_client cdemo_formats LABELS store etcd multiprocess TIMEOUT 180)
+  target_compile_definitions(store_etcd_cli_test PRIVATE CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
+  add_dependencies(store_etcd_cli_test corrections_store)
+endif()

@@ -1589,6 +1589,59 @@ void CorrectionStore::each_request(const std::function<void(const StoredRequest&
   }
 }
 
+Result<void> CorrectionStore::append_migrated(const std::vector<StoredVersion>& versions,
+                                              const std::vector<StoredRequest>& requests,
+                                              std::uint32_t store_id, std::uint64_t store_uuid) {
+  if (options_.read_only || revision_ != 0) {
+    return Error{options_.db_path + ": migrate needs a new, empty database (it is at revision " +
+                 std::to_string(revision_) + ")"};
+  }
+  std::map<std::uint64_t, core::Correction> newest;
+  StoreCounters counters;
+  try {
+    impl_->begin->reset();
+    impl_->begin->step();
+    for (const auto& v : versions) {
+      bind_version(*impl_->insert_version, v.correction, v.op);
+      impl_->insert_version->step();
+      newest[v.correction.id] = v.correction;
+    }
+    for (const auto& q : requests) {
+      impl_->insert_request->reset()
+          .bind(1, static_cast<std::int64_t>(q.client_id))
+          .bind_u(2, q.request_id)
+          .bind_u(3, q.revision)
+          .bind_u(4, q.correction_id)
+          .bind(5, encode_ids(q.conflicts))
+          .bind_u(6, q.incarnation);
+      impl_->insert_request->step();
+    }
+    std::vector<core::Correction> live;
+    for (const auto& [id, c] : newest) {
+      if (!c.live) continue;
+      (c.point == core::DecisionPoint::kAction ? counters.live_action : counters.live_dribble) += 1;
+      live.push_back(c);
+    }
+    for (const auto& [low, high] : conflict_pairs(live)) {
+      impl_->insert_conflict->reset().bind_u(1, low).bind_u(2, high).step();
+      ++counters.conflict_pairs;
+    }
+    counters.corrections = newest.size();
+    counters.requests = requests.size();
+    write_counters(counters);
+    Stmt meta(impl_->db, "UPDATE meta SET value = ?2 WHERE key = ?1");
+    meta.bind(1, std::string("store_id")).bind(2, std::to_string(store_id)).step();
+    meta.reset().bind(1, std::string("store_uuid")).bind(2, std::to_string(store_uuid)).step();
+    impl_->commit->reset();
+    impl_->commit->step();
+  } catch (const std::exception& e) {
+    std::vector<ChangeOutcome> none;
+    roll_back(e.what(), none);
+    return Error{options_.db_path + ": migrate: " + e.what()};
+  }
+  return ok_result();
+}
+
 Result<std::optional<FileLock>> FileLock::try_acquire(const std::string& db_path) {
   const std::string path = db_path + ".lock";
   const auto parent = fs::path(path).parent_path();

@@ -444,6 +444,22 @@ void StoreService::add_locked(const ServiceCounters& delta) {
   known_revision_.store(counters_.revision, std::memory_order_relaxed);
 }
 
+// Other gateways in front of the same etcd cluster commit too: follow their changes
+// and publish them, so that this gateway's robots see one contiguous stream (SQLite:
+// the only writer, refresh() is false at once).
+void StoreService::follow_others() {
+  const auto before = store_.revision();
+  auto moved = store_.refresh();
+  if (!moved) {
+    set_unhealthy("following the other gateways: " + moved.error().message);
+    return;
+  }
+  if (!moved.value()) return;
+  const auto changes = store_.newest_after(before);
+  for (const auto& c : changes) publish(c);
+  spdlog::debug("followed revisions {}..{} of other gateways", before + 1, store_.revision());
+}
+
 void StoreService::run() {
   {
     std::lock_guard lock(mutex_);
@@ -452,6 +468,7 @@ void StoreService::run() {
   announce_start();
   StatusClock clock{std::chrono::steady_clock::now(), store_.revision()};
   auto last_refusal_log = std::chrono::steady_clock::now() - 1s;
+  auto last_follow = std::chrono::steady_clock::now();
   std::unique_lock lock(mutex_);
   while (true) {
     wake_.wait_for(lock, options_.status_period / 5, [&] { return stopping_ || !queue_.empty(); });
@@ -471,6 +488,10 @@ void StoreService::run() {
                    writers);
     }
     const auto delta = serve(items);
+    if (now - last_follow >= options_.status_period / 5) {
+      follow_others();
+      last_follow = now;
+    }
     report_status(delta, clock);
     lock.lock();
     add_locked(delta);

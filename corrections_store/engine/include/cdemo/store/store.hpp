@@ -286,6 +286,12 @@ class CorrectionStore final : public StorageEngine {
   void each_version(std::uint64_t after_revision,
                     const std::function<void(const StoredVersion&)>& visit) const override;
   void each_request(const std::function<void(const StoredRequest&)>& visit) const override;
+  // Writes versions and request records exactly as given (migrate from etcd) into this
+  // new, empty database in one transaction, with the counters and conflict pairs they
+  // make and the source's store id and uuid; reopen the file to serve it.
+  [[nodiscard]] Result<void> append_migrated(const std::vector<StoredVersion>& versions,
+                                             const std::vector<StoredRequest>& requests,
+                                             std::uint32_t store_id, std::uint64_t store_uuid);
   // Free bytes on the database's file system, and what a batch of `requests` needs.
   [[nodiscard]] Result<void> check_disk_space(std::size_t requests) const;
 

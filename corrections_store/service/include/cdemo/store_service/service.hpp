@@ -140,6 +140,7 @@ class StoreService {
   static void count(const store::ChangeOutcome& out, const store::ChangeRequest& request,
                     ServiceCounters& delta);
   void answer_catch_up(const CatchUp& c, ServiceCounters& delta);
+  void follow_others();
   void report_status(const ServiceCounters& delta, StatusClock& clock);
   void add_locked(const ServiceCounters& delta);
   void publish_status(cdemo::msg::StoreHealth health);
