@@ -34,3 +34,12 @@ add_dependencies(teacher_roundtrip_bench teacher_station)
 add_executable(store_engine_bench store_engine_bench.cpp)
 target_link_libraries(store_engine_bench PRIVATE cdemo_store_engine SQLite::SQLite3
   benchmark::benchmark cdemo_warnings)
+# The etcd engine beside raw etcd Txns of the same keys (issue 23); starts its own
+# cluster with the tests' launcher (tests/corrections_store/etcd_fixture.hpp).
+if(CDEMO_HAVE_ETCD AND CDEMO_BUILD_TESTS)
+  add_executable(store_etcd_bench store_etcd_bench.cpp)
+  target_include_directories(store_etcd_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(store_etcd_bench PRIVATE cdemo_store_etcd cdemo_test_support CLI11::CLI11
+    cdemo_warnings)
+  target_compile_definitions(store_etcd_bench PRIVATE CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
+endif()
