@@ -58,6 +58,9 @@ Result<store::EtcdStoreOptions> etcd_options(const BackendOptions& o,
     std::getline(file, e.client.password);
   }
   e.client.call_timeout = std::chrono::milliseconds(o.etcd_timeout_ms);
+  // An unknown outcome is read back for a few call deadlines (a leader election takes
+  // 1-2 s); a member cut off from the quorum then fails in bounded time.
+  e.resolve_timeout = 6 * e.client.call_timeout;
   e.prefix = o.etcd_prefix;
   e.decision = decision;
   return e;

@@ -65,7 +65,10 @@ class EtcdCluster {
   }
   ~EtcdCluster() {
     for (auto& m : members_) {
-      if (m.process) m.process->terminate(2000ms);
+      if (m.process) {
+        ::kill(m.process->pid(), SIGCONT);  // a paused member must see the SIGTERM
+        m.process->terminate(2000ms);
+      }
     }
   }
   EtcdCluster(const EtcdCluster&) = delete;
@@ -117,6 +120,10 @@ class EtcdCluster {
     members_[i].process.reset();
   }
   [[nodiscard]] bool running(std::size_t i) const { return members_[i].process != nullptr; }
+  // SIGSTOP / SIGCONT: the member keeps its sockets but answers nothing (a pause, or,
+  // for the others, as if it were cut off).
+  void pause(std::size_t i) { ::kill(members_[i].process->pid(), SIGSTOP); }
+  void resume(std::size_t i) { ::kill(members_[i].process->pid(), SIGCONT); }
 
   // A client of every member (or of member `only`).
   [[nodiscard]] std::unique_ptr<store::etcd::Client> client(std::optional<std::size_t> only = {},

@@ -187,6 +187,46 @@ TEST_F(EtcdFailureTest, LeaderKilledMidBurstLosesAndDoublesNothing) {
   EXPECT_EQ(check->check(), std::vector<std::string>{});
 }
 
+// A gateway whose member is cut off from the quorum (the other two paused): its commit
+// has an unknown outcome that cannot be read back, so it is answered retry later, never
+// committed. etcd may still apply it when the quorum is back (the proposal was
+// forwarded before the pause: seen here), so the resubmission with the same request id
+// is answered with that one correction, and nothing is doubled. Seen failing with an
+// unknown outcome taken for committed (acknowledged while cut off).
+TEST_F(EtcdFailureTest, AMemberCutOffFromTheQuorumAcknowledgesNothing) {
+  start(3);
+  EtcdStoreOptions o;
+  o.client.endpoints = {cluster_->endpoints()[2]};
+  o.client.call_timeout = 1000ms;
+  o.resolve_timeout = 3000ms;
+  o.prefix = "/team/";
+  auto opened = EtcdStore::open(o);
+  ASSERT_TRUE(opened.ok()) << opened.error().message;
+  auto& cut = *opened.value();
+  std::mt19937_64 rng(6);
+  ASSERT_EQ(cut.commit({add(rng, 8, 1)})[0].status, ChangeOutcome::Status::kCommitted);
+  cluster_->pause(0);
+  cluster_->pause(1);
+  std::mt19937_64 same(7);
+  const auto submission = add(same, 8, 2);
+  const auto out = cut.commit({submission});
+  EXPECT_EQ(out[0].status, ChangeOutcome::Status::kRetryLater) << out[0].reason;
+  EXPECT_EQ(cut.revision(), 1U);
+  cluster_->resume(0);
+  cluster_->resume(1);
+  ASSERT_TRUE(cluster_->wait_ready());
+  const auto again = cut.commit({submission});
+  ASSERT_TRUE(again[0].status == ChangeOutcome::Status::kCommitted ||
+              again[0].status == ChangeOutcome::Status::kDuplicate)
+      << again[0].reason;
+  EXPECT_EQ(again[0].correction_id, 2U);
+  auto fresh = open_store();
+  ASSERT_TRUE(fresh);
+  EXPECT_EQ(fresh->revision(), 2U);
+  EXPECT_EQ(fresh->stats().corrections, 2U);
+  EXPECT_EQ(fresh->check(), std::vector<std::string>{});
+}
+
 // Past the backend quota etcd raises NOSPACE: the submitter is told to retry later
 // with the reason, nothing crashes, and once an operator deletes, compacts,
 // defragments and disarms, commits go through again. Seen failing with NOSPACE not

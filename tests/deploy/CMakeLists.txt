@@ -35,3 +35,11 @@ set_tests_properties(deploy_store_status PROPERTIES LABELS deploy TIMEOUT 120)
 # a rogue robot would try (deploy_security).
 add_executable(rogue_submitter rogue_submitter.cpp)
 target_link_libraries(rogue_submitter PRIVATE cdemo_dds cdemo_util CLI11::CLI11 cdemo_warnings)
+
+# Three etcd members in network namespaces: a cut-off minority commits nothing, the
+# majority goes on, the minority catches up when healed (label netns, issue 23).
+add_test(NAME deploy_etcd_partition
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/etcd_partition_test.sh ${PROJECT_BINARY_DIR}
+    ${PROJECT_SOURCE_DIR} 227 "${CDEMO_ETCD_SERVER}")
+set_tests_properties(deploy_etcd_partition PROPERTIES LABELS "netns;deploy;etcd" TIMEOUT 180
+  SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
