@@ -116,11 +116,13 @@ int main(int argc, char** argv) {
   int fill = 20000;
   std::string endpoints;
   app.add_option("--members", members, "members of the cluster it starts")->capture_default_str();
-  app.add_option("--single", single, "one waiting committer: commits of one add")->capture_default_str();
+  app.add_option("--single", single, "one waiting committer: commits of one add")
+      ->capture_default_str();
   app.add_option("--batched", batched, "pipelined: commits of --batch adds")->capture_default_str();
   app.add_option("--batch", batch, "adds per pipelined commit (the engine's group is 40)")
       ->capture_default_str();
-  app.add_option("--fill", fill, "corrections for the size and load figures")->capture_default_str();
+  app.add_option("--fill", fill, "corrections for the size and load figures")
+      ->capture_default_str();
   app.add_option("--etcd-endpoints", endpoints, "a running cluster instead (comma-separated)");
   CLI11_PARSE(app, argc, argv);
 
@@ -169,24 +171,30 @@ int main(int argc, char** argv) {
   // quieter part of the run).
   std::vector<double> warm;
   (void)raw_txns(*raw_client.value(), "/bench-" + run + "/warm/", 50, 1, warm);
-  const double raw1a = raw_txns(*raw_client.value(), "/bench-" + run + "/raw1a/", single / 2, 1, raw_lat);
+  const double raw1a =
+      raw_txns(*raw_client.value(), "/bench-" + run + "/raw1a/", single / 2, 1, raw_lat);
   const double eng1 = engine_commits(*s.value(), single, 1, request, eng_lat, config, rng);
-  const double raw1b = raw_txns(*raw_client.value(), "/bench-" + run + "/raw1b/", single / 2, 1, raw_lat);
+  const double raw1b =
+      raw_txns(*raw_client.value(), "/bench-" + run + "/raw1b/", single / 2, 1, raw_lat);
   const double raw1 = raw1a > 0 && raw1b > 0 ? 2.0 / (1.0 / raw1a + 1.0 / raw1b) : 0;
-  std::printf("one waiting committer (%d members): engine %.0f/s (p50 %.2f ms, p99 %.2f ms), raw Txn "
-              "%.0f/s (p50 %.2f, p99 %.2f): ratio %.2f (target >= 0.7)\n",
-              members, eng1, percentile(eng_lat, 0.5), percentile(eng_lat, 0.99), raw1,
-              percentile(raw_lat, 0.5), percentile(raw_lat, 0.99), raw1 > 0 ? eng1 / raw1 : 0);
+  std::printf(
+      "one waiting committer (%d members): engine %.0f/s (p50 %.2f ms, p99 %.2f ms), raw Txn "
+      "%.0f/s (p50 %.2f, p99 %.2f): ratio %.2f (target >= 0.7)\n",
+      members, eng1, percentile(eng_lat, 0.5), percentile(eng_lat, 0.99), raw1,
+      percentile(raw_lat, 0.5), percentile(raw_lat, 0.99), raw1 > 0 ? eng1 / raw1 : 0);
   raw_lat.clear();
   eng_lat.clear();
-  const double rawna = raw_txns(*raw_client.value(), "/bench-" + run + "/rawna/", batched / 2, batch, raw_lat);
+  const double rawna =
+      raw_txns(*raw_client.value(), "/bench-" + run + "/rawna/", batched / 2, batch, raw_lat);
   const double engn = engine_commits(*s.value(), batched, batch, request, eng_lat, config, rng);
-  const double rawnb = raw_txns(*raw_client.value(), "/bench-" + run + "/rawnb/", batched / 2, batch, raw_lat);
+  const double rawnb =
+      raw_txns(*raw_client.value(), "/bench-" + run + "/rawnb/", batched / 2, batch, raw_lat);
   const double rawn = rawna > 0 && rawnb > 0 ? 2.0 / (1.0 / rawna + 1.0 / rawnb) : 0;
-  std::printf("batches of %d: engine %.0f corrections/s (p50 %.2f ms), raw Txn %.0f/s (p50 %.2f ms): "
-              "ratio %.2f (target >= 0.5)\n",
-              batch, engn, percentile(eng_lat, 0.5), rawn, percentile(raw_lat, 0.5),
-              rawn > 0 ? engn / rawn : 0);
+  std::printf(
+      "batches of %d: engine %.0f corrections/s (p50 %.2f ms), raw Txn %.0f/s (p50 %.2f ms): "
+      "ratio %.2f (target >= 0.5)\n",
+      batch, engn, percentile(eng_lat, 0.5), rawn, percentile(raw_lat, 0.5),
+      rawn > 0 ? engn / rawn : 0);
 
   // Size and load: a fresh prefix filled with --fill corrections.
   options.prefix = "/bench-" + run + "/fill/";
@@ -206,10 +214,11 @@ int main(int argc, char** argv) {
   (void)raw_client.value()->compact(raw_client.value()->range("x").header_revision);
   (void)raw_client.value()->defragment_all();
   const auto after = backend_bytes(*raw_client.value());
-  std::printf("filled %d corrections in %.1f s (%.0f/s through commit()); backend %lld -> %lld bytes "
-              "after compaction+defrag: %.0f bytes per correction (target <= 1000)\n",
-              fill, fill_s, fill / fill_s, static_cast<long long>(before),
-              static_cast<long long>(after), static_cast<double>(after - before) / fill);
+  std::printf(
+      "filled %d corrections in %.1f s (%.0f/s through commit()); backend %lld -> %lld bytes "
+      "after compaction+defrag: %.0f bytes per correction (target <= 1000)\n",
+      fill, fill_s, fill / fill_s, static_cast<long long>(before), static_cast<long long>(after),
+      static_cast<double>(after - before) / fill);
   const auto open_start = Clock::now();
   auto reopened = store::EtcdStore::open(options);
   const double open_s = seconds_since(open_start);
@@ -221,8 +230,9 @@ int main(int argc, char** argv) {
   std::size_t caught = 0;
   reopened.value()->each_newest_after(0, [&](const cdemo::core::Correction&) { ++caught; });
   const double catch_ms = seconds_since(catch_start) * 1e3;
-  std::printf("open (loads the log) %.2f s for %llu revisions; stats %.2f ms; catch-up from 0: %zu "
-              "corrections in %.1f ms (from memory, after the open)\n",
-              open_s, static_cast<unsigned long long>(st.revision), stats_ms, caught, catch_ms);
+  std::printf(
+      "open (loads the log) %.2f s for %llu revisions; stats %.2f ms; catch-up from 0: %zu "
+      "corrections in %.1f ms (from memory, after the open)\n",
+      open_s, static_cast<unsigned long long>(st.revision), stats_ms, caught, catch_ms);
   return 0;
 }

@@ -122,9 +122,8 @@ int print_etcd_status(const BackendOptions& o, const core::DecisionConfig& decis
     std::cout << "store: " << opened.error().message << '\n';
     return 1;
   }
-  std::cout << "store " << opened.value()->store_id() << ": revision "
-            << opened.value()->revision() << ", " << opened.value()->live_count()
-            << " live corrections\n";
+  std::cout << "store " << opened.value()->store_id() << ": revision " << opened.value()->revision()
+            << ", " << opened.value()->live_count() << " live corrections\n";
   return 0;
 }
 
@@ -179,7 +178,8 @@ int migrate(const BackendOptions& o, const std::string& db_path,
     spdlog::error("migrate: a corrections_store is serving {}; stop it first", db_path);
     return 1;
   }
-  auto source = to_etcd ? open_sqlite(db_path, decision, false) : open_etcd(o, decision, false, false);
+  auto source =
+      to_etcd ? open_sqlite(db_path, decision, false) : open_etcd(o, decision, false, false);
   if (!source) {
     spdlog::error("migrate: the source: {}", source.error().message);
     return 1;
@@ -195,7 +195,8 @@ int migrate(const BackendOptions& o, const std::string& db_path,
   }
   // Read the target back as a fresh open would, and compare.
   target.value().reset();
-  auto reread = to_etcd ? open_etcd(o, decision, false, false) : open_sqlite(db_path, decision, false);
+  auto reread =
+      to_etcd ? open_etcd(o, decision, false, false) : open_sqlite(db_path, decision, false);
   if (!reread) {
     spdlog::error("migrate: reopening the target: {}", reread.error().message);
     return 1;
@@ -220,8 +221,9 @@ int migrate(const BackendOptions& o, const std::string& db_path,
 
 Result<std::unique_ptr<store::StorageEngine>> open_etcd(const BackendOptions&,
                                                         const core::DecisionConfig&, bool, bool) {
-  return Error{"--backend etcd: this corrections_store was built without the etcd engine "
-               "(install libgrpc++-dev, protobuf-compiler-grpc and golang-etcd-server-dev)"};
+  return Error{
+      "--backend etcd: this corrections_store was built without the etcd engine "
+      "(install libgrpc++-dev, protobuf-compiler-grpc and golang-etcd-server-dev)"};
 }
 
 int print_etcd_status(const BackendOptions& o, const core::DecisionConfig& d) {

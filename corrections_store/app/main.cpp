@@ -14,6 +14,7 @@
 #include <set>
 #include <string>
 
+#include "backend.hpp"
 #include "cdemo/dds/convert.hpp"
 #include "cdemo/dds/identity.hpp"
 #include "cdemo/dds/participant.hpp"
@@ -27,7 +28,6 @@
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
-#include "backend.hpp"
 #include "status.hpp"
 
 namespace {
@@ -645,7 +645,8 @@ void add_subcommands(CLI::App& app, Options& o, Subcommands& c) {
       ->capture_default_str()
       ->check(in_range(0.1, 600.0));
   c.migrate = app.add_subcommand(
-      "migrate", "copy the store between engines: the --db file into etcd, or etcd into a new --db");
+      "migrate",
+      "copy the store between engines: the --db file into etcd, or etcd into a new --db");
   c.migrate->add_option("--to", o.migrate_to, "the engine to copy into")
       ->required()
       ->check(CLI::IsMember({"etcd", "sqlite"}));

@@ -91,22 +91,33 @@ class EtcdCluster {
     auto& m = members_[i];
     std::string cluster;
     for (const auto& o : members_) {
-      cluster += (cluster.empty() ? "" : ",") + o.name + "=http://127.0.0.1:" +
-                 std::to_string(o.peer_port);
+      cluster += (cluster.empty() ? "" : ",") + o.name +
+                 "=http://127.0.0.1:" + std::to_string(o.peer_port);
     }
     const std::string client = "http://127.0.0.1:" + std::to_string(m.client_port);
     const std::string peer = "http://127.0.0.1:" + std::to_string(m.peer_port);
-    std::vector<std::string> args = {"--name", m.name,
-                                     "--data-dir", dir_.file("etcd-" + m.name),
-                                     "--listen-client-urls", client,
-                                     "--advertise-client-urls", client,
-                                     "--listen-peer-urls", peer,
-                                     "--initial-advertise-peer-urls", peer,
-                                     "--initial-cluster", cluster,
-                                     "--initial-cluster-state", fresh ? "new" : "existing",
-                                     "--initial-cluster-token", "cdemo-test",
-                                     "--logger", "zap",
-                                     "--log-level", "warn"};
+    std::vector<std::string> args = {"--name",
+                                     m.name,
+                                     "--data-dir",
+                                     dir_.file("etcd-" + m.name),
+                                     "--listen-client-urls",
+                                     client,
+                                     "--advertise-client-urls",
+                                     client,
+                                     "--listen-peer-urls",
+                                     peer,
+                                     "--initial-advertise-peer-urls",
+                                     peer,
+                                     "--initial-cluster",
+                                     cluster,
+                                     "--initial-cluster-state",
+                                     fresh ? "new" : "existing",
+                                     "--initial-cluster-token",
+                                     "cdemo-test",
+                                     "--logger",
+                                     "zap",
+                                     "--log-level",
+                                     "warn"};
     if (options_.quota_backend_bytes > 0) {
       args.push_back("--quota-backend-bytes");
       args.push_back(std::to_string(options_.quota_backend_bytes));
@@ -126,9 +137,8 @@ class EtcdCluster {
   void resume(std::size_t i) { ::kill(members_[i].process->pid(), SIGCONT); }
 
   // A client of every member (or of member `only`).
-  [[nodiscard]] std::unique_ptr<store::etcd::Client> client(std::optional<std::size_t> only = {},
-                                                            std::chrono::milliseconds timeout =
-                                                                2000ms) const {
+  [[nodiscard]] std::unique_ptr<store::etcd::Client> client(
+      std::optional<std::size_t> only = {}, std::chrono::milliseconds timeout = 2000ms) const {
     store::etcd::ClientOptions o;
     o.endpoints = only ? std::vector<std::string>{endpoints()[*only]} : endpoints();
     o.call_timeout = timeout;

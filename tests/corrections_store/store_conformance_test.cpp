@@ -39,7 +39,8 @@ SharedEtcd& shared_etcd() {
       s->failure = *why;
       return s;
     }
-    s->cluster = std::make_unique<etcd_test::EtcdCluster>(s->dir, etcd_test::EtcdCluster::Options{});
+    s->cluster =
+        std::make_unique<etcd_test::EtcdCluster>(s->dir, etcd_test::EtcdCluster::Options{});
     if (!s->cluster->wait_ready()) s->failure = "etcd did not become ready within 30 s";
     shared_etcd_slot() = s;
     std::atexit([] { delete shared_etcd_ptr(); });
@@ -116,7 +117,8 @@ TEST_P(EngineConformance, EveryChangeGetsTheNextRevisionAndKeepsItsHistory) {
   auto db = open_store();
   ASSERT_TRUE(db);
   std::vector<ChangeRequest> batch;
-  for (int i = 0; i < 5; ++i) batch.push_back(add(random_state(rng_, config_), core::Action::kDribble));
+  for (int i = 0; i < 5; ++i)
+    batch.push_back(add(random_state(rng_, config_), core::Action::kDribble));
   auto outcomes = db->commit(batch);
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     ASSERT_EQ(outcomes[i].status, ChangeOutcome::Status::kCommitted) << outcomes[i].reason;
@@ -214,7 +216,8 @@ TEST_P(EngineConformance, ConflictsWithinAndAcrossBatchesMatchAPlainScanOfTheLiv
                           pick(rng_) % 2 == 0 ? core::Action::kShoot : core::Action::kDribble));
     }
     if (round > 1) batch.push_back(change(ChangeOp::kRetract, static_cast<std::uint64_t>(round)));
-    if (round > 2) batch.push_back(change(ChangeOp::kSupersede, static_cast<std::uint64_t>(round + 5)));
+    if (round > 2)
+      batch.push_back(change(ChangeOp::kSupersede, static_cast<std::uint64_t>(round + 5)));
     (void)db->commit(batch);
   }
   auto live = db->live_at();
@@ -234,8 +237,10 @@ TEST_P(EngineConformance, ARevertOfAnySizeIsOneChange) {
   ASSERT_TRUE(db);
   for (int round = 0; round < 10; ++round) {
     std::vector<ChangeRequest> batch;
-    for (int i = 0; i < 30; ++i) batch.push_back(add(random_state(rng_, config_), core::Action::kShoot));
-    for (const auto& o : db->commit(batch)) ASSERT_EQ(o.status, ChangeOutcome::Status::kCommitted) << o.reason;
+    for (int i = 0; i < 30; ++i)
+      batch.push_back(add(random_state(rng_, config_), core::Action::kShoot));
+    for (const auto& o : db->commit(batch))
+      ASSERT_EQ(o.status, ChangeOutcome::Status::kCommitted) << o.reason;
   }
   ASSERT_EQ(db->revision(), 300U);
   auto out = db->commit({change(ChangeOp::kRevert, 0, 0)});

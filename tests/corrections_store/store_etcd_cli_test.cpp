@@ -120,7 +120,8 @@ TEST_F(EtcdCliTest, MigrateKeepsEverythingAndEverySubcommandAgreesOnBothEngines)
 }
 
 TEST_F(EtcdCliTest, StatusNamesTheEngineEndpointsAndQuorum) {
-  ASSERT_EQ(etcd({"import", [&] {
+  ASSERT_EQ(etcd({"import",
+                  [&] {
                     const auto in = dir_.file("in.json");
                     EXPECT_TRUE(formats::write_corrections_file(in, sample_file(2)).ok());
                     return in;

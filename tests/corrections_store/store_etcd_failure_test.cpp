@@ -117,7 +117,8 @@ TEST_F(EtcdFailureTest, LeaderKilledMidBurstLosesAndDoublesNothing) {
       const auto deadline = std::chrono::steady_clock::now() + 120s;
       for (std::uint64_t first = 1; first <= kPerClient && !failed; first += kBatch) {
         std::vector<ChangeRequest> batch;
-        for (std::uint64_t i = first; i < first + kBatch; ++i) batch.push_back(add(rng, incarnation, i));
+        for (std::uint64_t i = first; i < first + kBatch; ++i)
+          batch.push_back(add(rng, incarnation, i));
         while (!batch.empty()) {
           if (std::chrono::steady_clock::now() > deadline) {
             failed = true;
@@ -135,8 +136,8 @@ TEST_F(EtcdFailureTest, LeaderKilledMidBurstLosesAndDoublesNothing) {
               return;
             }
             std::lock_guard lock(mutex);
-            auto [it, inserted] = ids.emplace(std::pair{incarnation, batch[i].request_id},
-                                              out[i].correction_id);
+            auto [it, inserted] =
+                ids.emplace(std::pair{incarnation, batch[i].request_id}, out[i].correction_id);
             if (inserted) {
               ++acknowledged;
             } else if (it->second != out[i].correction_id) {
@@ -183,7 +184,8 @@ TEST_F(EtcdFailureTest, LeaderKilledMidBurstLosesAndDoublesNothing) {
   ASSERT_TRUE(live.ok());
   std::set<std::uint64_t> stored;
   for (const auto& c : live.value()) stored.insert(c.id);
-  for (auto id : distinct) EXPECT_EQ(stored.count(id), 1U) << "acknowledged correction " << id << " lost";
+  for (auto id : distinct)
+    EXPECT_EQ(stored.count(id), 1U) << "acknowledged correction " << id << " lost";
   EXPECT_EQ(check->check(), std::vector<std::string>{});
 }
 
@@ -241,7 +243,8 @@ TEST_F(EtcdFailureTest, NoSpaceIsRetryLaterWithTheReasonAndRecoversAfterCompacti
   const std::string junk(256 << 10, 'x');
   bool full = false;
   for (int i = 0; i < 200 && !full; ++i) {
-    auto r = client.txn({}, {etcd::Op{etcd::Op::Kind::kPut, "/junk/" + std::to_string(i), junk, {}}});
+    auto r =
+        client.txn({}, {etcd::Op{etcd::Op::Kind::kPut, "/junk/" + std::to_string(i), junk, {}}});
     full = r.status == etcd::CallStatus::kNoSpace;
   }
   ASSERT_TRUE(full) << "etcd never raised NOSPACE";
@@ -252,8 +255,8 @@ TEST_F(EtcdFailureTest, NoSpaceIsRetryLaterWithTheReasonAndRecoversAfterCompacti
   EXPECT_FALSE(store->probe_writable().ok());
   EXPECT_EQ(store->revision(), 1U);
   // The operator's recovery.
-  auto deleted = client.txn({}, {etcd::Op{etcd::Op::Kind::kDeleteRange, "/junk/", {},
-                                          etcd::prefix_end("/junk/")}});
+  auto deleted = client.txn(
+      {}, {etcd::Op{etcd::Op::Kind::kDeleteRange, "/junk/", {}, etcd::prefix_end("/junk/")}});
   ASSERT_EQ(deleted.status, etcd::CallStatus::kOk) << deleted.message;
   ASSERT_TRUE(client.compact(deleted.header_revision).ok());
   ASSERT_TRUE(client.defragment_all().ok());
@@ -276,17 +279,20 @@ TEST_F(EtcdFailureTest, AReaderBehindACompactedRevisionStillCatchesUp) {
   for (std::uint64_t round = 0; round < 6; ++round) {
     std::vector<ChangeRequest> batch;
     for (std::uint64_t i = 1; i <= 10; ++i) batch.push_back(add(rng, 9, round * 10 + i));
-    for (const auto& o : writer->commit(batch)) ASSERT_EQ(o.status, ChangeOutcome::Status::kCommitted);
+    for (const auto& o : writer->commit(batch))
+      ASSERT_EQ(o.status, ChangeOutcome::Status::kCommitted);
   }
-  ASSERT_EQ(writer->commit({[&] {
-              ChangeRequest r;
-              r.client_id = 1;
-              r.incarnation = 9;
-              r.request_id = 1000;
-              r.op = ChangeOp::kRetract;
-              r.target_id = 5;
-              return r;
-            }()})[0].status,
+  ASSERT_EQ(writer
+                ->commit({[&] {
+                  ChangeRequest r;
+                  r.client_id = 1;
+                  r.incarnation = 9;
+                  r.request_id = 1000;
+                  r.op = ChangeOp::kRetract;
+                  r.target_id = 5;
+                  return r;
+                }()})[0]
+                .status,
             ChangeOutcome::Status::kCommitted);
   auto& client = writer->client();
   auto now = client.range("/team/head");

@@ -62,15 +62,15 @@ TEST_F(GatewaysTest, SubmittersCarryOnThroughTheOtherGatewayWhenOneIsKilled) {
   for (int c = 1; c <= kClients; ++c) {
     clients.push_back(std::make_unique<test::ChildProcess>(
         test::binary("tests/corrections_store/store_test_client"),
-        std::vector<std::string>{"--domain", std::to_string(test::unique_domain_id()),
-                                 "--client-id", std::to_string(c), "--count",
-                                 std::to_string(kPerClient), "--out",
-                                 dir_.file("acks" + std::to_string(c))},
+        std::vector<std::string>{
+            "--domain", std::to_string(test::unique_domain_id()), "--client-id", std::to_string(c),
+            "--count", std::to_string(kPerClient), "--out", dir_.file("acks" + std::to_string(c))},
         dir_.file("client" + std::to_string(c))));
   }
   auto acked = [&] {
     std::size_t n = 0;
-    for (int c = 1; c <= kClients; ++c) n += read_acks(dir_.file("acks" + std::to_string(c))).size();
+    for (int c = 1; c <= kClients; ++c)
+      n += read_acks(dir_.file("acks" + std::to_string(c))).size();
     return n;
   };
   ASSERT_TRUE(test::wait_until([&] { return acked() >= 100; }, 60s))

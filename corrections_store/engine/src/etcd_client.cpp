@@ -207,8 +207,7 @@ grpc::Status authenticate(const ClientOptions& o, pb::Auth::Stub& auth, std::str
   request.set_name(o.user);
   request.set_password(o.password);
   pb::AuthenticateResponse response;
-  auto status =
-      call_with_deadline(o, "", auth, &pb::Auth::Stub::Authenticate, request, response);
+  auto status = call_with_deadline(o, "", auth, &pb::Auth::Stub::Authenticate, request, response);
   if (status.ok()) token = response.token();
   return status;
 }
@@ -256,8 +255,8 @@ RangeResult Client::range(const std::string& key, const std::string& range_end, 
   pb::RangeResponse response;
   std::size_t used = 0;
   auto status = call(
-      options_, *impl_, [](Impl::Endpoint& e) { return e.kv.get(); }, &pb::KV::Stub::Range,
-      request, response, used);
+      options_, *impl_, [](Impl::Endpoint& e) { return e.kv.get(); }, &pb::KV::Stub::Range, request,
+      response, used);
   RangeResult out;
   if (!status.ok()) {
     out.status = classify(status);

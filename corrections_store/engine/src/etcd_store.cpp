@@ -173,10 +173,11 @@ Result<std::uint64_t> EtcdStore::create_or_read_head() {
     fresh.store_uuid = random_u64();
     fresh.store_id = static_cast<std::uint32_t>(random_u64() % 0xFFFFFFFEULL) + 1;
     fresh.created_ns = now_ns();
-    const auto txn = client_->txn({Compare{head_key(), Compare::Target::kVersion, 0}},
-                                  {Op{Op::Kind::kPut, head_key(),
-                                      codec::encode_head(to_codec(fresh, 0, 0)), {}}});
-    if (txn.status == CallStatus::kNoSpace) return Error{where + ": " + no_space_reason(txn.message)};
+    const auto txn = client_->txn(
+        {Compare{head_key(), Compare::Target::kVersion, 0}},
+        {Op{Op::Kind::kPut, head_key(), codec::encode_head(to_codec(fresh, 0, 0)), {}}});
+    if (txn.status == CallStatus::kNoSpace)
+      return Error{where + ": " + no_space_reason(txn.message)};
     if (txn.status == CallStatus::kFailed) return Error{where + ": " + txn.message};
     // Committed, lost to another creator, or unknown: read it back either way.
   }
@@ -314,8 +315,7 @@ core::Correction next_version(const core::Correction& c, const ChangeRequest& r,
 }  // namespace
 
 std::vector<core::Correction> EtcdStore::reverted(const Batch& batch, const ChangeRequest& r,
-                                                  std::int64_t created,
-                                                  std::string& reason) const {
+                                                  std::int64_t created, std::string& reason) const {
   if (r.target_revision > batch.head.revision) {
     reason = "target_revision: " + std::to_string(r.target_revision) +
              " is after the current revision " + std::to_string(batch.head.revision);
@@ -445,7 +445,7 @@ void EtcdStore::undo(Batch& batch) {
   for (const auto& [id, before] : batch.index_before) changed.insert(id);
   for (auto it = pairs_.begin(); it != pairs_.end();) {
     it = (changed.count(it->first) != 0 || changed.count(it->second) != 0) ? pairs_.erase(it)
-                                                                          : std::next(it);
+                                                                           : std::next(it);
   }
   for (auto it = batch.index_before.rbegin(); it != batch.index_before.rend(); ++it) {
     index_.erase(it->first);
@@ -581,8 +581,10 @@ std::vector<ChangeOutcome> EtcdStore::commit_group(const std::vector<ChangeReque
     if (a == Attempt::kTooLarge && requests.size() > 1) {
       // Split in halves; each half is a group of its own.
       const auto half = requests.size() / 2;
-      auto front = commit_group({requests.begin(), requests.begin() + static_cast<std::ptrdiff_t>(half)});
-      auto back = commit_group({requests.begin() + static_cast<std::ptrdiff_t>(half), requests.end()});
+      auto front =
+          commit_group({requests.begin(), requests.begin() + static_cast<std::ptrdiff_t>(half)});
+      auto back =
+          commit_group({requests.begin() + static_cast<std::ptrdiff_t>(half), requests.end()});
       front.insert(front.end(), std::make_move_iterator(back.begin()),
                    std::make_move_iterator(back.end()));
       return front;
@@ -700,8 +702,8 @@ EtcdStore::Attempt EtcdStore::try_group(const std::vector<ChangeRequest>& reques
   }
   undo(batch);
   if (!head) {
-    why = "the outcome of a commit is unknown (" + result.message + "), and " +
-          head.error().message;
+    why =
+        "the outcome of a commit is unknown (" + result.message + "), and " + head.error().message;
     return Attempt::kGiveUp;
   }
   if (head.value().mod_revision == head_mod_) return Attempt::kRetry;  // not applied
@@ -713,6 +715,14 @@ EtcdStore::Attempt EtcdStore::try_group(const std::vector<ChangeRequest>& reques
 // with the request record. Another writer overwriting the head fences every later
 // chunk; staged keys above the head's revision are never read (and are overwritten).
 EtcdStore::Attempt EtcdStore::write_chunked(Batch& batch, std::string& why) {
+  std::int64_t claim_mod = 0;
+  if (const auto a = claim_head(batch, claim_mod, why); a != Attempt::kDone) return a;
+  if (!write_chunks(batch, claim_mod, why)) return Attempt::kGiveUp;
+  return write_final_head(batch, claim_mod, why);
+}
+
+EtcdStore::Attempt EtcdStore::claim_head(const Batch& batch, std::int64_t& claim_mod,
+                                         std::string& why) {
   const auto& record = batch.records.front();
   const std::uint64_t claim = batch.nonce;
   const auto claimed_head = codec::encode_head(to_codec(head_, claim, 0));
@@ -720,10 +730,11 @@ EtcdStore::Attempt EtcdStore::write_chunked(Batch& batch, std::string& why) {
       {Compare{head_key(), Compare::Target::kModRevision, head_mod_},
        Compare{request_key(record), Compare::Target::kVersion, 0}},
       {Op{Op::Kind::kPut, head_key(), claimed_head, {}},
-       Op{Op::Kind::kDeleteRange, version_key(head_.revision + 1), {},
+       Op{Op::Kind::kDeleteRange,
+          version_key(head_.revision + 1),
+          {},
           etcd::prefix_end(options_.prefix + "v/")}},
       {Op{Op::Kind::kGet, head_key(), {}, {}}, Op{Op::Kind::kGet, request_key(record), {}, {}}});
-  std::int64_t claim_mod = 0;
   if (claimed.status == CallStatus::kOk && claimed.succeeded) {
     claim_mod = claimed.header_revision;
   } else if (claimed.status == CallStatus::kOk) {
@@ -748,6 +759,10 @@ EtcdStore::Attempt EtcdStore::write_chunked(Batch& batch, std::string& why) {
     }
     claim_mod = head.value().mod_revision;
   }
+  return Attempt::kDone;
+}
+
+bool EtcdStore::write_chunks(const Batch& batch, std::int64_t claim_mod, std::string& why) {
   // The chunks: every one compares on the claimed head.
   std::vector<Op> chunk;
   std::size_t bytes = 0;
@@ -778,19 +793,26 @@ EtcdStore::Attempt EtcdStore::write_chunked(Batch& batch, std::string& why) {
       chunk.push_back(Op{Op::Kind::kPut, k, v, {}});
     }
     if (chunk.size() + 2 > options_.max_txn_ops || bytes > options_.max_txn_bytes) {
-      if (!send()) return Attempt::kGiveUp;
+      if (!send()) return false;
       chunk.clear();
       bytes = 0;
     }
   }
-  if (!chunk.empty() && !send()) return Attempt::kGiveUp;
+  return chunk.empty() || send();
+}
+
+EtcdStore::Attempt EtcdStore::write_final_head(Batch& batch, std::int64_t claim_mod,
+                                               std::string& why) {
+  const auto& record = batch.records.front();
   // The final head Txn: the change becomes visible at once.
   for (int attempt = 0; attempt < kMaxAttempts; ++attempt) {
-    auto r = client_->txn(
-        {Compare{head_key(), Compare::Target::kModRevision, claim_mod}},
-        {Op{Op::Kind::kPut, request_key(record), codec::encode_request(record), {}},
-         Op{Op::Kind::kPut, head_key(), codec::encode_head(to_codec(batch.head, 0, batch.nonce)),
-            {}}});
+    auto r =
+        client_->txn({Compare{head_key(), Compare::Target::kModRevision, claim_mod}},
+                     {Op{Op::Kind::kPut, request_key(record), codec::encode_request(record), {}},
+                      Op{Op::Kind::kPut,
+                         head_key(),
+                         codec::encode_head(to_codec(batch.head, 0, batch.nonce)),
+                         {}}});
     if (r.status == CallStatus::kOk) {
       if (!r.succeeded) {
         why = "another writer took the head over before the final Txn";
@@ -872,8 +894,8 @@ Result<std::vector<core::Correction>> EtcdStore::live_at(std::optional<std::uint
 
 Result<std::vector<std::pair<std::uint64_t, std::uint64_t>>> EtcdStore::live_conflict_pairs(
     const std::vector<std::uint64_t>& ids) const {
-  if (ids.empty()) return std::vector<std::pair<std::uint64_t, std::uint64_t>>(pairs_.begin(),
-                                                                               pairs_.end());
+  if (ids.empty())
+    return std::vector<std::pair<std::uint64_t, std::uint64_t>>(pairs_.begin(), pairs_.end());
   const std::set<std::uint64_t> wanted(ids.begin(), ids.end());
   std::vector<std::pair<std::uint64_t, std::uint64_t>> out;
   for (const auto& p : pairs_) {
@@ -914,7 +936,8 @@ Result<std::vector<core::Correction>> EtcdStore::history(std::uint64_t id) const
   if (!gets.empty()) {
     if (auto f = fetch(); !f) return f.error();
   }
-  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.version < b.version; });
+  std::sort(out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return a.version < b.version; });
   out.erase(std::unique(out.begin(), out.end(),
                         [](const auto& a, const auto& b) { return a.version == b.version; }),
             out.end());
@@ -1121,8 +1144,8 @@ Result<void> EtcdStore::probe_writable() {
   if (options_.read_only) return Error{"etcd " + location() + " is open read-only"};
   // A real write outside the store's keys: refused as a commit would be (no space,
   // no quorum, no permission).
-  auto r = client_->txn({}, {Op{Op::Kind::kPut, options_.prefix + "probe",
-                                std::to_string(now_ns()), {}}});
+  auto r = client_->txn(
+      {}, {Op{Op::Kind::kPut, options_.prefix + "probe", std::to_string(now_ns()), {}}});
   if (r.status == CallStatus::kOk) return ok_result();
   if (r.status == CallStatus::kNoSpace) return Error{no_space_reason(r.message)};
   return Error{"etcd: " + r.message};
@@ -1149,7 +1172,7 @@ Result<void> EtcdStore::append_migrated(const std::vector<StoredVersion>& versio
     if (!known) ++n.corrections;
     if (known && scratch.newest_[c.id - 1].live) {
       (scratch.newest_[c.id - 1].point == core::DecisionPoint::kAction ? n.live_action
-                                                                         : n.live_dribble) -= 1;
+                                                                       : n.live_dribble) -= 1;
     }
     if (c.live) (c.point == core::DecisionPoint::kAction ? n.live_action : n.live_dribble) += 1;
     scratch.apply_committed(c);
@@ -1164,13 +1187,13 @@ Result<void> EtcdStore::append_migrated(const std::vector<StoredVersion>& versio
   final_head.created_ns = head_.created_ns;
   // Claim, chunks, final head: as a chunked commit, with our own records.
   const std::uint64_t claim = ++nonce_seed_;
-  auto claimed = client_->txn({Compare{head_key(), Compare::Target::kModRevision, head_mod_}},
-                              {Op{Op::Kind::kPut, head_key(),
-                                  codec::encode_head(to_codec(head_, claim, 0)), {}}});
+  auto claimed = client_->txn(
+      {Compare{head_key(), Compare::Target::kModRevision, head_mod_}},
+      {Op{Op::Kind::kPut, head_key(), codec::encode_head(to_codec(head_, claim, 0)), {}}});
   if (claimed.status != CallStatus::kOk || !claimed.succeeded) {
-    return Error{"migrate: could not claim the head: " +
-                 (claimed.message.empty() ? std::string("another writer moved it")
-                                          : claimed.message)};
+    return Error{
+        "migrate: could not claim the head: " +
+        (claimed.message.empty() ? std::string("another writer moved it") : claimed.message)};
   }
   const auto claim_mod = claimed.header_revision;
   std::vector<Op> chunk;
@@ -1201,9 +1224,9 @@ Result<void> EtcdStore::append_migrated(const std::vector<StoredVersion>& versio
   if (!chunk.empty()) {
     if (auto s = send(); !s) return s;
   }
-  auto done = client_->txn({Compare{head_key(), Compare::Target::kModRevision, claim_mod}},
-                           {Op{Op::Kind::kPut, head_key(),
-                               codec::encode_head(to_codec(final_head, 0, claim)), {}}});
+  auto done = client_->txn(
+      {Compare{head_key(), Compare::Target::kModRevision, claim_mod}},
+      {Op{Op::Kind::kPut, head_key(), codec::encode_head(to_codec(final_head, 0, claim)), {}}});
   if (done.status != CallStatus::kOk || !done.succeeded) {
     return Error{"migrate: the final head Txn failed: " + done.message};
   }

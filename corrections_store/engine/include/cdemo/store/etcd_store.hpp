@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <memory>
 #include <set>
-#include <unordered_map>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "cdemo/store/conflict_index.hpp"
@@ -117,6 +117,11 @@ class EtcdStore final : public StorageEngine {
   Attempt try_group(const std::vector<ChangeRequest>& requests, std::vector<ChangeOutcome>& out,
                     std::string& why);
   Attempt write_chunked(Batch& batch, std::string& why);
+  // write_chunked's steps: claim the head (its mod_revision out), the chunks, the
+  // final head Txn.
+  Attempt claim_head(const Batch& batch, std::int64_t& claim_mod, std::string& why);
+  bool write_chunks(const Batch& batch, std::int64_t claim_mod, std::string& why);
+  Attempt write_final_head(Batch& batch, std::int64_t claim_mod, std::string& why);
   Attempt after_foreign_head(std::string& why);
   void plan(Batch& batch, const std::vector<ChangeRequest>& requests,
             std::vector<ChangeOutcome>& outcomes);
@@ -146,7 +151,7 @@ class EtcdStore final : public StorageEngine {
     std::uint64_t store_uuid = 0;
     std::int64_t created_ns = 0;
   } head_;
-  std::int64_t head_mod_ = 0;        // etcd mod_revision of the head key as last read
+  std::int64_t head_mod_ = 0;             // etcd mod_revision of the head key as last read
   std::vector<core::Correction> newest_;  // by id - 1; revision 0: no such correction
   ConflictIndex index_;
   std::set<std::pair<std::uint64_t, std::uint64_t>> pairs_;  // conflicting live pairs
