@@ -19,9 +19,9 @@ add_subdirectory(fuzz)
 # protos are installed; corrections_store then takes --backend etcd.
 if(CDEMO_HAVE_ETCD)
   add_library(cdemo_store_etcd STATIC engine/src/etcd_client.cpp engine/src/etcd_store.cpp
-    engine/src/etcd_codec.cpp)
+    engine/src/etcd_codec.cpp engine/src/etcd_local_cluster.cpp)
   target_include_directories(cdemo_store_etcd PUBLIC engine/include)
-  target_link_libraries(cdemo_store_etcd PUBLIC cdemo_store_engine PRIVATE cdemo_etcd_proto
+  target_link_libraries(cdemo_store_etcd PUBLIC cdemo_store_engine cdemo_util PRIVATE cdemo_etcd_proto
     cdemo_warnings)
   target_compile_definitions(cdemo_store_etcd PUBLIC CDEMO_HAVE_ETCD=1)
   target_link_libraries(corrections_store PRIVATE cdemo_store_etcd)
