@@ -6,6 +6,11 @@ target_link_libraries(cdemo_experiment_lib
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE cdemo_store_client cdemo_dds cdemo_formats cdemo_util cdemo_core fmt::fmt cdemo_warnings)
 
+if(CDEMO_HAVE_ETCD)
+  # --store-backend etcd: the cluster it starts, and clearing a named one's prefix.
+  target_link_libraries(cdemo_experiment_lib PRIVATE cdemo_store_etcd)
+endif()
+
 add_executable(cdemo_experiment src/main.cpp)
 target_link_libraries(cdemo_experiment PRIVATE cdemo_experiment_lib cdemo_util CLI11::CLI11
   cdemo_warnings)

@@ -1,6 +1,9 @@
 cdemo_add_test(NAME experiment_test SOURCES experiment_test.cpp
   LIBS nlohmann_json::nlohmann_json LABELS integration multiprocess TIMEOUT 300)
 add_dependencies(experiment_test cdemo_experiment robot_agent corrections_store teacher_station)
+if(CDEMO_HAVE_ETCD)
+  target_compile_definitions(experiment_test PRIVATE CDEMO_HAVE_ETCD=1)
+endif()
 # The experiment's statistics and verdict rule, and the exact quantiles under them.
 cdemo_add_test(NAME tables_test SOURCES tables_test.cpp
   LIBS cdemo_experiment_lib cdemo_util LABELS experiment)

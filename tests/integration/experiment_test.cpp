@@ -96,6 +96,34 @@ TEST(Experiment, ReducedRunPrintsACompleteTableAndLeavesNothingRunning) {
   EXPECT_EQ(test::processes_mentioning("--domain " + std::to_string(domain)), 0);
 }
 
+// The same reduced run with the store on a 3-member etcd cluster the launcher starts
+// (issue 23): the usual tables, the corrections counted, and no etcd member left.
+TEST(Experiment, ReducedRunWithTheStoreOnAnEtcdClusterItStarts) {
+#ifndef CDEMO_HAVE_ETCD
+  GTEST_SKIP() << "built without the etcd engine";
+#else
+  test::TempDir dir;
+  const int domain = test::unique_domain_id();
+  auto args = experiment_args(dir, domain, 2, 6);
+  args.insert(args.end(), {"--store-backend", "etcd", "--etcd-members", "3"});
+  test::ChildProcess run(test::binary("deploy/experiment/cdemo_experiment"), args,
+                         dir.file("experiment"));
+  ASSERT_EQ(run.wait(240s), 0) << run.stderr_text();
+  const std::string out = run.stdout_text();
+  EXPECT_NE(out.find("TABLE I"), std::string::npos) << out;
+  EXPECT_NE(out.find("case2           HA+CD"), std::string::npos) << out;
+  std::ifstream summary_file(dir.file("results") + "/experiment.json");
+  const auto summary = nlohmann::json::parse(summary_file);
+  ASSERT_EQ(summary["cells"].size(), 4U);
+  EXPECT_GT(summary["corrections"]["action"].get<std::size_t>() +
+                summary["corrections"]["dribble_direction"].get<std::size_t>(),
+            0U)
+      << "the oracle revised nothing";
+  EXPECT_EQ(test::processes_mentioning(dir.file("data")), 0) << "an etcd member is left running";
+  EXPECT_EQ(test::processes_mentioning("--domain " + std::to_string(domain)), 0);
+#endif
+}
+
 // The direction of the paper's result on fixed seeds, from a short demonstration under
 // the paper's protocol: on case 1, HA+CD reaches the goal sooner (failures counted at
 // the limit) and fouls no more than HA. It fails when corrections are not reused.

@@ -5,6 +5,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cstdlib>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -29,8 +31,25 @@ int free_loopback_port() {
   return port;
 }
 
+namespace {
+
+// `name` itself when it has a '/', else the first executable of that name on PATH.
+std::string on_path(const std::string& name) {
+  if (name.find('/') != std::string::npos) return name;
+  const char* path = std::getenv("PATH");
+  std::stringstream folders(path != nullptr ? path : "/usr/bin:/bin");
+  for (std::string folder; std::getline(folders, folder, ':');) {
+    const std::string candidate = folder + "/" + name;
+    if (access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  throw std::runtime_error(name + " not found on PATH (deploy/install-deps.sh installs etcd-server)");
+}
+
+}  // namespace
+
 LocalCluster::LocalCluster(std::string data_folder, Options options)
     : folder_(std::move(data_folder)), options_(std::move(options)) {
+  options_.etcd_binary = on_path(options_.etcd_binary);
   for (int i = 0; i < options_.members; ++i) {
     members_.push_back(
         Member{"m" + std::to_string(i), free_loopback_port(), free_loopback_port(), nullptr, 0});

@@ -15,6 +15,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "cdemo/core/decision_config.hpp"
@@ -26,6 +27,9 @@
 #include "cdemo/util/child_process.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
+#ifdef CDEMO_HAVE_ETCD
+#include "cdemo/store/etcd_local_cluster.hpp"
+#endif
 
 namespace cdemo::experiment {
 namespace {
@@ -407,6 +411,22 @@ void ExperimentOptions::validate() const {
   if (!std::isfinite(oracle_min_gain_s) || oracle_min_gain_s < 0.0) {
     throw std::invalid_argument("--min-gain-s must be non-negative seconds");
   }
+  if (store_backend != "sqlite" && store_backend != "etcd") {
+    throw std::invalid_argument("--store-backend must be sqlite or etcd");
+  }
+  if (etcd_members < 1 || etcd_members > 7) {
+    throw std::invalid_argument("--etcd-members must be in [1, 7]");
+  }
+  if (store_backend == "etcd" && etcd_endpoints.empty() && reuse_db) {
+    throw std::invalid_argument(
+        "--reuse-db with --store-backend etcd needs --etcd-endpoints (the cluster it starts is "
+        "new every run)");
+  }
+#ifndef CDEMO_HAVE_ETCD
+  if (store_backend == "etcd") {
+    throw std::invalid_argument("--store-backend etcd: built without the etcd engine");
+  }
+#endif
 }
 
 namespace {
@@ -414,13 +434,32 @@ namespace {
 // Before a fresh start deletes the database: its live corrections are exported into
 // the results folder, and the launcher says so. A database that cannot be exported is
 // not deleted (the run stops).
-void keep_a_copy(const ExperimentOptions& o, const std::string& db, const std::string& results) {
-  if (!fs::exists(db)) return;
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Where the store keeps its data, as corrections_store options: the file, or the etcd
+// cluster and prefix.
+std::vector<std::string> engine_args(const ExperimentOptions& o, const std::string& endpoints) {
+  if (o.store_backend != "etcd") return {"--db", o.data_dir + "/corrections.db"};
+  return {"--backend", "etcd", "--etcd-endpoints", endpoints, "--etcd-prefix", o.etcd_prefix};
+}
+
+void keep_a_copy(const ExperimentOptions& o, const std::vector<std::string>& engine,
+                 const std::string& db, const std::string& results) {
+  if (o.store_backend != "etcd" && !fs::exists(db)) return;
   const std::string copy = results + "/previous_corrections.json";
-  ChildProcess exporter(program(o, "corrections_store/corrections_store"),
-                        {"--db", db, "--log-level", "warn", "export", copy},
+  std::vector<std::string> args = engine;
+  args.insert(args.end(), {"--log-level", "warn", "export", copy});
+  ChildProcess exporter(program(o, "corrections_store/corrections_store"), args,
                         results + "/logs/previous_export");
   const int status = exporter.wait(120s);
+  if (o.store_backend == "etcd" && status == 1 &&
+      read_text(results + "/logs/previous_export.err").find("no corrections store here") !=
+          std::string::npos) {
+    return;  // nothing under the prefix yet
+  }
   if (status != 0 || !fs::exists(copy)) {
     if (status < 0) (void)exporter.terminate(2s);
     throw std::runtime_error("cannot export " + db + " before starting fresh (status " +
@@ -442,7 +481,33 @@ void keep_a_copy(const ExperimentOptions& o, const std::string& db, const std::s
       db, count, copy);
 }
 
-std::string prepare_folders(const ExperimentOptions& o) {
+// A fresh start on a named cluster: the store's keys under the prefix go (after
+// keep_a_copy exported them).
+void clear_etcd_prefix(const ExperimentOptions& o, const std::string& endpoints) {
+#ifdef CDEMO_HAVE_ETCD
+  store::etcd::ClientOptions client_options;
+  client_options.endpoints.clear();
+  std::stringstream in(endpoints);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) client_options.endpoints.push_back(item);
+  }
+  auto client = store::etcd::Client::connect(client_options);
+  if (!client) throw std::runtime_error("etcd " + endpoints + ": " + client.error().message);
+  const auto r = client.value()->txn({}, {store::etcd::Op{store::etcd::Op::Kind::kDeleteRange,
+                                                          o.etcd_prefix,
+                                                          {},
+                                                          store::etcd::prefix_end(o.etcd_prefix)}});
+  if (r.status != store::etcd::CallStatus::kOk) {
+    throw std::runtime_error("etcd " + endpoints + ": cannot clear " + o.etcd_prefix + ": " +
+                             r.message);
+  }
+#else
+  (void)o;
+  (void)endpoints;
+#endif
+}
+
+std::string prepare_folders(const ExperimentOptions& o, const std::string& endpoints) {
   const std::string results =
       o.results_dir.empty()
           ? fmt::format("results/{:%Y%m%d-%H%M%S}", fmt::localtime(std::time(nullptr)))
@@ -451,8 +516,12 @@ std::string prepare_folders(const ExperimentOptions& o) {
   fs::create_directories(o.data_dir);
   if (!o.reuse_db) {
     const std::string db = o.data_dir + "/corrections.db";
-    keep_a_copy(o, db, results);
-    for (const char* suffix : {"", "-wal", "-shm", ".lock"}) fs::remove(db + suffix);
+    keep_a_copy(o, engine_args(o, endpoints), db, results);
+    if (o.store_backend == "etcd") {
+      clear_etcd_prefix(o, endpoints);
+    } else {
+      for (const char* suffix : {"", "-wal", "-shm", ".lock"}) fs::remove(db + suffix);
+    }
     for (const auto& entry : fs::directory_iterator(o.data_dir)) {
       // Robot caches and outboxes belong to the database they came from.
       const auto extension = entry.path().extension();
@@ -467,16 +536,38 @@ std::string prepare_folders(const ExperimentOptions& o) {
 int run_experiment(const ExperimentOptions& o) {
   const auto wall_start = std::chrono::steady_clock::now();
   const int domain = o.domain_id >= 0 ? o.domain_id : 100 + static_cast<int>(getpid() % 100);
-  const std::string results = prepare_folders(o);
+  std::string endpoints = o.etcd_endpoints;
+#ifdef CDEMO_HAVE_ETCD
+  // The etcd cluster it starts (--store-backend etcd without --etcd-endpoints): new
+  // every run, stopped when the run ends.
+  std::unique_ptr<store::etcd::LocalCluster> cluster;
+  if (o.store_backend == "etcd" && endpoints.empty()) {
+    const std::string folder = o.data_dir + "/etcd";
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    cluster = std::make_unique<store::etcd::LocalCluster>(
+        folder, store::etcd::LocalCluster::Options{o.etcd_members, 0, "etcd"});
+    if (!cluster->wait_ready()) {
+      spdlog::error("the etcd cluster did not come up; see {}/etcd-m*.err", folder);
+      return 1;
+    }
+    endpoints = cluster->endpoints_text();
+    spdlog::info("started an etcd cluster of {} members at {}", o.etcd_members, endpoints);
+  }
+#endif
+  const std::string results = prepare_folders(o, endpoints);
   const std::string logs = results + "/logs";
   const std::string db = o.data_dir + "/corrections.db";
   const std::string dom = std::to_string(domain);
-  spdlog::info("results in {}; DDS domain {}; database {}{}", results, dom, db,
+  spdlog::info("results in {}; DDS domain {}; store {}{}", results, dom,
+               o.store_backend == "etcd" ? "etcd " + endpoints + " " + o.etcd_prefix : db,
                o.reuse_db ? " (reused)" : " (fresh)");
 
   // 1. The store, and our own view of it.
-  ChildProcess store(program(o, "corrections_store/corrections_store"),
-                     {"--db", db, "--domain", dom, "--log-level", "info"}, logs + "/store");
+  std::vector<std::string> store_args = engine_args(o, endpoints);
+  store_args.insert(store_args.end(), {"--domain", dom, "--log-level", "info"});
+  ChildProcess store(program(o, "corrections_store/corrections_store"), store_args,
+                     logs + "/store");
   dds::DdsOptions dds_options;
   dds_options.domain_id = domain;
   dds::Participant participant(dds_options, "experiment");

@@ -74,6 +74,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--results-dir", o.results_dir, "results folder (default results/<date-time>)");
   app.add_flag("--reuse-db", o.reuse_db, "keep the existing database instead of starting fresh");
+  app.add_option("--store-backend", o.store_backend,
+                 "the store's engine: sqlite (in --data-dir) or etcd")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"sqlite", "etcd"}));
+  app.add_option("--etcd-endpoints", o.etcd_endpoints,
+                 "etcd: a running cluster (comma-separated host:port); default: start one")
+      ->capture_default_str();
+  app.add_option("--etcd-members", o.etcd_members, "etcd: members of the cluster it starts")
+      ->capture_default_str()
+      ->check(in_range(1, 7));
+  app.add_option("--etcd-prefix", o.etcd_prefix, "etcd: the store's key prefix")
+      ->capture_default_str();
   app.add_option("--jobs", o.jobs, "robot processes evaluated at once")
       ->capture_default_str()
       ->check(in_range(1, 256));

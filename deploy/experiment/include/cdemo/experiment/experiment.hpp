@@ -33,6 +33,13 @@ struct ExperimentOptions {
   int oracle_validation_rollouts = 160;
   double oracle_min_gain_s = 10.0;
   std::string data_dir = "data/experiment";
+  // The store's engine: "sqlite" (data_dir/corrections.db) or "etcd": the cluster at
+  // etcd_endpoints (comma-separated), or, when that is empty, a cluster of etcd_members
+  // it starts on loopback with its data under data_dir/etcd (docs/store.md).
+  std::string store_backend = "sqlite";
+  std::string etcd_endpoints;
+  int etcd_members = 3;
+  std::string etcd_prefix = "/cdemo/experiment/";
   std::string results_dir;  // "" = results/<date-time>
   bool reuse_db = false;
   int jobs = 2;         // robot processes evaluated at once
