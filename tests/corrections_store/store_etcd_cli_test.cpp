@@ -145,5 +145,47 @@ TEST_F(EtcdCliTest, StatusNamesTheEngineEndpointsAndQuorum) {
   EXPECT_NE(down.exit_code, 0);
 }
 
+// etcd user authentication: with auth enabled, the store works with --etcd-user and
+// --etcd-password-file, and without them it says why and stores nothing.
+TEST_F(EtcdCliTest, UserAuthenticationWorksAndItsAbsenceIsAClearError) {
+  const std::string etcdctl = "/usr/bin/etcdctl";
+  if (access(etcdctl.c_str(), X_OK) != 0) GTEST_SKIP() << "etcdctl not found (etcd-client)";
+  auto ctl = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {"--endpoints", cluster_->endpoints_text()});
+    test::ChildProcess p(etcdctl, args, dir_.file("etcdctl" + std::to_string(++runs_)));
+    const int code = p.wait(30s);
+    EXPECT_EQ(code, 0) << p.stderr_text();
+    return code;
+  };
+  ASSERT_EQ(ctl({"user", "add", "root:root-secret"}), 0);
+  ASSERT_EQ(ctl({"user", "grant-role", "root", "root"}), 0);
+  ASSERT_EQ(ctl({"user", "add", "store:store-secret"}), 0);
+  ASSERT_EQ(ctl({"role", "add", "store"}), 0);
+  ASSERT_EQ(ctl({"role", "grant-permission", "store", "--prefix=true", "readwrite", "/team-a/"}),
+            0);
+  ASSERT_EQ(ctl({"user", "grant-role", "store", "store"}), 0);
+  ASSERT_EQ(ctl({"auth", "enable"}), 0);
+  const auto password = dir_.file("password");
+  std::ofstream(password) << "store-secret\n";
+  const auto in = dir_.file("in.json");
+  ASSERT_TRUE(formats::write_corrections_file(in, sample_file(2)).ok());
+  const auto refused = etcd({"import", in, "--create"});
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE((refused.out + refused.err).find("etcd"), std::string::npos) << refused.err;
+  const auto with_user =
+      etcd({"import", in, "--create", "--etcd-user", "store", "--etcd-password-file", password});
+  EXPECT_EQ(with_user.exit_code, 0) << with_user.out << with_user.err;
+  const auto checked = etcd({"check", "--etcd-user", "store", "--etcd-password-file", password});
+  EXPECT_EQ(checked.exit_code, 0) << checked.out << checked.err;
+  EXPECT_NE(checked.out.find("ok, revision 2"), std::string::npos) << checked.out;
+  // Outside its prefix the user may not write: refused with etcd's reason.
+  const auto other = etcd({"import", in, "--create", "--etcd-user", "store",
+                           "--etcd-password-file", password},
+                          "/team-b/");
+  EXPECT_NE(other.exit_code, 0);
+  EXPECT_NE((other.out + other.err).find("permission denied"), std::string::npos)
+      << other.out << other.err;
+}
+
 }  // namespace
 }  // namespace cdemo::store_test

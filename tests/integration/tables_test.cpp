@@ -15,9 +15,9 @@ Cell make_cell(const std::string& mode, const std::vector<double>& times, int fa
   c.scenario = "case";
   c.mode = mode;
   int i = 0;
-  for (double t : times) c.trials.push_back({i++, "goal", t, 600.0, fouls_each, 0, "shoot"});
+  for (double t : times) c.trials.push_back({i++, "goal", t, 600.0, fouls_each, 0, "shoot", ""});
   for (int f = 0; f < failures; ++f) {
-    c.trials.push_back({i++, "missed", 40.0, 600.0, fouls_each, 0, "slot 3"});
+    c.trials.push_back({i++, "missed", 40.0, 600.0, fouls_each, 0, "slot 3", ""});
   }
   return c;
 }
