@@ -113,7 +113,7 @@ TEST(Experiment, ReducedRunWithTheStoreOnAnEtcdClusterItStarts) {
   ASSERT_EQ(run.wait(240s), 0) << run.stderr_text();
   const std::string out = run.stdout_text();
   EXPECT_NE(out.find("TABLE I"), std::string::npos) << out;
-  EXPECT_NE(out.find("case2           HA+CD"), std::string::npos) << out;
+  EXPECT_NE(out.find("\ncase2  HA+CD   "), std::string::npos) << out;
   std::ifstream summary_file(dir.file("results") + "/experiment.json");
   const auto summary = nlohmann::json::parse(summary_file);
   ASSERT_EQ(summary["cells"].size(), 4U);
