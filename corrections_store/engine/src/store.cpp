@@ -1591,6 +1591,86 @@ Result<void> CorrectionStore::probe_writable() {
   return ok_result();
 }
 
+void CorrectionStore::each_version(std::uint64_t after_revision,
+                                   const std::function<void(const StoredVersion&)>& visit) const {
+  Stmt s(impl_->db, (std::string("SELECT ") + kVersionColumns +
+                     ", op FROM versions WHERE revision > ?1 ORDER BY revision")
+                        .c_str());
+  s.bind_u(1, after_revision);
+  while (s.step()) {
+    auto c = read_version(s, options_.decision);
+    if (!c) throw std::runtime_error(c.error().message);
+    const auto op = s.i64(17);
+    if (op < 0 || op > static_cast<std::int64_t>(ChangeOp::kRevert)) {
+      throw std::runtime_error("revision " + std::to_string(c.value().revision) + ": bad op");
+    }
+    visit(StoredVersion{std::move(c).value(), static_cast<ChangeOp>(op)});
+  }
+}
+
+void CorrectionStore::each_request(const std::function<void(const StoredRequest&)>& visit) const {
+  Stmt s(impl_->db,
+         "SELECT incarnation, client_id, request_id, revision, correction_id, conflicts FROM "
+         "requests ORDER BY revision, incarnation, client_id, request_id");
+  while (s.step()) {
+    visit(StoredRequest{s.u64(0), static_cast<std::uint32_t>(s.u64(1)), s.u64(2), s.u64(3),
+                        s.u64(4), decode_ids(s.text(5))});
+  }
+}
+
+Result<void> CorrectionStore::append_migrated(const std::vector<StoredVersion>& versions,
+                                              const std::vector<StoredRequest>& requests,
+                                              std::uint32_t store_id, std::uint64_t store_uuid) {
+  if (options_.read_only || revision_ != 0) {
+    return Error{options_.db_path + ": migrate needs a new, empty database (it is at revision " +
+                 std::to_string(revision_) + ")"};
+  }
+  std::map<std::uint64_t, core::Correction> newest;
+  StoreCounters counters;
+  try {
+    impl_->begin->reset();
+    impl_->begin->step();
+    for (const auto& v : versions) {
+      bind_version(*impl_->insert_version, v.correction, v.op);
+      impl_->insert_version->step();
+      newest[v.correction.id] = v.correction;
+    }
+    for (const auto& q : requests) {
+      impl_->insert_request->reset()
+          .bind(1, static_cast<std::int64_t>(q.client_id))
+          .bind_u(2, q.request_id)
+          .bind_u(3, q.revision)
+          .bind_u(4, q.correction_id)
+          .bind(5, encode_ids(q.conflicts))
+          .bind_u(6, q.incarnation);
+      impl_->insert_request->step();
+    }
+    std::vector<core::Correction> live;
+    for (const auto& [id, c] : newest) {
+      if (!c.live) continue;
+      (c.point == core::DecisionPoint::kAction ? counters.live_action : counters.live_dribble) += 1;
+      live.push_back(c);
+    }
+    for (const auto& [low, high] : conflict_pairs(live)) {
+      impl_->insert_conflict->reset().bind_u(1, low).bind_u(2, high).step();
+      ++counters.conflict_pairs;
+    }
+    counters.corrections = newest.size();
+    counters.requests = requests.size();
+    write_counters(counters);
+    Stmt meta(impl_->db, "UPDATE meta SET value = ?2 WHERE key = ?1");
+    meta.bind(1, std::string("store_id")).bind(2, std::to_string(store_id)).step();
+    meta.reset().bind(1, std::string("store_uuid")).bind(2, std::to_string(store_uuid)).step();
+    impl_->commit->reset();
+    impl_->commit->step();
+  } catch (const std::exception& e) {
+    std::vector<ChangeOutcome> none;
+    roll_back(e.what(), none);
+    return Error{options_.db_path + ": migrate: " + e.what()};
+  }
+  return ok_result();
+}
+
 Result<std::optional<FileLock>> FileLock::try_acquire(const std::string& db_path) {
   const std::string path = db_path + ".lock";
   const auto parent = fs::path(path).parent_path();

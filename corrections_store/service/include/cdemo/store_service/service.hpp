@@ -86,7 +86,7 @@ struct ServiceCounters {
 // stream keeps no history, so nothing is republished at start (clients catch up).
 class StoreService {
  public:
-  StoreService(dds::Participant& participant, store::CorrectionStore& store,
+  StoreService(dds::Participant& participant, store::StorageEngine& store,
                ServiceOptions options = {});
   ~StoreService();
   StoreService(const StoreService&) = delete;
@@ -141,6 +141,7 @@ class StoreService {
   static void count(const store::ChangeOutcome& out, const store::ChangeRequest& request,
                     ServiceCounters& delta);
   void answer_catch_up(const CatchUp& c, ServiceCounters& delta);
+  void follow_others();
   void report_status(const ServiceCounters& delta, StatusClock& clock);
   void add_locked(const ServiceCounters& delta);
   void publish_status(cdemo::msg::StoreHealth health);
@@ -150,7 +151,7 @@ class StoreService {
   // The sample of a version, with this store's store_uuid.
   [[nodiscard]] cdemo::msg::Correction versioned_msg(const core::Correction& correction) const;
 
-  store::CorrectionStore& store_;
+  store::StorageEngine& store_;
   ServiceOptions options_;
   std::chrono::steady_clock::time_point started_;
 
