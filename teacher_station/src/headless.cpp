@@ -8,6 +8,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 
@@ -34,7 +35,10 @@ class HeadlessTeacher {
  public:
   HeadlessTeacher(station_link::StationLink& link, station::Policy& policy,
                   const HeadlessOptions& options)
-      : link_(link), policy_(policy), options_(options) {}
+      : link_(link),
+        policy_(policy),
+        options_(options),
+        canonical_(options.canonical_robots.begin(), options.canonical_robots.end()) {}
 
   // The DDS thread answers too, when the policy needs no truth.
   void answer(const station::RequestView& request, const station::TruthView* truth) {
@@ -58,7 +62,7 @@ class HeadlessTeacher {
                     request.request_id);
       return;
     }
-    if (auto sent = link_.send(*reply); !sent) {
+    if (auto sent = link_.send(*reply, policy_.explain_last()); !sent) {
       spdlog::error("{}", sent.error().message);
       return;
     }
@@ -105,6 +109,9 @@ class HeadlessTeacher {
       const auto due = std::min(waiting.give_up, late);
       if (!earliest || due < *earliest) earliest = due;
     }
+    for (const auto& due : canonical_timeouts()) {
+      if (!earliest || due < *earliest) earliest = due;
+    }
     return earliest;
   }
 
@@ -118,7 +125,13 @@ class HeadlessTeacher {
     } else if (auto* alive = std::get_if<station_link::RobotAlive>(&event)) {
       spdlog::log(alive->alive ? spdlog::level::info : spdlog::level::warn, "robot {} {}",
                   alive->robot_id, alive->alive ? "is alive" : "lost (liveliness lapsed)");
+      if (alive->alive) {
+        lost_since_.erase(alive->robot_id);
+      } else {
+        lost_since_.emplace(alive->robot_id, std::chrono::steady_clock::now());
+      }
     } else if (auto* robot = std::get_if<station::RobotView>(&event)) {
+      if (robot->fsm_state == "trials_done") finished_.insert(robot->robot_id);
       spdlog::debug("status R{}: {} {} last {} by {}", robot->robot_id, robot->mode,
                     robot->fsm_state, robot->last_decision, robot->last_decider);
     }
@@ -141,6 +154,42 @@ class HeadlessTeacher {
       } else {
         ++it;
       }
+    }
+  }
+
+  // The canonical order: while every listed robot waits for an answer (or has
+  // finished), answer the request with the smallest (session time, robot id), then
+  // let that robot run to its next request. Each robot's requests come in increasing
+  // session time, so this answers all requests in that order whatever the timing.
+  void advance_canonical() {
+    const auto now = std::chrono::steady_clock::now();
+    while (!blocked_.empty()) {
+      for (const std::uint32_t robot : canonical_) {
+        if (blocked_.count(robot) == 0 && !finished(robot, now)) return;  // still running
+      }
+      auto next =
+          std::min_element(blocked_.begin(), blocked_.end(), [](const auto& a, const auto& b) {
+            const auto& x = a.second.request;
+            const auto& y = b.second.request;
+            return std::tie(x.session_time_s, x.robot_id) < std::tie(y.session_time_s, y.robot_id);
+          });
+      const station::RequestView request = next->second.request;
+      std::optional<station::TruthView> truth;
+      if (policy_.wants_truth()) {
+        truth = truths_.take(request.robot_id, request.request_id);
+        if (!truth && now < next->second.since + options_.canonical_truth_wait) return;
+        if (!truth) {
+          std::lock_guard lock(mutex_);
+          ++counters_.without_truth;
+          spdlog::error(
+              "no world truth for R{} #{} after {} ms; {} answers without it (this run's "
+              "answers may now differ from a rerun's)",
+              request.robot_id, request.request_id, options_.canonical_truth_wait.count(),
+              policy_.name());
+        }
+      }
+      blocked_.erase(next);
+      answer(request, truth ? &*truth : nullptr);
     }
   }
 
@@ -182,7 +231,49 @@ class HeadlessTeacher {
     if (auto sent = link_.send(it->second.first); !sent) spdlog::error("{}", sent.error().message);
   }
 
+  // A robot that lost its liveliness counts as finished only after a while: a loaded
+  // machine can starve a live robot's announcements past its 3 s lease.
+  static constexpr std::chrono::seconds kLostIsFinished{10};
+
+  [[nodiscard]] bool finished(std::uint32_t robot,
+                              std::chrono::steady_clock::time_point now) const {
+    if (finished_.count(robot) != 0) return true;
+    auto it = lost_since_.find(robot);
+    return it != lost_since_.end() && now >= it->second + kLostIsFinished;
+  }
+
+  // When advance_canonical() may next have something to do without a new event.
+  [[nodiscard]] std::vector<std::chrono::steady_clock::time_point> canonical_timeouts() const {
+    std::vector<std::chrono::steady_clock::time_point> out;
+    for (const auto& [robot, since] : lost_since_) out.push_back(since + kLostIsFinished);
+    for (const auto& [robot, blocked] : blocked_) {
+      out.push_back(blocked.since + options_.canonical_truth_wait);
+    }
+    return out;
+  }
+
+  void on_canonical_request(const station::RequestView& request) {
+    {
+      std::lock_guard lock(mutex_);
+      if (handled_.count(Key{request.robot_id, request.request_id}) != 0) {
+        resend_if_lost(Key{request.robot_id, request.request_id});
+        return;
+      }
+    }
+    auto it = blocked_.find(request.robot_id);
+    if (it != blocked_.end() && it->second.request.request_id == request.request_id) return;
+    if (it != blocked_.end()) {
+      spdlog::warn("R{} asks #{} while #{} was not answered yet (its deadline passed?)",
+                   request.robot_id, request.request_id, it->second.request.request_id);
+    }
+    blocked_[request.robot_id] = Blocked{request, std::chrono::steady_clock::now()};
+  }
+
   void on_request(const station::RequestView& request) {
+    if (canonical_.count(request.robot_id) != 0) {
+      on_canonical_request(request);
+      return;
+    }
     const Key key{request.robot_id, request.request_id};
     if (waiting_.count(key) != 0) return;  // a republished copy; its truth may still come
     {
@@ -199,6 +290,10 @@ class HeadlessTeacher {
   }
 
   void on_truth(const station::TruthView& truth) {
+    if (canonical_.count(truth.robot_id) != 0) {
+      truths_.add(truth);
+      return;
+    }
     const Key key{truth.robot_id, truth.request_id};
     if (auto it = waiting_.find(key); it != waiting_.end()) {
       answer(it->second.request, &truth);
@@ -222,6 +317,15 @@ class HeadlessTeacher {
   std::set<Key> handled_;  // answered or left unanswered, under mutex_
   std::deque<Key> handled_order_;
   std::map<Key, std::pair<station::Answer, std::chrono::steady_clock::time_point>> sent_;
+  // The canonical order's state, on the loop's thread only.
+  struct Blocked {
+    station::RequestView request;
+    std::chrono::steady_clock::time_point since;
+  };
+  std::set<std::uint32_t> canonical_;
+  std::map<std::uint32_t, Blocked> blocked_;  // robot -> the request it waits on
+  std::set<std::uint32_t> finished_;          // said "trials_done"
+  std::map<std::uint32_t, std::chrono::steady_clock::time_point> lost_since_;
 };
 
 }  // namespace
@@ -229,7 +333,7 @@ class HeadlessTeacher {
 int run_headless(station_link::StationLink& link, station::Policy& policy,
                  const HeadlessOptions& options) {
   HeadlessTeacher teacher(link, policy, options);
-  if (!policy.wants_truth()) {
+  if (!policy.wants_truth() && options.canonical_robots.empty()) {
     link.set_request_handler([&](const station::RequestView& request) {
       teacher.answer(request, nullptr);
       return true;
@@ -248,6 +352,7 @@ int run_headless(station_link::StationLink& link, station::Policy& policy,
     teacher.note_wakeup(ready == 0);
     for (auto& event : link.drain()) teacher.on_event(event);
     teacher.expire_waiting();
+    teacher.advance_canonical();
     if (std::chrono::steady_clock::now() >= next_summary) {
       next_summary = std::chrono::steady_clock::now() + options.summary_interval;
       teacher.summary("");

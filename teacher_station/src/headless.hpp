@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <vector>
 
 #include "cdemo/station/policy.hpp"
 #include "cdemo/station_link/station_link.hpp"
@@ -28,6 +29,15 @@ struct HeadlessOptions {
   std::chrono::seconds summary_interval{10};
   // Counted here when not null (tests; the summary line counts them anyway).
   HeadlessStats* stats = nullptr;
+  // The canonical order (docs/algorithms.md, "Reproducible by construction"): with
+  // these robots listed, their requests are answered one at a time in (session time,
+  // robot id) order, and only once every listed robot waits for an answer or has
+  // finished its trials, so the answers (and a stateful teacher's memory) do not
+  // depend on timing. Empty: each request is answered as it arrives.
+  std::vector<std::uint32_t> canonical_robots;
+  // In the canonical order, how long the chosen request waits for its world truth
+  // (the truth is published just before the request; under load it may come late).
+  std::chrono::milliseconds canonical_truth_wait{120000};
 };
 
 // Answers every request with `policy` until stopped; returns the exit code.

@@ -45,6 +45,7 @@ struct StationOptions {
   station_app::OracleOptions oracle;
   long idle_redraw_ms = 1000;
   bool answer_pings = false;
+  std::string session_path;  // "" = no session file
 };
 
 void add_options(CLI::App& app, StationOptions& o) {
@@ -88,6 +89,13 @@ void add_options(CLI::App& app, StationOptions& o) {
                  "headless: how long the oracle waits for the world truth")
       ->check(util::in_range(0L, 60000L))
       ->capture_default_str();
+  app.add_option("--session", o.session_path,
+                 "record the session here (JSON Lines, docs/formats.md \"Session file\"): "
+                 "every request, answer, trial outcome and world truth");
+  app.add_option("--canonical-robots", o.headless.canonical_robots,
+                 "headless: answer these robots one at a time in (session time, robot) order, "
+                 "once each of them waits or is done (the reproducible demonstration)")
+      ->check(util::in_range<std::uint32_t>(1, UINT32_MAX));
   app.add_option("--rollouts", o.oracle.rollouts,
                  "oracle: screening simulations per candidate choice")
       ->check(util::in_range(1, 10000))
@@ -118,7 +126,11 @@ bool make_policy(const StationOptions& o, const core::DecisionConfig& decision_c
                  std::unique_ptr<station::Policy>& policy) {
   if (o.auto_policy.empty()) return true;
   if (o.auto_policy == "oracle") {
-    auto made = station_app::make_oracle(decision_config, o.oracle);
+    // In the canonical order the oracle must not depend on how far each robot's copy
+    // of the store has caught up: it keeps its own (docs/algorithms.md).
+    station_app::OracleOptions oracle = o.oracle;
+    oracle.own_match_model = !o.headless.canonical_robots.empty();
+    auto made = station_app::make_oracle(decision_config, oracle);
     if (!made) {
       spdlog::error("--auto oracle: {}", made.error().message);
       return false;
@@ -186,6 +198,24 @@ int run_station(StationOptions& o) {
   util::StopSignal stop;  // before ncurses, so that SIGINT/SIGTERM stay ours
   dds::Participant participant(o.dds, "teacher_station/" + o.teacher_id);
   station_link::StationLink link(participant, decision_config, o.teacher_id, o.client_id);
+  std::shared_ptr<cdemo::session::Writer> session;
+  if (!o.session_path.empty()) {
+    auto opened = cdemo::session::Writer::open(o.session_path, o.teacher_id,
+                                               o.auto_policy.empty() ? "person" : o.auto_policy,
+                                               decision_config);
+    if (!opened) {
+      spdlog::error("--session: {}", opened.error().message);
+      return 2;
+    }
+    session = std::move(opened).value();
+    link.record_session(session);
+  }
+  struct CloseSession {
+    std::shared_ptr<cdemo::session::Writer>& session;
+    ~CloseSession() {
+      if (session) session->close();
+    }
+  } close_session{session};
   std::unique_ptr<station_link::PingEcho> pings;
   if (o.answer_pings) pings = std::make_unique<station_link::PingEcho>(participant);
   if (!policy) return run_interactive(o, link, decision_config);

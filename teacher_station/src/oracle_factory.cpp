@@ -12,6 +12,7 @@ Result<std::unique_ptr<station::Policy>> make_oracle(const core::DecisionConfig&
   oracle.min_gain_s = options.min_gain_s;
   oracle.max_revisions = options.max_revisions;
   oracle.seed = options.seed;
+  oracle.own_match_model = options.own_match_model;
   oracle.evaluator.decision = config;
   try {
     return std::unique_ptr<station::Policy>(std::make_unique<station::OraclePolicy>(oracle));

@@ -17,6 +17,7 @@ struct OracleOptions {
   double min_gain_s = 10.0;
   int max_revisions = 0;
   std::uint64_t seed = 1;
+  bool own_match_model = false;  // OracleConfig::own_match_model
 };
 
 // The oracle policy, or why it cannot be made.

@@ -17,3 +17,13 @@ add_test(NAME PolicyBoundsCli.PrintsTheTableAndRefusesAMissingScenario
     $<TARGET_FILE:cdemo_policy_bounds> ${PROJECT_SOURCE_DIR})
 set_tests_properties(PolicyBoundsCli.PrintsTheTableAndRefusesAMissingScenario PROPERTIES
   LABELS experiment TIMEOUT 60)
+# Issue 25: same seeds, same corrections and trials.csv, whatever the load and --jobs.
+cdemo_add_test(NAME reproducibility_test SOURCES reproducibility_test.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS integration multiprocess TIMEOUT 900)
+add_dependencies(reproducibility_test cdemo_experiment robot_agent corrections_store
+  teacher_station)
+# Issue 25: the session file, --from-session and cdemo_replay --session.
+cdemo_add_test(NAME session_test SOURCES session_test.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS integration multiprocess TIMEOUT 700)
+add_dependencies(session_test cdemo_experiment robot_agent corrections_store teacher_station
+  cdemo_replay_tool)

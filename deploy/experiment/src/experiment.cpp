@@ -20,12 +20,16 @@
 #include "cdemo/core/decision_config.hpp"
 #include "cdemo/dds/participant.hpp"
 #include "cdemo/dds/topics.hpp"
+#include "cdemo/experiment/build_info.hpp"
 #include "cdemo/experiment/tables.hpp"
+#include "cdemo/formats/config_files.hpp"
 #include "cdemo/formats/input.hpp"
+#include "cdemo/sim/scenario.hpp"
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/util/child_process.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
+#include "from_session.hpp"
 
 namespace cdemo::experiment {
 namespace {
@@ -146,10 +150,11 @@ Cell read_cell(const std::string& path, const std::string& label) {
 // One evaluated configuration: a mode of robot_agent and, beyond the paper, a
 // decision config with the extra reuse rules.
 struct Configuration {
-  std::string label;            // in the tables
-  std::string tag;              // in file names
-  std::string mode;             // of robot_agent
-  std::string decision_config;  // YAML path, "" for the defaults (the paper's rule)
+  std::string label;                    // in the tables
+  std::string tag;                      // in file names
+  std::string mode;                     // of robot_agent
+  std::string decision_config;          // YAML path, "" for the defaults (the paper's rule)
+  std::vector<std::string> extra_args;  // of robot_agent
 };
 
 // The reuse rule beyond the paper that the main job reports beside it.
@@ -158,13 +163,24 @@ constexpr const char* kBeyondPaperYaml =
     "# the paper's reuse rule plus foul memory.\n"
     "foul_memory: true\n";
 
+std::string session_file(const ExperimentOptions& o, const std::string& results) {
+  return o.session_path.empty() ? results + "/session.jsonl" : o.session_path;
+}
+
 std::vector<Configuration> configurations(const ExperimentOptions& o, const std::string& results) {
-  std::vector<Configuration> out{{"HA", "ha", "ha", o.decision_config},
-                                 {"HA+CD", "ha_cd", "ha+cd", o.decision_config}};
+  std::vector<Configuration> out{{"HA", "ha", "ha", o.decision_config, {}},
+                                 {"HA+CD", "ha_cd", "ha+cd", o.decision_config, {}}};
   if (o.beyond) {
     const std::string path = results + "/beyond_paper.yaml";
     std::ofstream(path) << kBeyondPaperYaml;
-    out.push_back({"HA+CD+FM", "ha_cd_fm", "ha+cd", path});
+    out.push_back({"HA+CD+FM", "ha_cd_fm", "ha+cd", path, {}});
+  }
+  if (o.approval_veto) {
+    const std::string session = o.from_session.empty() ? session_file(o, results) : o.from_session;
+    const std::string approvals = results + "/session_approvals.json";
+    const std::size_t n = write_session_approvals(o, session, approvals);
+    spdlog::info("HA+CD+AV: {} approvals from {}", n, session);
+    out.push_back({"HA+CD+AV", "ha_cd_av", "ha+cd", o.decision_config, {"--approvals", approvals}});
   }
   return out;
 }
@@ -181,16 +197,31 @@ Job robot_job(const ExperimentOptions& o, const std::string& label, const std::s
   return j;
 }
 
+// The demo robots' ids: 11, 12, ... in the order of --cases.
+std::vector<std::uint32_t> demo_robot_ids(const ExperimentOptions& o) {
+  std::vector<std::uint32_t> ids;
+  for (std::size_t i = 0; i < o.cases.size(); ++i)
+    ids.push_back(11U + static_cast<std::uint32_t>(i));
+  return ids;
+}
+
 std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const std::string& dom,
-                                            const std::string& logs, int deadline_ms) {
+                                            const std::string& results, int deadline_ms) {
+  const std::string logs = results + "/logs";
   const bool person = o.teacher == "tui" || o.teacher == "external";
-  std::vector<std::string> args{"--domain", dom, "--teacher-id",
-                                person ? o.person_name() : o.teacher};
+  std::vector<std::string> args{"--domain",     dom,
+                                "--teacher-id", person ? o.person_name() : o.teacher,
+                                "--session",    session_file(o, results)};
+  if (o.canonical_order()) {
+    args.emplace_back("--canonical-robots");
+    for (const auto id : demo_robot_ids(o)) args.push_back(std::to_string(id));
+  }
   if (o.teacher == "external") {
     std::cout << "Waiting for a teacher station (robots wait up to " << deadline_ms / 1000
               << " s per decision). In another terminal (or over SSH, 80x24 is enough) run:\n  "
               << program(o, "teacher_station/teacher_station") << " --domain " << dom
-              << " --teacher-id " << o.person_name() << "\n";
+              << " --teacher-id " << o.person_name() << " --session " << session_file(o, results)
+              << "\n";
     std::cout.flush();
     return nullptr;
   }
@@ -220,6 +251,7 @@ std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const st
 struct DemoSummary {
   double simulated_s = 0.0;
   std::size_t trials = 0;
+  std::size_t deadline_fallbacks = 0;  // decisions made without the teacher's answer
 };
 
 // The demonstration session: one robot per case in demo mode, one teacher. Returns
@@ -229,8 +261,11 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
                        DemoSummary& summary) {
   const std::string logs = results + "/logs";
   const bool person = o.teacher == "tui" || o.teacher == "external";
-  const int deadline = o.deadline_ms > 0 ? o.deadline_ms : (person ? 120000 : 5000);
-  auto teacher = start_teacher(o, dom, logs, deadline);
+  // In the canonical order a robot also waits while the others run to their next
+  // request: a deadline must never decide there, or the load would.
+  const int scripted_deadline = o.canonical_order() ? 600000 : 5000;
+  const int deadline = o.deadline_ms > 0 ? o.deadline_ms : (person ? 120000 : scripted_deadline);
+  auto teacher = start_teacher(o, dom, results, deadline);
   std::vector<Job> demo;
   std::uint32_t robot = 11;
   const double per_case_s = o.demo_budget_s / static_cast<double>(o.cases.size());
@@ -256,6 +291,7 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
       args.insert(args.end(), {"--time-budget-s", fmt::format("{:.1f}", per_case_s)});
     }
     if (!o.decision_config.empty()) args.insert(args.end(), {"--config", o.decision_config});
+    if (o.canonical_order()) args.emplace_back("--await-store");
     // The teacher's revisions are on disk before they are executed, so a store that
     // goes away mid-session loses none: the next run with this data folder sends them.
     args.insert(args.end(),
@@ -272,6 +308,7 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
     for (const auto& t : read_cell(j.results, "demo").trials) {
       summary.simulated_s += t.time_s;
       ++summary.trials;
+      summary.deadline_fallbacks += t.deadline_fallbacks;
     }
   }
   return true;
@@ -297,6 +334,7 @@ std::vector<Job> evaluation_jobs(const ExperimentOptions& o, const std::string& 
       if (!config.decision_config.empty()) {
         args.insert(args.end(), {"--config", config.decision_config});
       }
+      args.insert(args.end(), config.extra_args.begin(), config.extra_args.end());
       if (config.mode == "ha+cd") {
         args.insert(args.end(),
                     {"--cache", o.data_dir + "/robot" + std::to_string(robot) + "_cache.json"});
@@ -313,6 +351,56 @@ struct Collected {
   std::size_t direction = 0;
   std::uint64_t revision = 0;
 };
+
+// Everything needed to run this again: the code, the command, the seeds, the config.
+nlohmann::json rerun_json(const ExperimentOptions& o, const std::string& results,
+                          const DemoSummary& demo) {
+  nlohmann::json scenarios = nlohmann::json::array();
+  for (const auto& c : o.cases) {
+    auto loaded = sim::load_scenario(c);
+    scenarios.push_back({{"file", c},
+                         {"name", loaded ? loaded.value().name : scenario_name(c)},
+                         {"seed", loaded ? nlohmann::json(loaded.value().seed) : nullptr}});
+  }
+  core::DecisionConfig decision;
+  if (!o.decision_config.empty()) {
+    if (auto loaded = formats::load_decision_config(o.decision_config)) decision = loaded.value();
+  }
+  std::error_code ignored;
+  return {{"version", kVersion},
+          {"commit", kCommit},
+          {"tree_had_uncommitted_changes", kTreeDirty},
+          {"command_line", o.command_line},
+          {"working_dir", fs::current_path(ignored).string()},
+          {"seeds",
+           {{"scenarios", scenarios},
+            {"demo_trials",
+             fmt::format("0 to {} per case", o.demo_trials == 0 ? 0 : o.demo_trials - 1)},
+            {"first_eval_trial", o.first_eval_trial},
+            {"eval_trials", o.eval_trials},
+            {"oracle_seed", 1}}},
+          {"options",
+           {{"protocol", o.protocol},
+            {"demo_budget_s", o.demo_budget_s},
+            {"max_corrections", o.max_corrections},
+            {"teacher", o.teacher},
+            {"rollouts", o.oracle_rollouts},
+            {"validation_rollouts", o.oracle_validation_rollouts},
+            {"min_gain_s", o.oracle_min_gain_s},
+            {"beyond", o.beyond},
+            {"approval_veto", o.approval_veto},
+            {"jobs", o.jobs},
+            {"answer_order", o.canonical_order() ? "canonical" : "arrival"},
+            {"from_session", o.from_session}}},
+          {"decision_config_file", o.decision_config},
+          {"decision_config", formats::decision_config_to_yaml(decision)},
+          {"session", o.from_session.empty() ? session_file(o, results) : o.from_session},
+          {"demo_deadline_fallbacks", demo.deadline_fallbacks},
+          // A decision that fell back at its deadline was decided by the clock, not the
+          // teacher: such a run is not guaranteed to be reproduced.
+          {"reproducible_by_construction",
+           o.from_session.empty() ? o.canonical_order() && demo.deadline_fallbacks == 0 : true}};
+}
 
 void report(const ExperimentOptions& o, const std::string& results, const std::vector<Cell>& cells,
             const DemoSummary& demo, const Collected& collected, double wall_s, int domain) {
@@ -345,6 +433,7 @@ void report(const ExperimentOptions& o, const std::string& results, const std::v
                            {"dribble_direction", collected.direction},
                            {"store_revision", collected.revision}}},
                          {"wall_s", wall_s},
+                         {"rerun", rerun_json(o, results, demo)},
                          {"cells", cells_to_json(cells)}};
   std::ofstream(results + "/experiment.json") << summary.dump(2) << "\n";
 }
@@ -361,6 +450,16 @@ void ExperimentOptions::validate() const {
   if (cases.empty()) throw std::invalid_argument("--cases: at least one scenario");
   for (const auto& c : cases) {
     if (!fs::exists(c)) throw std::invalid_argument("--cases: no such file " + c);
+  }
+  if (answer_order != "canonical" && answer_order != "arrival") {
+    throw std::invalid_argument("--answer-order must be canonical or arrival, got '" +
+                                answer_order + "'");
+  }
+  if (!from_session.empty() && !fs::is_regular_file(from_session)) {
+    throw std::invalid_argument("--from-session: no such file " + from_session);
+  }
+  if (!from_session.empty() && reuse_db) {
+    throw std::invalid_argument("--from-session evaluates a fresh database: drop --reuse-db");
   }
   if (protocol != "paper" && protocol != "fixed") {
     throw std::invalid_argument("--protocol must be paper or fixed, got '" + protocol + "'");
@@ -470,6 +569,7 @@ int run_experiment(const ExperimentOptions& o) {
   const std::string results = prepare_folders(o);
   const std::string logs = results + "/logs";
   const std::string db = o.data_dir + "/corrections.db";
+  if (!o.from_session.empty()) (void)load_session_corrections(o, db, results);
   const std::string dom = std::to_string(domain);
   spdlog::info("results in {}; DDS domain {}; database {}{}", results, dom, db,
                o.reuse_db ? " (reused)" : " (fresh)");
@@ -490,9 +590,16 @@ int run_experiment(const ExperimentOptions& o) {
 
   // 2. The demonstration session.
   DemoSummary demo;
-  if (o.demo_trials > 0 && !run_demonstration(o, dom, results, counter, demo)) {
+  if (o.from_session.empty() && o.demo_trials > 0 &&
+      !run_demonstration(o, dom, results, counter, demo)) {
     spdlog::error("the demonstration session did not finish");
     return util::StopSignal::requested() ? 130 : 1;
+  }
+  if (demo.deadline_fallbacks > 0) {
+    spdlog::warn(
+        "{} demonstration decisions fell back at their deadline: the clock, not the teacher, "
+        "decided them, so a rerun may differ (experiment.json: reproducible_by_construction)",
+        demo.deadline_fallbacks);
   }
 
   // 3. What was collected.

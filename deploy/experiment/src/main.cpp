@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_flag("!--no-beyond", o.beyond,
                "do not evaluate the beyond-paper configuration (HA+CD+FM)");
+  app.add_flag("--approval-veto", o.approval_veto,
+               "also evaluate HA+CD+AV: a correction fires only where it is closer than every "
+               "approval of another choice the session's teacher gave (beyond the paper)");
   app.add_option("--eval-trials", o.eval_trials, "evaluation trials per case and mode")
       ->capture_default_str()
       ->check(in_range<std::uint32_t>(1, 1000000));
@@ -83,10 +86,23 @@ int main(int argc, char** argv) {
                  "demo: time the teacher has per decision (default 5000, 120000 for a person: tui, "
                  "external)")
       ->check(in_range(0, 3600000));
+  app.add_option("--answer-order", o.answer_order,
+                 "canonical: a scripted teacher answers the demo robots in (simulated time, "
+                 "robot) order, so reruns give the same corrections whatever the load and "
+                 "--jobs; arrival: as requests arrive (the first versions' behaviour)")
+      ->capture_default_str();
+  app.add_option("--session", o.session_path,
+                 "the session file the teacher station records (default: "
+                 "<results>/session.jsonl)");
+  app.add_option("--from-session", o.from_session,
+                 "evaluate the corrections a recorded session taught, without a teacher or "
+                 "demonstration (with --config: under another decision config)")
+      ->check(CLI::ExistingFile);
   app.add_option("--bin-dir", o.bin_dir, "build tree with the programs (default: this one's)");
   app.add_flag("!--no-progress", o.progress, "no progress display");
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  o.command_line.assign(argv, argv + argc);
   // A closed pipe on stdout (| head, a terminal gone) must not kill the launcher before
   // it stops its children: writes then fail instead.
   std::signal(SIGPIPE, SIG_IGN);

@@ -157,6 +157,7 @@ Cell cell_from_results(const nlohmann::json& j, const std::string& label) {
     trial.time_limit_s = t.value("time_limit_s", trial.time_s);
     trial.fouls = t.at("fouls").get<int>();
     trial.corrections_used = t.at("corrections_used").get<int>();
+    trial.deadline_fallbacks = t.value("deadline_fallbacks", 0);
     trial.first_choice = t.value("first_choice", std::string());
     cell.trials.push_back(trial);
   }
@@ -211,8 +212,8 @@ std::string format_table_one(const std::vector<Cell>& cells, std::size_t rows) {
 
 std::string format_intervals(const std::vector<Cell>& cells) {
   std::string out = fmt::format("{:<16}{:<10}{:>4}  {:<15}{:<22}{:<22}{:<19}{:<26}{}\n", "case",
-                                "config", "n", "success", "goal time (goals)",
-                                "time, fail = limit", "fouls/trial", "first kick", "verdict");
+                                "config", "n", "success", "goal time (goals)", "time, fail = limit",
+                                "fouls/trial", "first kick", "verdict");
   for (const auto& s : scenarios_of(cells)) {
     const auto modes = modes_of(cells);
     const Cell* baseline = find(cells, s, modes.front());
@@ -242,16 +243,16 @@ nlohmann::json cells_to_json(const std::vector<Cell>& cells) {
   const auto modes = modes_of(cells);
   for (const auto& c : cells) {
     const auto s = cell_stats(c);
-    nlohmann::json cell{{"case", c.scenario},
-                        {"config", c.mode},
-                        {"n", s.n},
-                        {"goals", s.goals},
-                        {"success_rate", {{"rate", s.success.rate},
-                                          {"ci95", {s.success.low, s.success.high}}}},
-                        {"goal_time_s", interval(s.goal_time_s)},
-                        {"time_failures_at_limit_s", interval(s.time_s)},
-                        {"fouls_per_trial", interval(s.fouls)},
-                        {"first_kick", s.first}};
+    nlohmann::json cell{
+        {"case", c.scenario},
+        {"config", c.mode},
+        {"n", s.n},
+        {"goals", s.goals},
+        {"success_rate", {{"rate", s.success.rate}, {"ci95", {s.success.low, s.success.high}}}},
+        {"goal_time_s", interval(s.goal_time_s)},
+        {"time_failures_at_limit_s", interval(s.time_s)},
+        {"fouls_per_trial", interval(s.fouls)},
+        {"first_kick", s.first}};
     const Cell* baseline = find(cells, c.scenario, modes.front());
     if (baseline != nullptr && baseline != &c) {
       const auto cmp = compare(cell_stats(*baseline), s);

@@ -116,6 +116,9 @@ void AgentOptions::validate() const {
   if (mode != AgentMode::kCorrected && !corrections_path.empty()) {
     throw std::invalid_argument("--corrections is for --mode ha+cd only");
   }
+  if (mode != AgentMode::kCorrected && !approvals_path.empty()) {
+    throw std::invalid_argument("--approvals is for --mode ha+cd only");
+  }
   // Output files are checked before the trials run, not found unwritable at the end.
   util::check_writable("--results", results_path);
   util::check_writable("--decisions", decisions_path);
@@ -144,8 +147,10 @@ struct AgentParts {
   std::unique_ptr<WorldTruthPublisher> truth_publisher;
   std::shared_ptr<const core::CorrectionLookup> lookup;
   std::shared_ptr<core::CorrectionDatabase> offline;
+  std::shared_ptr<core::CorrectionDatabase> approvals;
   std::unique_ptr<behavior::DecisionMaker> decisions;
   const TrialRunner* runner = nullptr;  // for the truth publisher, set once it exists
+  double session_offset_s = 0.0;        // simulated time of the trials before this one
   std::unique_ptr<behavior::DecisionMaker> truth_wrapper;
   teacher_link::TeacherDecisionMaker* teacher = nullptr;  // owned by `decisions`
 };
@@ -266,8 +271,52 @@ bool make_teacher_decisions(const AgentOptions& options, const core::DecisionCon
       [store, robot_id](const core::Correction& c) {
         store->add_async(c.point, c.state, c.choice, robot_id, c.teacher);
       });
+  maker->set_session_clock([&parts] {
+    teacher_link::SessionTime at;
+    if (parts.runner != nullptr && parts.runner->current_world() != nullptr) {
+      at.trial = parts.runner->current_trial();
+      at.sim_time_s = parts.runner->current_world()->time_s;
+    }
+    at.session_time_s = parts.session_offset_s + at.sim_time_s;
+    return at;
+  });
+  if (options.await_store) {
+    maker->set_after_revision([store, robot_id] {
+      // Bounded: a store that does not answer costs the order, not the session (the
+      // revision stays queued, and in the outbox with --outbox).
+      if (!store->wait_idle(60s)) {
+        spdlog::error(
+            "robot {}: the store did not acknowledge a revision within 60 s; the "
+            "corrections' order may now differ from the teacher's",
+            robot_id);
+      }
+    });
+  }
   parts.teacher = maker.get();
   parts.decisions = std::move(maker);
+  return true;
+}
+
+// --approvals: the teacher's approvals for the approval veto; false (logged) on a file
+// that cannot be read at all (a bad entry is left out with a warning).
+bool load_approvals(const AgentOptions& options, const core::DecisionConfig& decision,
+                    AgentParts& parts) {
+  if (options.approvals_path.empty()) return true;
+  auto file =
+      formats::read_corrections_file(options.approvals_path, decision, formats::BadEntries::kSkip);
+  if (!file) {
+    spdlog::error("--approvals: {}", file.error().message);
+    return false;
+  }
+  for (const auto& skipped : file.value().skipped) spdlog::warn("approval left out: {}", skipped);
+  parts.approvals = std::make_shared<core::CorrectionDatabase>(decision);
+  for (const auto& a : file.value().corrections) {
+    if (auto applied = parts.approvals->apply(a); !applied) {
+      spdlog::warn("{}: approval {} left out: {}", options.approvals_path, a.id,
+                   applied.error().message);
+    }
+  }
+  spdlog::info("{}: {} approvals (approval veto)", options.approvals_path, parts.approvals->size());
   return true;
 }
 
@@ -281,7 +330,9 @@ behavior::DecisionMaker* make_decisions(const AgentOptions& options,
     if (!options.corrections_path.empty() && !load_offline_corrections(options, decision, parts)) {
       return nullptr;
     }
-    parts.decisions = std::make_unique<behavior::CorrectedDecisionMaker>(decision, parts.lookup);
+    if (!load_approvals(options, decision, parts)) return nullptr;
+    parts.decisions =
+        std::make_unique<behavior::CorrectedDecisionMaker>(decision, parts.lookup, parts.approvals);
   } else if (!make_teacher_decisions(options, decision, parts)) {
     return nullptr;
   }
@@ -366,6 +417,7 @@ std::vector<TrialRecord> run_trials(const AgentOptions& options, const std::stri
         options.first_trial + i, publish_status, [] { return util::StopSignal::requested(); },
         budgeted ? remaining_s : 0.0);
     budget_used_s += record.time_s;
+    parts.session_offset_s = budget_used_s;
     spdlog::debug("trial {}: {} in {} ({} decisions, {:.2f} s wall)", record.trial + 1,
                   sim::to_string(record.outcome), util::format_minutes(record.time_s),
                   record.decisions, record.wall_s);

@@ -45,10 +45,18 @@ void add_run_options(CLI::App& app, cdemo::agent::AgentOptions& o, std::string& 
   app.add_option("--config", o.decision_config_path, "decision parameters (YAML)");
   app.add_option("--corrections", o.corrections_path,
                  "ha+cd without a store: a corrections file (JSON)");
+  app.add_option("--approvals", o.approvals_path,
+                 "ha+cd, beyond the paper: the teacher's approvals (corrections file); a "
+                 "correction fires only where it is closer than every approval of another "
+                 "choice (approval veto)")
+      ->check(CLI::ExistingFile);
   app.add_option("--cache", o.cache_path, "local cache of the live correction set (JSON)");
   app.add_option("--outbox", o.outbox_path,
                  "demo/ask: journal of corrections not yet acknowledged by the store (JSON "
                  "lines, fsync'd); resubmitted at the next start");
+  app.add_flag("--await-store", o.await_store,
+               "demo/ask: after each revision wait until the store has committed it (the "
+               "reproducible demonstration: the store numbers corrections in answer order)");
   app.add_option("--deadline-ms", o.deadline_ms, "demo/ask: time the teacher has to answer")
       ->capture_default_str()
       ->check(in_range(1, 3600000));

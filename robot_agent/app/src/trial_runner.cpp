@@ -65,6 +65,7 @@ TrialRecord TrialRunner::run_trial(std::uint32_t trial, const StepHook& on_step,
   record.trial = trial;
   record.seed = sim::trial_seed(scenario_.seed, trial);
   current_seed_ = record.seed;
+  current_trial_ = trial;
   current_time_limit_s_ =
       time_limit_s > 0.0 ? std::min(time_limit_s, scenario_.time_limit_s) : scenario_.time_limit_s;
   record.time_limit_s = current_time_limit_s_;

@@ -10,6 +10,7 @@
 #include "cdemo/formats/config_files.hpp"
 #include "cdemo/formats/json_formats.hpp"
 #include "cdemo/replay/replay.hpp"
+#include "cdemo/replay/session_replay.hpp"
 #include "cdemo/util/logging.hpp"
 
 int main(int argc, char** argv) {
@@ -20,11 +21,17 @@ int main(int argc, char** argv) {
   std::string corrections_path;
   std::string config_path;
   std::string log_level = "warn";
+  std::string session_path;
+  bool all_answers = false;
   app.add_option("states", input, "JSON Lines file of observed states, or - for stdin")
       ->capture_default_str();
   app.add_option("-c,--corrections", corrections_path,
                  "corrections file (JSON, docs/formats.md); without it the database is empty");
   app.add_option("--config", config_path, "decision parameters (YAML); default: the paper's");
+  app.add_option("--session", session_path,
+                 "instead of states: re-decide every answered request of this session file "
+                 "under --config and list the answers that would change (docs/formats.md)");
+  app.add_flag("--all", all_answers, "with --session: list every answer, changed or not");
   app.add_option("--log-level", log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
@@ -40,6 +47,21 @@ int main(int argc, char** argv) {
       return 2;
     }
     config = loaded.value();
+  }
+  if (!session_path.empty()) {
+    if (!corrections_path.empty() || input != "-") {
+      spdlog::error("--session replays the session's own corrections: no states or -c with it");
+      return 2;
+    }
+    auto recorded = cdemo::session::read(session_path, config);
+    if (!recorded) {
+      spdlog::error("{}", recorded.error().message);
+      return 2;
+    }
+    const cdemo::core::CorrectiveDecider decider(config);
+    (void)cdemo::replay::replay_session(recorded.value(), decider, std::cout, all_answers);
+    std::cout.flush();
+    return 0;
   }
   cdemo::core::CorrectionDatabase database(config);
   if (!corrections_path.empty()) {

@@ -140,6 +140,13 @@ msg::DecisionRequest TeacherDecisionMaker::make_request(const behavior::Decision
   request.reason(reason);
   request.tau(static_cast<float>(decision_config_.tau));
   request.would_reuse(corrected.source == core::DecisionSource::kCorrection);
+  SessionTime at;
+  at.sim_time_s = static_cast<double>(context.state.time_ns) / 1e9;
+  at.session_time_s = at.sim_time_s;
+  if (clock_) at = clock_();
+  request.trial(at.trial);
+  request.sim_time_s(at.sim_time_s);
+  request.session_time_s(at.session_time_s);
   return request;
 }
 
@@ -242,6 +249,7 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
   correction.teacher = done.teacher;
   correction.created_ns = static_cast<std::int64_t>(dds::wall_clock_ns());
   sink_(correction);
+  if (after_revision_) after_revision_();
   return out;
 }
 

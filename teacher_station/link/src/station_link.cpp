@@ -33,6 +33,7 @@ StationLink::StationLink(dds::Participant& participant, const core::DecisionConf
           push(Notice{true, "ignored " + request.error().message});
           return;
         }
+        record_request(request.value());
         if (call_request_handler(request.value())) return;
         push(std::move(request).value());
       });
@@ -68,6 +69,12 @@ StationLink::StationLink(dds::Participant& participant, const core::DecisionConf
           spdlog::warn("ignored {}", truth.error().message);
           push(Notice{true, "ignored " + truth.error().message});
           return;
+        }
+        if (auto writer = session_writer()) {
+          const auto& t = truth.value();
+          writer->truth(session::Truth{
+              t.robot_id, t.request_id, t.scenario, t.attacker_x, t.attacker_y, t.attacker_heading,
+              t.ball_x, t.ball_y, t.defender_x, t.defender_y, t.elapsed_s, t.time_limit_s, t.seed});
         }
         push(std::move(truth).value());
       });
@@ -111,8 +118,84 @@ void StationLink::make_event_readers(dds::Participant& participant) {
           spdlog::warn("ignored {}", trial.error().message);
           return;
         }
+        if (auto writer = session_writer()) {
+          const auto& t = trial.value();
+          writer->trial(
+              session::Trial{t.robot_id, t.trial, t.scenario, t.outcome, t.time_s, t.fouls});
+        }
         push(std::move(trial).value());
       });
+}
+
+void StationLink::record_session(std::shared_ptr<session::Writer> writer) {
+  std::lock_guard lock(session_mutex_);
+  session_ = std::move(writer);
+}
+
+std::shared_ptr<session::Writer> StationLink::session_writer() {
+  std::lock_guard lock(session_mutex_);
+  return session_;
+}
+
+void StationLink::record_request(const station::RequestView& request) {
+  auto writer = session_writer();
+  if (!writer) return;
+  const auto key = std::make_pair(request.robot_id, request.request_id);
+  {
+    // Robots publish a waiting request again every second: record it once.
+    std::lock_guard lock(session_mutex_);
+    if (!asked_.emplace(key, Asked{request.point, request.proposal, request.received_ns, false})
+             .second) {
+      return;
+    }
+    asked_order_.push_back(key);
+    if (asked_order_.size() > 8192) {
+      asked_.erase(asked_order_.front());
+      asked_order_.pop_front();
+    }
+  }
+  session::Request r;
+  r.robot = request.robot_id;
+  r.request_id = request.request_id;
+  r.trial = request.trial;
+  r.sim_time_s = request.sim_time_s;
+  r.session_time_s = request.session_time_s;
+  r.point = request.point;
+  r.state = request.state;
+  r.proposal = request.proposal;
+  r.reason = request.reason;
+  r.match = request.match;
+  r.tau = request.tau;
+  r.would_reuse = request.would_reuse;
+  r.mode = request.mode;
+  r.offered_slots = request.offered_slots;
+  r.received_ns = request.received_ns;
+  writer->request(r);
+}
+
+void StationLink::record_answer(const station::Answer& answer, const std::string& why) {
+  auto writer = session_writer();
+  if (!writer) return;
+  Asked asked;
+  {
+    std::lock_guard lock(session_mutex_);
+    auto it = asked_.find(std::make_pair(answer.robot_id, answer.request_id));
+    if (it == asked_.end() || it->second.answered) return;  // unknown, or sent again
+    it->second.answered = true;
+    asked = it->second;
+  }
+  const std::uint64_t now = dds::wall_clock_ns();
+  session::Answer a;
+  a.robot = answer.robot_id;
+  a.request_id = answer.request_id;
+  a.point = asked.point;
+  a.revise = answer.revise;
+  a.choice = answer.revise ? answer.revised : asked.proposal;
+  a.teacher = teacher_id_;
+  a.answered_ns = now;
+  a.taken_s = now > asked.received_ns ? static_cast<double>(now - asked.received_ns) / 1e9 : 0.0;
+  a.why = why;
+  writer->answer(a);
 }
 
 StationLink::~StationLink() {
@@ -205,11 +288,12 @@ bool StationLink::wait(std::chrono::milliseconds timeout) {
   return changed_.wait_for(lock, timeout, [&] { return !events_.empty(); });
 }
 
-Result<void> StationLink::send(const station::Answer& answer) {
+Result<void> StationLink::send(const station::Answer& answer, const std::string& why) {
   if (!feedback_writer_->write(feedback_to_msg(answer, teacher_id_))) {
     return Error{"could not write the answer for R" + std::to_string(answer.robot_id) + " #" +
                  std::to_string(answer.request_id)};
   }
+  record_answer(answer, why);
   return ok_result();
 }
 

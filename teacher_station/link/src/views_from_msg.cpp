@@ -57,6 +57,13 @@ Result<station::RequestView> request_from_msg(const msg::DecisionRequest& reques
     return Error{where + "tau outside [0, 1]"};
   }
   out.would_reuse = request.would_reuse();
+  out.trial = request.trial();
+  out.sim_time_s = request.sim_time_s();
+  out.session_time_s = request.session_time_s();
+  if (!std::isfinite(out.sim_time_s) || out.sim_time_s < 0.0 ||
+      !std::isfinite(out.session_time_s) || out.session_time_s < 0.0) {
+    return Error{where + "sim_time_s or session_time_s not a finite non-negative time"};
+  }
   out.received_ns = dds::wall_clock_ns();
   return out;
 }

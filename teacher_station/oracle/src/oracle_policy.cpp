@@ -60,7 +60,8 @@ OraclePolicy::OraclePolicy(OracleConfig config)
     : config_(prepared(std::move(config))),
       evaluator_(std::make_unique<sim::ActionEvaluator>(config_.evaluator)),
       decider_(config_.evaluator.decision),
-      model_(config_.evaluator.decision) {}
+      model_(config_.evaluator.decision),
+      robot_model_(config_.evaluator.decision) {}
 
 sim::WorldState world_from_truth(const TruthView& truth) {
   sim::WorldState world;
@@ -96,6 +97,15 @@ PairedGain paired_gain(const std::vector<double>& a, const std::vector<double>& 
 core::Choice OraclePolicy::robot_choice(const RequestView& request) const {
   // What the robot does without the teacher: its best stored correction above tau,
   // else its hand-coded choice (the proposal, when that match is below tau).
+  if (config_.own_match_model) {
+    const auto decided = decider_.decide(request.point, request.state, &robot_model_);
+    if (decided.source == core::DecisionSource::kCorrection &&
+        (request.point == core::DecisionPoint::kAction ||
+         request.offers(decided.final_choice.slot))) {
+      return decided.final_choice;
+    }
+    return request.proposal;
+  }
   if (request.match && request.match->similarity > config_.evaluator.decision.tau) {
     core::Choice c = request.match->choice;
     if (request.point == core::DecisionPoint::kAction) c.slot = -1;
@@ -350,6 +360,14 @@ std::optional<Answer> OraclePolicy::answer(const RequestView& request, const Tru
   }
   if (!last_.revised && chosen == request.proposal) return approve;
   ++revisions_;
+  {
+    core::Correction stored;
+    stored.id = static_cast<std::uint64_t>(revisions_);
+    stored.point = request.point;
+    stored.state = request.state;
+    stored.choice = chosen;
+    (void)robot_model_.apply(stored);
+  }
   remember(at.true_state, request.point, chosen);
   return Answer{request.robot_id, request.request_id, request.incarnation, true, chosen};
 }

@@ -24,6 +24,8 @@ struct ExperimentOptions {
   std::uint32_t first_eval_trial = 1000;  // evaluation seeds differ from the demo's
   // Also evaluate the best reuse rule beyond the paper (docs/algorithms.md).
   bool beyond = true;
+  // Also evaluate the approval veto (HA+CD+AV): the session's approvals as evidence.
+  bool approval_veto = false;
   // A decision config (YAML) for every robot and the teacher; "" = the paper's values.
   std::string decision_config;
   std::string teacher = "oracle";  // oracle | tui | external | approve-all
@@ -41,10 +43,25 @@ struct ExperimentOptions {
   std::string bin_dir;  // where the programs are; "" = the build tree this binary is in
   std::string log_level = "info";
   bool progress = true;
+  // canonical: a scripted teacher answers the demo robots one at a time in (session
+  // time, robot) order and each robot waits for the store to commit a revision, so the
+  // same command, code and seeds give the same corrections whatever the load
+  // (docs/algorithms.md, "Reproducible by construction"). arrival: as they come.
+  std::string answer_order = "canonical";
+  // The session file ("" = <results>/session.jsonl; docs/formats.md "Session file").
+  std::string session_path;
+  // Evaluate what this recorded session taught, without a teacher or demonstration.
+  std::string from_session;
+  // This run's command line, for experiment.json.
+  std::vector<std::string> command_line;
 
   void validate() const;  // throws std::invalid_argument naming the option
   [[nodiscard]] std::string person_name() const;
   [[nodiscard]] bool paper_protocol() const { return protocol == "paper"; }
+  // The scripted teachers answer in the canonical order; a person cannot be made to.
+  [[nodiscard]] bool canonical_order() const {
+    return answer_order == "canonical" && (teacher == "oracle" || teacher == "approve-all");
+  }
 };
 
 // Returns the process exit status.

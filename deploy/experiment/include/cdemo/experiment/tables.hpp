@@ -19,7 +19,8 @@ struct Trial {
   double time_limit_s = 0.0;  // the trial's limit: a failure counts as this
   int fouls = 0;
   int corrections_used = 0;
-  std::string first_choice;  // "shoot", "slot N" or ""
+  int deadline_fallbacks = 0;  // decisions taken without the teacher's answer (demo)
+  std::string first_choice;    // "shoot", "slot N" or ""
 };
 
 struct Cell {
@@ -35,10 +36,10 @@ struct Cell {
 struct CellStats {
   int n = 0;
   int goals = 0;
-  util::Proportion success;         // Wilson 95%
-  util::MeanInterval goal_time_s;   // over goals only: the paper's measure
-  util::MeanInterval time_s;        // time to goal, failures counted at the trial's limit
-  util::MeanInterval fouls;         // per trial
+  util::Proportion success;          // Wilson 95%
+  util::MeanInterval goal_time_s;    // over goals only: the paper's measure
+  util::MeanInterval time_s;         // time to goal, failures counted at the trial's limit
+  util::MeanInterval fouls;          // per trial
   std::map<std::string, int> first;  // first_direction -> trials
   // Raw per-trial figures, for two-sample comparisons.
   std::vector<double> times;

@@ -37,9 +37,13 @@ struct AgentOptions {
   dds::DdsOptions dds;
   std::string decision_config_path;  // YAML, docs/formats.md
   std::string corrections_path;      // ha+cd offline: a corrections file instead of the store
-  std::string cache_path;            // local cache of the live set ("" = none)
-  std::string outbox_path;           // durable outbox of submissions ("" = memory only)
-  int deadline_ms = 60000;           // demo/ask: how long to wait for the teacher (a person)
+  // ha+cd, beyond the paper: the teacher's approvals (a corrections file whose choices
+  // are the approved ones); a correction then fires only where it is closer than every
+  // approval of another choice (the approval veto, docs/algorithms.md).
+  std::string approvals_path;
+  std::string cache_path;   // local cache of the live set ("" = none)
+  std::string outbox_path;  // durable outbox of submissions ("" = memory only)
+  int deadline_ms = 60000;  // demo/ask: how long to wait for the teacher (a person)
   std::string demo_fallback = "hand-coded";
   std::string ask_fallback = "corrected";
   double ask_band = 0.05;
@@ -52,6 +56,10 @@ struct AgentOptions {
   bool no_plot = false;
   std::size_t plot_trials = 10;  // trials drawn in the picture (Fig. 7 draws 5)
   bool publish_results = false;  // also publish every trial on cdemo/trial_result
+  // demo/ask: after each revision, wait until the store has committed it before going
+  // on, so that the store numbers corrections in the order the teacher gave them (the
+  // reproducible demonstration, docs/algorithms.md).
+  bool await_store = false;
   bool progress = true;
   std::string log_level = "info";
 

@@ -28,7 +28,7 @@ struct TrialRecord {
   int corrections_used = 0;  // decisions answered by a stored correction
   int teacher_answers = 0;   // decisions answered by a teacher
   int deadline_fallbacks = 0;
-  int frames = 0;  // camera images rendered and scanned
+  int frames = 0;             // camera images rendered and scanned
   double time_limit_s = 0.0;  // the limit this trial ran under
   // The trial's first decision: "shoot", "slot N" (a dribble) or "" (none taken).
   std::string first_choice;
@@ -71,13 +71,13 @@ class TrialRunner {
   // The world of the trial in progress (valid inside hooks and decide()).
   [[nodiscard]] const sim::WorldState* current_world() const;
   [[nodiscard]] std::uint64_t current_seed() const { return current_seed_; }
+  [[nodiscard]] std::uint32_t current_trial() const { return current_trial_; }
   [[nodiscard]] const sim::Scenario& scenario() const { return scenario_; }
 
   // `time_limit_s` > 0 ends the trial earlier than the scenario's limit (a session's
   // time budget running out); 0 uses the scenario's.
   [[nodiscard]] TrialRecord run_trial(std::uint32_t trial, const StepHook& on_step = {},
-                                      const StopCheck& should_stop = {},
-                                      double time_limit_s = 0.0);
+                                      const StopCheck& should_stop = {}, double time_limit_s = 0.0);
   // The limit of the trial in progress (or of the last one).
   [[nodiscard]] double current_time_limit_s() const { return current_time_limit_s_; }
 
@@ -87,6 +87,7 @@ class TrialRunner {
   RunnerConfig config_;
   behavior::DecisionMaker& decisions_;
   std::uint64_t current_seed_ = 0;
+  std::uint32_t current_trial_ = 0;
   double current_time_limit_s_ = 0.0;
   std::uint32_t next_request_ = 1;  // request ids stay unique across trials
   std::unique_ptr<Impl> impl_;

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "cdemo/core/approvals.hpp"
 #include "cdemo/core/reuse.hpp"
 
 namespace cdemo::behavior {
@@ -54,17 +55,22 @@ class HandCodedDecisionMaker : public DecisionMaker {
 // with the config's ReuseRule (foul memory) applied within each trial.
 class CorrectedDecisionMaker : public DecisionMaker {
  public:
+  // `approvals` (may be null): the teacher's approvals, for the approval veto
+  // (core/approvals.hpp; beyond the paper, robot_agent --approvals).
   CorrectedDecisionMaker(const core::DecisionConfig& config,
-                         std::shared_ptr<const core::CorrectionLookup> corrections)
-      : decider_(config), corrections_(std::move(corrections)) {}
+                         std::shared_ptr<const core::CorrectionLookup> corrections,
+                         std::shared_ptr<const core::CorrectionLookup> approvals = nullptr)
+      : decider_(config), corrections_(std::move(corrections)), approvals_(std::move(approvals)) {}
   [[nodiscard]] core::Decision decide(const DecisionContext& context) override {
     if (context.trial != trial_) {
       trial_ = context.trial;
       memory_.begin_trial();
     }
     const bool remember = decider_.config().reuse.foul_memory;
-    auto decision = decider_.decide(context.point, context.state, corrections_.get(),
-                                    remember ? &memory_.withheld() : nullptr);
+    auto decision =
+        core::apply_approval_veto(decider_.decide(context.point, context.state, corrections_.get(),
+                                                  remember ? &memory_.withheld() : nullptr),
+                                  context.state, approvals_.get());
     if (remember) memory_.note(decision);
     return decision;
   }
@@ -74,6 +80,7 @@ class CorrectedDecisionMaker : public DecisionMaker {
  private:
   core::CorrectiveDecider decider_;
   std::shared_ptr<const core::CorrectionLookup> corrections_;
+  std::shared_ptr<const core::CorrectionLookup> approvals_;
   core::TrialMemory memory_;
   std::uint32_t trial_ = 0;
 };

@@ -25,6 +25,15 @@ namespace cdemo::teacher_link {
 // decision thread, so it must not block (StoreClient::add_async fits).
 using CorrectionSink = std::function<void(const core::Correction&)>;
 
+// Where in the robot's session a decision is (DecisionRequest.trial, sim_time_s,
+// session_time_s): given by whoever runs the trials.
+struct SessionTime {
+  std::uint32_t trial = 0;
+  double sim_time_s = 0.0;
+  double session_time_s = 0.0;
+};
+using SessionClock = std::function<SessionTime()>;
+
 struct TeacherLinkStats {
   std::uint64_t requests = 0;   // decision requests published
   std::uint64_t not_asked = 0;  // ask mode: decided alone
@@ -58,6 +67,15 @@ class TeacherDecisionMaker : public behavior::DecisionMaker {
 
   // Wakes a waiting decide() and makes later ones fall back at once, for shutdown.
   void shutdown();
+
+  // Stamps each request with the session's time (default: trial 0, the state's time).
+  // Set before the first decide().
+  void set_session_clock(SessionClock clock) { clock_ = std::move(clock); }
+  // Called after a revision went to the sink and before decide() returns, on the
+  // decision thread; may block. The reproducible demonstration waits there until the
+  // store has committed the revision, so that the store numbers corrections in the
+  // order the teacher gave them (docs/algorithms.md, "Reproducible by construction").
+  void set_after_revision(std::function<void()> hook) { after_revision_ = std::move(hook); }
 
   [[nodiscard]] TeacherLinkStats stats() const;
   // Teacher stations currently subscribed to this robot's requests and publishing
@@ -98,6 +116,8 @@ class TeacherDecisionMaker : public behavior::DecisionMaker {
   core::CorrectiveDecider decider_;
   std::shared_ptr<const core::CorrectionLookup> corrections_;
   CorrectionSink sink_;
+  SessionClock clock_;
+  std::function<void()> after_revision_;
 
   mutable std::mutex mutex_;
   std::condition_variable answered_;

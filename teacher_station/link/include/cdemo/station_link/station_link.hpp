@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -17,6 +18,7 @@
 #include "cdemo/core/decision_config.hpp"
 #include "cdemo/core/result.hpp"
 #include "cdemo/dds/participant.hpp"
+#include "cdemo/session/session.hpp"
 #include "cdemo/station/views.hpp"
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/util/wait.hpp"
@@ -70,8 +72,8 @@ class StationLink {
   // Readable (for poll()) from the time an event is queued until drain() takes it.
   [[nodiscard]] int event_fd() const { return events_ready_.fd(); }
 
-  // Writes the answer from the calling thread.
-  [[nodiscard]] Result<void> send(const station::Answer& answer);
+  // Writes the answer from the calling thread. `why` goes into the session file.
+  [[nodiscard]] Result<void> send(const station::Answer& answer, const std::string& why = {});
   // Hands the answer to the sender thread; failures come back as a Notice.
   void send_async(const station::Answer& answer);
   // Retracts the correction in the store on the worker thread; an UndoResult follows.
@@ -87,6 +89,11 @@ class StationLink {
   using RequestHandler = std::function<bool(const station::RequestView&)>;
   void set_request_handler(RequestHandler handler);
 
+  // Records the session into `writer` (docs/formats.md, "Session file"): each request
+  // once, each world truth and trial result as it arrives, each answer once as it is
+  // sent. Set before samples flow.
+  void record_session(std::shared_ptr<session::Writer> writer);
+
   [[nodiscard]] station::StoreView store() const;
   [[nodiscard]] const std::string& teacher_id() const { return teacher_id_; }
 
@@ -99,8 +106,25 @@ class StationLink {
   void make_event_readers(dds::Participant& participant);
   void redo(const station::CorrectionView& correction);
 
+  [[nodiscard]] std::shared_ptr<session::Writer> session_writer();
+  void record_request(const station::RequestView& request);
+  void record_answer(const station::Answer& answer, const std::string& why);
+
   core::DecisionConfig config_;
   std::string teacher_id_;
+
+  // The session file and what it needs to write an answer: each recorded request's
+  // point, proposal and arrival (the newest 8,192 requests).
+  struct Asked {
+    core::DecisionPoint point = core::DecisionPoint::kAction;
+    core::Choice proposal;
+    std::uint64_t received_ns = 0;
+    bool answered = false;
+  };
+  std::shared_ptr<session::Writer> session_;
+  std::mutex session_mutex_;
+  std::map<std::pair<std::uint32_t, std::uint64_t>, Asked> asked_;
+  std::deque<std::pair<std::uint32_t, std::uint64_t>> asked_order_;
 
   std::mutex mutex_;
   std::condition_variable changed_;

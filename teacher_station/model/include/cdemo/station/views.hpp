@@ -30,6 +30,9 @@ struct RequestView {
   std::string reason;              // why the hand-coded selectors chose the proposal
   double tau = 0.0;                // the robot's reuse threshold
   bool would_reuse = false;        // the robot's reuse rule would replay the match
+  std::uint32_t trial = 0;         // the robot's trial index
+  double sim_time_s = 0.0;         // simulated time in the trial
+  double session_time_s = 0.0;     // simulated time since the robot's first trial
 
   [[nodiscard]] bool offers(int slot) const;
 };

@@ -46,6 +46,12 @@ struct OracleConfig {
   // another choice, it repeats that choice unless it is expected to cost more than this
   // (the paper's "shaping": a preference where neither choice is clearly better).
   double consistency_tolerance_s = 5.0;
+  // What the robot would do on its own here: false takes the best match the robot
+  // reported in its request (its copy of the store, however far it has caught up);
+  // true decides it from the oracle's own copy of the corrections it has given (the
+  // robot's observed states, numbered in the order given, as the store numbers them
+  // in the reproducible demonstration), so the answer does not depend on timing.
+  bool own_match_model = false;
   // The evaluator's continuation is the robot's corrected policy (kCorrected) unless
   // set otherwise; its decision config is the robots' (reuse rule included).
   sim::EvaluatorConfig evaluator = oracle_evaluator_defaults();
@@ -139,6 +145,8 @@ class OraclePolicy : public Policy {
   std::unique_ptr<sim::ActionEvaluator> evaluator_;
   core::CorrectiveDecider decider_;
   core::CorrectionDatabase model_;
+  // own_match_model: the corrections as the robots store them (observed states).
+  core::CorrectionDatabase robot_model_;
   std::uint64_t next_model_id_ = 1;
   int revisions_ = 0;
   OracleVerdict last_;

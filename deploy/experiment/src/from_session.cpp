@@ -1,0 +1,79 @@
+#include "from_session.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
+
+#include "cdemo/formats/config_files.hpp"
+#include "cdemo/formats/json_formats.hpp"
+#include "cdemo/session/session.hpp"
+#include "cdemo/util/child_process.hpp"
+
+namespace cdemo::experiment {
+
+namespace {
+
+core::DecisionConfig decision_config_of(const ExperimentOptions& o) {
+  core::DecisionConfig config;
+  if (!o.decision_config.empty()) {
+    auto loaded = formats::load_decision_config(o.decision_config);
+    if (!loaded) throw std::runtime_error(loaded.error().message);
+    config = loaded.value();
+  }
+  return config;
+}
+
+}  // namespace
+
+std::size_t write_session_approvals(const ExperimentOptions& o, const std::string& session_path,
+                                    const std::string& out) {
+  auto session = session::read(session_path, decision_config_of(o));
+  if (!session) throw std::runtime_error(session.error().message);
+  formats::CorrectionsFile file;
+  file.corrections = session::approvals_given(session.value());
+  if (auto written = formats::write_corrections_file(out, file); !written) {
+    throw std::runtime_error(written.error().message);
+  }
+  return file.corrections.size();
+}
+
+std::size_t load_session_corrections(const ExperimentOptions& o, const std::string& db,
+                                     const std::string& results) {
+  using namespace std::chrono_literals;
+  core::DecisionConfig config;
+  if (!o.decision_config.empty()) {
+    auto loaded = formats::load_decision_config(o.decision_config);
+    if (!loaded) throw std::runtime_error(loaded.error().message);
+    config = loaded.value();
+  }
+  auto session = session::read(o.from_session, config);
+  if (!session) throw std::runtime_error("--from-session: " + session.error().message);
+  formats::CorrectionsFile file;
+  file.corrections = session::corrections_taught(session.value());
+  const std::string path = results + "/session_corrections.json";
+  if (auto written = formats::write_corrections_file(path, file); !written) {
+    throw std::runtime_error(written.error().message);
+  }
+  spdlog::info("{}: {} requests, {} answers, {} corrections taught; evaluating them", o.from_session,
+               session.value().requests.size(), session.value().answers.size(),
+               file.corrections.size());
+  if (std::filesystem::exists(db)) {
+    throw std::runtime_error(db + " exists: --from-session needs a fresh database (drop --reuse-db)");
+  }
+  if (file.corrections.empty()) return 0;
+  util::ChildProcess importer(
+      (std::filesystem::path(o.bin_dir) / "corrections_store/corrections_store").string(),
+      {"--db", db, "--log-level", "warn", "import", path, "--create"},
+      results + "/logs/session_import");
+  const int status = importer.wait(300s);
+  if (status != 0) {
+    if (status < 0) (void)importer.terminate(2s);
+    throw std::runtime_error("importing " + path + " into " + db + " failed (status " +
+                             std::to_string(status) + ", see " + results +
+                             "/logs/session_import.err)");
+  }
+  return file.corrections.size();
+}
+
+}  // namespace cdemo::experiment
