@@ -32,14 +32,14 @@ std::string read_text(const std::string& path) {
   return text.str();
 }
 
-struct Run {
+struct JobRun {
   std::string results;
   std::string data;
 };
 
 // The reduced job: three demo robots (so that answers can interleave), one teacher.
-Run run_job(const test::TempDir& dir, const std::string& name, int domain, int jobs) {
-  Run run{dir.file(name + "_results"), dir.file(name + "_data")};
+JobRun run_job(const test::TempDir& dir, const std::string& name, int domain, int jobs) {
+  JobRun run{dir.file(name + "_results"), dir.file(name + "_data")};
   std::vector<std::string> args{"--cases",
                                 test::source_path("scenarios/case1.yaml"),
                                 test::source_path("scenarios/case2.yaml"),
@@ -81,7 +81,7 @@ Run run_job(const test::TempDir& dir, const std::string& name, int domain, int j
 
 // The store's corrections, without what only the wall clock or chance decides: each
 // correction's created_ns and the database's random identity.
-nlohmann::json exported(const test::TempDir& dir, const Run& run, const std::string& name) {
+nlohmann::json exported(const test::TempDir& dir, const JobRun& run, const std::string& name) {
   const std::string file = dir.file(name + "_export.json");
   test::ChildProcess exporter(bin_dir() + "/corrections_store/corrections_store",
                               {"--db", run.data + "/corrections.db", "--log-level", "warn",
@@ -109,8 +109,8 @@ std::vector<std::unique_ptr<test::ChildProcess>> cpu_load(const test::TempDir& d
 TEST(Reproducibility, SameSeedsGiveTheSameCorrectionsAndTrialsWhateverTheLoadAndJobs) {
   test::TempDir dir;
   const int domain = test::unique_domain_id();
-  const Run quiet = run_job(dir, "quiet", domain, 1);
-  Run loaded;
+  const JobRun quiet = run_job(dir, "quiet", domain, 1);
+  JobRun loaded;
   {
     auto load = cpu_load(dir);
     loaded = run_job(dir, "loaded", domain + 1, 2);

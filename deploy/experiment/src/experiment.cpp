@@ -336,8 +336,11 @@ std::vector<Job> evaluation_jobs(const ExperimentOptions& o, const std::string& 
       }
       args.insert(args.end(), config.extra_args.begin(), config.extra_args.end());
       if (config.mode == "ha+cd") {
+        // The whole collected set, however loaded the machine: a robot that started
+        // on part of it (the default wait is 5 s) would make the table depend on load.
         args.insert(args.end(),
-                    {"--cache", o.data_dir + "/robot" + std::to_string(robot) + "_cache.json"});
+                    {"--cache", o.data_dir + "/robot" + std::to_string(robot) + "_cache.json",
+                     "--wait-store-ms", "120000"});
       }
       ++robot;
       eval.push_back(robot_job(o, "eval_" + name + "_" + config.tag, results, std::move(args)));
