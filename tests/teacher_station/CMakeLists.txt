@@ -6,7 +6,8 @@ add_dependencies(teacher_link_test teacher_station)
 cdemo_add_test(NAME oracle_policy_test SOURCES oracle_policy_test.cpp
   LIBS cdemo_oracle LABELS teacher_station TIMEOUT 60)
 cdemo_add_test(NAME station_tmux_test SOURCES station_tmux_test.cpp
-  LIBS cdemo_teacher_link cdemo_store_client LABELS teacher_station multiprocess TIMEOUT 240)
+  LIBS cdemo_teacher_link cdemo_store_client cdemo_session LABELS teacher_station multiprocess
+  TIMEOUT 240)
 add_dependencies(station_tmux_test teacher_station corrections_store)
 cdemo_add_test(NAME teacher_session_test SOURCES session_test.cpp
   LIBS cdemo_store_client cdemo_formats nlohmann_json::nlohmann_json LABELS teacher_station

@@ -15,6 +15,7 @@
 
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/dds/topics.hpp"
+#include "cdemo/session/session.hpp"
 #include "cdemo/store_client/store_client.hpp"
 #include "cdemo/teacher_link/robot_status_publisher.hpp"
 #include "cdemo/teacher_link/teacher_decision_maker.hpp"
@@ -411,6 +412,54 @@ INSTANTIATE_TEST_SUITE_P(Sizes, StationInTmux,
                            return std::to_string(info.param.first) + "x" +
                                   std::to_string(info.param.second);
                          });
+
+// Issue 25: a station run by a person records the session (--session): each request
+// once, each answer with its verdict, choice, teacher and time taken, and the trial
+// outcomes. Seen failing with StationLink not recording answers sent with send().
+TEST(StationInTmuxLoop, APersonsSessionIsRecorded) {
+  if (run("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir dir;
+  const int domain_id = test::unique_domain_id();
+  const std::string file = dir.file("session.jsonl");
+  Tmux tmux(80, 24);
+  ASSERT_TRUE(tmux.start(quiet_station(domain_id, dir.file("station.log")) + " --session " + file));
+  ASSERT_TRUE(tmux.wait_for("cdemo teacher | bob", 10s)) << tmux.screen();
+  Robot robot(domain_id);
+  ASSERT_NO_FATAL_FAILURE(approve_in_turn(tmux, robot, {51U}));
+  ASSERT_NO_FATAL_FAILURE(revise_to_dribble(tmux, robot, 52U, 80, 24));
+  robot.publish_goal();
+  ASSERT_TRUE(tmux.wait_for("0 pending", 5s)) << tmux.screen();
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        std::ifstream in(file);
+        const std::string text((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+        return text.find("\"type\":\"trial\"") != std::string::npos;
+      },
+      10s));
+  tmux.keys("q");
+  ASSERT_TRUE(tmux.wait_ended(10s)) << tmux.screen();
+  const core::DecisionConfig config;
+  auto recorded = session::read(file, config);
+  ASSERT_TRUE(recorded) << recorded.error().message;
+  const auto& s = recorded.value();
+  EXPECT_EQ(s.header["program"], "person");
+  EXPECT_EQ(s.header["teacher"], "bob");
+  ASSERT_EQ(s.requests.size(), 2U);
+  ASSERT_EQ(s.answers.size(), 2U);
+  EXPECT_FALSE(s.answers[0].revise);
+  EXPECT_EQ(s.answers[0].choice.action, core::Action::kShoot);  // the proposal, approved
+  EXPECT_TRUE(s.answers[1].revise);
+  EXPECT_EQ(s.answers[1].choice.action, core::Action::kDribble);
+  for (const auto& a : s.answers) {
+    EXPECT_EQ(a.teacher, "bob");
+    EXPECT_GT(a.taken_s, 0.0);
+    EXPECT_LT(a.taken_s, 60.0);
+  }
+  ASSERT_EQ(s.trials.size(), 1U);
+  EXPECT_EQ(s.trials[0].outcome, "goal");
+  EXPECT_EQ(session::corrections_taught(s).size(), 1U);
+}
 
 }  // namespace
 }  // namespace cdemo

@@ -572,7 +572,12 @@ int run_experiment(const ExperimentOptions& o) {
   const std::string results = prepare_folders(o);
   const std::string logs = results + "/logs";
   const std::string db = o.data_dir + "/corrections.db";
-  if (!o.from_session.empty()) (void)load_session_corrections(o, db, results);
+  DemoSummary demo;
+  if (!o.from_session.empty()) {
+    const auto taught = load_session_corrections(o, db, results);
+    demo.trials = taught.trials;
+    demo.simulated_s = taught.simulated_s;
+  }
   const std::string dom = std::to_string(domain);
   spdlog::info("results in {}; DDS domain {}; database {}{}", results, dom, db,
                o.reuse_db ? " (reused)" : " (fresh)");
@@ -591,8 +596,7 @@ int run_experiment(const ExperimentOptions& o) {
   }
   spdlog::info("store up at revision {}", store_status.revision());
 
-  // 2. The demonstration session.
-  DemoSummary demo;
+  // 2. The demonstration session (none with --from-session: the session had it).
   if (o.from_session.empty() && o.demo_trials > 0 &&
       !run_demonstration(o, dom, results, counter, demo)) {
     spdlog::error("the demonstration session did not finish");

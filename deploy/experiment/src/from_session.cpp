@@ -38,8 +38,8 @@ std::size_t write_session_approvals(const ExperimentOptions& o, const std::strin
   return file.corrections.size();
 }
 
-std::size_t load_session_corrections(const ExperimentOptions& o, const std::string& db,
-                                     const std::string& results) {
+SessionTaught load_session_corrections(const ExperimentOptions& o, const std::string& db,
+                                       const std::string& results) {
   using namespace std::chrono_literals;
   core::DecisionConfig config;
   if (!o.decision_config.empty()) {
@@ -61,7 +61,13 @@ std::size_t load_session_corrections(const ExperimentOptions& o, const std::stri
   if (std::filesystem::exists(db)) {
     throw std::runtime_error(db + " exists: --from-session needs a fresh database (drop --reuse-db)");
   }
-  if (file.corrections.empty()) return 0;
+  SessionTaught taught;
+  taught.corrections = file.corrections.size();
+  for (const auto& t : session.value().trials) {
+    ++taught.trials;
+    taught.simulated_s += t.time_s;
+  }
+  if (file.corrections.empty()) return taught;
   util::ChildProcess importer(
       (std::filesystem::path(o.bin_dir) / "corrections_store/corrections_store").string(),
       {"--db", db, "--log-level", "warn", "import", path, "--create"},
@@ -73,7 +79,7 @@ std::size_t load_session_corrections(const ExperimentOptions& o, const std::stri
                              std::to_string(status) + ", see " + results +
                              "/logs/session_import.err)");
   }
-  return file.corrections.size();
+  return taught;
 }
 
 }  // namespace cdemo::experiment

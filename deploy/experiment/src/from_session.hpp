@@ -9,9 +9,14 @@ namespace cdemo::experiment {
 // --from-session: the corrections a recorded session taught, put into a fresh database
 // at `db` (through `corrections_store import`, in the session's answer order, so the
 // ids are those the session's store gave them in the reproducible demonstration).
-// Returns how many; throws std::runtime_error naming the file and what is wrong.
-std::size_t load_session_corrections(const ExperimentOptions& o, const std::string& db,
-                                     const std::string& results);
+// Throws std::runtime_error naming the file and what is wrong.
+struct SessionTaught {
+  std::size_t corrections = 0;
+  std::size_t trials = 0;     // the session's demonstration trials
+  double simulated_s = 0.0;   // and their simulated time
+};
+SessionTaught load_session_corrections(const ExperimentOptions& o, const std::string& db,
+                                       const std::string& results);
 
 // The approvals of the session at `session_path` as a corrections file at `out`
 // (robot_agent --approvals); returns how many. Throws std::runtime_error.

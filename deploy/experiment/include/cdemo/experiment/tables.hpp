@@ -19,8 +19,8 @@ struct Trial {
   double time_limit_s = 0.0;  // the trial's limit: a failure counts as this
   int fouls = 0;
   int corrections_used = 0;
-  int deadline_fallbacks = 0;  // decisions taken without the teacher's answer (demo)
   std::string first_choice;    // "shoot", "slot N" or ""
+  int deadline_fallbacks = 0;  // decisions taken without the teacher's answer (demo)
 };
 
 struct Cell {
