@@ -20,7 +20,7 @@ struct Trial {
   int fouls = 0;
   int corrections_used = 0;
   std::string first_choice;    // "shoot", "slot N" or ""
-  std::string stuck_cause;     // a timeout's cause ("stuck: no ball seen for 212 s", ...)
+  std::string stuck_cause{};   // a timeout's cause ("stuck: no ball seen for 212 s", ...)
   int deadline_fallbacks = 0;  // decisions taken without the teacher's answer (demo)
 };
 
