@@ -83,10 +83,10 @@ JobRun run_job(const test::TempDir& dir, const std::string& name, int domain, in
 // correction's created_ns and the database's random identity.
 nlohmann::json exported(const test::TempDir& dir, const JobRun& run, const std::string& name) {
   const std::string file = dir.file(name + "_export.json");
-  test::ChildProcess exporter(bin_dir() + "/corrections_store/corrections_store",
-                              {"--db", run.data + "/corrections.db", "--log-level", "warn",
-                               "export", file},
-                              dir.file(name + "_export"));
+  test::ChildProcess exporter(
+      bin_dir() + "/corrections_store/corrections_store",
+      {"--db", run.data + "/corrections.db", "--log-level", "warn", "export", file},
+      dir.file(name + "_export"));
   EXPECT_EQ(exporter.wait(60s), 0) << exporter.stderr_text();
   std::ifstream in(file);
   auto json = nlohmann::json::parse(in);

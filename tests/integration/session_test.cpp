@@ -17,19 +17,30 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 std::vector<std::string> job_args(const test::TempDir& dir, const std::string& name, int domain) {
-  return {"--cases",       test::source_path("scenarios/case1.yaml"),
+  return {"--cases",
+          test::source_path("scenarios/case1.yaml"),
           test::source_path("scenarios/case3.yaml"),
-          "--protocol",    "fixed",
-          "--no-beyond",   "--demo-trials",
-          "2",             "--first-eval-trial",
-          "1000",          "--eval-trials",
-          "3",             "--rollouts",
-          "6",             "--validation-rollouts",
-          "24",            "--results-dir",
+          "--protocol",
+          "fixed",
+          "--no-beyond",
+          "--demo-trials",
+          "2",
+          "--first-eval-trial",
+          "1000",
+          "--eval-trials",
+          "3",
+          "--rollouts",
+          "6",
+          "--validation-rollouts",
+          "24",
+          "--results-dir",
           dir.file(name + "_results"),
-          "--data-dir",    dir.file(name + "_data"),
-          "--domain",      std::to_string(domain),
-          "--no-progress", "--log-level",
+          "--data-dir",
+          dir.file(name + "_data"),
+          "--domain",
+          std::to_string(domain),
+          "--no-progress",
+          "--log-level",
           "warn"};
 }
 
@@ -37,10 +48,10 @@ std::vector<std::string> job_args(const test::TempDir& dir, const std::string& n
 // committed it (an import commits in batches).
 nlohmann::json corrections_of(const test::TempDir& dir, const std::string& name) {
   const std::string file = dir.file(name + "_export.json");
-  test::ChildProcess exporter(test::binary("corrections_store/corrections_store"),
-                              {"--db", dir.file(name + "_data") + "/corrections.db", "--log-level",
-                               "warn", "export", file},
-                              dir.file(name + "_export"));
+  test::ChildProcess exporter(
+      test::binary("corrections_store/corrections_store"),
+      {"--db", dir.file(name + "_data") + "/corrections.db", "--log-level", "warn", "export", file},
+      dir.file(name + "_export"));
   EXPECT_EQ(exporter.wait(60s), 0) << exporter.stderr_text();
   std::ifstream in(file);
   auto json = nlohmann::json::parse(in)["corrections"];
@@ -125,8 +136,10 @@ TEST(Session, FromSessionRebuildsTheSessionsCorrectionsAndReplayListsChangedAnsw
 TEST(Session, ABadSessionFileIsRefusedByLine) {
   test::TempDir dir;
   const std::string bad = dir.file("bad.jsonl");
-  std::ofstream(bad) << R"({"type":"header","format":"cdemo-session","version":1})" << "\n"
-                     << R"({"type":"answer","robot":1})" << "\n";
+  std::ofstream(bad) << R"({"type":"header","format":"cdemo-session","version":1})"
+                     << "\n"
+                     << R"({"type":"answer","robot":1})"
+                     << "\n";
   test::ChildProcess replay(test::binary("robot_agent/replay/cdemo_replay"), {"--session", bad},
                             dir.file("replay"));
   EXPECT_EQ(replay.wait(30s), 2);

@@ -35,7 +35,7 @@ json truth_to_json(const Truth& t) {
 }
 
 json trial_to_json(const Trial& t) {
-  return json{{"type", "trial"},     {"robot", t.robot},   {"trial", t.trial},
+  return json{{"type", "trial"},        {"robot", t.robot},     {"trial", t.trial},
               {"scenario", t.scenario}, {"outcome", t.outcome}, {"time_s", t.time_s},
               {"fouls", t.fouls}};
 }
@@ -336,7 +336,7 @@ void Writer::close() {
   json end;
   {
     std::lock_guard lock(mutex_);
-    end = json{{"type", "end"},       {"requests", requests_}, {"answers", answers_},
+    end = json{{"type", "end"},           {"requests", requests_}, {"answers", answers_},
                {"revisions", revisions_}, {"truths", truths_},     {"trials", trials_}};
   }
   line(end);

@@ -55,11 +55,12 @@ SessionTaught load_session_corrections(const ExperimentOptions& o, const std::st
   if (auto written = formats::write_corrections_file(path, file); !written) {
     throw std::runtime_error(written.error().message);
   }
-  spdlog::info("{}: {} requests, {} answers, {} corrections taught; evaluating them", o.from_session,
-               session.value().requests.size(), session.value().answers.size(),
+  spdlog::info("{}: {} requests, {} answers, {} corrections taught; evaluating them",
+               o.from_session, session.value().requests.size(), session.value().answers.size(),
                file.corrections.size());
   if (std::filesystem::exists(db)) {
-    throw std::runtime_error(db + " exists: --from-session needs a fresh database (drop --reuse-db)");
+    throw std::runtime_error(db +
+                             " exists: --from-session needs a fresh database (drop --reuse-db)");
   }
   SessionTaught taught;
   taught.corrections = file.corrections.size();

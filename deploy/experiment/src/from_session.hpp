@@ -12,8 +12,8 @@ namespace cdemo::experiment {
 // Throws std::runtime_error naming the file and what is wrong.
 struct SessionTaught {
   std::size_t corrections = 0;
-  std::size_t trials = 0;     // the session's demonstration trials
-  double simulated_s = 0.0;   // and their simulated time
+  std::size_t trials = 0;    // the session's demonstration trials
+  double simulated_s = 0.0;  // and their simulated time
 };
 SessionTaught load_session_corrections(const ExperimentOptions& o, const std::string& db,
                                        const std::string& results);

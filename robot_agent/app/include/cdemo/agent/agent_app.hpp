@@ -50,10 +50,10 @@ struct AgentOptions {
   int wait_store_ms = 5000;    // ha+cd/ask: wait this long for the live set to catch up
   int wait_teacher_ms = 5000;  // demo/ask: wait this long for a teacher to appear
   bool json = false;
-  std::string plot_path;       // "" = results/<scenario>_<mode>_robot<id>.png
-  std::string results_path;    // also write the JSON results here
-  std::string decisions_path;  // JSON Lines of every decision (replay tool input)
-  std::string trace_path;      // JSON Lines, one per FSM step (docs/formats.md, "Trace")
+  std::string plot_path;           // "" = results/<scenario>_<mode>_robot<id>.png
+  std::string results_path;        // also write the JSON results here
+  std::string decisions_path;      // JSON Lines of every decision (replay tool input)
+  std::string trace_path;          // JSON Lines, one per FSM step (docs/formats.md, "Trace")
   std::string trace_keep = "all";  // all | failed: which trials the trace keeps
   bool no_plot = false;
   std::size_t plot_trials = 10;  // trials drawn in the picture (Fig. 7 draws 5)
