@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "cdemo/core/similarity.hpp"
 #include "cdemo/station/views.hpp"
 
 namespace cdemo::station {
@@ -34,6 +35,16 @@ enum class Key {
   kYes,            // y: confirms a question
   kCancel,         // Esc: closes the overlay / the question / the history
   kQuit,           // q
+  kLogOlder,       // PgUp: the log pane shows older lines
+  kLogNewer,       // PgDn: newer lines
+  kOther,          // any other key: does nothing, but closes an overlay or a question
+};
+
+// A key as it came from the terminal, with what the teacher would call it ("u",
+// "Enter"), for showing keys that were held.
+struct KeyPress {
+  Key key = Key::kOther;
+  std::string label;
 };
 
 struct UndoCommand {
@@ -65,9 +76,33 @@ struct HistoryEntry {
   CorrectionView correction;
   bool undo_pending = false;
   bool redo_pending = false;
+  std::uint64_t redone_as = 0;  // the correction a redo stored (0: not redone)
 };
 
 enum class Focus { kQueue, kHistory };
+
+// What came of this station's latest answer to a robot, as far as the station can tell
+// from what the robot does next: a foul (its status counts one more in the same trial),
+// the trial's end (its outcome), or its next request.
+struct AnswerResult {
+  std::uint64_t request_id = 0;
+  core::DecisionPoint point = core::DecisionPoint::kAction;
+  core::Choice choice;  // what the robot was told to do
+  bool revised = false;
+  std::uint32_t trial = 0;
+  std::uint32_t fouls_at_answer = 0;
+  bool final = false;        // a foul or the trial's end; "then R9 #18" may still become one
+  std::string result;        // "" while nothing is known: "goal in 1:23", "foul, ball replaced"
+  std::string short_result;  // for the robot row: "goal", "foul", "then #18"
+};
+
+// A correction of this teacher that the state of a request matches above its tau: the
+// teacher answered this situation before.
+struct Repeat {
+  std::uint64_t correction_id = 0;
+  core::Choice choice;
+  double similarity = 0.0;
+};
 
 // The state behind the station's screen: robots and their trials, the queue of
 // pending requests (oldest first), the selection and slot cursor, the store, this
@@ -100,13 +135,35 @@ class StationModel {
                      std::uint64_t now_ns);
   void redo_finished(std::uint64_t old_id, bool ok, std::uint64_t new_id, const std::string& detail,
                      std::uint64_t now_ns);
-  // Whether the screen can show everything (at least 80x24); below, keys do nothing
-  // but q.
+  // The similarity that "answered here before" is measured with (default: a default
+  // DecisionConfig of this slot count).
+  void set_decision_config(const core::DecisionConfig& config);
+  // Whether the screen can show everything (at least 80x24); below, keys do nothing.
   void set_screen_complete(bool complete) { screen_complete_ = complete; }
 
   // Turns a key into what the station must do, updating the selection. An answer
   // taken from the queue is removed from it.
   [[nodiscard]] std::optional<Command> handle_key(Key key, std::uint64_t now_ns);
+  // Keys as they came from the terminal. `together`: they came at once (several in one
+  // read, a bracketed paste, or right after such keys): a paste or keys typed ahead,
+  // which are held and shown, not done. The next key alone decides: y does the held keys
+  // in order (a quit among them ends them), any other key drops them. Below 80x24 and
+  // while quitting no key does anything.
+  [[nodiscard]] std::vector<Command> handle_input(const std::vector<KeyPress>& keys, bool together,
+                                                  std::uint64_t now_ns);
+  // Keys that came together and wait for y (or any other key, which drops them).
+  [[nodiscard]] const std::vector<KeyPress>& held_keys() const { return held_; }
+  [[nodiscard]] std::size_t held_dropped() const { return held_dropped_; }
+  // The store operations this station started and has no answer for yet, as the teacher
+  // is told of them ("retract of #2", "redo of #1").
+  [[nodiscard]] std::vector<std::string> store_operations() const;
+  // The teacher quit; the screen waits (at most until deadline_ns) for the store
+  // operations above, and no key acts any more.
+  void set_quitting(std::uint64_t deadline_ns) { quitting_deadline_ns_ = deadline_ns; }
+  [[nodiscard]] bool quitting() const { return quitting_deadline_ns_ != 0; }
+  [[nodiscard]] std::uint64_t quitting_deadline_ns() const { return quitting_deadline_ns_; }
+  // How many lines the log pane is scrolled back from the newest (PgUp / PgDn).
+  [[nodiscard]] std::size_t log_scroll() const { return log_scroll_; }
   // Removes a request answered by other means (e.g. a policy).
   bool remove_request(std::uint32_t robot_id, std::uint64_t request_id);
   // Answers to send again: a robot still republishing a request this station answered
@@ -114,6 +171,11 @@ class StationModel {
   [[nodiscard]] std::vector<Answer> take_resends();
 
   [[nodiscard]] const std::string& teacher_id() const { return teacher_id_; }
+  // This station's latest answer to the robot and what came of it; null before one.
+  [[nodiscard]] const AnswerResult* last_answer(std::uint32_t robot_id) const;
+  // This teacher's live correction at the request's point most similar to its state, if
+  // that similarity is above the request's tau.
+  [[nodiscard]] std::optional<Repeat> answered_before(const RequestView& request) const;
   [[nodiscard]] int slot_count() const { return slot_count_; }
   [[nodiscard]] const std::map<std::uint32_t, RobotView>& robots() const { return robots_; }
   [[nodiscard]] const std::vector<TrialView>& trials(std::uint32_t robot_id) const;
@@ -156,6 +218,13 @@ class StationModel {
   std::optional<Command> quit_key(Key key, std::uint64_t now_ns);
   std::optional<Command> undo_key(std::uint64_t now_ns);
   std::optional<Command> retract(HistoryEntry& entry, std::uint64_t now_ns);
+  std::optional<Command> redo(HistoryEntry& entry, std::uint64_t now_ns);
+  void mark_redone(const CorrectionView& correction);
+  void note_answer(const Answer& answer, const RequestView& request);
+  void set_result(std::uint32_t robot_id, std::string result, std::string short_result, bool final,
+                  std::uint64_t now_ns);
+  void result_from_status(const RobotView& robot);
+  std::vector<Command> release_held(Key decision, std::uint64_t now_ns);
 
   std::string teacher_id_;
   int slot_count_;
@@ -180,7 +249,13 @@ class StationModel {
   std::map<RequestKey, std::pair<Answer, std::uint64_t>> sent_;  // answer, when (among done_)
   std::vector<Answer> resends_;
   std::deque<LogLine> log_;
+  std::size_t log_scroll_ = 0;
   SessionStats stats_;
+  std::vector<KeyPress> held_;
+  std::size_t held_dropped_ = 0;  // keys beyond the held maximum
+  std::uint64_t quitting_deadline_ns_ = 0;
+  std::map<std::uint32_t, AnswerResult> answers_;
+  core::StateSimilarity similarity_;
 };
 
 // "R11 #3": the robot and the counter part of the request id (the run nonce in the
