@@ -159,6 +159,7 @@ Cell cell_from_results(const nlohmann::json& j, const std::string& label) {
     trial.time_limit_s = t.value("time_limit_s", trial.time_s);
     trial.fouls = t.at("fouls").get<int>();
     trial.corrections_used = t.at("corrections_used").get<int>();
+    trial.deadline_fallbacks = t.value("deadline_fallbacks", 0);
     trial.first_choice = t.value("first_choice", std::string());
     trial.stuck_cause = t.value("stuck_cause", std::string());
     cell.trials.push_back(trial);

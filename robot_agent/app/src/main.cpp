@@ -46,6 +46,11 @@ void add_run_options(CLI::App& app, cdemo::agent::AgentOptions& o, std::string& 
   app.add_option("--config", o.decision_config_path, "decision parameters (YAML)");
   app.add_option("--corrections", o.corrections_path,
                  "ha+cd without a store: a corrections file (JSON)");
+  app.add_option("--approvals", o.approvals_path,
+                 "ha+cd, beyond the paper: the teacher's approvals (corrections file); a "
+                 "correction fires only where it is closer than every approval of another "
+                 "choice (approval veto)")
+      ->check(CLI::ExistingFile);
   app.add_option("--cache", o.cache_path, "local cache of the live correction set (JSON)");
   app.add_option("--outbox", o.outbox_path,
                  "journal of corrections not yet acknowledged by the store (JSON lines, "
@@ -54,6 +59,9 @@ void add_run_options(CLI::App& app, cdemo::agent::AgentOptions& o, std::string& 
                  "$XDG_STATE_HOME/cdemo or ~/.local/state/cdemo)");
   app.add_flag("--no-outbox", o.no_outbox,
                "keep unacknowledged corrections in memory only (lost at exit)");
+  app.add_flag("--await-store", o.await_store,
+               "demo/ask: after each revision wait until the store has committed it (the "
+               "reproducible demonstration: the store numbers corrections in answer order)");
   app.add_option("--deadline-ms", o.deadline_ms, "demo/ask: time the teacher has to answer")
       ->capture_default_str()
       ->check(in_range(1, 3600000));

@@ -19,8 +19,9 @@ struct Trial {
   double time_limit_s = 0.0;  // the trial's limit: a failure counts as this
   int fouls = 0;
   int corrections_used = 0;
-  std::string first_choice;  // "shoot", "slot N" or ""
-  std::string stuck_cause;   // a timeout's cause ("stuck: no ball seen for 212 s", ...)
+  std::string first_choice;    // "shoot", "slot N" or ""
+  std::string stuck_cause{};   // a timeout's cause ("stuck: no ball seen for 212 s", ...)
+  int deadline_fallbacks = 0;  // decisions taken without the teacher's answer (demo)
 };
 
 struct Cell {

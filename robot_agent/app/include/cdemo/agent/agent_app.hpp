@@ -37,6 +37,10 @@ struct AgentOptions {
   dds::DdsOptions dds;
   std::string decision_config_path;  // YAML, docs/formats.md
   std::string corrections_path;      // ha+cd offline: a corrections file instead of the store
+  // ha+cd, beyond the paper: the teacher's approvals (a corrections file whose choices
+  // are the approved ones); a correction then fires only where it is closer than every
+  // approval of another choice (the approval veto, docs/algorithms.md).
+  std::string approvals_path;
   std::string cache_path;            // local cache of the live set ("" = none)
   // Durable outbox of submissions; "" = the default (default_outbox_path), unless
   // no_outbox (memory only).
@@ -49,14 +53,18 @@ struct AgentOptions {
   int wait_store_ms = 5000;    // ha+cd/ask: wait this long for the live set to catch up
   int wait_teacher_ms = 5000;  // demo/ask: wait this long for a teacher to appear
   bool json = false;
-  std::string plot_path;       // "" = results/<scenario>_<mode>_robot<id>.png
-  std::string results_path;    // also write the JSON results here
-  std::string decisions_path;  // JSON Lines of every decision (replay tool input)
-  std::string trace_path;      // JSON Lines, one per FSM step (docs/formats.md, "Trace")
+  std::string plot_path;           // "" = results/<scenario>_<mode>_robot<id>.png
+  std::string results_path;        // also write the JSON results here
+  std::string decisions_path;      // JSON Lines of every decision (replay tool input)
+  std::string trace_path;          // JSON Lines, one per FSM step (docs/formats.md, "Trace")
   std::string trace_keep = "all";  // all | failed: which trials the trace keeps
   bool no_plot = false;
   std::size_t plot_trials = 10;  // trials drawn in the picture (Fig. 7 draws 5)
   bool publish_results = false;  // also publish every trial on cdemo/trial_result
+  // demo/ask: after each revision, wait until the store has committed it before going
+  // on, so that the store numbers corrections in the order the teacher gave them (the
+  // reproducible demonstration, docs/algorithms.md).
+  bool await_store = false;
   bool progress = true;
   std::string log_level = "info";
 

@@ -78,6 +78,7 @@ class TrialRunner {
   // The world of the trial in progress (valid inside hooks and decide()).
   [[nodiscard]] const sim::WorldState* current_world() const;
   [[nodiscard]] std::uint64_t current_seed() const { return current_seed_; }
+  [[nodiscard]] std::uint32_t current_trial() const { return current_trial_; }
   // Fouls the referee called in the trial in progress so far (0 between trials).
   [[nodiscard]] int current_fouls() const;
   [[nodiscard]] const sim::Scenario& scenario() const { return scenario_; }
@@ -95,6 +96,7 @@ class TrialRunner {
   RunnerConfig config_;
   behavior::DecisionMaker& decisions_;
   std::uint64_t current_seed_ = 0;
+  std::uint32_t current_trial_ = 0;
   double current_time_limit_s_ = 0.0;
   std::uint32_t next_request_ = 1;  // request ids stay unique across trials
   std::unique_ptr<Impl> impl_;
