@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -92,6 +93,27 @@ TEST(RobotAgentCli, TheTraceOfAStuckTrialNamesItsCause) {
   for (const auto& t : results["trials"]) {
     EXPECT_EQ(t["stuck_cause"].get<std::string>().rfind("stuck:", 0), 0U) << t.dump();
   }
+}
+
+// The trace is an output like the others (util/output_file.hpp): it never replaces a
+// database.
+TEST(RobotAgentCli, TheTraceNeverReplacesADatabase) {
+  test::TempDir dir;
+  const std::string db = dir.file("c.db");
+  const std::string header("SQLite format 3\0rest of the database", 37);
+  {
+    std::ofstream out(db, std::ios::binary);
+    out << header;
+  }
+  test::ChildProcess p(agent(),
+                       {"--scenario", test::source_path("scenarios/case1.yaml"), "--trials", "1",
+                        "--no-plot", "--trace", db, "--log-level", "warn", "--no-progress"},
+                       dir.file("run"));
+  EXPECT_EQ(p.wait(60s), 2) << p.stderr_text();
+  EXPECT_NE(p.stderr_text().find("c.db"), std::string::npos) << p.stderr_text();
+  std::ifstream in(db, std::ios::binary);
+  const std::string after((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(after, header);
 }
 
 // --trace-keep failed writes the trials that did not score, and only those.

@@ -653,6 +653,11 @@ int run_agent(const AgentOptions& given) {
       throw std::runtime_error("--decisions: " + committed.error().message);
     }
   }
+  if (trace) {
+    if (auto committed = trace->commit(); !committed) {
+      throw std::runtime_error("--trace: " + committed.error().message);
+    }
+  }
   write_outputs(options, scenario.value(), records);
   finish(options, parts);
   parts.runner = nullptr;

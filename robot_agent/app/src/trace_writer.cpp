@@ -80,14 +80,18 @@ Result<TraceKeep> parse_trace_keep(const std::string& text) {
   return Error{"--trace-keep must be all or failed, got '" + text + "'"};
 }
 
-TraceWriter::TraceWriter(std::string path, TraceKeep keep) : path_(std::move(path)), keep_(keep) {}
+TraceWriter::TraceWriter(std::string path, TraceKeep keep)
+    : path_(std::move(path)), keep_(keep), out_(std::make_unique<util::OutputFile>()) {}
 
 Result<TraceWriter> TraceWriter::open(const std::string& path, TraceKeep keep) {
   TraceWriter writer(path, keep);
-  writer.out_.open(path, std::ios::trunc);
-  if (!writer.out_) return Error{path + ": cannot open the trace for writing"};
+  if (auto opened = writer.out_->open(path); !opened) {
+    return Error{"--trace: " + opened.error().message};
+  }
   return writer;
 }
+
+Result<void> TraceWriter::commit() { return out_->commit(); }
 
 void TraceWriter::on_step(const behavior::DribblingFsm& fsm, const sim::WorldState& world) {
   pending_.push_back(step_to_json(fsm.last_step(), world).dump());
@@ -96,8 +100,12 @@ void TraceWriter::on_step(const behavior::DribblingFsm& fsm, const sim::WorldSta
 Result<void> TraceWriter::end_trial(const TrialRecord& record, const std::string& scenario,
                                     const std::string& mode) {
   const bool keep = keep_ == TraceKeep::kAll || record.outcome != sim::Outcome::kGoal;
+  std::string text;
   if (keep) {
-    for (const auto& line : pending_) out_ << line << '\n';
+    for (const auto& line : pending_) {
+      text += line;
+      text += '\n';
+    }
     json end = {{"type", "trial"},
                 {"scenario", scenario},
                 {"mode", mode},
@@ -110,12 +118,15 @@ Result<void> TraceWriter::end_trial(const TrialRecord& record, const std::string
                 {"fouls", record.fouls},
                 {"steps", pending_.size()}};
     if (!record.stuck_cause.empty()) end["cause"] = record.stuck_cause;
-    out_ << end.dump() << '\n';
-    out_.flush();
+    text += end.dump();
+    text += '\n';
     ++trials_written_;
   }
   pending_.clear();
-  if (!out_) return Error{path_ + ": cannot write the trace (disk full?)"};
+  if (text.empty()) return {};
+  if (auto written = out_->write(text); !written) {
+    return Error{"--trace: " + written.error().message};
+  }
   return {};
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 
 #include <cstdint>
-#include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -9,6 +9,7 @@
 #include "cdemo/behavior/dribbling_fsm.hpp"
 #include "cdemo/core/result.hpp"
 #include "cdemo/sim/world_state.hpp"
+#include "cdemo/util/output_file.hpp"
 
 namespace cdemo::agent {
 
@@ -18,7 +19,9 @@ enum class TraceKeep { kAll, kFailed };
 // `robot_agent --trace FILE`: one JSON line per FSM step with what the robot knew and the
 // simulator's truth beside it, then one line per trial with its outcome and, for a
 // timeout, its cause (docs/formats.md, "Trace"). A trial's lines are held until it ends,
-// so that --trace-keep failed writes only the trials that did not score.
+// so that --trace-keep failed writes only the trials that did not score. The file follows
+// the output rules (util/output_file.hpp): never a database or its side files, replaced
+// atomically at commit().
 class TraceWriter {
  public:
   // Opens (truncates) `path`; the error names the file.
@@ -28,6 +31,8 @@ class TraceWriter {
   // Writes the trial's lines (when kept) and its closing line; the error names the file.
   [[nodiscard]] Result<void> end_trial(const TrialRecord& record, const std::string& scenario,
                                        const std::string& mode);
+  // The trace reaches its path (fsync, rename); the error names the file.
+  [[nodiscard]] Result<void> commit();
   [[nodiscard]] int trials_written() const { return trials_written_; }
 
  private:
@@ -35,7 +40,7 @@ class TraceWriter {
 
   std::string path_;
   TraceKeep keep_;
-  std::ofstream out_;
+  std::unique_ptr<util::OutputFile> out_;
   std::vector<std::string> pending_;
   int trials_written_ = 0;
 };
