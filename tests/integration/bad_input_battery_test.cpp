@@ -223,7 +223,7 @@ std::vector<BadInput> battery() {
                kAgent,
                agent_run({"--scenario", case1, "--config", "{dir}/c.yaml"}),
                file("c.yaml", "tau: 0.5\n---\ntau: 0.9\n"),
-               {"{dir}/c.yaml:3:", "a second YAML document"}});
+               {"{dir}/c.yaml:2:", "a second YAML document"}});
   b.push_back({"unterminated YAML quote",
                kAgent,
                agent_run({"--scenario", "{dir}/s.yaml"}),

@@ -178,6 +178,47 @@ Result<void> check_yaml_quotes(std::string_view text, const std::string& origin)
   return ok_result();
 }
 
+// One document per file: YAML::Load reads the first and ignores a second (issue 26). Told
+// from the text, not with YAML::LoadAll: LoadAll on fuzzed input grew the fuzzer past
+// 1 GB (store_fuzz_yaml_run ran out of memory). A document marker is "---" or "..." at
+// the start of a line, alone or followed by a blank; a "---" before any content starts
+// the first document, and a "..." ends it.
+Result<void> check_single_document(std::string_view text, const std::string& origin) {
+  bool content = false;  // the first document has begun (content or its "---")
+  bool ended = false;    // a "..." closed it
+  std::size_t line_start = 0;
+  while (line_start < text.size()) {
+    auto line_end = text.find('\n', line_start);
+    if (line_end == std::string_view::npos) line_end = text.size();
+    const std::string_view line = text.substr(line_start, line_end - line_start);
+    const auto is_marker = [&line](std::string_view marker) {
+      return line.substr(0, 3) == marker &&
+             (line.size() == 3 || line[3] == ' ' || line[3] == '\t' || line[3] == '\r');
+    };
+    const auto first = line.find_first_not_of(" \t\r");
+    const bool blank = first == std::string_view::npos || line[first] == '#';
+    const bool directive = !line.empty() && line[0] == '%';
+    if (is_marker("---")) {
+      if (content) {
+        return Error{describe_position(origin, position_at(text, line_start)) +
+                     ": a second YAML document (a file holds one; remove the '---' or split "
+                     "the file)"};
+      }
+      content = true;
+    } else if (is_marker("...")) {
+      ended = content;
+    } else if (!blank && !directive) {
+      if (ended) {
+        return Error{describe_position(origin, position_at(text, line_start)) +
+                     ": a second YAML document after '...' (a file holds one)"};
+      }
+      content = true;
+    }
+    line_start = line_end + 1;
+  }
+  return ok_result();
+}
+
 }  // namespace
 
 Result<void> check_yaml_depth(std::string_view text, const std::string& origin,
@@ -226,16 +267,10 @@ Result<YAML::Node> parse_yaml_text(std::string_view text, const std::string& ori
   }
   if (auto depth = check_yaml_depth(text, origin, limits.max_depth); !depth) return depth.error();
   if (auto quotes = check_yaml_quotes(text, origin); !quotes) return quotes.error();
+  if (auto single = check_single_document(text, origin); !single) return single.error();
   YAML::Node root;
   try {
-    // Every document: YAML::Load read the first and ignored a second (issue 26).
-    std::vector<YAML::Node> documents = YAML::LoadAll(std::string(text));
-    if (documents.size() > 1) {
-      return Error{yaml_where(origin, documents[1]) +
-                   ": a second YAML document (a file holds one; remove the '---' or split "
-                   "the file)"};
-    }
-    if (!documents.empty()) root = documents.front();
+    root = YAML::Load(std::string(text));
   } catch (const YAML::Exception& e) {
     return Error{origin + ":" + std::to_string(e.mark.line + 1) + ":" +
                  std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg};
