@@ -32,6 +32,11 @@ constexpr int kPasteEnd = KEY_MAX + 2;
 // A key this soon after keys that came together belongs with them (the rest of a paste
 // the terminal wrote in pieces); a person's next key takes longer.
 constexpr std::uint64_t kTogetherNs = 100'000'000ULL;
+// A key that came alone waits this long for company before it acts: a terminal (or a
+// loaded machine) may hand the first byte of a paste or burst over in a read of its own,
+// and that first key must not act (issue 27: "uuqy" undid once before the rest came).
+// A person does not notice 50 ms; two keys typed by hand are farther apart.
+constexpr int kSettleMs = 50;
 // How long a quit waits for the store to answer the undo and redo it started.
 constexpr std::uint64_t kQuitWaitNs = 6'000'000'000ULL;
 
@@ -257,6 +262,18 @@ class KeyReader {
       }
     }
     if (batch.keys.empty()) return batch;
+    if (batch.keys.size() == 1 && !pasted && now_ns >= last_together_ns_ + kTogetherNs) {
+      napms(kSettleMs);
+      for (int ch = getch(); ch != ERR; ch = getch()) {
+        if (ch == KEY_RESIZE) continue;
+        if (ch == kPasteStart || ch == kPasteEnd) {
+          in_paste_ = ch == kPasteStart;
+          pasted = true;
+          continue;
+        }
+        batch.keys.push_back(station::KeyPress{map_key(ch), key_label(ch)});
+      }
+    }
     batch.together = pasted || batch.keys.size() > 1 || now_ns < last_together_ns_ + kTogetherNs;
     if (batch.together) last_together_ns_ = now_ns;
     return batch;

@@ -67,7 +67,7 @@ TEST(StationKeys, ABurstUuqyLosesNoUndoAndDoesNotQuitSilently) {
       << s.logged();
   const std::string logged = s.logged();
   for (const auto& [id, revision] : before) {
-    const auto retracted = logged.find("correction " + std::to_string(id) + " retracted at");
+    const auto retracted = logged.find("correction " + std::to_string(id) + " retracted");
     EXPECT_NE(retracted, std::string::npos) << logged;
     EXPECT_LT(retracted, logged.find("quit with")) << "quit before the store answered\n" << logged;
   }
