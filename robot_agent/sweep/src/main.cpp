@@ -74,12 +74,8 @@ std::vector<cdemo::sim::Scenario> build_layouts(const Options& o) {
 void write_worst(const Options& o, const std::vector<cdemo::sweep::LayoutResult>& results) {
   if (o.worst_dir.empty()) return;
   std::filesystem::create_directories(o.worst_dir);
-  std::vector<const cdemo::sweep::LayoutResult*> order;
-  for (const auto& r : results) order.push_back(&r);
   const double within = o.sweep.first_decision_s;
-  std::stable_sort(order.begin(), order.end(), [within](const auto* a, const auto* b) {
-    return a->badness(within) > b->badness(within);
-  });
+  const auto order = cdemo::sweep::worst_first(results, within);
   std::size_t written = 0;
   for (std::size_t i = 0; i < std::min(o.worst, order.size()); ++i) {
     const auto& r = *order[i];

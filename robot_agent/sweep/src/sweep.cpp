@@ -146,6 +146,16 @@ std::vector<LayoutResult> play_layouts(const std::vector<sim::Scenario>& layouts
   return results;
 }
 
+std::vector<const LayoutResult*> worst_first(const std::vector<LayoutResult>& results,
+                                             double within_s) {
+  std::vector<const LayoutResult*> order;
+  for (const auto& r : results) order.push_back(&r);
+  std::stable_sort(order.begin(), order.end(), [within_s](const auto* a, const auto* b) {
+    return a->badness(within_s) > b->badness(within_s);
+  });
+  return order;
+}
+
 SweepSummary summarize(const std::vector<LayoutResult>& results, double within_s) {
   SweepSummary s;
   std::map<std::string, int> causes;
@@ -195,11 +205,7 @@ std::string format_report(const std::vector<LayoutResult>& results, const SweepC
                     at(0.5), at(0.9), at(0.99), firsts.back());
   }
   for (const auto& [cause, count] : s.causes) out += fmt::format("  {:>5}  {}\n", count, cause);
-  std::vector<const LayoutResult*> order;
-  for (const auto& r : results) order.push_back(&r);
-  std::stable_sort(order.begin(), order.end(), [&config](const auto* a, const auto* b) {
-    return a->badness(config.first_decision_s) > b->badness(config.first_decision_s);
-  });
+  const auto order = worst_first(results, config.first_decision_s);
   out += fmt::format("worst layouts:\n{:<28} {:>8} {:>6} {:>8} {:>5}  first cause\n", "layout",
                      "no-dec", "stuck", "timeout", "goals");
   for (std::size_t i = 0; i < std::min(worst, order.size()); ++i) {

@@ -68,6 +68,10 @@ struct SweepSummary {
 };
 [[nodiscard]] SweepSummary summarize(const std::vector<LayoutResult>& results, double within_s);
 
+// The results worst first (LayoutResult::badness), ties in layout order.
+[[nodiscard]] std::vector<const LayoutResult*> worst_first(const std::vector<LayoutResult>& results,
+                                                           double within_s);
+
 // A fixed-width report: the summary, the causes, and the worst layouts.
 [[nodiscard]] std::string format_report(const std::vector<LayoutResult>& results,
                                         const SweepConfig& config, std::size_t worst);
