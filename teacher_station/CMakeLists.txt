@@ -17,5 +17,5 @@ add_executable(teacher_station
   src/curses_ui.cpp)
 target_include_directories(teacher_station PRIVATE src ${CURSES_INCLUDE_DIRS})
 target_link_libraries(teacher_station PRIVATE cdemo_station_headless cdemo_station_link
-  cdemo_station_model cdemo_oracle cdemo_formats cdemo_session cdemo_util CLI11::CLI11 spdlog::spdlog
+  cdemo_station_model cdemo_oracle cdemo_robot_model cdemo_formats cdemo_session cdemo_util CLI11::CLI11 spdlog::spdlog
   ${CURSES_LIBRARIES} cdemo_warnings)

@@ -102,6 +102,11 @@ void add_options(CLI::App& app, StationOptions& o) {
                  "oracle: the session's budget of revisions, then approve (0: no limit)")
       ->check(util::in_range(0, 1000000))
       ->capture_default_str();
+  app.add_option("--oracle-confirm", o.oracle.confirm_skills,
+                 "oracle: confirm corrections in the robot's own skills on the perception error "
+                 "model (robot) or in the simulator's truth-based skills (truth)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"robot", "truth"}));
   app.add_option("--seed", o.oracle.seed, "oracle: seed of its simulations")
       ->check(util::in_range<std::uint64_t>(0, UINT64_MAX))
       ->capture_default_str();

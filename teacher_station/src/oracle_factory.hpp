@@ -18,6 +18,9 @@ struct OracleOptions {
   int max_revisions = 0;
   std::uint64_t seed = 1;
   bool own_match_model = false;  // OracleConfig::own_match_model
+  // What confirms a correction: "robot" (the robot's FSM on the perception error model,
+  // robot_agent/model) or "truth" (the simulator's truth-based skills, as screening).
+  std::string confirm_skills = "robot";
 };
 
 // The oracle policy, or why it cannot be made.

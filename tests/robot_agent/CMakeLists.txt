@@ -84,3 +84,7 @@ add_test(NAME robustness_sweep_random_layouts
     --no-progress --worst 5)
 set_tests_properties(robustness_sweep_random_layouts PROPERTIES LABELS robot_agent TIMEOUT 300)
 add_dependencies(robot_agent_cli_test cdemo_sweep)
+
+# The perception error model and the robot-FSM rollouts of the oracle's confirmation.
+cdemo_add_test(NAME robot_model_test SOURCES robot_model_test.cpp
+  LIBS cdemo_robot_model cdemo_perception_measure LABELS robot_agent)

@@ -48,8 +48,10 @@ void EvaluatorConfig::validate() const {
   decision.validate();
 }
 
-ActionEvaluator::ActionEvaluator(EvaluatorConfig config)
+ActionEvaluator::ActionEvaluator(EvaluatorConfig config,
+                                 std::shared_ptr<const RolloutPlayer> player)
     : config_(validated(std::move(config))),
+      player_(std::move(player)),
       selectors_(config_.decision),
       decider_(config_.decision) {}
 
@@ -131,9 +133,14 @@ Evaluation ActionEvaluator::evaluate(const WorldState& truth, core::DecisionPoin
   double cost_sum = 0.0;
   double goal_time_sum = 0.0;
   for (int r = 0; r < rollouts; ++r) {
-    Simulator sim(truth, config_.sim, trial_seed(seed, static_cast<std::uint32_t>(r)), limit);
-    play_first(sim, point, first, setting);
-    play_continuation(sim, 0, setting);
+    const std::uint64_t rollout_seed = trial_seed(seed, static_cast<std::uint32_t>(r));
+    Simulator sim(truth, config_.sim, rollout_seed, limit);
+    if (player_) {
+      player_->play(sim, point, first, setting, rollout_seed);
+    } else {
+      play_first(sim, point, first, setting);
+      play_continuation(sim, 0, setting);
+    }
     double cost = config_.foul_penalty_s * sim.fouls();
     fouls += sim.fouls();
     if (sim.outcome() == Outcome::kGoal) {

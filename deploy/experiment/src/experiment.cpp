@@ -28,8 +28,8 @@
 #include "cdemo/formats/input.hpp"
 #include "cdemo/sim/scenario.hpp"
 #include "cdemo/store_client/store_client.hpp"
-#include "cdemo/util/output_file.hpp"
 #include "cdemo/util/child_process.hpp"
+#include "cdemo/util/output_file.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
 #ifdef CDEMO_HAVE_ETCD
@@ -255,7 +255,8 @@ std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const st
                 {"--rollouts", std::to_string(o.oracle_rollouts), "--validation-rollouts",
                  std::to_string(o.oracle_validation_rollouts), "--min-gain-s",
                  fmt::format("{}", o.oracle_min_gain_s), "--max-revisions",
-                 std::to_string(o.paper_protocol() ? o.max_corrections : 0)});
+                 std::to_string(o.paper_protocol() ? o.max_corrections : 0), "--oracle-confirm",
+                 o.oracle_confirm});
   }
   return std::make_unique<ChildProcess>(program(o, "teacher_station/teacher_station"), args,
                                         logs + "/teacher");
@@ -409,6 +410,7 @@ nlohmann::json rerun_json(const ExperimentOptions& o, const std::string& results
             {"teacher", o.teacher},
             {"rollouts", o.oracle_rollouts},
             {"validation_rollouts", o.oracle_validation_rollouts},
+            {"oracle_confirm", o.oracle_confirm},
             {"min_gain_s", o.oracle_min_gain_s},
             {"beyond", o.beyond},
             {"approval_veto", o.approval_veto},
@@ -531,6 +533,10 @@ void ExperimentOptions::validate() const {
   }
   if (jobs < 1 || jobs > 16) throw std::invalid_argument("--jobs must be in [1, 16]");
   if (domain_id > 232) throw std::invalid_argument("--domain must be in [0, 232]");
+  if (oracle_confirm != "robot" && oracle_confirm != "truth") {
+    throw std::invalid_argument("--oracle-confirm must be robot or truth, got '" + oracle_confirm +
+                                "'");
+  }
   if (oracle_rollouts < 1) throw std::invalid_argument("--rollouts must be positive");
   if (oracle_validation_rollouts < 2) {
     throw std::invalid_argument("--validation-rollouts must be at least 2");

@@ -69,6 +69,11 @@ int main(int argc, char** argv) {
                  "oracle: simulations confirming a revision")
       ->capture_default_str()
       ->check(in_range(2, 10000));
+  app.add_option("--oracle-confirm", o.oracle_confirm,
+                 "oracle: confirm corrections in the robot's own skills on the measured perception "
+                 "error model (robot) or in the simulator's truth-based skills (truth)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"robot", "truth"}));
   app.add_option("--min-gain-s", o.oracle_min_gain_s,
                  "oracle: the least confirmed gain worth a correction")
       ->capture_default_str()

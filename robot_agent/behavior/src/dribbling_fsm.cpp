@@ -129,6 +129,13 @@ void DribblingFsm::reset(std::uint32_t trial) {
   approach_fouls_ = 0;
 }
 
+void DribblingFsm::resume_at_decision(std::uint32_t trial,
+                                      const std::optional<core::ObservedState>& observed) {
+  reset(trial);
+  observation_ = observed;
+  state_ = observed ? FsmState::kSelectAction : FsmState::kScanFreeSpace;
+}
+
 double DribblingFsm::time_in_state_s() const { return hw_.referee.elapsed_s() - state_entered_s_; }
 
 StepOutcome DribblingFsm::track(const hardware::SkillResult& result) {

@@ -4,7 +4,10 @@ namespace cdemo::sim_backend {
 
 SimulatedRobot::SimulatedRobot(sim::Simulator& simulator, vision::Renderer& top,
                                vision::Renderer& bottom, sim::PoseEstimator& pose_estimator)
-    : sim_(simulator), top_(top), bottom_(bottom), pose_estimator_(pose_estimator) {}
+    : sim_(simulator), top_(&top), bottom_(&bottom), pose_estimator_(pose_estimator) {}
+
+SimulatedRobot::SimulatedRobot(sim::Simulator& simulator, sim::PoseEstimator& pose_estimator)
+    : sim_(simulator), pose_estimator_(pose_estimator) {}
 
 hardware::RobotHardware SimulatedRobot::hardware() {
   return hardware::RobotHardware{*this, *this, *this, *this, *this};
@@ -64,7 +67,12 @@ hardware::SkillResult SimulatedRobot::look(double pan, double tilt) {
 }
 
 const cv::Mat& SimulatedRobot::capture(hardware::CameraId camera) {
-  (camera == hardware::CameraId::kTop ? top_ : bottom_).render(sim_.world(), image_);
+  vision::Renderer* renderer = camera == hardware::CameraId::kTop ? top_ : bottom_;
+  if (renderer == nullptr) {
+    image_.release();
+    return image_;
+  }
+  renderer->render(sim_.world(), image_);
   ++frames_;
   return image_;
 }

@@ -59,6 +59,9 @@ void OracleConfig::validate() const {
 OraclePolicy::OraclePolicy(OracleConfig config)
     : config_(prepared(std::move(config))),
       evaluator_(std::make_unique<sim::ActionEvaluator>(config_.evaluator)),
+      confirmer_(config_.confirmation_player ? std::make_unique<sim::ActionEvaluator>(
+                                                   config_.evaluator, config_.confirmation_player)
+                                             : nullptr),
       decider_(config_.evaluator.decision),
       model_(config_.evaluator.decision),
       robot_model_(config_.evaluator.decision) {}
@@ -177,10 +180,11 @@ PairedGain OraclePolicy::validate(const Situation& at, const core::Choice& bette
     if (&db != &model_) s.first_correction_id = next_model_id_;
     return s;
   };
-  const auto b = evaluator_->evaluate(at.world, at.point, better, seed, config_.validation_rollouts,
-                                      setting(better_db));
-  const auto a = evaluator_->evaluate(at.world, at.point, baseline, seed,
-                                      config_.validation_rollouts, setting(baseline_db));
+  const sim::ActionEvaluator& confirmer = confirmer_ ? *confirmer_ : *evaluator_;
+  const auto b = confirmer.evaluate(at.world, at.point, better, seed, config_.validation_rollouts,
+                                    setting(better_db));
+  const auto a = confirmer.evaluate(at.world, at.point, baseline, seed, config_.validation_rollouts,
+                                    setting(baseline_db));
   return paired_gain(a.costs, b.costs, config_.confidence);
 }
 

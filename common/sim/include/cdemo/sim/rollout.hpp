@@ -1,7 +1,9 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "cdemo/core/decision_config.hpp"
@@ -37,6 +39,23 @@ struct RolloutSetting {
   // The id the evaluated first choice has in `corrections` when it is a correction,
   // so that foul memory withholds it after its own kick fouls.
   std::optional<std::uint64_t> first_correction_id;
+  // What the robot perceived at the decision (its request's state), for a RolloutPlayer
+  // that plays the robot's own behaviour from there (null: it perceives afresh).
+  const core::ObservedState* observed = nullptr;
+};
+
+// Plays one rollout from the decision on, in place of the simulator's truth-based
+// skills: the first choice's kick, then the rest of the trial. The oracle teacher's
+// confirmation plays the robot's own FSM on a perception error model this way
+// (robot_agent/model), without the simulator depending on the robot. Must be
+// deterministic for a given simulator seed and `seed`; thread-compatible.
+class RolloutPlayer {
+ public:
+  virtual ~RolloutPlayer() = default;
+  virtual void play(Simulator& sim, core::DecisionPoint point, const core::Choice& first,
+                    const RolloutSetting& setting, std::uint64_t seed) const = 0;
+  // For logs and docs: "robot FSM on the perception model", ...
+  [[nodiscard]] virtual std::string name() const = 0;
 };
 
 struct EvaluatorConfig {
@@ -79,7 +98,9 @@ struct BestChoice {
 // then the hand-coded policy, and reports the expected time to a goal.
 class ActionEvaluator {
  public:
-  explicit ActionEvaluator(EvaluatorConfig config);
+  // `player` (may be null: the truth-based skills of policy.hpp) plays each rollout.
+  explicit ActionEvaluator(EvaluatorConfig config,
+                           std::shared_ptr<const RolloutPlayer> player = nullptr);
 
   // `truth` is the world at the decision: the robot lined up behind the ball. Rollout
   // r uses trial_seed(seed, r), the same for every candidate (common random numbers).
@@ -111,6 +132,7 @@ class ActionEvaluator {
                          const RolloutSetting& setting) const;
 
   EvaluatorConfig config_;
+  std::shared_ptr<const RolloutPlayer> player_;
   core::HandCodedSelectors selectors_;
   core::CorrectiveDecider decider_;
 };

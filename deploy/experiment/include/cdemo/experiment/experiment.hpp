@@ -33,6 +33,9 @@ struct ExperimentOptions {
   std::string teacher_name;  // "" = $USER, else "teacher"
   int oracle_rollouts = 40;
   int oracle_validation_rollouts = 160;
+  // What confirms the oracle's corrections: "robot" (the robot's own FSM on the measured
+  // perception error model) or "truth" (the simulator's truth-based skills).
+  std::string oracle_confirm = "robot";
   double oracle_min_gain_s = 10.0;
   std::string data_dir = "data/experiment";
   // The store's engine: "sqlite" (data_dir/corrections.db) or "etcd": the cluster at

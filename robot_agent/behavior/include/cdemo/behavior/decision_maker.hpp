@@ -76,6 +76,11 @@ class CorrectedDecisionMaker : public DecisionMaker {
   }
   void on_trial_end(std::uint32_t /*trial*/) override { memory_.begin_trial(); }
   void on_foul(std::uint32_t /*trial*/) override { memory_.on_foul(); }
+  // A decision taken for this trial elsewhere (a teacher's rollout forcing its first
+  // choice), remembered as if this maker had taken it.
+  void note(const core::Decision& decision) {
+    if (decider_.config().reuse.foul_memory) memory_.note(decision);
+  }
 
  private:
   core::CorrectiveDecider decider_;

@@ -104,6 +104,10 @@ class DribblingFsm {
 
   // Starts trial `trial` in kSearchBall.
   void reset(std::uint32_t trial);
+  // Starts trial `trial` at a decision point, the robot lined up behind the ball: in
+  // kSelectAction with `observed` as what its scan saw, or in kScanFreeSpace without.
+  // A teacher's rollouts begin here (robot_agent/model).
+  void resume_at_decision(std::uint32_t trial, const std::optional<core::ObservedState>& observed);
   // Runs the current state's action, then the transition; returns the new state.
   FsmState step();
   // Steps until kFinished (or max_steps).

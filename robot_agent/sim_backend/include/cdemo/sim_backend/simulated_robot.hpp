@@ -24,6 +24,9 @@ class SimulatedRobot final : public hardware::Motion,
   // `top` and `bottom` render the two cameras (each built on its camera's model).
   SimulatedRobot(sim::Simulator& simulator, vision::Renderer& top, vision::Renderer& bottom,
                  sim::PoseEstimator& pose_estimator);
+  // Without cameras: capture() returns an empty image, for percept sources that model
+  // the cameras instead of looking (robot_agent/model).
+  SimulatedRobot(sim::Simulator& simulator, sim::PoseEstimator& pose_estimator);
 
   [[nodiscard]] hardware::RobotHardware hardware();
 
@@ -47,8 +50,8 @@ class SimulatedRobot final : public hardware::Motion,
                                const geometry::Pose2& odometry = {}) const;
 
   sim::Simulator& sim_;
-  vision::Renderer& top_;
-  vision::Renderer& bottom_;
+  vision::Renderer* top_ = nullptr;
+  vision::Renderer* bottom_ = nullptr;
   sim::PoseEstimator& pose_estimator_;
   cv::Mat image_;
   int frames_ = 0;

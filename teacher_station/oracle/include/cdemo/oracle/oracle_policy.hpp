@@ -55,6 +55,11 @@ struct OracleConfig {
   // The evaluator's continuation is the robot's corrected policy (kCorrected) unless
   // set otherwise; its decision config is the robots' (reuse rule included).
   sim::EvaluatorConfig evaluator = oracle_evaluator_defaults();
+  // What confirms a screened correction (the validation and the side-effect checks):
+  // null plays the simulator's truth-based skills like the screening; a player of the
+  // robot's own FSM on a perception error model (robot_agent/model) judges it by what
+  // this robot's camera-driven skills do with it (docs/algorithms.md).
+  std::shared_ptr<const sim::RolloutPlayer> confirmation_player;
 
   // Throws core::ConfigError naming the first invalid key.
   void validate() const;
@@ -143,6 +148,7 @@ class OraclePolicy : public Policy {
 
   OracleConfig config_;
   std::unique_ptr<sim::ActionEvaluator> evaluator_;
+  std::unique_ptr<sim::ActionEvaluator> confirmer_;  // the screening's when null
   core::CorrectiveDecider decider_;
   core::CorrectionDatabase model_;
   // own_match_model: the corrections as the robots store them (observed states).
