@@ -88,3 +88,9 @@ add_dependencies(robot_agent_cli_test cdemo_sweep)
 # The perception error model and the robot-FSM rollouts of the oracle's confirmation.
 cdemo_add_test(NAME robot_model_test SOURCES robot_model_test.cpp
   LIBS cdemo_robot_model cdemo_perception_measure LABELS robot_agent)
+add_test(NAME PerceptionModelCli.MeasuresValidatesAndRefusesBadInput
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/perception_model_cli_test.sh
+    $<TARGET_FILE:cdemo_perception_model> ${PROJECT_SOURCE_DIR})
+set_tests_properties(PerceptionModelCli.MeasuresValidatesAndRefusesBadInput PROPERTIES
+  LABELS robot_agent TIMEOUT 120)
+add_dependencies(robot_model_test cdemo_perception_model)
