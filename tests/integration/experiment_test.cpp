@@ -98,6 +98,39 @@ TEST(Experiment, ReducedRunPrintsACompleteTableAndLeavesNothingRunning) {
   EXPECT_EQ(test::processes_mentioning("--domain " + std::to_string(domain)), 0);
 }
 
+// Two runs on one machine may draw the same domain (100 + pid % 100). Each run's
+// processes share a partition of their own, so neither run's robots submit to the other
+// run's store: each store holds exactly the revisions its own teacher gave.
+TEST(Experiment, TwoRunsOnOneDomainKeepTheirCorrectionsApart) {
+  test::TempDir first;
+  test::TempDir second;
+  const int domain = test::unique_domain_id();
+  test::ChildProcess a(test::binary("deploy/experiment/cdemo_experiment"),
+                       experiment_args(first, domain, 2, 2), first.file("experiment"));
+  test::ChildProcess b(test::binary("deploy/experiment/cdemo_experiment"),
+                       experiment_args(second, domain, 2, 2), second.file("experiment"));
+  ASSERT_EQ(a.wait(240s), 0) << a.stderr_text();
+  ASSERT_EQ(b.wait(240s), 0) << b.stderr_text();
+  for (const auto* dir : {&first, &second}) {
+    std::ifstream session(dir->file("results") + "/session.jsonl");
+    int revised = 0;
+    for (std::string line; std::getline(session, line);) {
+      const auto record = nlohmann::json::parse(line);
+      if (record.value("type", "") == "answer" && record.value("verdict", "") == "revise") {
+        ++revised;
+      }
+    }
+    test::ChildProcess list(test::binary("corrections_store/corrections_store"),
+                            {"--db", dir->file("data") + "/corrections.db", "list", "--json"},
+                            dir->file("list"));
+    ASSERT_EQ(list.wait(30s), 0) << list.stderr_text();
+    const auto listed = nlohmann::json::parse(list.stdout_text());
+    EXPECT_EQ(listed["corrections"].size(), static_cast<std::size_t>(revised))
+        << "a store holds corrections its own teacher did not give";
+    EXPECT_GT(revised, 0);
+  }
+}
+
 // The same reduced run with the store on a 3-member etcd cluster the launcher starts
 // (issue 23): the usual tables, the corrections counted, and no etcd member left.
 TEST(Experiment, ReducedRunWithTheStoreOnAnEtcdClusterItStarts) {

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <random>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -222,6 +223,7 @@ std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const st
   const std::string logs = results + "/logs";
   const bool person = o.teacher == "tui" || o.teacher == "external";
   std::vector<std::string> args{"--domain",     dom,
+                                "--partition",  o.partition,
                                 "--teacher-id", person ? o.person_name() : o.teacher,
                                 "--session",    session_file(o, results)};
   if (o.canonical_order()) {
@@ -232,8 +234,8 @@ std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const st
     std::cout << "Waiting for a teacher station (robots wait up to " << deadline_ms / 1000
               << " s per decision). In another terminal (or over SSH, 80x24 is enough) run:\n  "
               << program(o, "teacher_station/teacher_station") << " --domain " << dom
-              << " --teacher-id " << o.person_name() << " --session " << session_file(o, results)
-              << "\n";
+              << " --partition " << o.partition << " --teacher-id " << o.person_name()
+              << " --session " << session_file(o, results) << "\n";
     std::cout.flush();
     return nullptr;
   }
@@ -301,6 +303,8 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
                                   std::to_string(robot++),
                                   "--domain",
                                   dom,
+                                  "--partition",
+                                  o.partition,
                                   "--deadline-ms",
                                   std::to_string(deadline),
                                   "--wait-teacher-ms",
@@ -350,6 +354,7 @@ std::vector<Job> evaluation_jobs(const ExperimentOptions& o, const std::string& 
           "--mode",        config.mode,
           "--robot-id",    std::to_string(robot),
           "--domain",      dom,
+          "--partition",   o.partition,
           "--plot",        results + "/" + name + "_" + config.tag + ".png",
           "--plot-trials", "5"};
       if (!config.decision_config.empty()) {
@@ -668,10 +673,22 @@ std::string prepare_folders(const ExperimentOptions& o, const std::string& endpo
   return results;
 }
 
+// Two runs on one machine may draw the same domain (100 + pid % 100): a partition of
+// their own keeps one run's robots from submitting to the other's store (seen: five
+// corrections of a concurrent run's demonstration landed in this one's database).
+ExperimentOptions with_partition(ExperimentOptions o) {
+  if (o.partition.empty()) {
+    std::random_device entropy;
+    o.partition = fmt::format("experiment-{}-{:08x}", getpid(), entropy());
+  }
+  return o;
+}
+
 }  // namespace
 
-int run_experiment(const ExperimentOptions& o) {
+int run_experiment(const ExperimentOptions& given) {
   const auto wall_start = std::chrono::steady_clock::now();
+  const ExperimentOptions o = with_partition(given);
   const int domain = o.domain_id >= 0 ? o.domain_id : 100 + static_cast<int>(getpid() % 100);
   std::string endpoints = o.etcd_endpoints;
 #ifdef CDEMO_HAVE_ETCD
@@ -702,17 +719,19 @@ int run_experiment(const ExperimentOptions& o) {
     demo.simulated_s = taught.simulated_s;
   }
   const std::string dom = std::to_string(domain);
-  spdlog::info("results in {}; DDS domain {}; store {}{}", results, dom,
+  spdlog::info("results in {}; DDS domain {}, partition {}; store {}{}", results, dom, o.partition,
                o.store_backend == "etcd" ? "etcd " + endpoints + " " + o.etcd_prefix : db,
                o.reuse_db ? " (reused)" : " (fresh)");
 
   // 1. The store, and our own view of it.
   std::vector<std::string> store_args = engine_args(o, endpoints);
-  store_args.insert(store_args.end(), {"--domain", dom, "--log-level", "info"});
+  store_args.insert(store_args.end(),
+                    {"--domain", dom, "--partition", o.partition, "--log-level", "info"});
   ChildProcess store(program(o, "corrections_store/corrections_store"), store_args,
                      logs + "/store");
   dds::DdsOptions dds_options;
   dds_options.domain_id = domain;
+  dds_options.partition = o.partition;
   dds::Participant participant(dds_options, "experiment");
   store_client::StoreStatusMonitor store_status(participant);
   TrialCounter counter(participant);

@@ -97,6 +97,8 @@ int main(int argc, char** argv) {
   app.add_option("--jobs", o.jobs, "robot processes evaluated at once")
       ->capture_default_str()
       ->check(in_range(1, 256));
+  app.add_option("--partition", o.partition,
+                 "DDS partition of every process of the run (default: one drawn for this run)");
   app.add_option("--domain", o.domain_id, "DDS domain id (default: from the process id)")
       ->check(in_range(0, kMaxDomainId));
   app.add_option("--deadline-ms", o.deadline_ms,

@@ -47,8 +47,11 @@ struct ExperimentOptions {
   std::string etcd_prefix = "/cdemo/experiment/";
   std::string results_dir;  // "" = results/<date-time>
   bool reuse_db = false;
-  int jobs = 2;         // robot processes evaluated at once
-  int domain_id = -1;   // -1: chosen from the process id
+  int jobs = 2;        // robot processes evaluated at once
+  int domain_id = -1;  // -1: chosen from the process id
+  // The DDS partition of every process of the run; "" = one drawn for this run, so that
+  // two runs that draw the same domain stay apart.
+  std::string partition;
   int deadline_ms = 0;  // 0: 5000 for scripted teachers, 120000 for a person
   std::string bin_dir;  // where the programs are; "" = the build tree this binary is in
   std::string log_level = "info";
