@@ -17,7 +17,8 @@ set(CDEMO_STATE_DIR /var/lib/cdemo)
 
 install(TARGETS robot_agent cdemo_replay_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   COMPONENT robot)
-install(TARGETS teacher_station cdemo_experiment cdemo_policy_bounds cdemo_sweep RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+install(TARGETS teacher_station cdemo_experiment cdemo_policy_bounds cdemo_sweep
+  cdemo_perception_model RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   COMPONENT station)
 install(TARGETS corrections_store RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT store)
 
@@ -100,7 +101,7 @@ endforeach()
 set(CPACK_COMPONENT_COMMON_DESCRIPTION
   "cdemo: QoS profiles, scenarios, certificate script, sysctl entry")
 set(CPACK_COMPONENT_ROBOT_DESCRIPTION "cdemo: robot_agent, cdemo_replay, robot_agent@.service")
-set(CPACK_COMPONENT_STATION_DESCRIPTION "cdemo: teacher_station, cdemo_experiment, cdemo_policy_bounds, cdemo_sweep")
+set(CPACK_COMPONENT_STATION_DESCRIPTION "cdemo: teacher_station, cdemo_experiment, cdemo_policy_bounds, cdemo_sweep, cdemo_perception_model")
 set(CPACK_COMPONENT_STORE_DESCRIPTION "cdemo: corrections_store, corrections_store.service")
 set(CPACK_COMPONENT_DISCOVERY_DESCRIPTION
   "cdemo: a Fast DDS discovery server unit for networks without multicast")
