@@ -671,6 +671,11 @@ void LiveCorrectionSet::follow_store_locked(std::uint64_t uuid) {
   store_uuid_ = uuid;
   catch_up_from_zero_ = true;
   catch_up_request_ = 0;  // an answer to an older request no longer counts
+  if (sync_request_ != 0) {
+    sync_request_ = 0;
+    sync_sent_ = sync_done_;  // the waiting sync is asked again, of this store
+  }
+  sync_paging_ = false;
   dirty_ = true;
 }
 
@@ -716,7 +721,20 @@ void LiveCorrectionSet::on_reply(const msg::CorrectionReply& reply) {
     // ask for the next one at once.
     catch_up_more_ = reply.more();
     if (catch_up_more_) catch_up_next_from_ = reply.revision();
-    if (!catch_up_more_) {
+    const bool sync = sync_request_ != 0 && reply.request_id() == sync_request_;
+    if (sync) {
+      sync_request_ = 0;
+      sync_paging_ = catch_up_more_;
+    }
+    if (sync && !catch_up_more_) {
+      // The store's revision when it answered: what the caller waits for. The versions
+      // come on other topics and may land after this reply, so revision_ advances only
+      // as they are applied (a version replaced since is brought by the gap's catch-up).
+      sync_target_ = reply.revision();
+      sync_done_ = sync_sent_;
+      gap_since_.reset();
+      catch_ups_.fetch_add(1);
+    } else if (!catch_up_more_) {
       // The store sent every change up to reply.revision(): all of them are known.
       // (Its versions come on another topic and may land just after this reply; each
       // is applied when it does.)
@@ -731,7 +749,10 @@ void LiveCorrectionSet::on_reply(const msg::CorrectionReply& reply) {
   changed_.notify_all();
 }
 
-void LiveCorrectionSet::send_catch_up_locked(std::unique_lock<std::mutex>& lock) {
+void LiveCorrectionSet::send_catch_up_locked(std::unique_lock<std::mutex>& lock, bool for_sync) {
+  // A retry of the sync's request, or the next page of its catch-up, still answers it.
+  const bool sync = for_sync || (sync_request_ != 0 && catch_up_request_ == sync_request_) ||
+                    (catch_up_more_ && sync_paging_);
   msg::CatchUpRequest request;
   request.client_id(client_id_);
   request.incarnation(incarnation_);
@@ -745,6 +766,9 @@ void LiveCorrectionSet::send_catch_up_locked(std::unique_lock<std::mutex>& lock)
   catch_up_more_ = false;
   catch_up_request_ = request.request_id();
   catch_up_sent_ = Clock::now();
+  if (sync) sync_request_ = request.request_id();
+  if (for_sync) sync_sent_ = sync_asked_;
+  sync_paging_ = false;
   lock.unlock();
   if (!catch_up_writer_.write(request)) spdlog::debug("catch-up request not written");
   lock.lock();
@@ -794,6 +818,9 @@ void LiveCorrectionSet::background_loop() {
         }
         seen_incarnations = incarnations;
         send_catch_up_locked(lock);
+      } else if (sync_asked_ > sync_sent_ && catch_up_request_ == 0 && !catch_up_more_ &&
+                 catch_up_writer_.matched() > 0) {
+        send_catch_up_locked(lock, true);
       }
     }
     const std::uint64_t flush = flush_requested_;
@@ -841,6 +868,19 @@ bool LiveCorrectionSet::wait_for_revision(std::uint64_t revision,
                                           std::chrono::milliseconds timeout) const {
   std::unique_lock lock(mutex_);
   return changed_.wait_for(lock, timeout, [&] { return revision_.load() >= revision; });
+}
+
+bool LiveCorrectionSet::sync_with_store(std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  std::unique_lock lock(mutex_);
+  const std::uint64_t ticket = ++sync_asked_;
+  changed_.notify_all();  // the background thread sends the request
+  if (!changed_.wait_until(lock, deadline, [&] { return sync_done_ >= ticket || stopping_; }) ||
+      stopping_) {
+    return false;
+  }
+  const std::uint64_t target = sync_target_;
+  return changed_.wait_until(lock, deadline, [&] { return revision_.load() >= target; });
 }
 
 std::vector<core::Correction> LiveCorrectionSet::snapshot() const {

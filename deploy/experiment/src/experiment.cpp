@@ -28,8 +28,8 @@
 #include "cdemo/formats/input.hpp"
 #include "cdemo/sim/scenario.hpp"
 #include "cdemo/store_client/store_client.hpp"
-#include "cdemo/util/output_file.hpp"
 #include "cdemo/util/child_process.hpp"
+#include "cdemo/util/output_file.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
 #ifdef CDEMO_HAVE_ETCD
@@ -166,12 +166,6 @@ struct Configuration {
   std::vector<std::string> extra_args;  // of robot_agent
 };
 
-// The reuse rule beyond the paper that the main job reports beside it.
-constexpr const char* kBeyondPaperYaml =
-    "# The main job's beyond-paper configuration (docs/algorithms.md, \"Beyond the paper\"):\n"
-    "# the paper's reuse rule plus foul memory.\n"
-    "foul_memory: true\n";
-
 std::string session_file(const ExperimentOptions& o, const std::string& results) {
   return o.session_path.empty() ? results + "/session.jsonl" : o.session_path;
 }
@@ -181,7 +175,7 @@ std::vector<Configuration> configurations(const ExperimentOptions& o, const std:
                                  {"HA+CD", "ha_cd", "ha+cd", o.decision_config, {}}};
   if (o.beyond) {
     const std::string path = results + "/beyond_paper.yaml";
-    std::ofstream(path) << kBeyondPaperYaml;
+    std::ofstream(path) << beyond_paper_yaml(o.decision_config);
     out.push_back({"HA+CD+FM", "ha_cd_fm", "ha+cd", path, {}});
   }
   if (o.approval_veto) {
@@ -192,6 +186,33 @@ std::vector<Configuration> configurations(const ExperimentOptions& o, const std:
     out.push_back({"HA+CD+AV", "ha_cd_av", "ha+cd", o.decision_config, {"--approvals", approvals}});
   }
   return out;
+}
+
+// One demonstration session with its own store: the paper's demo mode, or ask mode.
+struct Teaching {
+  std::string mode;               // the demo robots' mode: "demo" or "ask"
+  std::string label;              // of its HA+CD cells: "HA+CD", or "HA+CD ask" beside demo's
+  std::string tag;                // in file names: "" or "_ask"
+  std::string db;                 // SQLite database
+  std::string etcd_prefix;        // or etcd key prefix
+  std::string session;            // the session file its station writes
+  std::uint32_t demo_robot = 11;  // its demo robots' first id
+  std::uint32_t eval_robot = 21;  // its evaluation robots' first id
+};
+
+std::vector<Teaching> teachings(const ExperimentOptions& o, const std::string& results) {
+  const std::string session = session_file(o, results);
+  const std::string db = o.data_dir + "/corrections.db";
+  if (o.demo_mode != "both") {
+    return {{o.demo_mode, "HA+CD", "", db, o.etcd_prefix, session, 11, 21}};
+  }
+  std::string ask_prefix = o.etcd_prefix;
+  while (!ask_prefix.empty() && ask_prefix.back() == '/') ask_prefix.pop_back();
+  // Beside the demo prefix, not under it: clearing one must not clear the other.
+  ask_prefix += "-ask/";
+  return {{"demo", "HA+CD", "", db, o.etcd_prefix, session, 11, 21},
+          {"ask", "HA+CD ask", "_ask", o.data_dir + "/corrections_ask.db", ask_prefix,
+           results + "/session_ask.jsonl", 51, 61}};
 }
 
 Job robot_job(const ExperimentOptions& o, const std::string& label, const std::string& results,
@@ -209,31 +230,31 @@ Job robot_job(const ExperimentOptions& o, const std::string& label, const std::s
   return j;
 }
 
-// The demo robots' ids: 11, 12, ... in the order of --cases.
-std::vector<std::uint32_t> demo_robot_ids(const ExperimentOptions& o) {
+// The demo robots' ids: 11, 12, ... (ask beside demo: 51, ...) in the order of --cases.
+std::vector<std::uint32_t> demo_robot_ids(const ExperimentOptions& o, const Teaching& teaching) {
   std::vector<std::uint32_t> ids;
   for (std::size_t i = 0; i < o.cases.size(); ++i)
-    ids.push_back(11U + static_cast<std::uint32_t>(i));
+    ids.push_back(teaching.demo_robot + static_cast<std::uint32_t>(i));
   return ids;
 }
 
 std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const std::string& dom,
-                                            const std::string& results, int deadline_ms) {
+                                            const std::string& results, int deadline_ms,
+                                            const Teaching& teaching) {
   const std::string logs = results + "/logs";
   const bool person = o.teacher == "tui" || o.teacher == "external";
   std::vector<std::string> args{"--domain",     dom,
                                 "--teacher-id", person ? o.person_name() : o.teacher,
-                                "--session",    session_file(o, results)};
+                                "--session",    teaching.session};
   if (o.canonical_order()) {
     args.emplace_back("--canonical-robots");
-    for (const auto id : demo_robot_ids(o)) args.push_back(std::to_string(id));
+    for (const auto id : demo_robot_ids(o, teaching)) args.push_back(std::to_string(id));
   }
   if (o.teacher == "external") {
     std::cout << "Waiting for a teacher station (robots wait up to " << deadline_ms / 1000
               << " s per decision). In another terminal (or over SSH, 80x24 is enough) run:\n  "
               << program(o, "teacher_station/teacher_station") << " --domain " << dom
-              << " --teacher-id " << o.person_name() << " --session " << session_file(o, results)
-              << "\n";
+              << " --teacher-id " << o.person_name() << " --session " << teaching.session << "\n";
     std::cout.flush();
     return nullptr;
   }
@@ -246,7 +267,7 @@ std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const st
     ChildProcess::Options terminal;
     terminal.inherit_terminal = true;
     return std::make_unique<ChildProcess>(program(o, "teacher_station/teacher_station"), args,
-                                          logs + "/teacher", terminal);
+                                          logs + "/teacher" + teaching.tag, terminal);
   }
   if (!o.decision_config.empty()) args.insert(args.end(), {"--config", o.decision_config});
   args.insert(args.end(), {"--auto", o.teacher, "--log-level", "info"});
@@ -258,7 +279,7 @@ std::unique_ptr<ChildProcess> start_teacher(const ExperimentOptions& o, const st
                  std::to_string(o.paper_protocol() ? o.max_corrections : 0)});
   }
   return std::make_unique<ChildProcess>(program(o, "teacher_station/teacher_station"), args,
-                                        logs + "/teacher");
+                                        logs + "/teacher" + teaching.tag);
 }
 
 // The robots are done: the station in this terminal shows its summary (the last outcome
@@ -273,29 +294,29 @@ struct DemoSummary {
   std::size_t deadline_fallbacks = 0;  // decisions made without the teacher's answer
 };
 
-// The demonstration session: one robot per case in demo mode, one teacher. Returns
-// false when it did not finish.
+// The demonstration session: one robot per case in the teaching's mode (demo or ask),
+// one teacher. Returns false when it did not finish.
 bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
                        const std::string& results, const TrialCounter& counter,
-                       DemoSummary& summary) {
+                       const Teaching& teaching, DemoSummary& summary, TeachingSummary& taught) {
   const std::string logs = results + "/logs";
   const bool person = o.teacher == "tui" || o.teacher == "external";
   // In the canonical order a robot also waits while the others run to their next
   // request: a deadline must never decide there, or the load would.
   const int scripted_deadline = o.canonical_order() ? 600000 : 5000;
   const int deadline = o.deadline_ms > 0 ? o.deadline_ms : (person ? 120000 : scripted_deadline);
-  auto teacher = start_teacher(o, dom, results, deadline);
+  auto teacher = start_teacher(o, dom, results, deadline, teaching);
   std::vector<Job> demo;
-  std::uint32_t robot = 11;
+  std::uint32_t robot = teaching.demo_robot;
   const double per_case_s = o.demo_budget_s / static_cast<double>(o.cases.size());
   for (const auto& c : o.cases) {
-    const std::string label = "demo_" + scenario_name(c);
+    const std::string label = teaching.mode + "_" + scenario_name(c);
     std::vector<std::string> args{"--scenario",
                                   c,
                                   "--trials",
                                   std::to_string(o.demo_trials),
                                   "--mode",
-                                  "demo",
+                                  teaching.mode,
                                   "--robot-id",
                                   std::to_string(robot++),
                                   "--domain",
@@ -318,14 +339,17 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
     demo.push_back(robot_job(o, label, results, std::move(args)));
   }
   // Demonstrations run side by side, as robots on one field would.
-  const bool ok = run_jobs(demo, static_cast<int>(demo.size()), logs, "demonstration",
+  const bool ok = run_jobs(demo, static_cast<int>(demo.size()), logs,
+                           teaching.mode == "ask" ? "ask-mode demonstration" : "demonstration",
                            o.demo_trials * o.cases.size(), counter,
                            o.progress && o.teacher != "tui", teacher.get());
   if (teacher && ok && o.teacher == "tui") wait_for_teacher_to_close(*teacher);
   if (teacher) teacher->terminate(5s);
   if (!ok) return false;
   for (const auto& j : demo) {
-    for (const auto& t : read_cell(j.results, "demo").trials) {
+    const Cell cell = read_cell(j.results, teaching.mode);
+    add_demo_cell(taught, cell);
+    for (const auto& t : cell.trials) {
       summary.simulated_s += t.time_s;
       ++summary.trials;
       summary.deadline_fallbacks += t.deadline_fallbacks;
@@ -336,9 +360,10 @@ bool run_demonstration(const ExperimentOptions& o, const std::string& dom,
 
 std::vector<Job> evaluation_jobs(const ExperimentOptions& o, const std::string& dom,
                                  const std::string& results,
-                                 const std::vector<Configuration>& configs) {
+                                 const std::vector<Configuration>& configs,
+                                 std::uint32_t first_robot) {
   std::vector<Job> eval;
-  std::uint32_t robot = 21;
+  std::uint32_t robot = first_robot;
   for (const auto& c : o.cases) {
     const auto name = scenario_name(c);
     for (const auto& config : configs) {
@@ -414,6 +439,7 @@ nlohmann::json rerun_json(const ExperimentOptions& o, const std::string& results
             {"approval_veto", o.approval_veto},
             {"jobs", o.jobs},
             {"answer_order", o.canonical_order() ? "canonical" : "arrival"},
+            {"demo_mode", o.demo_mode},
             {"from_session", o.from_session}}},
           {"decision_config_file", o.decision_config},
           {"decision_config", formats::decision_config_to_yaml(decision)},
@@ -426,7 +452,8 @@ nlohmann::json rerun_json(const ExperimentOptions& o, const std::string& results
 }
 
 void report(const ExperimentOptions& o, const std::string& results, const std::vector<Cell>& cells,
-            const DemoSummary& demo, const Collected& collected, double wall_s, int domain) {
+            const DemoSummary& demo, const Collected& collected,
+            const std::vector<TeachingSummary>& taught, double wall_s, int domain) {
   std::cout << "\n" << format_table_one(cells, o.table_rows) << "\n";
   std::cout << "Over " << o.eval_trials
             << " trials per cell, 95% intervals; time with failures counted at the\n"
@@ -439,6 +466,11 @@ void report(const ExperimentOptions& o, const std::string& results, const std::v
       demo.trials, util::format_minutes(demo.simulated_s),
       o.paper_protocol() ? fmt::format(" (budget {})", util::format_minutes(o.demo_budget_s)) : "",
       collected.action, collected.direction, collected.action + collected.direction);
+  if (!taught.empty()) {
+    std::cout << "\nWhat each demonstration asked and taught (demo: the robot asks at every "
+                 "decision point; ask: only where its stored corrections are not decisive):\n"
+              << format_teachings(taught, cells) << "\n";
+  }
   std::cout << fmt::format("Wall time {}. Results, pictures and logs: {}\n",
                            util::format_minutes(wall_s), results);
   std::ofstream(results + "/trials.csv") << trials_csv(cells);
@@ -457,12 +489,30 @@ void report(const ExperimentOptions& o, const std::string& results, const std::v
                            {"dribble_direction", collected.direction},
                            {"store_revision", collected.revision}}},
                          {"wall_s", wall_s},
+                         {"teachings", teachings_to_json(taught, cells)},
                          {"rerun", rerun_json(o, results, demo)},
                          {"cells", cells_to_json(cells)}};
   std::ofstream(results + "/experiment.json") << summary.dump(2) << "\n";
 }
 
 }  // namespace
+
+std::string beyond_paper_yaml(const std::string& decision_config_path) {
+  core::DecisionConfig config;
+  if (!decision_config_path.empty()) {
+    auto loaded = formats::load_decision_config(decision_config_path);
+    if (!loaded) throw std::runtime_error(loaded.error().message);
+    config = loaded.value();
+  }
+  // The reuse rule beyond the paper that the main job reports beside it: the same
+  // decision config as every other configuration, plus foul memory (it used to be the
+  // paper's defaults plus foul memory whatever --config said).
+  config.reuse.foul_memory = true;
+  return "# The main job's beyond-paper configuration (docs/algorithms.md, \"Beyond the "
+         "paper\"):\n# the decision config of --config (" +
+         (decision_config_path.empty() ? std::string("the paper's") : decision_config_path) +
+         ") plus foul memory.\n" + formats::decision_config_to_yaml(config);
+}
 
 std::string ExperimentOptions::person_name() const {
   if (!teacher_name.empty()) return teacher_name;
@@ -538,9 +588,16 @@ void ExperimentOptions::validate() const {
   if (!std::isfinite(oracle_min_gain_s) || oracle_min_gain_s < 0.0) {
     throw std::invalid_argument("--min-gain-s must be non-negative seconds");
   }
-  if (!from_session.empty() && store_backend != "sqlite") {
+  if (demo_mode != "demo" && demo_mode != "ask" && demo_mode != "both") {
+    throw std::invalid_argument("--demo-mode must be demo, ask or both, got '" + demo_mode + "'");
+  }
+  if (!from_session.empty() && demo_mode == "both") {
     throw std::invalid_argument(
-        "--from-session imports into the SQLite store (not yet into etcd): drop --store-backend");
+        "--from-session evaluates the one session it reads: drop --demo-mode both");
+  }
+  if (demo_mode != "demo" && (teacher == "tui" || teacher == "external") &&
+      answer_order == "canonical") {
+    spdlog::debug("--demo-mode {} with a person teaching: answered as they come", demo_mode);
   }
   if (store_backend != "sqlite" && store_backend != "etcd") {
     throw std::invalid_argument("--store-backend must be sqlite or etcd");
@@ -572,9 +629,14 @@ std::string read_text(const std::string& path) {
 
 // Where the store keeps its data, as corrections_store options: the file, or the etcd
 // cluster and prefix.
+std::vector<std::string> engine_args(const ExperimentOptions& o, const std::string& endpoints,
+                                     const std::string& db, const std::string& prefix) {
+  if (o.store_backend != "etcd") return {"--db", db};
+  return {"--backend", "etcd", "--etcd-endpoints", endpoints, "--etcd-prefix", prefix};
+}
+
 std::vector<std::string> engine_args(const ExperimentOptions& o, const std::string& endpoints) {
-  if (o.store_backend != "etcd") return {"--db", o.data_dir + "/corrections.db"};
-  return {"--backend", "etcd", "--etcd-endpoints", endpoints, "--etcd-prefix", o.etcd_prefix};
+  return engine_args(o, endpoints, o.data_dir + "/corrections.db", o.etcd_prefix);
 }
 
 void keep_a_copy(const ExperimentOptions& o, const std::vector<std::string>& engine,
@@ -614,7 +676,7 @@ void keep_a_copy(const ExperimentOptions& o, const std::vector<std::string>& eng
 
 // A fresh start on a named cluster: the store's keys under the prefix go (after
 // keep_a_copy exported them).
-void clear_etcd_prefix(const ExperimentOptions& o, const std::string& endpoints) {
+void clear_etcd_prefix(const std::string& prefix, const std::string& endpoints) {
 #ifdef CDEMO_HAVE_ETCD
   store::etcd::ClientOptions client_options;
   client_options.endpoints.clear();
@@ -624,16 +686,14 @@ void clear_etcd_prefix(const ExperimentOptions& o, const std::string& endpoints)
   }
   auto client = store::etcd::Client::connect(client_options);
   if (!client) throw std::runtime_error("etcd " + endpoints + ": " + client.error().message);
-  const auto r = client.value()->txn({}, {store::etcd::Op{store::etcd::Op::Kind::kDeleteRange,
-                                                          o.etcd_prefix,
-                                                          {},
-                                                          store::etcd::prefix_end(o.etcd_prefix)}});
+  const auto r = client.value()->txn(
+      {}, {store::etcd::Op{
+              store::etcd::Op::Kind::kDeleteRange, prefix, {}, store::etcd::prefix_end(prefix)}});
   if (r.status != store::etcd::CallStatus::kOk) {
-    throw std::runtime_error("etcd " + endpoints + ": cannot clear " + o.etcd_prefix + ": " +
-                             r.message);
+    throw std::runtime_error("etcd " + endpoints + ": cannot clear " + prefix + ": " + r.message);
   }
 #else
-  (void)o;
+  (void)prefix;
   (void)endpoints;
 #endif
 }
@@ -648,10 +708,13 @@ std::string prepare_folders(const ExperimentOptions& o, const std::string& endpo
   if (!o.reuse_db) {
     const std::string db = o.data_dir + "/corrections.db";
     keep_a_copy(o, engine_args(o, endpoints), db, results);
-    if (o.store_backend == "etcd") {
-      clear_etcd_prefix(o, endpoints);
-    } else {
-      for (const char* suffix : {"", "-wal", "-shm", ".lock"}) fs::remove(db + suffix);
+    // Each teaching's store (ask beside demo has its own) starts fresh.
+    for (const auto& teaching : teachings(o, results)) {
+      if (o.store_backend == "etcd") {
+        clear_etcd_prefix(teaching.etcd_prefix, endpoints);
+      } else {
+        for (const char* suffix : {"", "-wal", "-shm", ".lock"}) fs::remove(teaching.db + suffix);
+      }
     }
     for (const auto& entry : fs::directory_iterator(o.data_dir)) {
       // Robot caches and outboxes belong to the database they came from.
@@ -660,6 +723,92 @@ std::string prepare_folders(const ExperimentOptions& o, const std::string& endpo
     }
   }
   return results;
+}
+
+}  // namespace
+
+namespace {
+
+// What one teaching's session left: its summary, its store's counts and its cells.
+struct Taught {
+  DemoSummary demo;
+  Collected collected;
+  TeachingSummary summary;
+};
+
+// One teaching: its store, its demonstration (none with --from-session: the session
+// had it), then every configuration on every case from its store. The cells are
+// appended to `cells`. Returns 0, or the exit status.
+int teach_and_evaluate(const ExperimentOptions& o, const Teaching& teaching,
+                       const std::vector<Configuration>& configs, const std::string& endpoints,
+                       const std::string& results, dds::Participant& participant,
+                       const TrialCounter& counter, std::vector<Cell>& cells, Taught& taught) {
+  const std::string logs = results + "/logs";
+  const std::string dom = std::to_string(participant.domain_id());
+  std::vector<std::string> store_args =
+      engine_args(o, endpoints, teaching.db, teaching.etcd_prefix);
+  store_args.insert(store_args.end(), {"--domain", dom, "--log-level", "info"});
+  ChildProcess store(program(o, "corrections_store/corrections_store"), store_args,
+                     logs + "/store" + teaching.tag);
+  store_client::StoreStatusMonitor store_status(participant);
+  if (!store_status.wait_reachable(20s)) {
+    spdlog::error("the corrections store did not come up; see {}/store{}.err", logs, teaching.tag);
+    return 1;
+  }
+  spdlog::info("{} store up at revision {}", teaching.mode, store_status.revision());
+  if (o.from_session.empty() && o.demo_trials > 0 &&
+      !run_demonstration(o, dom, results, counter, teaching, taught.demo, taught.summary)) {
+    spdlog::error("the {} session did not finish", teaching.mode);
+    return util::StopSignal::requested() ? 130 : 1;
+  }
+  if (taught.demo.deadline_fallbacks > 0) {
+    spdlog::warn(
+        "{} demonstration decisions fell back at their deadline: the clock, not the teacher, "
+        "decided them, so a rerun may differ (experiment.json: reproducible_by_construction)",
+        taught.demo.deadline_fallbacks);
+  }
+  // What was collected.
+  const core::DecisionConfig decision;
+  store_client::LiveCorrectionSet collected(participant, 0x30000000U + teaching.demo_robot,
+                                            decision, "");
+  if (!store_status.wait_reachable(10s) ||
+      !collected.wait_for_revision(store_status.revision(), 20s)) {
+    spdlog::error("cannot read the collected corrections from the store");
+    return 1;
+  }
+  taught.collected =
+      Collected{collected.size(core::DecisionPoint::kAction),
+                collected.size(core::DecisionPoint::kDribbleDirection), collected.revision()};
+  taught.summary.action_corrections = taught.collected.action;
+  taught.summary.direction_corrections = taught.collected.direction;
+  // Evaluation: every configuration on every case from this store.
+  auto eval = evaluation_jobs(o, dom, results, configs, teaching.eval_robot);
+  if (!run_jobs(eval, o.jobs, logs, "evaluation" + teaching.tag, eval.size() * o.eval_trials,
+                counter, o.progress)) {
+    spdlog::error("the evaluation did not finish");
+    return util::StopSignal::requested() ? 130 : 1;
+  }
+  store.terminate(5s);
+  for (std::size_t i = 0; i < eval.size(); ++i) {
+    cells.push_back(read_cell(eval[i].results, configs[i % configs.size()].label));
+  }
+  return 0;
+}
+
+// The configurations a teaching is evaluated in: all for the first; ask beside demo
+// adds only its HA+CD (the HA cells are the same).
+std::vector<Configuration> configurations_of(const ExperimentOptions& o, const Teaching& teaching,
+                                             bool first, const std::string& results) {
+  if (first) {
+    auto configs = configurations(o, results);
+    if (teaching.label != "HA+CD") {
+      for (auto& c : configs) {
+        if (c.label == "HA+CD") c.label = teaching.label;
+      }
+    }
+    return configs;
+  }
+  return {{teaching.label, "ha_cd" + teaching.tag, "ha+cd", o.decision_config, {}}};
 }
 
 }  // namespace
@@ -687,78 +836,42 @@ int run_experiment(const ExperimentOptions& o) {
   }
 #endif
   const std::string results = prepare_folders(o, endpoints);
-  const std::string logs = results + "/logs";
   const std::string db = o.data_dir + "/corrections.db";
-  DemoSummary demo;
+  const auto plan = teachings(o, results);
+  std::vector<Taught> taught(plan.size());
   if (!o.from_session.empty()) {
-    const auto taught = load_session_corrections(o, db, results);
-    demo.trials = taught.trials;
-    demo.simulated_s = taught.simulated_s;
+    const auto from = load_session_corrections(o, engine_args(o, endpoints), db, results);
+    taught.front().demo.trials = from.trials;
+    taught.front().demo.simulated_s = from.simulated_s;
   }
-  const std::string dom = std::to_string(domain);
-  spdlog::info("results in {}; DDS domain {}; store {}{}", results, dom,
+  spdlog::info("results in {}; DDS domain {}; store {}{}", results, domain,
                o.store_backend == "etcd" ? "etcd " + endpoints + " " + o.etcd_prefix : db,
                o.reuse_db ? " (reused)" : " (fresh)");
 
-  // 1. The store, and our own view of it.
-  std::vector<std::string> store_args = engine_args(o, endpoints);
-  store_args.insert(store_args.end(), {"--domain", dom, "--log-level", "info"});
-  ChildProcess store(program(o, "corrections_store/corrections_store"), store_args,
-                     logs + "/store");
   dds::DdsOptions dds_options;
   dds_options.domain_id = domain;
   dds::Participant participant(dds_options, "experiment");
-  store_client::StoreStatusMonitor store_status(participant);
   TrialCounter counter(participant);
-  if (!store_status.wait_reachable(20s)) {
-    spdlog::error("the corrections store did not come up; see {}/store.err", logs);
-    return 1;
-  }
-  spdlog::info("store up at revision {}", store_status.revision());
-
-  // 2. The demonstration session (none with --from-session: the session had it).
-  if (o.from_session.empty() && o.demo_trials > 0 &&
-      !run_demonstration(o, dom, results, counter, demo)) {
-    spdlog::error("the demonstration session did not finish");
-    return util::StopSignal::requested() ? 130 : 1;
-  }
-  if (demo.deadline_fallbacks > 0) {
-    spdlog::warn(
-        "{} demonstration decisions fell back at their deadline: the clock, not the teacher, "
-        "decided them, so a rerun may differ (experiment.json: reproducible_by_construction)",
-        demo.deadline_fallbacks);
-  }
-
-  // 3. What was collected.
-  const core::DecisionConfig decision;
-  store_client::LiveCorrectionSet collected(participant, 0x30000000U, decision, "");
-  if (!store_status.wait_reachable(10s) ||
-      !collected.wait_for_revision(store_status.revision(), 20s)) {
-    spdlog::error("cannot read the collected corrections from the store");
-    return 1;
-  }
-  const Collected counts{collected.size(core::DecisionPoint::kAction),
-                         collected.size(core::DecisionPoint::kDribbleDirection),
-                         collected.revision()};
-
-  // 4. Evaluation: every configuration on every case from the common database.
-  const auto configs = configurations(o, results);
-  auto eval = evaluation_jobs(o, dom, results, configs);
-  if (!run_jobs(eval, o.jobs, logs, "evaluation", eval.size() * o.eval_trials, counter,
-                o.progress)) {
-    spdlog::error("the evaluation did not finish");
-    return util::StopSignal::requested() ? 130 : 1;
-  }
-  store.terminate(5s);
-
-  // 5. Tables, files.
   std::vector<Cell> cells;
-  for (std::size_t i = 0; i < eval.size(); ++i) {
-    cells.push_back(read_cell(eval[i].results, configs[i % configs.size()].label));
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    const auto configs = configurations_of(o, plan[i], i == 0, results);
+    taught[i].summary.mode = plan[i].mode;
+    taught[i].summary.label = plan[i].label;
+    if (const int status = teach_and_evaluate(o, plan[i], configs, endpoints, results, participant,
+                                              counter, cells, taught[i]);
+        status != 0) {
+      return status;
+    }
+  }
+  // format_intervals and Table I group the cells by case, ask's beside demo's.
+  std::vector<TeachingSummary> summaries;
+  if (o.from_session.empty()) {
+    for (const auto& t : taught) summaries.push_back(t.summary);
   }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  report(o, results, cells, demo, counts, wall_s, domain);
+  report(o, results, cells, taught.front().demo, taught.front().collected, summaries, wall_s,
+         domain);
   return 0;
 }
 

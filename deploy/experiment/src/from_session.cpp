@@ -38,16 +38,11 @@ std::size_t write_session_approvals(const ExperimentOptions& o, const std::strin
   return file.corrections.size();
 }
 
-SessionTaught load_session_corrections(const ExperimentOptions& o, const std::string& db,
-                                       const std::string& results) {
+SessionTaught load_session_corrections(const ExperimentOptions& o,
+                                       const std::vector<std::string>& engine,
+                                       const std::string& db, const std::string& results) {
   using namespace std::chrono_literals;
-  core::DecisionConfig config;
-  if (!o.decision_config.empty()) {
-    auto loaded = formats::load_decision_config(o.decision_config);
-    if (!loaded) throw std::runtime_error(loaded.error().message);
-    config = loaded.value();
-  }
-  auto session = session::read(o.from_session, config);
+  auto session = session::read(o.from_session, decision_config_of(o));
   if (!session) throw std::runtime_error("--from-session: " + session.error().message);
   formats::CorrectionsFile file;
   file.corrections = session::corrections_taught(session.value());
@@ -58,7 +53,8 @@ SessionTaught load_session_corrections(const ExperimentOptions& o, const std::st
   spdlog::info("{}: {} requests, {} answers, {} corrections taught; evaluating them",
                o.from_session, session.value().requests.size(), session.value().answers.size(),
                file.corrections.size());
-  if (std::filesystem::exists(db)) {
+  // etcd: the launcher cleared the prefix (or started a new cluster) before this.
+  if (o.store_backend != "etcd" && std::filesystem::exists(db)) {
     throw std::runtime_error(db +
                              " exists: --from-session needs a fresh database (drop --reuse-db)");
   }
@@ -69,14 +65,16 @@ SessionTaught load_session_corrections(const ExperimentOptions& o, const std::st
     taught.simulated_s += t.time_s;
   }
   if (file.corrections.empty()) return taught;
+  std::vector<std::string> args = engine;
+  args.insert(args.end(), {"--log-level", "warn", "import", path, "--create"});
   util::ChildProcess importer(
-      (std::filesystem::path(o.bin_dir) / "corrections_store/corrections_store").string(),
-      {"--db", db, "--log-level", "warn", "import", path, "--create"},
+      (std::filesystem::path(o.bin_dir) / "corrections_store/corrections_store").string(), args,
       results + "/logs/session_import");
   const int status = importer.wait(300s);
   if (status != 0) {
     if (status < 0) (void)importer.terminate(2s);
-    throw std::runtime_error("importing " + path + " into " + db + " failed (status " +
+    const std::string where = o.store_backend == "etcd" ? "etcd " + o.etcd_prefix : db;
+    throw std::runtime_error("importing " + path + " into " + where + " failed (status " +
                              std::to_string(status) + ", see " + results +
                              "/logs/session_import.err)");
   }

@@ -38,6 +38,13 @@ int main(int argc, char** argv) {
                  "demonstration trials per case (paper protocol: the most per case)")
       ->capture_default_str()
       ->check(in_range<std::uint32_t>(1, 1000000));
+  app.add_option("--demo-mode", o.demo_mode,
+                 "demo: the demo robots ask the teacher at every decision point (the paper); "
+                 "ask: only where their stored corrections are not decisive (confidence-based "
+                 "autonomy); both: a demo session, then an ask session with its own store, each "
+                 "evaluated beside the same HA (HA+CD and HA+CD ask)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"demo", "ask", "both"}));
   app.add_option("--config", o.decision_config,
                  "decision config (YAML) for every robot and the teacher (default: the paper's)")
       ->check(CLI::ExistingFile);

@@ -160,6 +160,8 @@ Cell cell_from_results(const nlohmann::json& j, const std::string& label) {
     trial.fouls = t.at("fouls").get<int>();
     trial.corrections_used = t.at("corrections_used").get<int>();
     trial.deadline_fallbacks = t.value("deadline_fallbacks", 0);
+    trial.decisions = t.value("decisions", 0);
+    trial.teacher_answers = t.value("teacher_answers", 0);
     trial.first_choice = t.value("first_choice", std::string());
     trial.stuck_cause = t.value("stuck_cause", std::string());
     cell.trials.push_back(trial);
@@ -265,6 +267,95 @@ std::string format_intervals(const std::vector<Cell>& cells) {
   }
   return aligned(outcomes) + "\n" + aligned(costs) + "\n" + aligned(kicks) +
          (verdicts.empty() ? "" : "\n" + verdicts);
+}
+
+void add_demo_cell(TeachingSummary& summary, const Cell& demo_cell) {
+  for (const auto& t : demo_cell.trials) {
+    ++summary.trials;
+    summary.simulated_s += t.time_s;
+    const auto asked = static_cast<std::size_t>(t.teacher_answers + t.deadline_fallbacks);
+    const auto decisions = static_cast<std::size_t>(t.decisions);
+    summary.decisions += decisions;
+    summary.questions += asked;
+    summary.alone += decisions > asked ? decisions - asked : 0;
+    summary.answers += static_cast<std::size_t>(t.teacher_answers);
+  }
+}
+
+namespace {
+
+// A teaching's verdict on one case: against the case's HA cell, with the first kicks.
+struct CaseVerdict {
+  std::string verdict;  // "" when the case has no such cells
+  std::string first_kicks;
+  Comparison comparison;
+};
+
+CaseVerdict case_verdict(const std::vector<Cell>& cells, const std::string& scenario,
+                         const std::string& label) {
+  const Cell* baseline = find(cells, scenario, "HA");
+  const Cell* taught = find(cells, scenario, label);
+  if (baseline == nullptr || taught == nullptr) return {};
+  const auto stats = cell_stats(*taught);
+  CaseVerdict out;
+  out.comparison = compare(cell_stats(*baseline), stats);
+  out.verdict = std::string(to_string(out.comparison.verdict));
+  out.first_kicks = first_kicks(stats);
+  return out;
+}
+
+}  // namespace
+
+std::string format_teachings(const std::vector<TeachingSummary>& teachings,
+                             const std::vector<Cell>& cells) {
+  std::vector<std::vector<std::string>> rows{{"teaching", "trials", "simulated", "decisions",
+                                              "questions", "alone", "approvals", "corrections"}};
+  for (const auto& t : teachings) {
+    rows.push_back({t.mode, std::to_string(t.trials), util::format_minutes(t.simulated_s),
+                    std::to_string(t.decisions), std::to_string(t.questions),
+                    std::to_string(t.alone), std::to_string(t.approvals()),
+                    fmt::format("{} ({} + {})", t.corrections(), t.action_corrections,
+                                t.direction_corrections)});
+  }
+  std::vector<std::vector<std::string>> verdicts{
+      {"case", "teaching", "config", "verdict vs HA", "first kick"}};
+  for (const auto& s : scenarios_of(cells)) {
+    for (const auto& t : teachings) {
+      const auto v = case_verdict(cells, s, t.label);
+      if (v.verdict.empty()) continue;
+      verdicts.push_back({s, t.mode, t.label, v.verdict, v.first_kicks});
+    }
+  }
+  return aligned(rows) + "\n" + aligned(verdicts);
+}
+
+nlohmann::json teachings_to_json(const std::vector<TeachingSummary>& teachings,
+                                 const std::vector<Cell>& cells) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& t : teachings) {
+    nlohmann::json verdicts = nlohmann::json::object();
+    for (const auto& s : scenarios_of(cells)) {
+      const auto v = case_verdict(cells, s, t.label);
+      if (v.verdict.empty()) continue;
+      verdicts[s] = {{"verdict", v.verdict},
+                     {"time_difference_s", v.comparison.time_difference_s.mean},
+                     {"first_kicks", v.first_kicks}};
+    }
+    out.push_back({{"mode", t.mode},
+                   {"label", t.label},
+                   {"trials", t.trials},
+                   {"simulated_s", t.simulated_s},
+                   {"decisions", t.decisions},
+                   {"questions", t.questions},
+                   {"decided_alone", t.alone},
+                   {"answers", t.answers},
+                   {"approvals", t.approvals()},
+                   {"corrections", t.corrections()},
+                   {"action_corrections", t.action_corrections},
+                   {"direction_corrections", t.direction_corrections},
+                   {"verdicts", verdicts}});
+  }
+  return out;
 }
 
 nlohmann::json cells_to_json(const std::vector<Cell>& cells) {

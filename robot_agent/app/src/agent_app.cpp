@@ -324,6 +324,21 @@ bool make_teacher_decisions(const AgentOptions& options, const core::DecisionCon
       }
     });
   }
+  if (options.await_store && mode == teacher_link::TeacherMode::kAsk && parts.live_set) {
+    // Ask mode decides alone from its set until it next asks: after each answer the set
+    // must hold every correction given so far, whoever was given it, or what it does
+    // alone would depend on how fast DDS delivered them (docs/algorithms.md,
+    // "Reproducible by construction").
+    auto* live_set = parts.live_set.get();
+    maker->set_after_answer([live_set, robot_id] {
+      if (!live_set->sync_with_store(60s)) {
+        spdlog::error(
+            "robot {}: the correction set did not catch up with the store within 60 s; "
+            "what it decides alone may now differ from a rerun",
+            robot_id);
+      }
+    });
+  }
   parts.teacher = maker.get();
   parts.decisions = std::move(maker);
   return true;

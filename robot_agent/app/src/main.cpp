@@ -61,7 +61,9 @@ void add_run_options(CLI::App& app, cdemo::agent::AgentOptions& o, std::string& 
                "keep unacknowledged corrections in memory only (lost at exit)");
   app.add_flag("--await-store", o.await_store,
                "demo/ask: after each revision wait until the store has committed it (the "
-               "reproducible demonstration: the store numbers corrections in answer order)");
+               "reproducible demonstration: the store numbers corrections in answer order); ask: "
+               "also, after each answer, wait until the correction set holds all the store "
+               "has committed");
   app.add_option("--deadline-ms", o.deadline_ms, "demo/ask: time the teacher has to answer")
       ->capture_default_str()
       ->check(in_range(1, 3600000));
@@ -102,7 +104,6 @@ void add_run_options(CLI::App& app, cdemo::agent::AgentOptions& o, std::string& 
       ->check(CLI::IsMember({"all", "failed"}));
   app.add_flag("!--no-progress", o.progress, "no progress display on stderr");
 }
-
 
 struct StatusOptions {
   std::uint32_t robot_id = 0;  // 0: every robot on the domain

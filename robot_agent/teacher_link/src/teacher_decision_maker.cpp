@@ -231,6 +231,7 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
     out.reason = "teacher " + done.teacher + " approved";
     spdlog::info("robot {} request {}: teacher {} approved {}", robot_id_, done.request_id,
                  done.teacher, core::describe(context.point, proposal));
+    if (after_answer_) after_answer_();
     return out;
   }
   ++stats_.revisions;
@@ -250,6 +251,7 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
   correction.created_ns = static_cast<std::int64_t>(dds::wall_clock_ns());
   sink_(correction);
   if (after_revision_) after_revision_();
+  if (after_answer_) after_answer_();
   return out;
 }
 

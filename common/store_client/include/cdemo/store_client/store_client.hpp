@@ -107,8 +107,8 @@ class StoreClient {
                                         std::chrono::milliseconds timeout,
                                         std::uint64_t target_revision = 0);
   // Supersede, retract and revert go on cdemo/teacher_command, additions on
-  // cdemo/correction_submit (a robot submits additions only). Throw std::runtime_error when the teacher-command writer
-  // cannot be created (under DDS Security: not a teacher identity).
+  // cdemo/correction_submit (a robot submits additions only). Throw std::runtime_error when the
+  // teacher-command writer cannot be created (under DDS Security: not a teacher identity).
   [[nodiscard]] SubmitOutcome retract(std::uint64_t id, const std::string& teacher,
                                       std::chrono::milliseconds timeout);
   // Makes the live set what it was at `to_revision`, as new revisions.
@@ -294,6 +294,12 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   [[nodiscard]] std::size_t size() const;
   [[nodiscard]] std::size_t size(core::DecisionPoint point) const;
   bool wait_for_revision(std::uint64_t revision, std::chrono::milliseconds timeout) const;
+  // Asks the store for its revision now (a catch-up from revision()) and waits until
+  // every change up to the revision it answers is applied here, so that afterwards this
+  // set holds at least what the store had committed when this was called (the
+  // reproducible ask mode: docs/algorithms.md). Unlike a catch-up on a gap, the reply
+  // alone does not advance revision(): the versions must have arrived. False on timeout.
+  bool sync_with_store(std::chrono::milliseconds timeout);
   // Live corrections, by id.
   [[nodiscard]] std::vector<core::Correction> snapshot() const;
   // Called (on a DDS thread) with every version applied, live or retracted.
@@ -323,7 +329,8 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   void absorb_ahead_locked();
   // Whether a revision has been missing for longer than gap_grace.
   bool gap_overdue_locked(std::chrono::steady_clock::time_point now);
-  void send_catch_up_locked(std::unique_lock<std::mutex>& lock);
+  // for_sync: this request answers sync_with_store's latest call.
+  void send_catch_up_locked(std::unique_lock<std::mutex>& lock, bool for_sync = false);
   void write_cache_locked(std::unique_lock<std::mutex>& lock);
   void background_loop();
 
@@ -354,6 +361,14 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   std::uint64_t catch_up_next_from_ = 0;  // where the next page starts
   std::chrono::steady_clock::time_point catch_up_sent_;
   std::atomic<std::uint64_t> catch_ups_{0};
+  // sync_with_store: calls are numbered (tickets); a catch-up sent after a call answers
+  // it. A sync's reply sets sync_target_, which revision_ must then reach.
+  std::uint64_t sync_asked_ = 0;    // tickets handed out
+  std::uint64_t sync_sent_ = 0;     // the newest ticket a request was sent for
+  std::uint64_t sync_done_ = 0;     // the newest ticket answered
+  std::uint64_t sync_request_ = 0;  // the outstanding sync catch-up, 0 if none
+  bool sync_paging_ = false;        // the sync's reply was one page of several
+  std::uint64_t sync_target_ = 0;   // the store's revision as the last sync found it
   std::atomic<std::uint64_t> next_request_id_{1};
 
   StoreStatusMonitor status_;

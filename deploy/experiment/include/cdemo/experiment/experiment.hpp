@@ -26,6 +26,11 @@ struct ExperimentOptions {
   bool beyond = true;
   // Also evaluate the approval veto (HA+CD+AV): the session's approvals as evidence.
   bool approval_veto = false;
+  // How the demo robots ask the teacher (docs/algorithms.md, "Ask mode in the paper's
+  // protocol"): "demo" at every decision point (the paper), "ask" only where the stored
+  // corrections are not decisive, "both": a demo-mode session, then an ask-mode one
+  // with its own store, each evaluated (HA+CD and HA+CD ask) beside the same HA.
+  std::string demo_mode = "demo";
   // A decision config (YAML) for every robot and the teacher; "" = the paper's values.
   std::string decision_config;
   std::string teacher = "oracle";  // oracle | tui | external | approve-all
@@ -70,6 +75,10 @@ struct ExperimentOptions {
     return answer_order == "canonical" && (teacher == "oracle" || teacher == "approve-all");
   }
 };
+
+// The beyond-paper configuration HA+CD+FM: the decision config of --config (the
+// paper's when empty) with foul memory on. Throws std::runtime_error for a bad file.
+[[nodiscard]] std::string beyond_paper_yaml(const std::string& decision_config_path);
 
 // Returns the process exit status.
 [[nodiscard]] int run_experiment(const ExperimentOptions& options);

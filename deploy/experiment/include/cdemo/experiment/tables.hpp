@@ -22,6 +22,8 @@ struct Trial {
   std::string first_choice;    // "shoot", "slot N" or ""
   std::string stuck_cause{};   // a timeout's cause ("stuck: no ball seen for 212 s", ...)
   int deadline_fallbacks = 0;  // decisions taken without the teacher's answer (demo)
+  int decisions = 0;           // decision points met
+  int teacher_answers = 0;     // of them, decided by the teacher's answer (demo, ask)
 };
 
 struct Cell {
@@ -87,6 +89,42 @@ struct Comparison {
 
 // The same as JSON, one object per cell.
 [[nodiscard]] nlohmann::json cells_to_json(const std::vector<Cell>& cells);
+
+// One demonstration session as the report shows it beside the others (demo mode asks
+// at every decision point, ask mode only where the stored corrections are not
+// decisive): what the teacher was asked and gave, and the verdicts of what it taught.
+struct TeachingSummary {
+  std::string mode;          // the demo robots' mode: "demo" or "ask"
+  std::string label;         // of its HA+CD cells ("HA+CD", "HA+CD ask")
+  std::size_t trials = 0;    // demonstration trials
+  double simulated_s = 0.0;  // their simulated time
+  std::size_t decisions = 0;
+  std::size_t questions = 0;  // decisions the robots asked the teacher about
+  std::size_t alone = 0;      // decisions they took without asking
+  std::size_t answers = 0;    // questions the teacher answered (the rest fell back)
+  std::size_t action_corrections = 0;
+  std::size_t direction_corrections = 0;
+  [[nodiscard]] std::size_t corrections() const {
+    return action_corrections + direction_corrections;
+  }
+  // Answers that were no correction; 0 when the store holds fewer revisions than the
+  // answers (a store that came with corrections of its own).
+  [[nodiscard]] std::size_t approvals() const {
+    return answers > corrections() ? answers - corrections() : 0;
+  }
+};
+
+// Sums a demonstration's robot cells into `summary` (trials, time, decisions,
+// questions, alone, answers).
+void add_demo_cell(TeachingSummary& summary, const Cell& demo_cell);
+
+// Per teaching: trials, simulated time, questions, decisions alone, approvals,
+// corrections, and per case the verdict of its HA+CD cells against HA with their
+// first kicks (from `cells`, as format_intervals judges them).
+[[nodiscard]] std::string format_teachings(const std::vector<TeachingSummary>& teachings,
+                                           const std::vector<Cell>& cells);
+[[nodiscard]] nlohmann::json teachings_to_json(const std::vector<TeachingSummary>& teachings,
+                                               const std::vector<Cell>& cells);
 
 // One CSV row per trial.
 [[nodiscard]] std::string trials_csv(const std::vector<Cell>& cells);

@@ -76,6 +76,11 @@ class TeacherDecisionMaker : public behavior::DecisionMaker {
   // store has committed the revision, so that the store numbers corrections in the
   // order the teacher gave them (docs/algorithms.md, "Reproducible by construction").
   void set_after_revision(std::function<void()> hook) { after_revision_ = std::move(hook); }
+  // Called after every answer (approval or revision, after the revision's hook) and
+  // before decide() returns, on the decision thread; may block. The reproducible ask
+  // mode waits there until its correction set holds everything the store has
+  // committed, since it decides alone from that set until it next asks.
+  void set_after_answer(std::function<void()> hook) { after_answer_ = std::move(hook); }
 
   [[nodiscard]] TeacherLinkStats stats() const;
   // Teacher stations currently subscribed to this robot's requests and publishing
@@ -118,6 +123,7 @@ class TeacherDecisionMaker : public behavior::DecisionMaker {
   CorrectionSink sink_;
   SessionClock clock_;
   std::function<void()> after_revision_;
+  std::function<void()> after_answer_;
 
   mutable std::mutex mutex_;
   std::condition_variable answered_;
