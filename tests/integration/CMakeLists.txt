@@ -35,3 +35,10 @@ cdemo_add_test(NAME session_test SOURCES session_test.cpp
   LIBS nlohmann_json::nlohmann_json LABELS integration multiprocess TIMEOUT 700)
 add_dependencies(session_test cdemo_experiment robot_agent corrections_store teacher_station
   cdemo_replay_tool)
+# Issue 25: ask mode in the paper's protocol: its report, reproducibility and session.
+cdemo_add_test(NAME ask_mode_test SOURCES ask_mode_test.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS integration multiprocess TIMEOUT 400)
+add_dependencies(ask_mode_test cdemo_experiment robot_agent corrections_store teacher_station)
+# Issue 25: HA+CD+FM follows --config; the teaching summary's counts.
+cdemo_add_test(NAME beyond_paper_test SOURCES beyond_paper_test.cpp
+  LIBS cdemo_experiment_lib cdemo_formats cdemo_core LABELS experiment)

@@ -123,6 +123,26 @@ TEST(Experiment, ReducedRunWithTheStoreOnAnEtcdClusterItStarts) {
       << "the oracle revised nothing";
   EXPECT_EQ(test::processes_mentioning(dir.file("data")), 0) << "an etcd member is left running";
   EXPECT_EQ(test::processes_mentioning("--domain " + std::to_string(domain)), 0);
+
+  // --from-session on etcd too (issue 25: it was SQLite only): the session's corrections
+  // are imported under the prefix of a new cluster and evaluated.
+  auto replay = experiment_args(dir, domain + 1, 2, 6);
+  for (std::size_t i = 0; i + 1 < replay.size(); ++i) {
+    if (replay[i] == "--results-dir") replay[i + 1] = dir.file("replayed_results");
+    if (replay[i] == "--data-dir") replay[i + 1] = dir.file("replayed_data");
+  }
+  replay.insert(replay.end(), {"--store-backend", "etcd", "--etcd-members", "1", "--from-session",
+                               dir.file("results") + "/session.jsonl"});
+  test::ChildProcess replayed(test::binary("deploy/experiment/cdemo_experiment"), replay,
+                              dir.file("replayed"));
+  ASSERT_EQ(replayed.wait(240s), 0) << replayed.stderr_text();
+  std::ifstream replayed_file(dir.file("replayed_results") + "/experiment.json");
+  const auto again = nlohmann::json::parse(replayed_file);
+  EXPECT_EQ(again["corrections"]["action"], summary["corrections"]["action"]) << again.dump(1);
+  EXPECT_EQ(again["corrections"]["dribble_direction"], summary["corrections"]["dribble_direction"]);
+  EXPECT_EQ(again["cells"].size(), 4U);
+  EXPECT_EQ(test::processes_mentioning(dir.file("replayed_data")), 0)
+      << "an etcd member is left running";
 #endif
 }
 
