@@ -527,6 +527,35 @@ TEST(StationModel, AnAnswersResultComesFromWhatTheRobotDoesNext) {
   EXPECT_EQ(model.last_answer(1)->result, "trial 1 ended: goal in 1:23");
 }
 
+// Issue 25: in ask mode the robot decides alone between its questions; what follows a
+// decision taken alone (here the trial's end) is not credited to the teacher's answer.
+TEST(StationModel, AnAnswerIsNotCreditedWithWhatFollowsADecisionTakenAlone) {
+  StationModel model("alice", 15);
+  RobotView robot;
+  robot.robot_id = 1;
+  robot.mode = "ask";
+  robot.last_decision = "shoot";
+  robot.last_decider = "hand-coded";  // a decision before the request
+  model.update_robot(robot);
+  ASSERT_TRUE(model.add_request(action_request(1, 1, kNow + kSecond), kNow));
+  ASSERT_TRUE(model.handle_key(Key::kReviseDribble, kNow).has_value());
+  model.update_robot(robot);  // a status from before the answer: nothing follows from it
+  EXPECT_TRUE(model.last_answer(1)->result.empty());
+  robot.last_decision = "dribble";
+  robot.last_decider = "teacher";  // the answer, applied
+  model.update_robot(robot);
+  EXPECT_TRUE(model.last_answer(1)->result.empty());
+  robot.last_decision = "slot 3";
+  robot.last_decider = "correction";  // then a decision alone
+  model.update_robot(robot);
+  EXPECT_EQ(model.last_answer(1)->short_result, "alone");
+  EXPECT_EQ(model.last_answer(1)->result, "then decided alone: slot 3 (correction)");
+  robot.trial_fouls = 1;
+  model.update_robot(robot);
+  model.add_trial(TrialView{1, 0, "out", 83.0, 1, "case1"}, kNow);
+  EXPECT_EQ(model.last_answer(1)->short_result, "alone") << "credited with the robot's doing";
+}
+
 TEST(StationModel, ARequestInAStateThisTeacherAnsweredIsFlagged) {
   StationModel model("alice", 15);
   const auto request = action_request(1, 1, kNow + kSecond);

@@ -595,10 +595,6 @@ void ExperimentOptions::validate() const {
     throw std::invalid_argument(
         "--from-session evaluates the one session it reads: drop --demo-mode both");
   }
-  if (demo_mode != "demo" && (teacher == "tui" || teacher == "external") &&
-      answer_order == "canonical") {
-    spdlog::debug("--demo-mode {} with a person teaching: answered as they come", demo_mode);
-  }
   if (store_backend != "sqlite" && store_backend != "etcd") {
     throw std::invalid_argument("--store-backend must be sqlite or etcd");
   }

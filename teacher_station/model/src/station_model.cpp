@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "cdemo/core/reuse.hpp"
+
 namespace cdemo::station {
 namespace {
 
@@ -109,10 +111,23 @@ void StationModel::set_result(std::uint32_t robot_id, std::string result, std::s
 }
 
 void StationModel::result_from_status(const RobotView& robot) {
-  const AnswerResult* noted = last_answer(robot.robot_id);
-  if (noted == nullptr || noted->final) return;
-  if (robot.trial == noted->trial && robot.trial_fouls > noted->fouls_at_answer) {
+  const auto it = answers_.find(robot.robot_id);
+  if (it == answers_.end() || it->second.final) return;
+  AnswerResult& noted = it->second;
+  if (robot.trial == noted.trial && robot.trial_fouls > noted.fouls_at_answer) {
     set_result(robot.robot_id, "foul, ball replaced", "foul", true, 0);
+    return;
+  }
+  // Ask mode: once the status has shown the answer as the robot's last decision, a
+  // later decision by anything but the teacher was taken alone, and what follows it
+  // (a foul, the trial's end) is not this answer's doing (issue 25: it was credited to
+  // it). A status from before the answer cannot end it: it must first show the answer.
+  if (robot.last_decider == core::to_string(core::DecisionSource::kTeacher)) {
+    noted.applied = true;
+  } else if (noted.applied && !robot.last_decider.empty()) {
+    set_result(robot.robot_id,
+               "then decided alone: " + robot.last_decision + " (" + robot.last_decider + ")",
+               "alone", true, 0);
   }
 }
 

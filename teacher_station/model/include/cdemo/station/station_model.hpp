@@ -83,7 +83,8 @@ enum class Focus { kQueue, kHistory };
 
 // What came of this station's latest answer to a robot, as far as the station can tell
 // from what the robot does next: a foul (its status counts one more in the same trial),
-// the trial's end (its outcome), or its next request.
+// the trial's end (its outcome), its next request, or (ask mode) a decision it took
+// alone after it: what follows that is the robot's, not the answer's.
 struct AnswerResult {
   std::uint64_t request_id = 0;
   core::DecisionPoint point = core::DecisionPoint::kAction;
@@ -91,6 +92,7 @@ struct AnswerResult {
   bool revised = false;
   std::uint32_t trial = 0;
   std::uint32_t fouls_at_answer = 0;
+  bool applied = false;      // the robot's status showed the answer as its last decision
   bool final = false;        // a foul or the trial's end; "then R9 #18" may still become one
   std::string result;        // "" while nothing is known: "goal in 1:23", "foul, ball replaced"
   std::string short_result;  // for the robot row: "goal", "foul", "then #18"
