@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 #include "cdemo/dds/convert.hpp"
@@ -61,6 +62,14 @@ class ScriptedStore {
     std::lock_guard lock(mutex_);
     revision_ = revision;
   }
+  // The store now holds `revision` without saying so in a status; a catch-up answers
+  // up to it, sending its versions only if `send_pages` (else the reply comes alone,
+  // as when the versions are still on their way).
+  void hold(std::uint64_t revision, bool send_pages) {
+    std::lock_guard lock(mutex_);
+    revision_ = revision;
+    send_pages_ = send_pages;
+  }
   void stream(std::uint64_t revision) { ASSERT_TRUE(stream_.write(version(revision))); }
   [[nodiscard]] std::vector<std::uint64_t> asked_from() {
     std::lock_guard lock(mutex_);
@@ -71,12 +80,14 @@ class ScriptedStore {
  private:
   void answer(const msg::CatchUpRequest& r) {
     std::uint64_t upto = 0;
+    bool pages = true;
     {
       std::lock_guard lock(mutex_);
       asked_from_.push_back(r.from_revision());
       upto = revision_;
+      pages = send_pages_;
     }
-    for (std::uint64_t rev = r.from_revision() + 1; rev <= upto; ++rev) {
+    for (std::uint64_t rev = r.from_revision() + 1; pages && rev <= upto; ++rev) {
       msg::CatchUpCorrection page;
       page.client_id(r.client_id());
       page.request_id(r.request_id());
@@ -101,6 +112,7 @@ class ScriptedStore {
   dds::Writer<msg::CorrectionReplyPubSubType> replies_;
   std::mutex mutex_;
   std::uint64_t revision_ = 0;
+  bool send_pages_ = true;
   std::vector<std::uint64_t> asked_from_;
   dds::Reader<msg::CatchUpRequestPubSubType> requests_;
 };
@@ -142,6 +154,52 @@ TEST(LiveSetGaps, RevisionsAheadOfTheStoreDoNotCountAsHeld) {
   ASSERT_TRUE(test::wait_until([&] { return live.size() == 3U; }, 5s)) << live.size();
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(live.revision(), 2U);
+}
+
+// Issue 25: the reproducible ask mode syncs its set after every answer. A sync asks
+// the store after it is called and returns once the versions up to the store's answer
+// are applied here, not when the reply alone has come.
+TEST(LiveSetSync, ASyncWaitsForTheVersionsNotJustTheStoresReply) {
+  const auto o = options();
+  ScriptedStore store(o);
+  dds::Participant robot(o, "robot");
+  store_client::LiveCorrectionSet live(robot, 79, core::DecisionConfig{}, "", quick());
+  store.publish_status(0);
+  ASSERT_TRUE(test::wait_until([&] { return store.matched_stream_readers() > 0; }, 10s));
+  ASSERT_TRUE(test::wait_until([&] { return !store.asked_from().empty(); }, 10s));
+  const std::size_t asked_before = store.asked_from().size();
+  store.hold(2, false);
+  std::atomic<bool> done{false};
+  bool synced = false;
+  std::thread syncing([&] {
+    synced = live.sync_with_store(10s);
+    done = true;
+  });
+  ASSERT_TRUE(test::wait_until([&] { return store.asked_from().size() > asked_before; }, 5s))
+      << "the sync did not ask the store";
+  std::this_thread::sleep_for(300ms);
+  EXPECT_FALSE(done.load()) << "returned on the reply, before the versions came";
+  EXPECT_EQ(live.revision(), 0U);
+  store.stream(1);
+  store.stream(2);
+  syncing.join();
+  EXPECT_TRUE(synced);
+  EXPECT_EQ(live.size(), 2U);
+  EXPECT_EQ(store.asked_from().back(), 0U);
+}
+
+TEST(LiveSetSync, ASyncBringsWhatTheStoreHoldsWhenItIsCalled) {
+  const auto o = options();
+  ScriptedStore store(o);
+  dds::Participant robot(o, "robot");
+  store_client::LiveCorrectionSet live(robot, 80, core::DecisionConfig{}, "", quick());
+  store.publish_status(0);
+  ASSERT_TRUE(test::wait_until([&] { return store.matched_stream_readers() > 0; }, 10s));
+  ASSERT_TRUE(test::wait_until([&] { return !store.asked_from().empty(); }, 10s));
+  store.hold(3, true);  // committed, but neither streamed nor in a status yet
+  ASSERT_TRUE(live.sync_with_store(10s));
+  EXPECT_EQ(live.revision(), 3U);
+  EXPECT_EQ(live.size(), 3U);
 }
 
 }  // namespace

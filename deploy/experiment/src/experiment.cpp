@@ -210,9 +210,14 @@ std::vector<Teaching> teachings(const ExperimentOptions& o, const std::string& r
   while (!ask_prefix.empty() && ask_prefix.back() == '/') ask_prefix.pop_back();
   // Beside the demo prefix, not under it: clearing one must not clear the other.
   ask_prefix += "-ask/";
+  // Robot ids after the demo teaching's evaluation robots (21 on, one per case and
+  // configuration; room for 8 configurations), so that no two robots share an id or a
+  // cache file.
+  const auto cases = static_cast<std::uint32_t>(o.cases.size());
+  const std::uint32_t ask_demo = 21 + 8 * cases;
   return {{"demo", "HA+CD", "", db, o.etcd_prefix, session, 11, 21},
           {"ask", "HA+CD ask", "_ask", o.data_dir + "/corrections_ask.db", ask_prefix,
-           results + "/session_ask.jsonl", 51, 61}};
+           results + "/session_ask.jsonl", ask_demo, ask_demo + cases}};
 }
 
 Job robot_job(const ExperimentOptions& o, const std::string& label, const std::string& results,
@@ -230,7 +235,8 @@ Job robot_job(const ExperimentOptions& o, const std::string& label, const std::s
   return j;
 }
 
-// The demo robots' ids: 11, 12, ... (ask beside demo: 51, ...) in the order of --cases.
+// The demo robots' ids: 11, 12, ... (ask beside demo: after the demo's evaluation
+// robots) in the order of --cases.
 std::vector<std::uint32_t> demo_robot_ids(const ExperimentOptions& o, const Teaching& teaching) {
   std::vector<std::uint32_t> ids;
   for (std::size_t i = 0; i < o.cases.size(); ++i)
