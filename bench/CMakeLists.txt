@@ -45,3 +45,16 @@ if(CDEMO_HAVE_ETCD AND CDEMO_BUILD_TESTS)
     cdemo_warnings)
   target_compile_definitions(store_etcd_bench PRIVATE CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
 endif()
+# The store through a corrections_store --backend etcd gateway on a 3-member cluster it
+# starts, beside raw etcd Txns and raw DDS fan-out in the same run; --fill 1000000 for
+# the size, opening, stats and catch-up figures (issue 23).
+if(CDEMO_HAVE_ETCD)
+  add_executable(store_etcd_gateway_bench store_etcd_gateway_bench.cpp)
+  target_link_libraries(store_etcd_gateway_bench PRIVATE cdemo_store_etcd cdemo_store_client
+    cdemo_util CLI11::CLI11 cdemo_warnings)
+  target_compile_definitions(store_etcd_gateway_bench PRIVATE
+    CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}"
+    CDEMO_STORE_BINARY="$<TARGET_FILE:corrections_store>"
+    CDEMO_STORE_BENCH_ROBOT="$<TARGET_FILE:store_bench_robot>")
+  add_dependencies(store_etcd_gateway_bench corrections_store store_bench_robot)
+endif()
