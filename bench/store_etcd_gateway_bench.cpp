@@ -137,7 +137,7 @@ class Bench {
   void warm_up(cdemo::store_client::StoreClient& client);
   void propagation(cdemo::dds::Participant& participant, cdemo::store_client::StoreClient& client);
   void single(cdemo::store_client::StoreClient& client);
-  void pipelined(cdemo::store_client::StoreClient& client);
+  void pipelined(cdemo::store_client::StoreClient& client, const std::string& name);
   void robot_catch_up(std::uint64_t revision, const std::string& prefix);
   std::unique_ptr<cdemo::util::ChildProcess> start_gateway(const std::string& name,
                                                            const std::string& prefix);
@@ -256,10 +256,10 @@ std::vector<std::unique_ptr<cdemo::util::ChildProcess>> start_robots(
   return started;
 }
 
-// The floors first, each `propagation` samples 5 ms apart: a raw DDS fan-out from
-// this process to the robots, and raw one-addition Txns (their p99 is the etcd share
-// of the floor); then as many submissions through the gateway, 5 ms apart (a busy
-// teaching session, far above human pace), timed from submission to each robot.
+// `propagation` submissions through the gateway, 5 ms apart (a busy teaching session,
+// far above human pace), timed from submission to each robot's live set; beside each,
+// the floors: a raw DDS sample from this process to the robots and a raw one-addition
+// Txn (its p99 is the etcd share of the floor).
 void Bench::propagation(cdemo::dds::Participant& participant,
                         cdemo::store_client::StoreClient& client) {
   const auto robots = start_robots(dir_, s_.robots, dds_args());
@@ -267,18 +267,18 @@ void Bench::propagation(cdemo::dds::Participant& participant,
       participant, cdemo::bench::kFanOutTopic, cdemo::dds::kCorrectionsWriterProfile);
   for (int i = 0; i < 1000 && fan_out.matched() < s_.robots; ++i) std::this_thread::sleep_for(10ms);
   std::this_thread::sleep_for(1500ms);  // discovery of every robot's readers both ways
+  // Interleaved, so that the floors and the figure see the same moments of a noisy
+  // machine: a raw sample to the robots, a raw Txn, a submission, each 5 ms apart.
   int raw_sent = 0;
+  int sent = 0;
+  std::vector<double> txn_ms;
   for (int i = 0; i < s_.propagation; ++i) {
     cdemo::core::Correction c;  // a sample the size of the store's, sent now
     c.id = static_cast<std::uint64_t>(i + 1);
     c.state = random_state(rng_);
     if (fan_out.write(cdemo::dds::to_msg(c))) ++raw_sent;
+    (void)raw_txns_->run(1, 1, txn_ms, 5000us);
     std::this_thread::sleep_for(5ms);
-  }
-  std::vector<double> txn_ms;
-  (void)raw_txns_->run(s_.propagation, 1, txn_ms, 5000us);
-  int sent = 0;
-  for (int i = 0; i < s_.propagation; ++i) {
     const auto outcome = client.add(cdemo::core::DecisionPoint::kAction, random_state(rng_),
                                     cdemo::bench::taught_choice(++submitted_), 1, "bench", 10s);
     if (outcome.accepted()) ++sent;
@@ -327,7 +327,7 @@ void Bench::single(cdemo::store_client::StoreClient& client) {
 // One client that does not wait: --in-flight add_async submissions at once, --rounds
 // times, as a robot sends its corrections; between two halves of raw Txns of 40
 // additions (the engine's most requests per Txn) back to back.
-void Bench::pipelined(cdemo::store_client::StoreClient& client) {
+void Bench::pipelined(cdemo::store_client::StoreClient& client, const std::string& name) {
   constexpr int kGroup = 40;
   std::vector<double> raw_ms;
   const double raw_a = raw_txns_->run(s_.batched / 2, kGroup, raw_ms);
@@ -340,17 +340,17 @@ void Bench::pipelined(cdemo::store_client::StoreClient& client) {
     if (!client.wait_idle(120s))
       throw std::runtime_error("pipelined submissions not acknowledged within 120 s");
   }
-  figures["pipelined_per_s"] = static_cast<double>(s_.rounds) * s_.in_flight / seconds_since(start);
+  figures[name + "_per_s"] = static_cast<double>(s_.rounds) * s_.in_flight / seconds_since(start);
   const double raw_b = raw_txns_->run(s_.batched - s_.batched / 2, kGroup, raw_ms);
-  figures["raw_batched_per_s"] = 2.0 / (1.0 / raw_a + 1.0 / raw_b);
-  figures["raw_batched_p50_ms"] = percentile(raw_ms, 0.50);
+  figures["raw_" + name + "_per_s"] = 2.0 / (1.0 / raw_a + 1.0 / raw_b);
+  figures["raw_" + name + "_p50_ms"] = percentile(raw_ms, 0.50);
 }
 
 // A figure from a log line ("12.5 per transaction").
 double from_log(const std::string& log, const std::string& before_unit) {
   const auto at = log.rfind(before_unit);
   if (at == std::string::npos) return -1;
-  const auto from = log.find_last_of(' ', at - 1);
+  const auto from = log.find_last_of(" (", at - 1);
   return std::atof(log.substr(from + 1, at - from - 1).c_str());
 }
 
@@ -367,10 +367,25 @@ void Bench::speed() {
     single(client);
     std::printf("single done; pipelined...\n");
     std::fflush(stdout);
-    pipelined(client);
+    pipelined(client, "pipelined");
+    // The same with a client that resends an unanswered submission after 5 s instead
+    // of 200 ms: 2,000 in flight take longer than 200 ms on etcd, so the default
+    // client sends most of them twice (the gateway answers the repeats as duplicates).
+    cdemo::store_client::ClientOptions patient;
+    patient.retry_interval = patient.max_retry_interval = 5s;
+    cdemo::store_client::StoreClient patient_client(participant, 78, cdemo::core::DecisionConfig{},
+                                                    patient);
+    if (!patient_client.wait_for_store(20s))
+      throw std::runtime_error("the gateway is not reachable");
+    pipelined(patient_client, "patient");
   }
   (void)gateway->stop(SIGTERM, 20s);
-  figures["gateway_batch"] = from_log(gateway->stderr_text(), " per transaction");
+  const auto log = gateway->stderr_text();
+  figures["gateway_batch"] = from_log(log, " per transaction");
+  figures["gateway_submissions"] = from_log(log, " submissions (");
+  figures["gateway_committed"] = from_log(log, " committed) in");
+  figures["gateway_commit_us"] = from_log(log, " us in each commit");
+  figures["gateway_reply_us"] = from_log(log, " us replying");
 }
 
 void compact_and_defrag(etcd::Client& client) {
@@ -514,9 +529,13 @@ void print_speed(const std::map<std::string, double>& f, int robots) {
   print_row("1 waiting submitter, /s (floor: raw 1-add Txn)", one, raw_one, one / raw_one, ">= 0.7",
             one / raw_one >= 0.7);
   const double piped = figure(f, "pipelined_per_s");
-  const double raw_batched = figure(f, "raw_batched_per_s");
+  const double raw_batched = figure(f, "raw_pipelined_per_s");
   print_row("pipelined, acknowledged /s (floor: raw 40-add Txns)", piped, raw_batched,
             piped / raw_batched, ">= 0.5", piped / raw_batched >= 0.5);
+  const double patient = figure(f, "patient_per_s");
+  const double raw_patient = figure(f, "raw_patient_per_s");
+  print_row("pipelined, client resending after 5 s (same floor)", patient, raw_patient,
+            patient / raw_patient, ">= 0.5", patient / raw_patient >= 0.5);
   const double p99 = figure(f, "prop_p99_ms");
   const double txn_p99 = figure(f, "paced_txn_p99_ms");
   const double fan_p99 = figure(f, "fan_p99_ms");
@@ -526,15 +545,18 @@ void print_speed(const std::map<std::string, double>& f, int robots) {
   print_row(what.c_str(), p99, floor, p99 / floor, "<= 1", p99 <= floor);
   std::printf(
       "single: gateway p50 %.2f ms p99 %.2f ms; raw Txn p50 %.2f ms p99 %.2f ms\n"
-      "pipelined: %.1f submissions per gateway transaction (whole run, from its log); raw 40-add "
-      "Txn p50 %.2f ms\n"
+      "pipelined: raw 40-add Txn p50 %.2f ms; the gateway's log, whole run: %.0f submissions "
+      "for %.0f committed, %.1f submissions per transaction, %.0f us in each commit and %.0f us "
+      "replying\n"
       "propagation: p50 %.2f ms, max %.2f ms, %.0f of %.0f arrivals; raw fan-out p50 %.2f ms p99 "
       "%.2f ms (%.0f of %.0f); raw Txn 5 ms apart p50 %.2f ms p99 %.2f ms\n",
       figure(f, "single_p50_ms"), figure(f, "single_p99_ms"), figure(f, "raw_single_p50_ms"),
-      figure(f, "raw_single_p99_ms"), figure(f, "gateway_batch"), figure(f, "raw_batched_p50_ms"),
-      figure(f, "prop_p50_ms"), figure(f, "prop_max_ms"), figure(f, "prop_arrivals"),
-      figure(f, "prop_expected"), figure(f, "fan_p50_ms"), fan_p99, figure(f, "fan_arrivals"),
-      figure(f, "fan_expected"), figure(f, "paced_txn_p50_ms"), txn_p99);
+      figure(f, "raw_single_p99_ms"), figure(f, "raw_pipelined_p50_ms"),
+      figure(f, "gateway_submissions"), figure(f, "gateway_committed"), figure(f, "gateway_batch"),
+      figure(f, "gateway_commit_us"), figure(f, "gateway_reply_us"), figure(f, "prop_p50_ms"),
+      figure(f, "prop_max_ms"), figure(f, "prop_arrivals"), figure(f, "prop_expected"),
+      figure(f, "fan_p50_ms"), fan_p99, figure(f, "fan_arrivals"), figure(f, "fan_expected"),
+      figure(f, "paced_txn_p50_ms"), txn_p99);
   std::printf("gateway opening (empty store) %.2f s\n", figure(f, "gateway_open_s"));
 }
 
@@ -542,8 +564,8 @@ void print_fill(const std::map<std::string, double>& f, int count) {
   std::printf("\n%d corrections on etcd (filled through the engine at %.0f/s)\n", count,
               figure(f, "fill_per_s"));
   const double per = figure(f, "fill_bytes_per_defrag");
-  print_row("backend bytes/correction after compact+defrag", per, 1024, per / 1024, "<= 1",
-            per <= 1024);
+  print_row("backend bytes/correction after compact+defrag (floor: 1 KB)", per, 1000, per / 1000,
+            "<= 1", per <= 1000);
   std::printf(
       "backend bytes/correction before compaction %.0f; largest member's backend %.1f MiB\n"
       "gateway opening %.2f s, RSS %.0f MiB after opening, %.0f MiB after the catch-up (peak "
