@@ -115,6 +115,12 @@ class Bench {
     auto raw = etcd::Client::connect(options);
     if (!raw) throw std::runtime_error("etcd client: " + raw.error().message);
     raw_ = std::move(raw).value();
+    // Compaction and defragmentation of a million-correction backend take longer
+    // than the 5 s deadline of an ordinary call (seen: compaction "Deadline Exceeded").
+    options.call_timeout = 600s;
+    auto maintenance = etcd::Client::connect(options);
+    if (!maintenance) throw std::runtime_error("etcd client: " + maintenance.error().message);
+    maintenance_ = std::move(maintenance).value();
   }
   std::vector<std::string> dds_args() const {
     std::vector<std::string> a{"--domain", std::to_string(domain_), "--participant-profile",
@@ -151,6 +157,7 @@ class Bench {
   etcd::LocalCluster& cluster_;
   int domain_ = 0;
   std::unique_ptr<etcd::Client> raw_;
+  std::unique_ptr<etcd::Client> maintenance_;
   std::unique_ptr<cdemo::bench::RawEtcdTxns> raw_txns_;
   std::mt19937_64 rng_{11};
   std::uint64_t submitted_ = 0;
@@ -388,12 +395,19 @@ void Bench::speed() {
   figures["gateway_reply_us"] = from_log(log, " us replying");
 }
 
-void compact_and_defrag(etcd::Client& client) {
+// Compacts at the current etcd revision, then defragments every member; the times
+// go into `figures` under `name`_compact_s and `name`_defrag_s.
+void compact_and_defrag(etcd::Client& client, std::map<std::string, double>& figures,
+                        const std::string& name) {
   const auto now = client.range("x");
+  auto start = Clock::now();
   if (auto c = client.compact(now.header_revision); !c)
     throw std::runtime_error("compaction: " + c.error().message);
+  figures[name + "_compact_s"] = seconds_since(start);
+  start = Clock::now();
   if (auto d = client.defragment_all(); !d)
     throw std::runtime_error("defragmentation: " + d.error().message);
+  figures[name + "_defrag_s"] = seconds_since(start);
 }
 
 // `count` additions committed through the engine in this process, 200 per commit
@@ -476,12 +490,12 @@ void Bench::robot_catch_up(std::uint64_t revision, const std::string& prefix) {
 
 void Bench::fill() {
   const std::string prefix = "/bench/fill/";
-  compact_and_defrag(*raw_);
-  const auto before = cdemo::bench::largest_backend_bytes(*raw_);
+  compact_and_defrag(*maintenance_, figures, "empty");
+  const auto before = cdemo::bench::largest_backend_bytes(*maintenance_);
   const auto revision = fill_through_engine(cluster_.endpoints(), prefix, s_.fill, figures);
-  const auto filled = cdemo::bench::largest_backend_bytes(*raw_);
-  compact_and_defrag(*raw_);
-  const auto defragmented = cdemo::bench::largest_backend_bytes(*raw_);
+  const auto filled = cdemo::bench::largest_backend_bytes(*maintenance_);
+  compact_and_defrag(*maintenance_, figures, "filled");
+  const auto defragmented = cdemo::bench::largest_backend_bytes(*maintenance_);
   figures["fill_bytes_per"] = static_cast<double>(filled - before) / s_.fill;
   figures["fill_bytes_per_defrag"] = static_cast<double>(defragmented - before) / s_.fill;
   figures["fill_db_mib"] = static_cast<double>(defragmented) / (1 << 20);
@@ -570,10 +584,12 @@ void print_fill(const std::map<std::string, double>& f, int count) {
       "backend bytes/correction before compaction %.0f; largest member's backend %.1f MiB\n"
       "gateway opening %.2f s, RSS %.0f MiB after opening, %.0f MiB after the catch-up (peak "
       "%.0f MiB); the filling engine's process %.0f MiB\n"
-      "corrections_store stats: %.2f s wall\n",
+      "corrections_store stats: %.2f s wall\n"
+      "compaction of the filled cluster %.1f s, defragmentation of its members %.1f s\n",
       figure(f, "fill_bytes_per"), figure(f, "fill_db_mib"), figure(f, "fill_gateway_open_s"),
       figure(f, "fill_gateway_rss_mib"), figure(f, "fill_gateway_rss_after_mib"),
-      figure(f, "fill_gateway_peak_mib"), figure(f, "fill_engine_rss_mib"), figure(f, "stats_s"));
+      figure(f, "fill_gateway_peak_mib"), figure(f, "fill_engine_rss_mib"), figure(f, "stats_s"),
+      figure(f, "filled_compact_s"), figure(f, "filled_defrag_s"));
   const double catch_up = figure(f, "fill_revision") / figure(f, "catch_up_s");
   const double raw = figure(f, "raw_range_keys") / figure(f, "raw_range_s");
   std::printf(
