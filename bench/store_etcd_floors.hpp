@@ -117,21 +117,22 @@ class RawEtcdTxns {
   std::uint64_t next_ = 0;
 };
 
-// Reads every key from `from` up to `to` in pages of `page` (linearizable ranges, as
-// the engine reads its log); keys read, and the time it took in `seconds`.
-inline std::size_t raw_range_read(store::etcd::Client& client, const std::string& from,
-                                  const std::string& to, std::int64_t page, double& seconds) {
+// Reads the version keys <prefix>v/<revision> of revisions 1..`revisions` (the
+// engine's log) in ranges of `page` revisions each, as the engine reads its log
+// (each range bounded: etcd 3.4 visits every key of a range's span whatever its
+// limit); keys read, and the time it took in `seconds`.
+inline std::size_t raw_log_read(store::etcd::Client& client, const std::string& prefix,
+                                std::uint64_t revisions, std::uint64_t page, double& seconds) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   std::size_t keys = 0;
-  std::string next = from;
-  for (;;) {
-    const auto r = client.range(next, to, page);
+  for (std::uint64_t first = 1; first <= revisions; first += page) {
+    const auto last = std::min(revisions, first + page - 1);
+    const auto r = client.range(prefix + "v/" + padded_number(first, 20),
+                                prefix + "v/" + padded_number(last + 1, 20));
     if (r.status != store::etcd::CallStatus::kOk)
       throw std::runtime_error("raw range read failed: " + r.message);
     keys += r.kvs.size();
-    if (!r.more || r.kvs.empty()) break;
-    next = r.kvs.back().key + '\0';
   }
   seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return keys;

@@ -481,9 +481,7 @@ void Bench::robot_catch_up(std::uint64_t revision, const std::string& prefix) {
   figures["catch_up_s"] = seconds_since(start);
   figures["catch_up_live"] = static_cast<double>(live.size());
   double raw_s = 0;
-  const std::string versions = prefix + "v/";
-  const auto keys =
-      cdemo::bench::raw_range_read(*raw_, versions, etcd::prefix_end(versions), 1000, raw_s);
+  const auto keys = cdemo::bench::raw_log_read(*raw_, prefix, revision, 1000, raw_s);
   figures["raw_range_s"] = raw_s;
   figures["raw_range_keys"] = static_cast<double>(keys);
 }

@@ -203,20 +203,29 @@ Result<etcd::KeyValue> EtcdStore::read_head_until_known() const {
   }
 }
 
+// Each range spans kPage revisions of its own (one version key per revision): etcd
+// 3.4 visits every key between a range's start and end whatever its limit
+// (treeIndex::Revisions), so paging through an open-ended span cost the square of
+// the log (a gateway's opening on 1,000,000 corrections took many minutes).
 Result<std::vector<StoredVersion>> EtcdStore::read_log(std::uint64_t from, std::uint64_t to) const {
   std::vector<StoredVersion> out;
-  std::string next = version_key(from);
-  const std::string end = version_key(to + 1);
-  while (from <= to) {
-    auto r = client_->range(next, end, kPage);
-    if (r.status != CallStatus::kOk) return Error{r.message};
-    for (const auto& kv : r.kvs) {
-      auto v = codec::decode_version(kv.value, options_.decision);
-      if (!v) return Error{kv.key + ": " + v.error().message};
-      out.push_back(std::move(v).value());
+  for (std::uint64_t first = from; first <= to;) {
+    const std::uint64_t last = std::min<std::uint64_t>(to, first + kPage - 1);
+    std::string next = version_key(first);
+    const std::string end = version_key(last + 1);
+    for (;;) {
+      auto r = client_->range(next, end, kPage);
+      if (r.status != CallStatus::kOk) return Error{r.message};
+      for (const auto& kv : r.kvs) {
+        auto v = codec::decode_version(kv.value, options_.decision);
+        if (!v) return Error{kv.key + ": " + v.error().message};
+        out.push_back(std::move(v).value());
+      }
+      if (!r.more || r.kvs.empty()) break;
+      next = r.kvs.back().key + '\0';
     }
-    if (!r.more || r.kvs.empty()) break;
-    next = r.kvs.back().key + '\0';
+    if (last == to) break;  // (to may be the largest revision)
+    first = last + 1;
   }
   return out;
 }
