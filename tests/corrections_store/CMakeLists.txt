@@ -59,6 +59,12 @@ if(CDEMO_HAVE_ETCD)
   target_compile_definitions(store_etcd_failure_test PRIVATE
     CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
 endif()
+# The etcd engine's log read in bounded windows (a log of several windows, whole).
+if(CDEMO_HAVE_ETCD)
+  cdemo_add_test(NAME store_etcd_log_test SOURCES store_etcd_log_test.cpp
+    LIBS cdemo_store_etcd cdemo_store_client LABELS store etcd TIMEOUT 120)
+  target_compile_definitions(store_etcd_log_test PRIVATE CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
+endif()
 if(CDEMO_HAVE_ETCD)
   cdemo_add_test(NAME store_etcd_cli_test SOURCES store_etcd_cli_test.cpp
     LIBS cdemo_store_etcd cdemo_store_client cdemo_formats LABELS store etcd multiprocess TIMEOUT 180)
