@@ -67,6 +67,7 @@ struct Settings {
   int robots = 10;
   int fill = 0;
   bool skip_speed = false;
+  bool check = false;
   int domain = -1;
   std::string profile = cdemo::dds::kLoopbackParticipantProfile;
   std::string qos_file;
@@ -145,6 +146,7 @@ class Bench {
   void single(cdemo::store_client::StoreClient& client);
   void pipelined(cdemo::store_client::StoreClient& client, const std::string& name);
   void robot_catch_up(std::uint64_t revision, const std::string& prefix);
+  double run_subcommand(const std::string& subcommand, const std::string& prefix, bool print);
   std::unique_ptr<cdemo::util::ChildProcess> start_gateway(const std::string& name,
                                                            const std::string& prefix);
   std::vector<std::string> etcd_args(const std::string& prefix) const {
@@ -486,6 +488,24 @@ void Bench::robot_catch_up(std::uint64_t revision, const std::string& prefix) {
   figures["raw_range_keys"] = static_cast<double>(keys);
 }
 
+// Runs `corrections_store <subcommand>` on the store under `prefix` and returns its
+// wall time (s); throws if it fails.
+double Bench::run_subcommand(const std::string& subcommand, const std::string& prefix, bool print) {
+  auto args = etcd_args(prefix);
+  args.insert(args.begin(), subcommand);
+  const auto start = Clock::now();
+  cdemo::util::ChildProcess process(CDEMO_STORE_BINARY, args, (dir_ / subcommand).string());
+  const int exit_status = process.wait(3600s);
+  const double seconds = seconds_since(start);
+  if (exit_status != 0) {
+    throw std::runtime_error("corrections_store " + subcommand + " failed (" +
+                             std::to_string(exit_status) + "): " + process.stderr_text());
+  }
+  std::printf("corrections_store %s: %.2f s\n%s", subcommand.c_str(), seconds,
+              print ? process.stdout_text().c_str() : "");
+  return seconds;
+}
+
 void Bench::fill() {
   const std::string prefix = "/bench/fill/";
   compact_and_defrag(*maintenance_, figures, "empty");
@@ -502,18 +522,10 @@ void Bench::fill() {
   std::fflush(stdout);
   auto gateway = start_gateway("fill_gateway", prefix);
   figures["fill_gateway_rss_mib"] = rss_mib(gateway->pid()).first;
-  // `corrections_store stats` against the cluster: a process that opens the store
-  // (loads its log) and prints the counts.
-  auto args = etcd_args(prefix);
-  args.insert(args.begin(), "stats");
-  const auto stats_start = Clock::now();
-  cdemo::util::ChildProcess stats(CDEMO_STORE_BINARY, args, (dir_ / "stats").string());
-  const int stats_exit = stats.wait(600s);
-  figures["stats_s"] = seconds_since(stats_start);
-  if (stats_exit != 0)
-    throw std::runtime_error("corrections_store stats failed: " + stats.stderr_text());
-  std::printf("corrections_store stats (%.2f s):\n%s", figures["stats_s"],
-              stats.stdout_text().c_str());
+  // `corrections_store stats` (and with --check, `check`) against the cluster: a
+  // process that opens the store (loads its log) and prints the counts.
+  figures["stats_s"] = run_subcommand("stats", prefix, true);
+  if (s_.check) figures["check_s"] = run_subcommand("check", prefix, false);
   robot_catch_up(revision, prefix);
   const auto [rss, peak] = rss_mib(gateway->pid());
   figures["fill_gateway_rss_after_mib"] = rss;
@@ -582,12 +594,15 @@ void print_fill(const std::map<std::string, double>& f, int count) {
       "backend bytes/correction before compaction %.0f; largest member's backend %.1f MiB\n"
       "gateway opening %.2f s, RSS %.0f MiB after opening, %.0f MiB after the catch-up (peak "
       "%.0f MiB); the filling engine's process %.0f MiB\n"
-      "corrections_store stats: %.2f s wall\n"
+      "corrections_store stats: %.2f s wall; check: %.2f s (-1: not run, --check)\n"
       "compaction of the filled cluster %.1f s, defragmentation of its members %.1f s\n",
       figure(f, "fill_bytes_per"), figure(f, "fill_db_mib"), figure(f, "fill_gateway_open_s"),
       figure(f, "fill_gateway_rss_mib"), figure(f, "fill_gateway_rss_after_mib"),
       figure(f, "fill_gateway_peak_mib"), figure(f, "fill_engine_rss_mib"), figure(f, "stats_s"),
-      figure(f, "filled_compact_s"), figure(f, "filled_defrag_s"));
+      figure(f, "check_s"), figure(f, "filled_compact_s"), figure(f, "filled_defrag_s"));
+  std::printf("gateway opening %.2f s beside a raw read of its log %.2f s: %.1fx\n",
+              figure(f, "fill_gateway_open_s"), figure(f, "raw_range_s"),
+              figure(f, "fill_gateway_open_s") / figure(f, "raw_range_s"));
   const double catch_up = figure(f, "fill_revision") / figure(f, "catch_up_s");
   const double raw = figure(f, "raw_range_keys") / figure(f, "raw_range_s");
   std::printf(
@@ -631,6 +646,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0, 10000000));
   app.add_flag("--skip-speed", s.skip_speed, "only the --fill part");
+  app.add_flag("--check", s.check, "with --fill: also time `corrections_store check`");
   app.add_option("--domain", s.domain, "DDS domain (default: one from the pid)")
       ->check(CLI::Range(0, 232));
   app.add_option("--participant-profile", s.profile, "participant profile")->capture_default_str();
