@@ -465,6 +465,7 @@ std::uint64_t fill_through_engine(const std::vector<std::string>& endpoints,
 // 0 through the gateway; beside it, a raw range read of the same version keys in
 // pages of the catch-up's size (1000).
 void Bench::robot_catch_up(std::uint64_t revision, const std::string& prefix) {
+  const double rss_before = rss_mib(getpid()).first;
   cdemo::dds::Participant participant(dds_options(), "catch_up_robot");
   const auto start = Clock::now();
   cdemo::store_client::LiveCorrectionSet live(participant, 4321, cdemo::core::DecisionConfig{}, "");
@@ -482,6 +483,8 @@ void Bench::robot_catch_up(std::uint64_t revision, const std::string& prefix) {
   }
   figures["catch_up_s"] = seconds_since(start);
   figures["catch_up_live"] = static_cast<double>(live.size());
+  // What the robot's side holds: this process's growth with the live set full.
+  figures["catch_up_robot_mib"] = rss_mib(getpid()).first - rss_before;
   double raw_s = 0;
   const auto keys = cdemo::bench::raw_log_read(*raw_, prefix, revision, 1000, raw_s);
   figures["raw_range_s"] = raw_s;
@@ -607,9 +610,10 @@ void print_fill(const std::map<std::string, double>& f, int count) {
   const double raw = figure(f, "raw_range_keys") / figure(f, "raw_range_s");
   std::printf(
       "robot catch-up from 0: %.1f s, %.0f versions/s (%.0f live); raw range read of the "
-      "version keys: %.1f s, %.0f keys/s; ratio %.2f (no target)\n",
+      "version keys: %.1f s, %.0f keys/s; ratio %.2f (no target); the robot's process grew "
+      "%.0f MiB\n",
       figure(f, "catch_up_s"), catch_up, figure(f, "catch_up_live"), figure(f, "raw_range_s"), raw,
-      catch_up / raw);
+      catch_up / raw, figure(f, "catch_up_robot_mib"));
 }
 
 }  // namespace
