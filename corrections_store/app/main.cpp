@@ -98,11 +98,17 @@ Result<std::unique_ptr<store::StorageEngine>> open_store(const Options& o, Acces
   return std::unique_ptr<store::StorageEngine>(std::move(opened).value());
 }
 
+bool is_approval(const core::Correction& c) { return c.kind == core::CorrectionKind::kApproval; }
+
+std::size_t approvals_in(const std::vector<core::Correction>& records) {
+  return static_cast<std::size_t>(std::count_if(records.begin(), records.end(), is_approval));
+}
+
 std::string describe(const core::Correction& c) {
   return fmt::format("{:>6} rev {:>6} v{:<3} {:<17} {:<8} robot {:<3} teacher '{}'{}", c.id,
                      c.revision, c.version, core::to_string(c.point),
                      core::describe(c.point, c.choice), c.author_robot, c.teacher,
-                     c.live ? "" : " RETRACTED");
+                     std::string(is_approval(c) ? " APPROVAL" : "") + (c.live ? "" : " RETRACTED"));
 }
 
 int fail(const std::string& message) {
@@ -211,12 +217,20 @@ int list(const Options& o) {
     conflicts[a].insert(b);
     conflicts[b].insert(a);
   }
+  // Approvals are listed (marked APPROVAL) but never counted as corrections.
   const bool now = !o.as_of || *o.as_of >= db.revision();
-  const std::size_t live_total = now ? db.live_count() : live.value().size();
-  const std::size_t pair_total = now ? db.stats().conflict_pairs : pairs.value().size();
+  const std::size_t approvals_shown = approvals_in(live.value());
+  const std::size_t corrections_shown = live.value().size() - approvals_shown;
+  const auto counts = db.stats();
+  const std::size_t live_total = now ? db.live_count() : corrections_shown;
+  const std::size_t approval_total = now ? counts.live_approvals : approvals_shown;
+  const std::size_t pair_total = now ? counts.conflict_pairs : pairs.value().size();
   std::cout << "revision " << at << ": " << live_total << " live corrections, " << pair_total
             << " conflicting pairs";
-  if (live.value().size() < live_total) std::cout << " (first " << live.value().size() << " shown)";
+  if (approval_total > 0) std::cout << ", " << approval_total << " live approvals";
+  if (live.value().size() < live_total + approval_total) {
+    std::cout << " (first " << live.value().size() << " shown)";
+  }
   std::cout << '\n';
   for (const auto& c : live.value()) {
     std::cout << describe(c);
@@ -235,7 +249,7 @@ int show(const Options& o) {
   auto history = opened.value()->history(o.id);
   if (!history) return fail(history.error().message);
   const auto& h = history.value();
-  std::cout << "correction " << o.id << ": " << h.size() << " versions\n";
+  std::cout << core::to_string(h.back().kind) << " " << o.id << ": " << h.size() << " versions\n";
   std::cout << formats::state_to_json(h.back().state).dump() << '\n';
   for (const auto& c : h) std::cout << describe(c) << '\n';
   return 0;
@@ -272,12 +286,14 @@ int export_file(const Options& o) {
                                 {}};
   // Never onto the database or its side files (issue 26: `export c.db` replaced the
   // file the store was serving, and the next start found no database).
-  if (auto written = formats::write_corrections_file(o.file, file, cdemo::util::database_paths(o.db));
+  if (auto written =
+          formats::write_corrections_file(o.file, file, cdemo::util::database_paths(o.db));
       !written) {
     return fail(written.error().message);
   }
-  spdlog::info("exported {} corrections at revision {} to {}", file.corrections.size(),
-               file.revision, o.file);
+  const auto approvals = approvals_in(file.corrections);
+  spdlog::info("exported {} corrections and {} approvals at revision {} to {}",
+               file.corrections.size() - approvals, approvals, file.revision, o.file);
   return 0;
 }
 
@@ -289,9 +305,10 @@ int stats(const Options& o) {
             << std::dec << "\nschema version  " << s.schema_version << "\nrevision        "
             << s.revision << "\ncorrections     " << s.corrections << "\nlive            " << s.live
             << " (action " << s.live_action << ", dribble " << s.live_dribble
-            << ")\nretracted       " << s.retracted << "\nrequests        " << s.requests
-            << "\nconflict pairs  " << s.conflict_pairs << "\nfile bytes      " << s.file_bytes
-            << "\nwal bytes       " << s.wal_bytes << '\n';
+            << ")\nretracted       " << s.retracted << "\napprovals       " << s.approvals
+            << " (live " << s.live_approvals << ", retracted " << s.approvals - s.live_approvals
+            << ")\nrequests        " << s.requests << "\nconflict pairs  " << s.conflict_pairs
+            << "\nfile bytes      " << s.file_bytes << "\nwal bytes       " << s.wal_bytes << '\n';
   return 0;
 }
 
@@ -343,7 +360,7 @@ Result<std::vector<store::ChangeOutcome>> write_through_store(
     using cdemo::store_client::StoreClient;
     const auto s =
         r.op == store::ChangeOp::kAdd
-            ? StoreClient::make_add(r.point, r.state, r.choice, r.author_robot, r.teacher)
+            ? StoreClient::make_add(r.point, r.state, r.choice, r.author_robot, r.teacher, r.kind)
             : StoreClient::make_change(
                   cdemo::store_service::to_msg(r.op), r.target_id, r.target_revision,
                   r.op == store::ChangeOp::kSupersede ? std::optional<core::Choice>(r.choice)
@@ -414,6 +431,11 @@ Result<void> check_direct_write(const Options& o, std::uint64_t file_uuid) {
 int write_etcd(const Options& o, std::vector<store::ChangeRequest> requests) {
   auto opened = open_store(o, o.create ? Access::kCreate : Access::kWrite);
   if (!opened) return fail(opened.error().message);
+  for (const auto& r : requests) {
+    if (auto accepted = store::engine_accepts(*opened.value(), r); !accepted) {
+      return fail(accepted.error().message + "; nothing was written");
+    }
+  }
   const std::uint64_t incarnation = cdemo::dds::random_incarnation();
   for (std::size_t i = 0; i < requests.size(); ++i) {
     requests[i].client_id = 1;
@@ -499,8 +521,8 @@ int report_outcomes(const std::vector<store::ChangeRequest>& requests,
     const std::string what = std::string(store::to_string(requests[i].op));
     if (out.status == store::ChangeOutcome::Status::kCommitted ||
         out.status == store::ChangeOutcome::Status::kDuplicate) {
-      std::cout << what << ": committed at revision " << out.revision << ", correction "
-                << out.correction_id;
+      std::cout << what << ": committed at revision " << out.revision << ", "
+                << core::to_string(requests[i].kind) << " " << out.correction_id;
       if (!out.conflicts.empty()) {
         std::cout << ", CONFLICTS with";
         for (auto c : out.conflicts) std::cout << ' ' << c;
@@ -526,7 +548,10 @@ int import_file(const Options& o) {
   for (const auto& c : file.value().corrections) {
     if (c.live) requests.push_back(store::add_request(c));
   }
-  spdlog::info("importing {} live corrections from {} as new corrections", requests.size(), o.file);
+  std::size_t approvals = 0;
+  for (const auto& r : requests) approvals += r.kind == core::CorrectionKind::kApproval ? 1 : 0;
+  spdlog::info("importing {} live corrections and {} approvals from {} as new ones",
+               requests.size() - approvals, approvals, o.file);
   if (requests.empty()) return 0;
   return write(o, std::move(requests));
 }

@@ -32,14 +32,15 @@ dds::DdsOptions options() {
   return o;
 }
 
-// Records what would have gone to the store.
+// Records what would have gone to the store: corrections, and approvals apart.
 struct Sink {
   std::mutex mutex;
   std::vector<core::Correction> corrections;
+  std::vector<core::Correction> approvals;
   teacher_link::CorrectionSink fn() {
     return [this](const core::Correction& c) {
       std::lock_guard lock(mutex);
-      corrections.push_back(c);
+      (c.kind == core::CorrectionKind::kApproval ? approvals : corrections).push_back(c);
     };
   }
   std::size_t size() {
@@ -136,7 +137,7 @@ TEST(TeacherLinkConfig, ValidateNamesTheKey) {
   EXPECT_FALSE(teacher_link::parse_deadline_fallback("maybe").ok());
 }
 
-TEST(TeacherDecisionMaker, ApprovalsTakeTheProposalAndStoreNothing) {
+TEST(TeacherDecisionMaker, ApprovalsTakeTheProposalAndGoToTheStoreAsApprovals) {
   test::TempDir dir;
   auto station = start_station(dir, "approve-all");
   dds::Participant participant(options(), "robot");
@@ -150,7 +151,15 @@ TEST(TeacherDecisionMaker, ApprovalsTakeTheProposalAndStoreNothing) {
     EXPECT_EQ(decision.final_choice, decision.hand_coded);
   }
   EXPECT_EQ(maker.stats().approvals, 5U);
-  EXPECT_EQ(sink.size(), 0U);
+  EXPECT_EQ(sink.size(), 0U);  // no correction
+  std::lock_guard lock(sink.mutex);
+  ASSERT_EQ(sink.approvals.size(), 5U);
+  for (const auto& a : sink.approvals) {
+    EXPECT_EQ(a.author_robot, 1U);
+    EXPECT_EQ(a.teacher, "scripted");
+  }
+  EXPECT_EQ(sink.approvals[0].point, core::DecisionPoint::kAction);
+  EXPECT_EQ(sink.approvals[1].point, core::DecisionPoint::kDribbleDirection);
 }
 
 // docs/topics.md, "Identities": the station echoes the request's incarnation, so a

@@ -23,6 +23,16 @@ Result<Action> parse_action(std::string_view text) {
   return Error{"unknown action '" + std::string(text) + "' (expected 'shoot' or 'dribble')"};
 }
 
+std::string_view to_string(CorrectionKind kind) {
+  return kind == CorrectionKind::kApproval ? "approval" : "correction";
+}
+
+Result<CorrectionKind> parse_correction_kind(std::string_view text) {
+  if (text == "correction") return CorrectionKind::kCorrection;
+  if (text == "approval") return CorrectionKind::kApproval;
+  return Error{"unknown kind '" + std::string(text) + "' (expected 'correction' or 'approval')"};
+}
+
 std::string describe(DecisionPoint point, const Choice& choice) {
   if (point == DecisionPoint::kAction) return std::string(to_string(choice.action));
   return "slot " + std::to_string(choice.slot);

@@ -24,6 +24,20 @@ Result<core::DecisionPoint> from_msg(msg::DecisionPoint point) {
   return Error{"unknown decision point " + std::to_string(static_cast<int>(point))};
 }
 
+msg::CorrectionKind to_msg(core::CorrectionKind kind) {
+  return kind == core::CorrectionKind::kApproval ? msg::KIND_APPROVAL : msg::KIND_CORRECTION;
+}
+
+Result<core::CorrectionKind> from_msg(msg::CorrectionKind kind) {
+  switch (kind) {
+    case msg::KIND_CORRECTION:
+      return core::CorrectionKind::kCorrection;
+    case msg::KIND_APPROVAL:
+      return core::CorrectionKind::kApproval;
+  }
+  return Error{"unknown kind " + std::to_string(static_cast<int>(kind))};
+}
+
 msg::TrialOutcome to_msg(core::Outcome outcome) {
   switch (outcome) {
     case core::Outcome::kGoal:
@@ -145,6 +159,7 @@ msg::Correction to_msg(const core::Correction& c) {
   out.revision(c.revision);
   out.version(c.version);
   out.status(c.live ? msg::CORRECTION_LIVE : msg::CORRECTION_RETRACTED);
+  out.kind(to_msg(c.kind));
   return out;
 }
 
@@ -180,6 +195,9 @@ Result<core::Correction> from_msg(const msg::Correction& c, const core::Decision
     return Error{where + "unknown status"};
   }
   out.live = c.status() == msg::CORRECTION_LIVE;
+  auto kind = from_msg(c.kind());
+  if (!kind) return Error{where + kind.error().message};
+  out.kind = kind.value();
   return out;
 }
 

@@ -172,7 +172,7 @@ Result<core::Correction> correction_from_json(const json& j, const core::Decisio
   if (!j.is_object()) return Error{"correction must be a JSON object"};
   if (auto keys = check_keys(j,
                              {"id", "point", "state", "action", "slot", "author_robot", "teacher",
-                              "created_ns", "revision", "version", "live"},
+                              "created_ns", "revision", "version", "live", "kind"},
                              "correction");
       !keys) {
     return keys.error();
@@ -237,6 +237,14 @@ Result<core::Correction> correction_from_json(const json& j, const core::Decisio
     if (!live->is_boolean()) return Error{where + ": live: must be true or false"};
     c.live = live->get<bool>();
   }
+  // Absent in every file written before approvals were kept: a correction.
+  if (j.contains("kind")) {
+    auto kind_text = get_string(j, "kind", true, "", 16);
+    if (!kind_text) return Error{where + ": " + kind_text.error().message};
+    auto kind = core::parse_correction_kind(kind_text.value());
+    if (!kind) return Error{where + ": kind: " + kind.error().message};
+    c.kind = kind.value();
+  }
   return c;
 }
 
@@ -260,6 +268,10 @@ json correction_to_json(const core::Correction& c) {
   } else {
     j["slot"] = c.choice.slot;
   }
+  // Only approvals say so: a file of corrections reads as it did before approvals, and
+  // a reader that does not know approvals refuses the key rather than take them for
+  // corrections.
+  if (c.kind == core::CorrectionKind::kApproval) j["kind"] = "approval";
   return j;
 }
 

@@ -24,15 +24,17 @@ using nlohmann::json;
 using Key = std::pair<std::uint64_t, std::uint64_t>;  // (incarnation, request_id)
 
 json entry_to_json(const OutboxEntry& e) {
-  return json{{"incarnation", e.incarnation},
-              {"request_id", e.request_id},
-              {"queued_ns", e.queued_ns},
-              {"point", std::string(core::to_string(e.point))},
-              {"state", formats::state_to_json(e.state)},
-              {"action", static_cast<int>(e.choice.action)},
-              {"slot", e.choice.slot},
-              {"author_robot", e.author_robot},
-              {"teacher", e.teacher}};
+  json j{{"incarnation", e.incarnation},
+         {"request_id", e.request_id},
+         {"queued_ns", e.queued_ns},
+         {"point", std::string(core::to_string(e.point))},
+         {"state", formats::state_to_json(e.state)},
+         {"action", static_cast<int>(e.choice.action)},
+         {"slot", e.choice.slot},
+         {"author_robot", e.author_robot},
+         {"teacher", e.teacher}};
+  if (e.kind == core::CorrectionKind::kApproval) j["kind"] = "approval";
+  return j;
 }
 
 Result<OutboxEntry> entry_from_json(const json& j, const core::DecisionConfig& config) {
@@ -53,6 +55,11 @@ Result<OutboxEntry> entry_from_json(const json& j, const core::DecisionConfig& c
     e.choice.slot = j.at("slot").get<int>();
     e.author_robot = j.at("author_robot").get<std::uint32_t>();
     e.teacher = j.at("teacher").get<std::string>();
+    if (const auto kind = j.find("kind"); kind != j.end()) {
+      auto parsed = core::parse_correction_kind(kind->get<std::string>());
+      if (!parsed) return parsed.error();
+      e.kind = parsed.value();
+    }
     if (e.incarnation == 0 || e.request_id == 0)
       return Error{"incarnation and request_id must be set"};
     return e;

@@ -127,7 +127,7 @@ void StoreClient::resubmit_outbox() {
                pending.size(), pending.empty() ? "" : "; resubmitting them");
   const auto now = Clock::now();
   for (const auto& e : pending) {
-    auto sample = make_add(e.point, e.state, e.choice, e.author_robot, e.teacher);
+    auto sample = make_add(e.point, e.state, e.choice, e.author_robot, e.teacher, e.kind);
     sample.client_id(client_id_);
     sample.incarnation(e.incarnation);
     sample.request_id(e.request_id);
@@ -274,10 +274,11 @@ SubmitOutcome StoreClient::submit(msg::CorrectionSubmit sample, std::chrono::mil
 
 msg::CorrectionSubmit StoreClient::make_add(core::DecisionPoint point,
                                             const core::ObservedState& state, core::Choice choice,
-                                            std::uint32_t author_robot,
-                                            const std::string& teacher) {
+                                            std::uint32_t author_robot, const std::string& teacher,
+                                            core::CorrectionKind kind) {
   msg::CorrectionSubmit sample;
   sample.op(msg::OP_ADD);
+  sample.kind(dds::to_msg(kind));
   sample.point(dds::to_msg(point));
   sample.state(dds::to_msg(state));
   sample.choice(dds::to_msg(choice));
@@ -288,8 +289,9 @@ msg::CorrectionSubmit StoreClient::make_add(core::DecisionPoint point,
 
 SubmitOutcome StoreClient::add(core::DecisionPoint point, const core::ObservedState& state,
                                core::Choice choice, std::uint32_t author_robot,
-                               const std::string& teacher, std::chrono::milliseconds timeout) {
-  return submit(make_add(point, state, choice, author_robot, teacher), timeout);
+                               const std::string& teacher, std::chrono::milliseconds timeout,
+                               core::CorrectionKind kind) {
+  return submit(make_add(point, state, choice, author_robot, teacher, kind), timeout);
 }
 
 msg::CorrectionSubmit StoreClient::make_change(msg::ChangeOp op, std::uint64_t target_id,
@@ -323,8 +325,8 @@ SubmitOutcome StoreClient::revert(std::uint64_t to_revision, const std::string& 
 
 void StoreClient::add_async(core::DecisionPoint point, const core::ObservedState& state,
                             core::Choice choice, std::uint32_t author_robot,
-                            const std::string& teacher) {
-  auto sample = make_add(point, state, choice, author_robot, teacher);
+                            const std::string& teacher, core::CorrectionKind kind) {
+  auto sample = make_add(point, state, choice, author_robot, teacher, kind);
   sample.client_id(client_id_);
   sample.incarnation(incarnation_);
   sample.request_id(next_request_id());
@@ -336,7 +338,8 @@ void StoreClient::add_async(core::DecisionPoint point, const core::ObservedState
                             state,
                             choice,
                             author_robot,
-                            teacher};
+                            teacher,
+                            kind};
     // On disk before the caller goes on (and the robot executes the revision).
     if (auto added = outbox_->add(entry); !added) spdlog::error("{}", added.error().message);
   }
@@ -504,6 +507,8 @@ LiveCorrectionSet::LiveCorrectionSet(dds::Participant& participant, std::uint32_
       cache_path_(std::move(cache_path)),
       options_(options),
       db_(config),
+      approvals_db_(config, core::CorrectionKind::kApproval),
+      approvals_(*this),
       status_(participant),
       catch_up_writer_(participant, dds::kCatchUpTopic, dds::kCommandWriterProfile),
       catch_up_reader_(
@@ -593,7 +598,10 @@ std::uint64_t LiveCorrectionSet::store_uuid() const {
 }
 
 bool LiveCorrectionSet::apply_locked(const core::Correction& correction) {
-  if (auto applied = db_.apply(correction); !applied) {
+  // Each database keeps its own kind and drops the id from the other's view.
+  auto applied = db_.apply(correction);
+  if (applied) applied = approvals_db_.apply(correction);
+  if (!applied) {
     spdlog::warn("correction {} not applied: {}", correction.id, applied.error().message);
     return false;
   }
@@ -665,6 +673,7 @@ void LiveCorrectionSet::follow_store_locked(std::uint64_t uuid) {
       uuid, store_uuid_, newest_.size(), revision_.load());
   newest_.clear();
   db_.clear();
+  approvals_db_.clear();
   revision_.store(0);
   ahead_.clear();
   gap_since_.reset();
@@ -693,7 +702,7 @@ void LiveCorrectionSet::on_correction(const msg::Correction& sample) {
       return;  // a republished or older version
     }
     if (!apply_locked(correction)) return;
-    hook = hook_;
+    if (correction.kind == core::CorrectionKind::kCorrection) hook = hook_;
   }
   // The hook first: whoever waits for this revision then sees what the hook did.
   if (hook) hook(correction);
@@ -847,9 +856,20 @@ std::vector<core::Correction> LiveCorrectionSet::snapshot() const {
   std::lock_guard lock(mutex_);
   std::vector<core::Correction> out;
   for (const auto& [id, c] : newest_) {
-    if (c.live) out.push_back(c);
+    if (c.live && c.kind == core::CorrectionKind::kCorrection) out.push_back(c);
   }
   return out;
+}
+
+std::size_t LiveCorrectionSet::approval_count() const {
+  std::lock_guard lock(mutex_);
+  return approvals_db_.size();
+}
+
+std::optional<core::Match> LiveCorrectionSet::ApprovalLookup::best_match(
+    core::DecisionPoint point, const core::ObservedState& state) const {
+  std::lock_guard lock(set_.mutex_);
+  return set_.approvals_db_.best_match(point, state);
 }
 
 void LiveCorrectionSet::on_change(std::function<void(const core::Correction&)> hook) {

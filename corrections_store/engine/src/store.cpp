@@ -105,8 +105,7 @@ class Stmt {
         sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT), i);
   }
   Stmt& bind_blob(int i, const void* data, std::size_t size) {
-    return checked(
-        sqlite3_bind_blob(stmt_, i, data, static_cast<int>(size), SQLITE_TRANSIENT), i);
+    return checked(sqlite3_bind_blob(stmt_, i, data, static_cast<int>(size), SQLITE_TRANSIENT), i);
   }
   // True with a row, false when done; throws on error.
   bool step() {
@@ -138,7 +137,7 @@ class Stmt {
 
 constexpr const char* kVersionColumns =
     "revision, correction_id, version, op, point, slot_dist, goal_flags, goal_angle, goal_dist, "
-    "state_robot, state_time_ns, action, slot, author_robot, teacher, created_ns, live";
+    "state_robot, state_time_ns, action, slot, author_robot, teacher, created_ns, live, kind";
 
 const char* const kSchemaV1 = R"sql(
 CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -208,13 +207,23 @@ DROP TABLE requests;
 ALTER TABLE requests_v4 RENAME TO requests;
 )sql";
 
-constexpr std::array<const char*, 5> kCounterKeys{"count_corrections", "count_live_action",
-                                                  "count_live_dribble", "count_requests",
-                                                  "count_conflict_pairs"};
+// Schema 5 keeps the teacher's approvals beside the corrections (docs/store.md,
+// "Approvals"): a version's kind, 0 correction, 1 approval. Every older row is a
+// correction. The counters of approvals are added to meta by finish_migration.
+const char* const kMigrateV4ToV5 = R"sql(
+ALTER TABLE versions ADD COLUMN kind INTEGER NOT NULL DEFAULT 0;
+)sql";
 
-std::array<std::uint64_t*, 5> counter_fields(StoreCounters& c) {
-  return {&c.corrections, &c.live_action, &c.live_dribble, &c.requests, &c.conflict_pairs};
+constexpr std::array<const char*, 7> kCounterKeys{
+    "count_corrections",    "count_live_action", "count_live_dribble",  "count_requests",
+    "count_conflict_pairs", "count_approvals",   "count_live_approvals"};
+
+std::array<std::uint64_t*, 7> counter_fields(StoreCounters& c) {
+  return {&c.corrections,    &c.live_action, &c.live_dribble,  &c.requests,
+          &c.conflict_pairs, &c.approvals,   &c.live_approvals};
 }
+
+bool is_approval(const core::Correction& c) { return c.kind == core::CorrectionKind::kApproval; }
 
 // The newest version of every correction, as of ?1.
 constexpr const char* kNewestAsOf =
@@ -280,7 +289,8 @@ void bind_version(Stmt& s, const core::Correction& c, ChangeOp op) {
       .bind(14, static_cast<std::int64_t>(c.author_robot))
       .bind(15, c.teacher)
       .bind(16, c.created_ns)
-      .bind(17, static_cast<std::int64_t>(c.live ? 1 : 0));
+      .bind(17, static_cast<std::int64_t>(c.live ? 1 : 0))
+      .bind(18, static_cast<std::int64_t>(c.kind));
 }
 
 // Reads a versions row (kVersionColumns order) and checks it, so that a damaged
@@ -322,6 +332,9 @@ Result<core::Correction> read_version(const Stmt& s, const core::DecisionConfig&
   c.teacher = s.text(14);
   c.created_ns = s.i64(15);
   c.live = s.i64(16) != 0;
+  const auto kind = s.i64(17);
+  if (kind != 0 && kind != 1) return Error{where + "bad kind"};
+  c.kind = static_cast<core::CorrectionKind>(kind);
   return c;
 }
 
@@ -363,9 +376,20 @@ ChangeRequest add_request(const core::Correction& c) {
   r.point = c.point;
   r.state = c.state;
   r.choice = c.choice;
+  r.kind = c.kind;
   r.author_robot = c.author_robot;
   r.teacher = c.teacher;
   return r;
+}
+
+Result<void> engine_accepts(const StorageEngine& engine, const ChangeRequest& r) {
+  if (r.op == ChangeOp::kAdd && r.kind == core::CorrectionKind::kApproval &&
+      !engine.keeps_approvals()) {
+    return Error{"kind: the " + engine.engine_name() +
+                 " engine does not keep approvals (docs/store.md, \"Approvals\"); the SQLite "
+                 "engine does"};
+  }
+  return ok_result();
 }
 
 Result<void> validate_request(const ChangeRequest& r, const core::DecisionConfig& config) {
@@ -392,6 +416,10 @@ Result<void> validate_request(const ChangeRequest& r, const core::DecisionConfig
       }
       if (r.choice.action != core::Action::kShoot && r.choice.action != core::Action::kDribble) {
         return Error{"choice.action: unknown action"};
+      }
+      if (r.kind != core::CorrectionKind::kCorrection &&
+          r.kind != core::CorrectionKind::kApproval) {
+        return Error{"kind: unknown kind"};
       }
       if (r.point == core::DecisionPoint::kDribbleDirection &&
           (r.choice.slot < 0 || r.choice.slot >= config.slot_count)) {
@@ -585,6 +613,7 @@ Result<void> create_schema(const Db& db, const std::string& path) {
   if (created) created = db.exec(kMigrateV1ToV2);
   if (created) created = db.exec(kMigrateV2ToV3);
   if (created) created = db.exec(kMigrateV3ToV4);
+  if (created) created = db.exec(kMigrateV4ToV5);
   if (created) created = db.exec(insert_store_uuid_sql());
   if (created) created = db.exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   if (created) {
@@ -615,6 +644,7 @@ Result<bool> begin_migration(const Db& db, const std::string& path) {
   auto migrated = version.value() < 2 ? db.exec(kMigrateV1ToV2) : ok_result();
   if (migrated && version.value() < 3) migrated = db.exec(kMigrateV2ToV3);
   if (migrated && version.value() < 4) migrated = db.exec(kMigrateV3ToV4);
+  if (migrated && version.value() < 5) migrated = db.exec(kMigrateV4ToV5);
   if (migrated) migrated = db.exec(insert_store_uuid_sql());
   if (!migrated) {
     (void)db.exec("ROLLBACK");
@@ -644,7 +674,7 @@ Result<void> CorrectionStore::prepare_statements() {
     impl.rollback = std::make_unique<Stmt>(db, "ROLLBACK");
     impl.insert_version = std::make_unique<Stmt>(
         db, (std::string("INSERT INTO versions(") + kVersionColumns +
-             ") VALUES(?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17)")
+             ") VALUES(?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18)")
                 .c_str());
     impl.insert_request = std::make_unique<Stmt>(
         db,
@@ -771,7 +801,7 @@ Result<void> CorrectionStore::finish_migration() {
     if (requests.step()) counters_.requests = requests.u64(0);
     std::set<std::pair<std::uint64_t, std::uint64_t>> pairs;
     each_newest_after(0, [&](const core::Correction& c) {
-      if (!c.live) return;
+      if (!c.live || is_approval(c)) return;
       for (auto other : index_.conflicts(c.point, c.state, c.choice, c.id)) {
         pairs.insert({std::min(c.id, other), std::max(c.id, other)});
       }
@@ -795,7 +825,8 @@ CorrectionStore::Head CorrectionStore::head_of(const core::Correction& c) {
   h.slot = static_cast<std::int16_t>(c.choice.slot);
   h.point = static_cast<std::uint8_t>(c.point);
   h.live_action = static_cast<std::uint8_t>((c.live ? 1 : 0) |
-                                            (c.choice.action == core::Action::kDribble ? 2 : 0));
+                                            (c.choice.action == core::Action::kDribble ? 2 : 0) |
+                                            (is_approval(c) ? 4 : 0));
   return h;
 }
 
@@ -838,6 +869,10 @@ Result<void> CorrectionStore::load() {
       }
       ++expected;
       const Head* h = head(correction.id);
+      if (h != nullptr && ((h->live_action & 4) != 0) != is_approval(correction)) {
+        return Error{"correction " + std::to_string(correction.id) + ": revision " +
+                     std::to_string(correction.revision) + " changes its kind"};
+      }
       const std::uint32_t want = h == nullptr ? 1 : h->version + 1;
       if (correction.version != want) {
         return Error{"correction " + std::to_string(correction.id) + ": version " +
@@ -846,7 +881,7 @@ Result<void> CorrectionStore::load() {
       }
       next_id_ = std::max(next_id_, correction.id + 1);
       set_head(correction);
-      if (correction.live) {
+      if (correction.live && !is_approval(correction)) {
         index_.upsert(correction);
       } else {
         index_.erase(correction.id);
@@ -866,6 +901,11 @@ Result<void> CorrectionStore::load_checked_counters() {
   StoreCounters seen;
   for (const auto& h : heads_) {
     if (h.revision == 0) continue;
+    if ((h.live_action & 4) != 0) {
+      ++seen.approvals;
+      seen.live_approvals += h.live_action & 1;
+      continue;
+    }
     ++seen.corrections;
     if ((h.live_action & 1) != 0) {
       (h.point == static_cast<std::uint8_t>(core::DecisionPoint::kAction) ? seen.live_action
@@ -879,11 +919,15 @@ Result<void> CorrectionStore::load_checked_counters() {
   }
   if (auto read = load_counters(); !read) return read;
   if (counters_.corrections != seen.corrections || counters_.live_action != seen.live_action ||
-      counters_.live_dribble != seen.live_dribble) {
+      counters_.live_dribble != seen.live_dribble || counters_.approvals != seen.approvals ||
+      counters_.live_approvals != seen.live_approvals) {
     return Error{"the counters in meta (" + std::to_string(counters_.corrections) +
-                 " corrections, " + std::to_string(live_count()) +
-                 " live) disagree with the rows (" + std::to_string(seen.corrections) + ", " +
-                 std::to_string(seen.live_action + seen.live_dribble) + ")"};
+                 " corrections, " + std::to_string(live_count()) + " live, " +
+                 std::to_string(counters_.approvals) + " approvals, " +
+                 std::to_string(counters_.live_approvals) + " live) disagree with the rows (" +
+                 std::to_string(seen.corrections) + ", " +
+                 std::to_string(seen.live_action + seen.live_dribble) + ", " +
+                 std::to_string(seen.approvals) + ", " + std::to_string(seen.live_approvals) + ")"};
   }
   return ok_result();
 }
@@ -939,6 +983,7 @@ std::vector<std::uint64_t> CorrectionStore::live_conflicts(const core::Correctio
 
 void CorrectionStore::stage_in_index(Batch& batch, const core::Correction& v,
                                      const std::optional<core::Correction>& before) {
+  if (is_approval(v)) return;  // the conflict index holds corrections only
   // First changed in this batch: `before` is the committed version, in the index if live.
   if (batch.overlay.find(v.id) == batch.overlay.end()) {
     batch.index_before.emplace_back(
@@ -1016,6 +1061,7 @@ std::vector<core::Correction> CorrectionStore::added(Batch& batch, const ChangeR
   } else {
     c.choice.action = core::Action::kDribble;
   }
+  c.kind = r.kind;
   c.author_robot = r.author_robot;
   c.teacher = r.teacher;
   c.created_ns = created;
@@ -1056,6 +1102,13 @@ std::vector<core::Correction> CorrectionStore::superseded(const Batch& batch,
                                                           std::string& reason) const {
   const auto current = live_target(batch, r, reason);
   if (!current) return {};
+  if (is_approval(*current)) {
+    // An approval says the proposal was right where it was given; another choice there
+    // is a correction, taught as one (and the approval retracted if it was wrong).
+    reason = "target_id: " + std::to_string(r.target_id) +
+             " is an approval, which keeps its choice: retract it, or add a correction";
+    return {};
+  }
   core::Correction c = next_version(*current, r, created);
   core::Choice choice = r.choice;
   if (c.point == core::DecisionPoint::kAction) {
@@ -1156,6 +1209,12 @@ std::vector<core::Correction> CorrectionStore::versions_for(Batch& batch, const 
 std::vector<std::uint64_t> CorrectionStore::record_conflicts(
     Batch& batch, const core::Correction& v, const std::optional<core::Correction>& before) {
   auto& n = batch.counters;
+  if (is_approval(v)) {  // counted apart, and never in the conflicts of corrections
+    if (!before) ++n.approvals;
+    if (before && before->live) --n.live_approvals;
+    if (v.live) ++n.live_approvals;
+    return {};
+  }
   if (!before) {
     ++n.corrections;
   } else if (before->live) {
@@ -1297,8 +1356,8 @@ Result<void> CorrectionStore::make_room(std::size_t requests) {
   const auto wal = fs::file_size(options_.db_path + "-wal", ec);
   if (ec || wal == 0) return space;
   if (auto folded = checkpoint(std::chrono::milliseconds(200)); !folded) {
-    return Error{space.error().message + "; the checkpoint to make room failed: " +
-                 folded.error().message};
+    return Error{space.error().message +
+                 "; the checkpoint to make room failed: " + folded.error().message};
   }
   return check_disk_space(requests);
 }
@@ -1459,11 +1518,11 @@ std::vector<std::pair<std::uint64_t, std::uint64_t>> CorrectionStore::conflict_p
     const std::vector<core::Correction>& corrections) const {
   ConflictIndex index(options_.decision);
   for (const auto& c : corrections) {
-    if (c.live) index.upsert(c);
+    if (c.live && !is_approval(c)) index.upsert(c);
   }
   std::set<std::pair<std::uint64_t, std::uint64_t>> pairs;
   for (const auto& c : corrections) {
-    if (!c.live) continue;
+    if (!c.live || is_approval(c)) continue;
     for (auto other : index.conflicts(c.point, c.state, c.choice, c.id)) {
       pairs.insert({std::min(c.id, other), std::max(c.id, other)});
     }
@@ -1475,6 +1534,8 @@ StoreStats CorrectionStore::stats() const {
   StoreStats s;
   s.revision = revision_;
   s.corrections = counters_.corrections;
+  s.approvals = counters_.approvals;
+  s.live_approvals = counters_.live_approvals;
   s.live_action = counters_.live_action;
   s.live_dribble = counters_.live_dribble;
   s.live = counters_.live_action + counters_.live_dribble;
@@ -1494,23 +1555,28 @@ StoreStats CorrectionStore::stats() const {
 // The counters in meta against the rows (schema 3 writes both in one transaction).
 void CorrectionStore::check_counters(std::vector<std::string>& problems) const {
   Stmt newest(impl_->db,
-              "SELECT COUNT(*), COALESCE(SUM(live = 1 AND point = 0), 0), COALESCE(SUM(live = 1 "
-              "AND point = 1), 0) FROM versions v WHERE NOT EXISTS (SELECT 1 FROM versions w "
-              "WHERE w.correction_id = v.correction_id AND w.revision > v.revision)");
+              "SELECT COALESCE(SUM(kind = 0), 0), COALESCE(SUM(kind = 0 AND live = 1 AND point = "
+              "0), 0), COALESCE(SUM(kind = 0 AND live = 1 AND point = 1), 0), COALESCE(SUM(kind "
+              "= 1), 0), COALESCE(SUM(kind = 1 AND live = 1), 0) FROM versions v WHERE NOT "
+              "EXISTS (SELECT 1 FROM versions w WHERE w.correction_id = v.correction_id AND "
+              "w.revision > v.revision)");
   Stmt requests(impl_->db, "SELECT COUNT(*) FROM requests");
   Stmt pairs(impl_->db, "SELECT COUNT(*) FROM conflicts");
   if (!newest.step() || !requests.step() || !pairs.step()) return;
   const StoreCounters rows{newest.u64(0), newest.u64(1), newest.u64(2), requests.u64(0),
-                           pairs.u64(0)};
+                           pairs.u64(0),  newest.u64(3), newest.u64(4)};
   if (!(rows == counters_)) {
     problems.push_back(
         "the counters in meta (" + std::to_string(counters_.corrections) + " corrections, " +
         std::to_string(counters_.live_action) + "+" + std::to_string(counters_.live_dribble) +
         " live, " + std::to_string(counters_.requests) + " requests, " +
-        std::to_string(counters_.conflict_pairs) + " conflict pairs) disagree with the rows (" +
+        std::to_string(counters_.conflict_pairs) + " conflict pairs, " +
+        std::to_string(counters_.approvals) + " approvals, " +
+        std::to_string(counters_.live_approvals) + " live) disagree with the rows (" +
         std::to_string(rows.corrections) + ", " + std::to_string(rows.live_action) + "+" +
         std::to_string(rows.live_dribble) + ", " + std::to_string(rows.requests) + ", " +
-        std::to_string(rows.conflict_pairs) + ")");
+        std::to_string(rows.conflict_pairs) + ", " + std::to_string(rows.approvals) + ", " +
+        std::to_string(rows.live_approvals) + ")");
   }
 }
 
@@ -1543,6 +1609,13 @@ std::vector<std::string> CorrectionStore::check() const {
       problems.push_back("request " + std::to_string(orphans.u64(0)) + "/" +
                          std::to_string(orphans.u64(1)) + " points at a missing revision");
     }
+    Stmt kinds(impl_->db,
+               "SELECT correction_id FROM versions GROUP BY correction_id HAVING MIN(kind) != "
+               "MAX(kind)");
+    while (kinds.step()) {
+      problems.push_back("correction " + std::to_string(kinds.u64(0)) +
+                         ": its versions are of more than one kind (correction and approval)");
+    }
     check_counters(problems);
     Stmt all(impl_->db, (std::string("SELECT ") + kVersionColumns + " FROM versions").c_str());
     while (all.step()) {
@@ -1568,11 +1641,12 @@ Result<void> CorrectionStore::checkpoint(std::chrono::milliseconds busy_wait) {
     std::error_code ec;
     const auto wal = fs::file_size(options_.db_path + "-wal", ec);
     const std::string where =
-        ec || wal == 0 ? "; " + options_.db_path +
-                             "-wal holds nothing, so nothing committed is lost (the data is all in " +
-                             options_.db_path + ")"
-                       : "; the committed data is still in " + options_.db_path + "-wal (" +
-                             std::to_string(wal) + " bytes), and is read from there";
+        ec || wal == 0
+            ? "; " + options_.db_path +
+                  "-wal holds nothing, so nothing committed is lost (the data is all in " +
+                  options_.db_path + ")"
+            : "; the committed data is still in " + options_.db_path + "-wal (" +
+                  std::to_string(wal) + " bytes), and is read from there";
     return Error{options_.db_path + ": WAL checkpoint failed: " + impl_->db.message() + " (" +
                  sqlite3_errstr(rc) + ")" + where};
   }
@@ -1600,7 +1674,7 @@ void CorrectionStore::each_version(std::uint64_t after_revision,
   while (s.step()) {
     auto c = read_version(s, options_.decision);
     if (!c) throw std::runtime_error(c.error().message);
-    const auto op = s.i64(17);
+    const auto op = s.i64(18);
     if (op < 0 || op > static_cast<std::int64_t>(ChangeOp::kRevert)) {
       throw std::runtime_error("revision " + std::to_string(c.value().revision) + ": bad op");
     }
@@ -1647,6 +1721,12 @@ Result<void> CorrectionStore::append_migrated(const std::vector<StoredVersion>& 
     }
     std::vector<core::Correction> live;
     for (const auto& [id, c] : newest) {
+      if (is_approval(c)) {
+        ++counters.approvals;
+        counters.live_approvals += c.live ? 1 : 0;
+        continue;
+      }
+      ++counters.corrections;
       if (!c.live) continue;
       (c.point == core::DecisionPoint::kAction ? counters.live_action : counters.live_dribble) += 1;
       live.push_back(c);
@@ -1655,7 +1735,6 @@ Result<void> CorrectionStore::append_migrated(const std::vector<StoredVersion>& 
       impl_->insert_conflict->reset().bind_u(1, low).bind_u(2, high).step();
       ++counters.conflict_pairs;
     }
-    counters.corrections = newest.size();
     counters.requests = requests.size();
     write_counters(counters);
     Stmt meta(impl_->db, "UPDATE meta SET value = ?2 WHERE key = ?1");

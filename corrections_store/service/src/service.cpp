@@ -81,6 +81,9 @@ Result<store::ChangeRequest> from_msg(const msg::CorrectionSubmit& s,
     auto state = dds::from_msg(s.state(), config);
     if (!state) return Error{"state." + state.error().message};
     r.state = std::move(state).value();
+    auto kind = dds::from_msg(s.kind());
+    if (!kind) return Error{"kind: " + kind.error().message};
+    r.kind = kind.value();
   }
   if (r.op == store::ChangeOp::kAdd || r.op == store::ChangeOp::kSupersede) {
     auto action = dds::from_msg(s.choice().action());
@@ -100,8 +103,8 @@ Result<store::ChangeRequest> from_msg(const msg::CorrectionSubmit& s,
 std::optional<Error> refusal(msg::ChangeOp op, SubmitChannel channel) {
   if (channel == SubmitChannel::kTeacherCommands) return std::nullopt;
   if (op == msg::OP_ADD) return std::nullopt;
-  const char* name = op == msg::OP_RETRACT   ? "retract"
-                     : op == msg::OP_REVERT  ? "revert"
+  const char* name = op == msg::OP_RETRACT     ? "retract"
+                     : op == msg::OP_REVERT    ? "revert"
                      : op == msg::OP_SUPERSEDE ? "supersede"
                                                : "this operation";
   return Error{std::string(name) + " is a teacher command: send it on " +
@@ -198,18 +201,25 @@ StoreService::~StoreService() { stop(); }
 void StoreService::on_submit(const msg::CorrectionSubmit& s,
                              const eprosima::fastdds::dds::SampleInfo& info,
                              SubmitChannel channel) {
-  enqueue(writer_of(info), RequestKind::kSubmission,
-          Addressee{s.client_id(), s.request_id(), s.incarnation()}, [&] {
-            auto refused = refusal(s.op(), channel);
-            // A warning (at most one a second) for the operator: a robot tried.
-            if (refused) {
-              dds::detail::report_refused(dds::kCorrectionSubmitTopic,
-                                          info.sample_identity.writer_guid(), refused->message);
-            }
-            return Item{Submission{s.client_id(), s.request_id(), s.incarnation(),
-                                   refused ? Result<store::ChangeRequest>(*refused)
-                                           : from_msg(s, store_.decision_config())}};
-          });
+  enqueue(
+      writer_of(info), RequestKind::kSubmission,
+      Addressee{s.client_id(), s.request_id(), s.incarnation()}, [&] {
+        auto refused = refusal(s.op(), channel);
+        // A warning (at most one a second) for the operator: a robot tried.
+        if (refused) {
+          dds::detail::report_refused(dds::kCorrectionSubmitTopic,
+                                      info.sample_identity.writer_guid(), refused->message);
+        }
+        auto request = refused ? Result<store::ChangeRequest>(*refused)
+                               : from_msg(s, store_.decision_config());
+        // keeps_approvals() and engine_name() are constant: safe on this thread.
+        if (request) {
+          if (auto accepted = store::engine_accepts(store_, request.value()); !accepted) {
+            request = accepted.error();
+          }
+        }
+        return Item{Submission{s.client_id(), s.request_id(), s.incarnation(), std::move(request)}};
+      });
 }
 
 void StoreService::stop() {
@@ -438,8 +448,9 @@ void StoreService::report_status(const ServiceCounters& /*delta*/, StatusClock& 
   // still does (a disk filled by another program, a file made read-only), every
   // kHealthyProbePeriods status periods.
   constexpr int kHealthyProbePeriods = 10;
-  const bool probe_due =
-      unhealthy_ ? period_over : now - clock.probed >= kHealthyProbePeriods * options_.status_period;
+  const bool probe_due = unhealthy_
+                             ? period_over
+                             : now - clock.probed >= kHealthyProbePeriods * options_.status_period;
   if (probe_due) {
     clock.probed = now;
     if (auto probe = store_.probe_writable(); probe) {
@@ -499,7 +510,8 @@ void StoreService::run() {
     add_locked(ServiceCounters{});
   }
   announce_start();
-  StatusClock clock{std::chrono::steady_clock::now(), store_.revision(), std::chrono::steady_clock::now()};
+  StatusClock clock{std::chrono::steady_clock::now(), store_.revision(),
+                    std::chrono::steady_clock::now()};
   auto last_refusal_log = std::chrono::steady_clock::now() - 1s;
   auto last_follow = std::chrono::steady_clock::now();
   std::unique_lock lock(mutex_);

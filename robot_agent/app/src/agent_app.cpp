@@ -147,6 +147,14 @@ void AgentOptions::validate() const {
   if (mode != AgentMode::kCorrected && !approvals_path.empty()) {
     throw std::invalid_argument("--approvals is for --mode ha+cd only");
   }
+  if (mode != AgentMode::kCorrected && approval_veto) {
+    throw std::invalid_argument("--approval-veto is for --mode ha+cd only");
+  }
+  if (approval_veto && !approvals_path.empty()) {
+    throw std::invalid_argument(
+        "--approval-veto takes the store's approvals (or --corrections's), --approvals FILE "
+        "takes that file's: give one of them");
+  }
   // Output files are checked before the trials run, not found unwritable at the end.
   util::check_writable("--results", results_path);
   util::check_writable("--decisions", decisions_path);
@@ -179,7 +187,8 @@ struct AgentParts {
   std::unique_ptr<WorldTruthPublisher> truth_publisher;
   std::shared_ptr<const core::CorrectionLookup> lookup;
   std::shared_ptr<core::CorrectionDatabase> offline;
-  std::shared_ptr<core::CorrectionDatabase> approvals;
+  std::shared_ptr<core::CorrectionDatabase> offline_approvals;
+  std::shared_ptr<const core::CorrectionLookup> approvals;  // null: the paper's rule
   std::unique_ptr<behavior::DecisionMaker> decisions;
   const TrialRunner* runner = nullptr;  // for the truth publisher, set once it exists
   double session_offset_s = 0.0;        // simulated time of the trials before this one
@@ -223,9 +232,9 @@ void connect(const AgentOptions& options, const core::DecisionConfig& decision, 
           options.wait_store_ms, live_set->revision(), live_set->size());
     }
   }
-  spdlog::info("correction set at revision {}: {} action, {} direction corrections",
+  spdlog::info("correction set at revision {}: {} action, {} direction corrections ({} approvals)",
                live_set->revision(), live_set->size(core::DecisionPoint::kAction),
-               live_set->size(core::DecisionPoint::kDribbleDirection));
+               live_set->size(core::DecisionPoint::kDribbleDirection), live_set->approval_count());
 }
 
 // ha+cd from a corrections file instead of the store; false (logged) on a file that
@@ -240,15 +249,21 @@ bool load_offline_corrections(const AgentOptions& options, const core::DecisionC
     return false;
   }
   for (const auto& skipped : file.value().skipped) spdlog::warn("entry left out: {}", skipped);
+  // Each database keeps its own kind: the file's approvals are never corrections.
   parts.offline = std::make_shared<core::CorrectionDatabase>(decision);
+  parts.offline_approvals =
+      std::make_shared<core::CorrectionDatabase>(decision, core::CorrectionKind::kApproval);
   for (const auto& c : file.value().corrections) {
-    if (auto applied = parts.offline->apply(c); !applied) {
-      spdlog::warn("{}: correction {} left out: {}", options.corrections_path, c.id,
-                   applied.error().message);
+    auto applied = parts.offline->apply(c);
+    if (applied) applied = parts.offline_approvals->apply(c);
+    if (!applied) {
+      spdlog::warn("{}: {} {} left out: {}", options.corrections_path, core::to_string(c.kind),
+                   c.id, applied.error().message);
     }
   }
   parts.lookup = parts.offline;
-  spdlog::info("{}: {} live corrections", options.corrections_path, parts.offline->size());
+  spdlog::info("{}: {} live corrections, {} approvals", options.corrections_path,
+               parts.offline->size(), parts.offline_approvals->size());
   return true;
 }
 
@@ -301,7 +316,7 @@ bool make_teacher_decisions(const AgentOptions& options, const core::DecisionCon
   auto maker = std::make_unique<teacher_link::TeacherDecisionMaker>(
       *parts.participant, options.robot_id, mode, decision, link, parts.lookup,
       [store, robot_id](const core::Correction& c) {
-        store->add_async(c.point, c.state, c.choice, robot_id, c.teacher);
+        store->add_async(c.point, c.state, c.choice, robot_id, c.teacher, c.kind);
       });
   maker->set_session_clock([&parts] {
     teacher_link::SessionTime at;
@@ -357,6 +372,18 @@ void deliver_outbox(const AgentOptions& options, const core::DecisionConfig& dec
 // that cannot be read at all (a bad entry is left out with a warning).
 bool load_approvals(const AgentOptions& options, const core::DecisionConfig& decision,
                     AgentParts& parts) {
+  if (options.approval_veto) {
+    if (parts.offline_approvals) {
+      parts.approvals = parts.offline_approvals;
+    } else if (parts.live_set) {
+      // Non-owning: the live set outlives the decision maker (AgentParts' order).
+      parts.approvals =
+          std::shared_ptr<const core::CorrectionLookup>(&parts.live_set->approvals(), [](auto*) {});
+      spdlog::info("approval veto with the store's approvals: {} at revision {}",
+                   parts.live_set->approval_count(), parts.live_set->revision());
+    }
+    return true;
+  }
   if (options.approvals_path.empty()) return true;
   auto file =
       formats::read_corrections_file(options.approvals_path, decision, formats::BadEntries::kSkip);
@@ -365,14 +392,19 @@ bool load_approvals(const AgentOptions& options, const core::DecisionConfig& dec
     return false;
   }
   for (const auto& skipped : file.value().skipped) spdlog::warn("approval left out: {}", skipped);
-  parts.approvals = std::make_shared<core::CorrectionDatabase>(decision);
-  for (const auto& a : file.value().corrections) {
-    if (auto applied = parts.approvals->apply(a); !applied) {
+  // Every entry of this file is an approval, whatever kind it says (the session's
+  // approvals are written as plain entries, docs/formats.md).
+  auto approvals =
+      std::make_shared<core::CorrectionDatabase>(decision, core::CorrectionKind::kApproval);
+  for (auto a : file.value().corrections) {
+    a.kind = core::CorrectionKind::kApproval;
+    if (auto applied = approvals->apply(a); !applied) {
       spdlog::warn("{}: approval {} left out: {}", options.approvals_path, a.id,
                    applied.error().message);
     }
   }
-  spdlog::info("{}: {} approvals (approval veto)", options.approvals_path, parts.approvals->size());
+  spdlog::info("{}: {} approvals (approval veto)", options.approvals_path, approvals->size());
+  parts.approvals = approvals;
   return true;
 }
 

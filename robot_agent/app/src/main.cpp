@@ -51,6 +51,9 @@ void add_run_options(CLI::App& app, cdemo::agent::AgentOptions& o, std::string& 
                  "correction fires only where it is closer than every approval of another "
                  "choice (approval veto)")
       ->check(CLI::ExistingFile);
+  app.add_flag("--approval-veto", o.approval_veto,
+               "ha+cd, beyond the paper: the approval veto with the store's approvals (or, with "
+               "--corrections, that file's); the paper's rule is the default");
   app.add_option("--cache", o.cache_path, "local cache of the live correction set (JSON)");
   app.add_option("--outbox", o.outbox_path,
                  "journal of corrections not yet acknowledged by the store (JSON lines, "
@@ -102,7 +105,6 @@ void add_run_options(CLI::App& app, cdemo::agent::AgentOptions& o, std::string& 
       ->check(CLI::IsMember({"all", "failed"}));
   app.add_flag("!--no-progress", o.progress, "no progress display on stderr");
 }
-
 
 struct StatusOptions {
   std::uint32_t robot_id = 0;  // 0: every robot on the domain

@@ -231,6 +231,10 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
     out.reason = "teacher " + done.teacher + " approved";
     spdlog::info("robot {} request {}: teacher {} approved {}", robot_id_, done.request_id,
                  done.teacher, core::describe(context.point, proposal));
+    // Kept by the store as an approval, never as a correction (docs/store.md,
+    // "Approvals"): only the approval veto, beyond the paper, reads it.
+    sink_(record_of(context, proposal, done.teacher, core::CorrectionKind::kApproval));
+    if (after_revision_) after_revision_();
     return out;
   }
   ++stats_.revisions;
@@ -240,17 +244,25 @@ core::Decision TeacherDecisionMaker::decide(const behavior::DecisionContext& con
                " to " + core::describe(context.point, done.revised);
   spdlog::info("robot {} request {}: {}", robot_id_, done.request_id, out.reason);
 
-  core::Correction correction;
-  correction.point = context.point;
-  correction.state = context.state;
-  correction.state.robot_id = robot_id_;
-  correction.choice = done.revised;
-  correction.author_robot = robot_id_;
-  correction.teacher = done.teacher;
-  correction.created_ns = static_cast<std::int64_t>(dds::wall_clock_ns());
-  sink_(correction);
+  sink_(record_of(context, done.revised, done.teacher, core::CorrectionKind::kCorrection));
   if (after_revision_) after_revision_();
   return out;
+}
+
+core::Correction TeacherDecisionMaker::record_of(const behavior::DecisionContext& context,
+                                                 const core::Choice& choice,
+                                                 const std::string& teacher,
+                                                 core::CorrectionKind kind) const {
+  core::Correction record;
+  record.point = context.point;
+  record.state = context.state;
+  record.state.robot_id = robot_id_;
+  record.choice = choice;
+  record.kind = kind;
+  record.author_robot = robot_id_;
+  record.teacher = teacher;
+  record.created_ns = static_cast<std::int64_t>(dds::wall_clock_ns());
+  return record;
 }
 
 void TeacherDecisionMaker::on_feedback(const msg::TeacherFeedback& feedback) {

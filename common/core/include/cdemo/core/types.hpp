@@ -32,6 +32,13 @@ struct ObservedState {
   std::int64_t time_ns = 0;
 };
 
+// What a stored record is (docs/store.md, "Approvals"): a correction (the teacher
+// revised the proposal; the paper's reuse rule replays it) or, beyond the paper, an
+// approval (the teacher said the proposed choice is right here; only the approval veto
+// reads it). Approvals share the store's ids and revisions but never count as
+// corrections.
+enum class CorrectionKind : std::uint8_t { kCorrection, kApproval };
+
 // A stored state -> action patch.
 struct Correction {
   std::uint64_t id = 0;
@@ -44,10 +51,14 @@ struct Correction {
   std::uint64_t revision = 0;  // store revision of this version
   std::uint32_t version = 1;
   bool live = true;
+  CorrectionKind kind = CorrectionKind::kCorrection;
 };
 
 [[nodiscard]] std::string_view to_string(DecisionPoint point);
 [[nodiscard]] std::string_view to_string(Action action);
+// "correction" or "approval".
+[[nodiscard]] std::string_view to_string(CorrectionKind kind);
+[[nodiscard]] Result<CorrectionKind> parse_correction_kind(std::string_view text);
 [[nodiscard]] Result<DecisionPoint> parse_decision_point(std::string_view text);
 [[nodiscard]] Result<Action> parse_action(std::string_view text);
 // "shoot", "dribble" or "slot 7", for logs and UIs.

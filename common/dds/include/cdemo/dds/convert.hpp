@@ -16,6 +16,10 @@ namespace cdemo::dds {
 [[nodiscard]] msg::DecisionPoint to_msg(core::DecisionPoint point);
 [[nodiscard]] Result<core::DecisionPoint> from_msg(msg::DecisionPoint point);
 
+// A correction or an approval; an unknown wire value gets an Error.
+[[nodiscard]] msg::CorrectionKind to_msg(core::CorrectionKind kind);
+[[nodiscard]] Result<core::CorrectionKind> from_msg(msg::CorrectionKind kind);
+
 // The action enumeration; an unknown wire value gets an Error.
 // A trial's end on cdemo/trial_result; kNone (still running) goes as a timeout.
 [[nodiscard]] msg::TrialOutcome to_msg(core::Outcome outcome);

@@ -26,6 +26,9 @@ struct OutboxEntry {
   core::Choice choice;
   std::uint32_t author_robot = 0;
   std::string teacher;
+  // Journalled as "kind": "approval" for an approval; absent (a correction) otherwise,
+  // so that the journal of an older robot reads as before.
+  core::CorrectionKind kind = core::CorrectionKind::kCorrection;
 };
 
 // Thread-safe. Journal lines: {"queued": entry} when an entry is added, {"done":

@@ -97,9 +97,12 @@ class StoreClient {
   StoreClient(const StoreClient&) = delete;
   StoreClient& operator=(const StoreClient&) = delete;
 
+  // `kind`: a correction, or (beyond the paper) the teacher's approval of `choice` in
+  // `state`, kept by the store as its own kind (docs/store.md, "Approvals").
   [[nodiscard]] SubmitOutcome add(core::DecisionPoint point, const core::ObservedState& state,
                                   core::Choice choice, std::uint32_t author_robot,
-                                  const std::string& teacher, std::chrono::milliseconds timeout);
+                                  const std::string& teacher, std::chrono::milliseconds timeout,
+                                  core::CorrectionKind kind = core::CorrectionKind::kCorrection);
   // A new action for the same state; target_revision (0: any) must be the target's
   // newest revision, so that two teachers do not overwrite each other unknowingly.
   [[nodiscard]] SubmitOutcome supersede(std::uint64_t id, core::Choice choice,
@@ -107,8 +110,8 @@ class StoreClient {
                                         std::chrono::milliseconds timeout,
                                         std::uint64_t target_revision = 0);
   // Supersede, retract and revert go on cdemo/teacher_command, additions on
-  // cdemo/correction_submit (a robot submits additions only). Throw std::runtime_error when the teacher-command writer
-  // cannot be created (under DDS Security: not a teacher identity).
+  // cdemo/correction_submit (a robot submits additions only). Throw std::runtime_error when the
+  // teacher-command writer cannot be created (under DDS Security: not a teacher identity).
   [[nodiscard]] SubmitOutcome retract(std::uint64_t id, const std::string& teacher,
                                       std::chrono::milliseconds timeout);
   // Makes the live set what it was at `to_revision`, as new revisions.
@@ -120,7 +123,8 @@ class StoreClient {
   // across restarts of the robot too). Blocks only for the outbox's fsync: when it
   // returns, the submission is on disk.
   void add_async(core::DecisionPoint point, const core::ObservedState& state, core::Choice choice,
-                 std::uint32_t author_robot, const std::string& teacher);
+                 std::uint32_t author_robot, const std::string& teacher,
+                 core::CorrectionKind kind = core::CorrectionKind::kCorrection);
   // Asynchronous submissions not answered yet (with an outbox: also those of
   // earlier runs, which are resubmitted under their original ids).
   [[nodiscard]] std::size_t pending() const;
@@ -134,11 +138,10 @@ class StoreClient {
                                      std::chrono::milliseconds timeout);
   // The samples the calls above send (client and request ids left 0). Throw
   // std::invalid_argument for a teacher id longer than the IDL bound.
-  [[nodiscard]] static cdemo::msg::CorrectionSubmit make_add(core::DecisionPoint point,
-                                                             const core::ObservedState& state,
-                                                             core::Choice choice,
-                                                             std::uint32_t author_robot,
-                                                             const std::string& teacher);
+  [[nodiscard]] static cdemo::msg::CorrectionSubmit make_add(
+      core::DecisionPoint point, const core::ObservedState& state, core::Choice choice,
+      std::uint32_t author_robot, const std::string& teacher,
+      core::CorrectionKind kind = core::CorrectionKind::kCorrection);
   // A change of what is stored: supersede (with a choice), retract or revert.
   [[nodiscard]] static cdemo::msg::CorrectionSubmit make_change(cdemo::msg::ChangeOp op,
                                                                 std::uint64_t target_id,
@@ -291,12 +294,19 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   [[nodiscard]] std::uint64_t revision() const { return revision_.load(); }
   // The identity of the store whose set this is; 0 while unknown.
   [[nodiscard]] std::uint64_t store_uuid() const;
+  // Live corrections; approvals are not counted.
   [[nodiscard]] std::size_t size() const;
   [[nodiscard]] std::size_t size(core::DecisionPoint point) const;
+  // Beyond the paper: the store's live approvals (docs/store.md, "Approvals"), caught
+  // up and followed like the corrections, for the approval veto (core/approvals.hpp).
+  // best_match() above never sees them. The lookup lives as long as this set.
+  [[nodiscard]] const core::CorrectionLookup& approvals() const { return approvals_; }
+  [[nodiscard]] std::size_t approval_count() const;
   bool wait_for_revision(std::uint64_t revision, std::chrono::milliseconds timeout) const;
-  // Live corrections, by id.
+  // Live corrections, by id (approvals left out).
   [[nodiscard]] std::vector<core::Correction> snapshot() const;
-  // Called (on a DDS thread) with every version applied, live or retracted.
+  // Called (on a DDS thread) with every correction version applied, live or retracted
+  // (approvals' versions are not corrections and do not call it).
   void on_change(std::function<void(const core::Correction&)> hook);
   // Has the background thread write the cache now and waits for it (at most 10 s).
   [[nodiscard]] Result<void> flush_cache();
@@ -336,6 +346,17 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   mutable core::CorrectionDatabase db_;
+  mutable core::CorrectionDatabase approvals_db_;  // of kind approval
+  class ApprovalLookup : public core::CorrectionLookup {
+   public:
+    explicit ApprovalLookup(const LiveCorrectionSet& set) : set_(set) {}
+    [[nodiscard]] std::optional<core::Match> best_match(
+        core::DecisionPoint point, const core::ObservedState& state) const override;
+
+   private:
+    const LiveCorrectionSet& set_;
+  };
+  ApprovalLookup approvals_;
   std::map<std::uint64_t, core::Correction> newest_;  // newest version applied per id
   std::atomic<std::uint64_t> revision_{0};  // contiguous: every revision up to it is known
   std::set<std::uint64_t> ahead_;           // known revisions above revision_ + 1

@@ -22,7 +22,7 @@
 // sources.
 namespace cdemo::store {
 
-inline constexpr int kSchemaVersion = 4;
+inline constexpr int kSchemaVersion = 5;
 // PRAGMA application_id of our files: "CDCS".
 inline constexpr std::int32_t kApplicationId = 0x43444353;
 inline constexpr const char* kDefaultDbPath = "data/corrections.db";
@@ -50,12 +50,15 @@ struct ChangeRequest {
   core::DecisionPoint point = core::DecisionPoint::kAction;  // kAdd
   core::ObservedState state;                                 // kAdd
   core::Choice choice;                                       // kAdd, kSupersede
+  // kAdd: a correction or an approval (docs/store.md, "Approvals"); the other
+  // operations keep their target's kind.
+  core::CorrectionKind kind = core::CorrectionKind::kCorrection;
   std::uint32_t author_robot = 0;
   std::string teacher;
 };
 
-// The request that adds `c` again as a new correction (its point, state, choice,
-// author and teacher; ids left 0), as `import` does.
+// The request that adds `c` again as a new record of its kind (its point, state,
+// choice, kind, author and teacher; ids left 0), as `import` does.
 [[nodiscard]] ChangeRequest add_request(const core::Correction& c);
 
 inline constexpr std::size_t kMaxTeacherLength = 64;
@@ -96,13 +99,17 @@ struct StoreOptions {
   void validate() const;  // throws std::invalid_argument naming the field
 };
 
+// Approvals are not corrections: `corrections`, `live` and `retracted` count
+// corrections only, and approvals have counts of their own.
 struct StoreStats {
   std::uint64_t revision = 0;
-  std::uint64_t corrections = 0;  // ids ever created
+  std::uint64_t corrections = 0;  // correction ids ever created
   std::uint64_t live = 0;
   std::uint64_t live_action = 0;
   std::uint64_t live_dribble = 0;
   std::uint64_t retracted = 0;
+  std::uint64_t approvals = 0;       // approval ids ever created
+  std::uint64_t live_approvals = 0;  // of them, not retracted
   std::uint64_t requests = 0;
   std::uint64_t conflict_pairs = 0;
   int schema_version = 0;
@@ -115,11 +122,13 @@ struct StoreStats {
 // The store's counters, kept in `meta` and updated in the transaction of every change
 // (so `stats` reads them instead of scanning).
 struct StoreCounters {
-  std::uint64_t corrections = 0;
+  std::uint64_t corrections = 0;  // of kind correction; live_* too
   std::uint64_t live_action = 0;
   std::uint64_t live_dribble = 0;
   std::uint64_t requests = 0;
   std::uint64_t conflict_pairs = 0;
+  std::uint64_t approvals = 0;  // schema 5
+  std::uint64_t live_approvals = 0;
   friend bool operator==(const StoreCounters&, const StoreCounters&) = default;
 };
 
@@ -167,7 +176,11 @@ class StorageEngine {
       const std::vector<ChangeRequest>& requests) = 0;
 
   [[nodiscard]] virtual std::uint64_t revision() const = 0;
+  // Live corrections; approvals are not counted.
   [[nodiscard]] virtual std::size_t live_count() const = 0;
+  // Whether the engine keeps approvals (docs/store.md, "Approvals"): the SQLite file
+  // does; the etcd engine does not yet, and the service refuses approvals for it.
+  [[nodiscard]] virtual bool keeps_approvals() const { return false; }
   [[nodiscard]] virtual bool read_only() const = 0;
   [[nodiscard]] virtual std::uint32_t store_id() const = 0;
   [[nodiscard]] virtual std::uint64_t store_uuid() const = 0;
@@ -211,6 +224,11 @@ class StorageEngine {
   virtual void each_request(const std::function<void(const StoredRequest&)>& visit) const = 0;
 };
 
+// An approval added to an engine that does not keep them (keeps_approvals()) is
+// refused, by the service and the CLI, rather than stored as a correction.
+[[nodiscard]] Result<void> engine_accepts(const StorageEngine& engine,
+                                          const ChangeRequest& request);
+
 // One store file. Not thread-safe: the service serialises access on its commit thread.
 class CorrectionStore final : public StorageEngine {
  public:
@@ -232,6 +250,7 @@ class CorrectionStore final : public StorageEngine {
   [[nodiscard]] std::size_t live_count() const override {
     return counters_.live_action + counters_.live_dribble;
   }
+  [[nodiscard]] bool keeps_approvals() const override { return true; }
   [[nodiscard]] bool read_only() const override { return options_.read_only; }
   [[nodiscard]] std::uint32_t store_id() const override { return store_id_; }
   // Random 64-bit identity drawn when the database was created (or, for an older
@@ -366,7 +385,7 @@ class CorrectionStore final : public StorageEngine {
     std::uint32_t version = 0;
     std::int16_t slot = -1;
     std::uint8_t point = 0;
-    std::uint8_t live_action = 0;  // bit 0: live, bit 1: action is dribble
+    std::uint8_t live_action = 0;  // bit 0: live, bit 1: action is dribble, bit 2: approval
   };
   [[nodiscard]] static Head head_of(const core::Correction& c);
   [[nodiscard]] const Head* head(std::uint64_t id) const;

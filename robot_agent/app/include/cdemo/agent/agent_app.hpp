@@ -41,12 +41,16 @@ struct AgentOptions {
   // are the approved ones); a correction then fires only where it is closer than every
   // approval of another choice (the approval veto, docs/algorithms.md).
   std::string approvals_path;
-  std::string cache_path;            // local cache of the live set ("" = none)
+  // ha+cd, beyond the paper: the approval veto with the approvals kept beside the
+  // corrections, the store's (caught up and followed like its corrections) or, with
+  // --corrections, that file's approval entries (docs/store.md, "Approvals").
+  bool approval_veto = false;
+  std::string cache_path;  // local cache of the live set ("" = none)
   // Durable outbox of submissions; "" = the default (default_outbox_path), unless
   // no_outbox (memory only).
   std::string outbox_path;
   bool no_outbox = false;
-  int deadline_ms = 60000;           // demo/ask: how long to wait for the teacher (a person)
+  int deadline_ms = 60000;  // demo/ask: how long to wait for the teacher (a person)
   std::string demo_fallback = "hand-coded";
   std::string ask_fallback = "corrected";
   double ask_band = 0.05;

@@ -21,8 +21,9 @@
 
 namespace cdemo::teacher_link {
 
-// Takes a correction the teacher gave, for the store. Called on the robot's
-// decision thread, so it must not block (StoreClient::add_async fits).
+// Takes a correction the teacher gave, or an approval (kind kApproval: the approved
+// proposal), for the store. Called on the robot's decision thread, so it must not
+// block (StoreClient::add_async fits).
 using CorrectionSink = std::function<void(const core::Correction&)>;
 
 // Where in the robot's session a decision is (DecisionRequest.trial, sim_time_s,
@@ -48,8 +49,9 @@ struct TeacherLinkStats {
 
 // Modes demo and ask (Section IV-A, and a Confidence-Based-Autonomy-like variant):
 // publishes a DecisionRequest, waits for the matching TeacherFeedback until the
-// deadline and turns it into a decision. Revisions go to the correction sink;
-// approvals store nothing. Thread-safe; decide() is meant for one FSM thread.
+// deadline and turns it into a decision. Revisions go to the correction sink as
+// corrections, approvals as approvals (their own kind in the store, never counted as
+// corrections). Thread-safe; decide() is meant for one FSM thread.
 class TeacherDecisionMaker : public behavior::DecisionMaker {
  public:
   // `corrections` may be null (no stored corrections). Throws core::ConfigError for
@@ -71,10 +73,10 @@ class TeacherDecisionMaker : public behavior::DecisionMaker {
   // Stamps each request with the session's time (default: trial 0, the state's time).
   // Set before the first decide().
   void set_session_clock(SessionClock clock) { clock_ = std::move(clock); }
-  // Called after a revision went to the sink and before decide() returns, on the
-  // decision thread; may block. The reproducible demonstration waits there until the
-  // store has committed the revision, so that the store numbers corrections in the
-  // order the teacher gave them (docs/algorithms.md, "Reproducible by construction").
+  // Called after a revision or an approval went to the sink and before decide()
+  // returns, on the decision thread; may block. The reproducible demonstration waits there until
+  // the store has committed the revision, so that the store numbers corrections in the order the
+  // teacher gave them (docs/algorithms.md, "Reproducible by construction").
   void set_after_revision(std::function<void()> hook) { after_revision_ = std::move(hook); }
 
   [[nodiscard]] TeacherLinkStats stats() const;
@@ -96,6 +98,10 @@ class TeacherDecisionMaker : public behavior::DecisionMaker {
   enum class Outcome { kAnswered, kExpired };
 
   void on_feedback(const msg::TeacherFeedback& feedback);
+  // What goes to the sink: `choice` in the context's state, by `teacher`.
+  [[nodiscard]] core::Correction record_of(const behavior::DecisionContext& context,
+                                           const core::Choice& choice, const std::string& teacher,
+                                           core::CorrectionKind kind) const;
   [[nodiscard]] bool should_ask(const core::Decision& corrected) const;
   [[nodiscard]] core::Decision fallback_decision(const core::Decision& corrected,
                                                  std::string reason) const;
