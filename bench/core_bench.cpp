@@ -8,7 +8,9 @@
 #include <random>
 #include <vector>
 
+#include "cdemo/core/approvals.hpp"
 #include "cdemo/core/correction_index.hpp"
+#include "cdemo/core/reuse.hpp"
 #include "cdemo/core/similarity.hpp"
 #include "cdemo/util/statistics.hpp"
 
@@ -179,6 +181,78 @@ BENCHMARK(BM_BestMatch1k)
     ->Unit(benchmark::kMicrosecond)
     ->Repetitions(5)
     ->ReportAggregatesOnly(true);
+
+// The corrected decision with the approval veto (issue 25) against its floor, the plain
+// lookup over the same N corrections, each decision timed on its own in the same loop.
+// Worst case for the veto: every query is a stored correction's state nudged by 1 cm
+// per slot, so the paper's rule replays a correction every time and the veto always
+// makes its second lookup, over the approvals of the other action (half of M).
+// Reports p50/p90/p99 of both and the ratio of the medians; docs/algorithms.md,
+// "Approvals in the store", states the allowed ratio (<= 2 with M = N).
+void BM_ApprovalVetoAgainstPlainLookup(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const auto m = static_cast<std::size_t>(state.range(1));
+  const DecisionConfig config;
+  cdemo::core::CorrectionDatabase corrections(config);
+  cdemo::core::ApprovalDatabase approvals(config);
+  std::mt19937_64 rng(42);
+  std::vector<ObservedState> stored;
+  for (std::size_t i = 0; i < n + m; ++i) {
+    cdemo::core::Correction c;
+    c.id = i + 1;
+    c.state = random_state(rng, config, i % 10 != 0);
+    c.choice.action = i % 2 == 0 ? cdemo::core::Action::kDribble : cdemo::core::Action::kShoot;
+    c.kind =
+        i < n ? cdemo::core::CorrectionKind::kCorrection : cdemo::core::CorrectionKind::kApproval;
+    if (!(i < n ? corrections.apply(c) : approvals.apply(c)).ok()) std::abort();
+    if (i < n) stored.push_back(c.state);
+  }
+  std::vector<ObservedState> queries;
+  for (int q = 0; q < 64; ++q) {
+    ObservedState s = stored[static_cast<std::size_t>(q) * 7919 % stored.size()];
+    for (auto& d : s.slot_dist) d = std::max(0.0F, d - 0.01F);
+    queries.push_back(std::move(s));
+  }
+  const cdemo::core::CorrectiveDecider decider(config);
+  std::vector<double> plain_us;
+  std::vector<double> veto_us;
+  std::size_t replayed = 0;
+  std::size_t vetoed = 0;
+  std::size_t q = 0;
+  for (auto _ : state) {
+    const auto& query = queries[q++ % queries.size()];
+    auto t0 = Clock::now();
+    benchmark::DoNotOptimize(corrections.best_match(DecisionPoint::kAction, query));
+    auto t1 = Clock::now();
+    plain_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    t0 = Clock::now();
+    const auto decision = cdemo::core::apply_approval_veto(
+        decider.decide(DecisionPoint::kAction, query, &corrections), query, &approvals);
+    t1 = Clock::now();
+    benchmark::DoNotOptimize(decision);
+    veto_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    replayed += decision.best_match && decision.best_match->similarity > config.tau ? 1 : 0;
+    vetoed += decision.reason.find("approval veto") != std::string::npos ? 1 : 0;
+  }
+  const double plain_p50 = percentile(plain_us, 0.5);
+  state.counters["plain_p50_us"] = plain_p50;
+  state.counters["plain_p90_us"] = percentile(plain_us, 0.9);
+  state.counters["plain_p99_us"] = percentile(plain_us, 0.99);
+  state.counters["veto_p50_us"] = percentile(veto_us, 0.5);
+  state.counters["veto_p90_us"] = percentile(veto_us, 0.9);
+  state.counters["veto_p99_us"] = percentile(veto_us, 0.99);
+  state.counters["ratio_veto_to_plain"] = percentile(veto_us, 0.5) / plain_p50;
+  state.counters["replayed_share"] =
+      static_cast<double>(replayed) / static_cast<double>(plain_us.size());
+  state.counters["vetoed_share"] =
+      static_cast<double>(vetoed) / static_cast<double>(plain_us.size());
+}
+BENCHMARK(BM_ApprovalVetoAgainstPlainLookup)
+    ->Args({100000, 100000})
+    ->Args({100000, 10000})
+    ->Args({1000, 1000})
+    ->Unit(benchmark::kMicrosecond)
+    ->Iterations(400);
 
 }  // namespace
 

@@ -20,15 +20,14 @@ std::string_view to_string(DecisionSource source) {
   return "unknown";
 }
 
-CorrectionDatabase::CorrectionDatabase(const DecisionConfig& config, CorrectionKind kind)
-    : kind_(kind),
-      action_(DecisionPoint::kAction, config),
+CorrectionDatabase::CorrectionDatabase(const DecisionConfig& config)
+    : action_(DecisionPoint::kAction, config),
       direction_(DecisionPoint::kDribbleDirection, config) {}
 
 Result<void> CorrectionDatabase::apply(const Correction& correction) {
   CorrectionIndex& target = correction.point == DecisionPoint::kAction ? action_ : direction_;
   CorrectionIndex& other = correction.point == DecisionPoint::kAction ? direction_ : action_;
-  if (!correction.live || correction.kind != kind_) {
+  if (!correction.live || correction.kind != CorrectionKind::kCorrection) {
     target.erase(correction.id);
     other.erase(correction.id);
     return ok_result();

@@ -378,10 +378,11 @@ Result<Session> read(const std::string& path, const core::DecisionConfig& config
 
 namespace {
 
-std::vector<core::Correction> answers_of_kind(const Session& session, bool revise) {
+// The answers that revised (`revise`), approved (!`revise`), or both (nullopt).
+std::vector<core::Correction> answers_of_kind(const Session& session, std::optional<bool> revise) {
   std::vector<core::Correction> out;
   for (const auto& a : session.answers) {
-    if (a.revise != revise) continue;
+    if (revise && a.revise != *revise) continue;
     const Request* r = session.request_of(a);
     core::Correction c;
     c.id = out.size() + 1;
@@ -391,6 +392,7 @@ std::vector<core::Correction> answers_of_kind(const Session& session, bool revis
     c.choice = a.choice;
     c.author_robot = a.robot;
     c.teacher = a.teacher;
+    c.kind = a.revise ? core::CorrectionKind::kCorrection : core::CorrectionKind::kApproval;
     out.push_back(std::move(c));
   }
   return out;
@@ -404,6 +406,10 @@ std::vector<core::Correction> corrections_taught(const Session& session) {
 
 std::vector<core::Correction> approvals_given(const Session& session) {
   return answers_of_kind(session, false);
+}
+
+std::vector<core::Correction> answers_as_stored(const Session& session) {
+  return answers_of_kind(session, std::nullopt);
 }
 
 }  // namespace cdemo::session

@@ -507,7 +507,7 @@ LiveCorrectionSet::LiveCorrectionSet(dds::Participant& participant, std::uint32_
       cache_path_(std::move(cache_path)),
       options_(options),
       db_(config),
-      approvals_db_(config, core::CorrectionKind::kApproval),
+      approvals_db_(config),
       approvals_(*this),
       status_(participant),
       catch_up_writer_(participant, dds::kCatchUpTopic, dds::kCommandWriterProfile),
@@ -866,10 +866,10 @@ std::size_t LiveCorrectionSet::approval_count() const {
   return approvals_db_.size();
 }
 
-std::optional<core::Match> LiveCorrectionSet::ApprovalLookup::best_match(
-    core::DecisionPoint point, const core::ObservedState& state) const {
+std::optional<core::Match> LiveCorrectionSet::Approvals::nearest_disagreeing(
+    core::DecisionPoint point, const core::ObservedState& state, const core::Choice& choice) const {
   std::lock_guard lock(set_.mutex_);
-  return set_.approvals_db_.best_match(point, state);
+  return set_.approvals_db_.nearest_disagreeing(point, state, choice);
 }
 
 void LiveCorrectionSet::on_change(std::function<void(const core::Correction&)> hook) {

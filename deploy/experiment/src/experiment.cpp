@@ -28,8 +28,8 @@
 #include "cdemo/formats/input.hpp"
 #include "cdemo/sim/scenario.hpp"
 #include "cdemo/store_client/store_client.hpp"
-#include "cdemo/util/output_file.hpp"
 #include "cdemo/util/child_process.hpp"
+#include "cdemo/util/output_file.hpp"
 #include "cdemo/util/progress.hpp"
 #include "cdemo/util/signals.hpp"
 #ifdef CDEMO_HAVE_ETCD
@@ -185,11 +185,9 @@ std::vector<Configuration> configurations(const ExperimentOptions& o, const std:
     out.push_back({"HA+CD+FM", "ha_cd_fm", "ha+cd", path, {}});
   }
   if (o.approval_veto) {
-    const std::string session = o.from_session.empty() ? session_file(o, results) : o.from_session;
-    const std::string approvals = results + "/session_approvals.json";
-    const std::size_t n = write_session_approvals(o, session, approvals);
-    spdlog::info("HA+CD+AV: {} approvals from {}", n, session);
-    out.push_back({"HA+CD+AV", "ha_cd_av", "ha+cd", o.decision_config, {"--approvals", approvals}});
+    // The store keeps the session's approvals beside its corrections (docs/store.md,
+    // "Approvals"); the robots catch them up with the corrections.
+    out.push_back({"HA+CD+AV", "ha_cd_av", "ha+cd", o.decision_config, {"--approval-veto"}});
   }
   return out;
 }

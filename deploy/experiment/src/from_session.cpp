@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 
@@ -11,32 +12,6 @@
 #include "cdemo/util/child_process.hpp"
 
 namespace cdemo::experiment {
-
-namespace {
-
-core::DecisionConfig decision_config_of(const ExperimentOptions& o) {
-  core::DecisionConfig config;
-  if (!o.decision_config.empty()) {
-    auto loaded = formats::load_decision_config(o.decision_config);
-    if (!loaded) throw std::runtime_error(loaded.error().message);
-    config = loaded.value();
-  }
-  return config;
-}
-
-}  // namespace
-
-std::size_t write_session_approvals(const ExperimentOptions& o, const std::string& session_path,
-                                    const std::string& out) {
-  auto session = session::read(session_path, decision_config_of(o));
-  if (!session) throw std::runtime_error(session.error().message);
-  formats::CorrectionsFile file;
-  file.corrections = session::approvals_given(session.value());
-  if (auto written = formats::write_corrections_file(out, file); !written) {
-    throw std::runtime_error(written.error().message);
-  }
-  return file.corrections.size();
-}
 
 SessionTaught load_session_corrections(const ExperimentOptions& o, const std::string& db,
                                        const std::string& results) {
@@ -49,21 +24,26 @@ SessionTaught load_session_corrections(const ExperimentOptions& o, const std::st
   }
   auto session = session::read(o.from_session, config);
   if (!session) throw std::runtime_error("--from-session: " + session.error().message);
+  // Approvals too, as their own kind and in answer order, so that the ids are those
+  // of the session's store and HA+CD+AV finds the approvals in the store.
   formats::CorrectionsFile file;
-  file.corrections = session::corrections_taught(session.value());
+  file.corrections = session::answers_as_stored(session.value());
+  const auto approvals = static_cast<std::size_t>(std::count_if(
+      file.corrections.begin(), file.corrections.end(),
+      [](const core::Correction& c) { return c.kind == core::CorrectionKind::kApproval; }));
   const std::string path = results + "/session_corrections.json";
   if (auto written = formats::write_corrections_file(path, file); !written) {
     throw std::runtime_error(written.error().message);
   }
-  spdlog::info("{}: {} requests, {} answers, {} corrections taught; evaluating them",
+  spdlog::info("{}: {} requests, {} answers, {} corrections taught, {} approvals; evaluating them",
                o.from_session, session.value().requests.size(), session.value().answers.size(),
-               file.corrections.size());
+               file.corrections.size() - approvals, approvals);
   if (std::filesystem::exists(db)) {
     throw std::runtime_error(db +
                              " exists: --from-session needs a fresh database (drop --reuse-db)");
   }
   SessionTaught taught;
-  taught.corrections = file.corrections.size();
+  taught.corrections = file.corrections.size() - approvals;
   for (const auto& t : session.value().trials) {
     ++taught.trials;
     taught.simulated_s += t.time_s;

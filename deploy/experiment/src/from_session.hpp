@@ -6,7 +6,8 @@
 
 namespace cdemo::experiment {
 
-// --from-session: the corrections a recorded session taught, put into a fresh database
+// --from-session: the corrections a recorded session taught and its approvals (their own
+// kind, docs/store.md "Approvals"), put into a fresh database
 // at `db` (through `corrections_store import`, in the session's answer order, so the
 // ids are those the session's store gave them in the reproducible demonstration).
 // Throws std::runtime_error naming the file and what is wrong.
@@ -17,10 +18,5 @@ struct SessionTaught {
 };
 SessionTaught load_session_corrections(const ExperimentOptions& o, const std::string& db,
                                        const std::string& results);
-
-// The approvals of the session at `session_path` as a corrections file at `out`
-// (robot_agent --approvals); returns how many. Throws std::runtime_error.
-std::size_t write_session_approvals(const ExperimentOptions& o, const std::string& session_path,
-                                    const std::string& out);
 
 }  // namespace cdemo::experiment

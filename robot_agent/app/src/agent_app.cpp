@@ -187,8 +187,8 @@ struct AgentParts {
   std::unique_ptr<WorldTruthPublisher> truth_publisher;
   std::shared_ptr<const core::CorrectionLookup> lookup;
   std::shared_ptr<core::CorrectionDatabase> offline;
-  std::shared_ptr<core::CorrectionDatabase> offline_approvals;
-  std::shared_ptr<const core::CorrectionLookup> approvals;  // null: the paper's rule
+  std::shared_ptr<core::ApprovalDatabase> offline_approvals;
+  std::shared_ptr<const core::ApprovalLookup> approvals;  // null: the paper's rule
   std::unique_ptr<behavior::DecisionMaker> decisions;
   const TrialRunner* runner = nullptr;  // for the truth publisher, set once it exists
   double session_offset_s = 0.0;        // simulated time of the trials before this one
@@ -251,8 +251,7 @@ bool load_offline_corrections(const AgentOptions& options, const core::DecisionC
   for (const auto& skipped : file.value().skipped) spdlog::warn("entry left out: {}", skipped);
   // Each database keeps its own kind: the file's approvals are never corrections.
   parts.offline = std::make_shared<core::CorrectionDatabase>(decision);
-  parts.offline_approvals =
-      std::make_shared<core::CorrectionDatabase>(decision, core::CorrectionKind::kApproval);
+  parts.offline_approvals = std::make_shared<core::ApprovalDatabase>(decision);
   for (const auto& c : file.value().corrections) {
     auto applied = parts.offline->apply(c);
     if (applied) applied = parts.offline_approvals->apply(c);
@@ -378,7 +377,7 @@ bool load_approvals(const AgentOptions& options, const core::DecisionConfig& dec
     } else if (parts.live_set) {
       // Non-owning: the live set outlives the decision maker (AgentParts' order).
       parts.approvals =
-          std::shared_ptr<const core::CorrectionLookup>(&parts.live_set->approvals(), [](auto*) {});
+          std::shared_ptr<const core::ApprovalLookup>(&parts.live_set->approvals(), [](auto*) {});
       spdlog::info("approval veto with the store's approvals: {} at revision {}",
                    parts.live_set->approval_count(), parts.live_set->revision());
     }
@@ -394,8 +393,7 @@ bool load_approvals(const AgentOptions& options, const core::DecisionConfig& dec
   for (const auto& skipped : file.value().skipped) spdlog::warn("approval left out: {}", skipped);
   // Every entry of this file is an approval, whatever kind it says (the session's
   // approvals are written as plain entries, docs/formats.md).
-  auto approvals =
-      std::make_shared<core::CorrectionDatabase>(decision, core::CorrectionKind::kApproval);
+  auto approvals = std::make_shared<core::ApprovalDatabase>(decision);
   for (auto a : file.value().corrections) {
     a.kind = core::CorrectionKind::kApproval;
     if (auto applied = approvals->apply(a); !applied) {

@@ -22,17 +22,16 @@ class CorrectionLookup {
 };
 
 // The correction database of one robot: one index per decision point. Retracted
-// corrections (live == false) are removed. It holds records of one kind (corrections
-// by default; the approval veto keeps a database of approvals): a record of the other
-// kind is not this database's, so applying it only removes that id (ids are shared
-// by both kinds and never change kind), and a mixed stream (the store's, a file) can
-// be fed to both. Not thread-safe; wrap it for that.
+// corrections (live == false) are removed. It holds corrections only: an approval
+// (CorrectionKind::kApproval; core/approvals.hpp keeps those) is not a correction, so
+// applying one only removes that id (ids are shared by both kinds and never change
+// kind), and a mixed stream (the store's, a file) can be fed to it as it comes.
+// Not thread-safe; wrap it for that.
 class CorrectionDatabase : public CorrectionLookup {
  public:
-  explicit CorrectionDatabase(const DecisionConfig& config,
-                              CorrectionKind kind = CorrectionKind::kCorrection);
+  explicit CorrectionDatabase(const DecisionConfig& config);
 
-  // Adds, replaces or (when !correction.live, or of another kind) removes; an invalid
+  // Adds, replaces or (when !correction.live, or an approval) removes; an invalid
   // correction is refused with the reason and nothing changes.
   [[nodiscard]] Result<void> apply(const Correction& correction);
   bool erase(std::uint64_t id);
@@ -42,10 +41,8 @@ class CorrectionDatabase : public CorrectionLookup {
   [[nodiscard]] std::optional<Match> best_match(DecisionPoint point,
                                                 const ObservedState& state) const override;
   [[nodiscard]] const CorrectionIndex& index(DecisionPoint point) const;
-  [[nodiscard]] CorrectionKind kind() const { return kind_; }
 
  private:
-  CorrectionKind kind_;
   CorrectionIndex action_;
   CorrectionIndex direction_;
 };

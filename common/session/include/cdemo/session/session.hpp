@@ -122,6 +122,11 @@ struct Session {
 // form: the approved choice at the robot's observed state, in answer order, ids from 1.
 [[nodiscard]] std::vector<core::Correction> approvals_given(const Session& session);
 
+// Both, as the store keeps them (docs/store.md, "Approvals"): every answer in answer
+// order, a revision as a correction and an approval as an approval (kind), ids from 1
+// shared by both kinds, as the reproducible demonstration's store numbers them.
+[[nodiscard]] std::vector<core::Correction> answers_as_stored(const Session& session);
+
 nlohmann::json request_to_json(const Request& r);
 nlohmann::json answer_to_json(const Answer& a);
 

@@ -18,6 +18,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "cdemo/core/approvals.hpp"
 #include "cdemo/core/decision_config.hpp"
 #include "cdemo/core/reuse.hpp"
 #include "cdemo/core/types.hpp"
@@ -300,7 +301,7 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   // Beyond the paper: the store's live approvals (docs/store.md, "Approvals"), caught
   // up and followed like the corrections, for the approval veto (core/approvals.hpp).
   // best_match() above never sees them. The lookup lives as long as this set.
-  [[nodiscard]] const core::CorrectionLookup& approvals() const { return approvals_; }
+  [[nodiscard]] const core::ApprovalLookup& approvals() const { return approvals_; }
   [[nodiscard]] std::size_t approval_count() const;
   bool wait_for_revision(std::uint64_t revision, std::chrono::milliseconds timeout) const;
   // Live corrections, by id (approvals left out).
@@ -346,17 +347,19 @@ class LiveCorrectionSet : public core::CorrectionLookup {
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   mutable core::CorrectionDatabase db_;
-  mutable core::CorrectionDatabase approvals_db_;  // of kind approval
-  class ApprovalLookup : public core::CorrectionLookup {
+  core::ApprovalDatabase approvals_db_;
+  // approvals(): the approvals under mutex_.
+  class Approvals : public core::ApprovalLookup {
    public:
-    explicit ApprovalLookup(const LiveCorrectionSet& set) : set_(set) {}
-    [[nodiscard]] std::optional<core::Match> best_match(
-        core::DecisionPoint point, const core::ObservedState& state) const override;
+    explicit Approvals(const LiveCorrectionSet& set) : set_(set) {}
+    [[nodiscard]] std::optional<core::Match> nearest_disagreeing(
+        core::DecisionPoint point, const core::ObservedState& state,
+        const core::Choice& choice) const override;
 
    private:
     const LiveCorrectionSet& set_;
   };
-  ApprovalLookup approvals_;
+  Approvals approvals_;
   std::map<std::uint64_t, core::Correction> newest_;  // newest version applied per id
   std::atomic<std::uint64_t> revision_{0};  // contiguous: every revision up to it is known
   std::set<std::uint64_t> ahead_;           // known revisions above revision_ + 1

@@ -59,7 +59,7 @@ class CorrectedDecisionMaker : public DecisionMaker {
   // (core/approvals.hpp; beyond the paper, robot_agent --approvals).
   CorrectedDecisionMaker(const core::DecisionConfig& config,
                          std::shared_ptr<const core::CorrectionLookup> corrections,
-                         std::shared_ptr<const core::CorrectionLookup> approvals = nullptr)
+                         std::shared_ptr<const core::ApprovalLookup> approvals = nullptr)
       : decider_(config), corrections_(std::move(corrections)), approvals_(std::move(approvals)) {}
   [[nodiscard]] core::Decision decide(const DecisionContext& context) override {
     if (context.trial != trial_) {
@@ -80,7 +80,7 @@ class CorrectedDecisionMaker : public DecisionMaker {
  private:
   core::CorrectiveDecider decider_;
   std::shared_ptr<const core::CorrectionLookup> corrections_;
-  std::shared_ptr<const core::CorrectionLookup> approvals_;
+  std::shared_ptr<const core::ApprovalLookup> approvals_;
   core::TrialMemory memory_;
   std::uint32_t trial_ = 0;
 };
