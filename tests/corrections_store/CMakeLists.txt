@@ -20,8 +20,12 @@ cdemo_add_test(NAME store_fuzz_replay_test SOURCES store_fuzz_replay_test.cpp
   LIBS cdemo_store_fuzz_targets LABELS store TIMEOUT 120)
 target_compile_definitions(store_fuzz_replay_test PRIVATE
   STORE_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus")
+# Approvals as their own kind (issue 25): engine, store over DDS with a robot's decider, CLI.
+cdemo_add_test(NAME store_approvals_test SOURCES store_approvals_test.cpp
+  LIBS cdemo_store_client cdemo_store_engine cdemo_formats cdemo_behavior SQLite::SQLite3
+  LABELS store multiprocess TIMEOUT 120)
 # The programs the tests start.
-foreach(t store_dds_test store_cli_test store_storage_test store_crash_test)
+foreach(t store_dds_test store_cli_test store_storage_test store_crash_test store_approvals_test)
   add_dependencies(${t} corrections_store store_test_client)
 endforeach()
 

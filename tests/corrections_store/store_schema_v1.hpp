@@ -10,23 +10,31 @@
 #include "cdemo/core/types.hpp"
 #include "cdemo/store/store.hpp"
 
-// For migration tests: a file of an older schema (1, 2 or 3; 1 is the first released
+// For migration tests: a file of an older schema (1 to 4; 1 is the first released
 // layout), made by adding the corrections through the engine and then undoing the
 // engine's migrations (store.cpp: kMigrateV1ToV2, kMigrateV2ToV3 with the counters in
-// meta, kMigrateV3ToV4 with the store_uuid). Fails if the file exists.
+// meta, kMigrateV3ToV4 with the store_uuid, kMigrateV4ToV5 with the kind column). Fails if the file
+// exists.
 namespace cdemo::store_test {
 
-// Takes a current file back to schema `version` (1, 2 or 3). Request rows keep their
+// Takes a current file back to schema `version` (1, 2, 3 or 4). Request rows keep their
 // client_id (the helpers below write them with incarnation 0).
 inline Result<void> undo_migrations(const std::string& path, int version) {
+  // Schema 5's kind column and approval counters go first (the file must hold no
+  // approval: an older schema has none).
   std::string sql =
-      "BEGIN; DELETE FROM meta WHERE key = 'store_uuid'; "
-      "CREATE TABLE requests_v2(client_id INTEGER NOT NULL, request_id INTEGER NOT NULL, "
-      "revision INTEGER NOT NULL, correction_id INTEGER NOT NULL, conflicts TEXT NOT NULL "
-      "DEFAULT '', PRIMARY KEY(client_id, request_id)) WITHOUT ROWID; "
-      "INSERT INTO requests_v2 SELECT client_id, request_id, revision, correction_id, "
-      "conflicts FROM requests; DROP TABLE requests; "
-      "ALTER TABLE requests_v2 RENAME TO requests; ";
+      "BEGIN; ALTER TABLE versions DROP COLUMN kind; DELETE FROM meta WHERE key IN "
+      "('count_approvals', 'count_live_approvals'); ";
+  if (version <= 3) {
+    sql +=
+        "DELETE FROM meta WHERE key = 'store_uuid'; "
+        "CREATE TABLE requests_v2(client_id INTEGER NOT NULL, request_id INTEGER NOT NULL, "
+        "revision INTEGER NOT NULL, correction_id INTEGER NOT NULL, conflicts TEXT NOT NULL "
+        "DEFAULT '', PRIMARY KEY(client_id, request_id)) WITHOUT ROWID; "
+        "INSERT INTO requests_v2 SELECT client_id, request_id, revision, correction_id, "
+        "conflicts FROM requests; DROP TABLE requests; "
+        "ALTER TABLE requests_v2 RENAME TO requests; ";
+  }
   if (version <= 2) sql += "DROP TABLE conflicts; DELETE FROM meta WHERE key LIKE 'count_%'; ";
   if (version == 1) {
     sql += "DROP INDEX versions_by_correction; ALTER TABLE requests DROP COLUMN conflicts; ";
