@@ -136,9 +136,10 @@ TEST_F(StoreApprovalsTest, TheEngineKeepsApprovalsApartAndNeverCountsThemAsCorre
   EXPECT_TRUE(db->check().empty());
 }
 
-// Seen failing with the kind left out of the counters' check (a row turned into an
-// approval by hand went unnoticed).
-TEST_F(StoreApprovalsTest, CheckFindsAnApprovalTheCountersDoNotKnow) {
+// An id keeps its kind: `check` finds an approval whose older version was turned into a
+// correction by hand (the newest version, and so every counter, still agree). Seen
+// failing with the kinds query left out of CorrectionStore::check.
+TEST_F(StoreApprovalsTest, CheckFindsAnIdWhoseVersionsAreOfTwoKinds) {
   const std::string path = dir_.file("c.db");
   {
     auto db = open_store(path);
@@ -146,17 +147,22 @@ TEST_F(StoreApprovalsTest, CheckFindsAnApprovalTheCountersDoNotKnow) {
     auto out = db->commit({add(random_state(rng_, config_), core::Action::kShoot),
                            add(random_state(rng_, config_), core::Action::kShoot, kApproval)});
     ASSERT_EQ(out[1].status, ChangeOutcome::Status::kCommitted);
+    out = db->commit({change(ChangeOp::kRetract, 2)});
+    ASSERT_EQ(out[0].status, ChangeOutcome::Status::kCommitted) << out[0].reason;
+    EXPECT_TRUE(db->check().empty());
     ASSERT_TRUE(db->checkpoint().ok());
   }
+  EXPECT_EQ(cli({"check"}, path).exit_code, 0);
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(raw, "UPDATE versions SET kind = 1 WHERE correction_id = 1", nullptr,
-                         nullptr, nullptr),
+  ASSERT_EQ(sqlite3_exec(raw, "UPDATE versions SET kind = 0 WHERE revision = 2", nullptr, nullptr,
+                         nullptr),
             SQLITE_OK);
   sqlite3_close(raw);
   const auto r = cli({"check"}, path);
   EXPECT_NE(r.exit_code, 0) << r.out;
-  EXPECT_NE(r.out.find("approvals"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("correction 2: its versions are of more than one kind"), std::string::npos)
+      << r.out;
 }
 
 // A file of schema 4 (before approvals) opens, is migrated, and then keeps approvals.

@@ -3,6 +3,7 @@
 // store; cdemo_replay --session re-decides its requests under another config.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -91,10 +92,12 @@ TEST(Session, FromSessionRebuildsTheSessionsCorrectionsAndReplayListsChangedAnsw
   EXPECT_GT(count["truth"], 0);
   EXPECT_EQ(count["trial"], 4);  // 2 demo trials of 2 cases
   EXPECT_EQ(count["end"], 1);
+  int approved = 0;
   for (const auto& r : records) {
     if (r["type"] != "answer") continue;
     EXPECT_GE(r["taken_s"].get<double>(), 0.0);
     EXPECT_EQ(r["teacher"], "oracle");
+    approved += r["verdict"] == "approve" ? 1 : 0;
   }
 
   // Evaluated again from the file alone: the same corrections as the session's store.
@@ -103,8 +106,14 @@ TEST(Session, FromSessionRebuildsTheSessionsCorrectionsAndReplayListsChangedAnsw
   test::ChildProcess replayed(test::binary("deploy/experiment/cdemo_experiment"), args,
                               dir.file("replayed"));
   ASSERT_EQ(replayed.wait(300s), 0) << replayed.stderr_text();
+  // The store kept every approval as an approval (docs/store.md, "Approvals"), and the
+  // session rebuilds them with the corrections, ids and order included.
   const auto original = corrections_of(dir, "taught");
-  ASSERT_GT(original.size(), 0U) << "the oracle revised nothing: nothing to compare";
+  const auto approvals_kept = static_cast<int>(std::count_if(
+      original.begin(), original.end(), [](const auto& c) { return c.contains("kind"); }));
+  EXPECT_EQ(approvals_kept, approved);
+  const auto taught_corrections = original.size() - static_cast<std::size_t>(approvals_kept);
+  ASSERT_GT(taught_corrections, 0U) << "the oracle revised nothing: nothing to compare";
   EXPECT_EQ(original.dump(1), corrections_of(dir, "replayed").dump(1));
   std::ifstream summary_file(dir.file("replayed_results") + "/experiment.json");
   const auto summary = nlohmann::json::parse(summary_file);
@@ -130,7 +139,7 @@ TEST(Session, FromSessionRebuildsTheSessionsCorrectionsAndReplayListsChangedAnsw
   ASSERT_TRUE(last.contains("summary")) << replay.stdout_text();
   EXPECT_EQ(last["summary"]["answers"].get<int>(), count["answer"]);
   EXPECT_EQ(last["summary"]["changed"].get<int>(), changed_lines);
-  EXPECT_EQ(last["summary"]["corrections_taught"].get<std::size_t>(), original.size());
+  EXPECT_EQ(last["summary"]["corrections_taught"].get<std::size_t>(), taught_corrections);
 }
 
 TEST(Session, ABadSessionFileIsRefusedByLine) {
