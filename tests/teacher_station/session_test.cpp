@@ -82,15 +82,24 @@ std::uint32_t live_count_when_settled(std::uint32_t expected) {
 }
 
 // What the store's database holds once the store has stopped: the durable truth, not
-// a status sample that may predate the last submission.
-std::size_t corrections_in_database(const test::TempDir& dir) {
+// a status sample that may predate the last submission. Approvals (entries with
+// "kind": "approval", docs/store.md "Approvals") are not corrections: counted apart.
+std::size_t corrections_in_database(const test::TempDir& dir, std::size_t* approvals = nullptr) {
   test::ChildProcess list(test::binary("corrections_store/corrections_store"),
                           {"--db", dir.file("store.db"), "list", "--json"}, dir.file("list"));
   EXPECT_EQ(list.wait(30s), 0) << list.stderr_text();
-  return nlohmann::json::parse(list.stdout_text()).at("corrections").size();
+  std::size_t corrections = 0;
+  std::size_t kept_approvals = 0;
+  const auto listed = nlohmann::json::parse(list.stdout_text());  // outlives the loop
+  for (const auto& c : listed.at("corrections")) {
+    ++(c.contains("kind") ? kept_approvals : corrections);
+  }
+  if (approvals != nullptr) *approvals = kept_approvals;
+  return corrections;
 }
 
-TEST(DemoSession, ApprovalsStoreNothing) {
+// Issue 25: every approval is kept by the store as an approval, and none as a correction.
+TEST(DemoSession, ApprovalsAreStoredAsApprovalsNeverAsCorrections) {
   test::TempDir dir;
   auto store = start_store(dir, "1");
   auto station = start_station(dir, "approve-all");
@@ -103,7 +112,9 @@ TEST(DemoSession, ApprovalsStoreNothing) {
   // The robot waited for the store's acknowledgements before exiting; stop the store
   // and read its file.
   ASSERT_EQ(store->stop(SIGTERM, 10s), 0) << store->stderr_text();
-  EXPECT_EQ(corrections_in_database(dir), 0U);
+  std::size_t approvals = 0;
+  EXPECT_EQ(corrections_in_database(dir, &approvals), 0U);
+  EXPECT_EQ(approvals, static_cast<std::size_t>(t.teacher_answers));
 }
 
 TEST(DemoSession, TwoRobotsOneTeacherRevisionsReachTheStoreAndEveryRobot) {

@@ -598,9 +598,16 @@ void write_outputs(const AgentOptions& options, const sim::Scenario& scenario,
   if (!options.no_plot && !records.empty()) write_plot(options, scenario, records);
 }
 
-// Corrections given in demo mode must reach the store before we go.
+// Corrections (and approvals) given in demo mode must reach the store before we go.
+// Stopped by a signal, the robot goes at once when what is pending is on disk (the
+// outbox: the next run delivers it) or no store is in sight (waiting cannot deliver it):
+// once approvals were submitted too, an approve-all session whose store was away made
+// every SIGTERM wait the full 10 s.
 void finish(const AgentOptions& options, AgentParts& parts) {
-  if (parts.store && !parts.store->wait_idle(10s)) {
+  const bool go_now =
+      util::StopSignal::requested() &&
+      (!options.outbox_path.empty() || (parts.store_status && !parts.store_status->reachable()));
+  if (parts.store && !parts.store->wait_idle(go_now ? 0s : 10s)) {
     if (options.outbox_path.empty()) {
       spdlog::error("{} corrections not yet acknowledged by the store at exit; lost",
                     parts.store->pending());
