@@ -154,7 +154,7 @@ struct Robot {
         results(participant, dds::kTrialResultTopic, dds::kCommandWriterProfile),
         maker(participant, 9, teacher_link::TeacherMode::kDemo, config, link_config(), nullptr,
               [this](const core::Correction& c) {
-                client.add_async(c.point, c.state, c.choice, c.author_robot, c.teacher);
+                client.add_async(c.point, c.state, c.choice, c.author_robot, c.teacher, c.kind);
               }) {}
 
   static dds::DdsOptions options(int domain) {
