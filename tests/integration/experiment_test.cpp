@@ -86,7 +86,8 @@ TEST(Experiment, ReducedRunPrintsACompleteTableAndLeavesNothingRunning) {
   std::size_t action = 0;
   std::size_t direction = 0;
   for (const auto& c : listed["corrections"]) {
-    if (!c["live"].get<bool>()) continue;
+    // Approvals are listed too, and are not corrections (docs/store.md, "Approvals").
+    if (!c["live"].get<bool>() || c.contains("kind")) continue;
     (c["point"] == "action" ? action : direction) += 1;
   }
   EXPECT_EQ(summary["corrections"]["action"].get<std::size_t>(), action);
