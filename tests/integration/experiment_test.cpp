@@ -86,7 +86,8 @@ TEST(Experiment, ReducedRunPrintsACompleteTableAndLeavesNothingRunning) {
   std::size_t action = 0;
   std::size_t direction = 0;
   for (const auto& c : listed["corrections"]) {
-    if (!c["live"].get<bool>()) continue;
+    // Approvals are listed too, and are not corrections (docs/store.md, "Approvals").
+    if (!c["live"].get<bool>() || c.contains("kind")) continue;
     (c["point"] == "action" ? action : direction) += 1;
   }
   EXPECT_EQ(summary["corrections"]["action"].get<std::size_t>(), action);
@@ -125,7 +126,9 @@ TEST(Experiment, TwoRunsOnOneDomainKeepTheirCorrectionsApart) {
                             dir->file("list"));
     ASSERT_EQ(list.wait(30s), 0) << list.stderr_text();
     const auto listed = nlohmann::json::parse(list.stdout_text());
-    EXPECT_EQ(listed["corrections"].size(), static_cast<std::size_t>(revised))
+    std::size_t corrections = 0;  // approvals are kept too, as their own kind
+    for (const auto& c : listed["corrections"]) corrections += c.contains("kind") ? 0 : 1;
+    EXPECT_EQ(corrections, static_cast<std::size_t>(revised))
         << "a store holds corrections its own teacher did not give";
     EXPECT_GT(revised, 0);
   }

@@ -27,7 +27,7 @@ CorrectionDatabase::CorrectionDatabase(const DecisionConfig& config)
 Result<void> CorrectionDatabase::apply(const Correction& correction) {
   CorrectionIndex& target = correction.point == DecisionPoint::kAction ? action_ : direction_;
   CorrectionIndex& other = correction.point == DecisionPoint::kAction ? direction_ : action_;
-  if (!correction.live) {
+  if (!correction.live || correction.kind != CorrectionKind::kCorrection) {
     target.erase(correction.id);
     other.erase(correction.id);
     return ok_result();

@@ -22,13 +22,17 @@ class CorrectionLookup {
 };
 
 // The correction database of one robot: one index per decision point. Retracted
-// corrections (live == false) are removed. Not thread-safe; wrap it for that.
+// corrections (live == false) are removed. It holds corrections only: an approval
+// (CorrectionKind::kApproval; core/approvals.hpp keeps those) is not a correction, so
+// applying one only removes that id (ids are shared by both kinds and never change
+// kind), and a mixed stream (the store's, a file) can be fed to it as it comes.
+// Not thread-safe; wrap it for that.
 class CorrectionDatabase : public CorrectionLookup {
  public:
   explicit CorrectionDatabase(const DecisionConfig& config);
 
-  // Adds, replaces or (when !correction.live) removes; an invalid correction is
-  // refused with the reason and nothing changes.
+  // Adds, replaces or (when !correction.live, or an approval) removes; an invalid
+  // correction is refused with the reason and nothing changes.
   [[nodiscard]] Result<void> apply(const Correction& correction);
   bool erase(std::uint64_t id);
   void clear();
