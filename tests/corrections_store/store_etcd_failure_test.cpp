@@ -314,3 +314,70 @@ TEST_F(EtcdFailureTest, AReaderBehindACompactedRevisionStillCatchesUp) {
 
 }  // namespace
 }  // namespace cdemo::store
+
+namespace cdemo::store {
+namespace {
+
+// Waits (bounded) until `calls` moves past `seen`; the new count.
+std::uint64_t wait_for_call(const std::atomic<std::uint64_t>& calls, std::uint64_t seen) {
+  test::wait_until([&] { return calls.load() > seen; }, 5s);
+  return calls.load();
+}
+
+// A gateway follows the others by a watch of the head: another writer's commit calls
+// it at once, its own does not. When the revision the watch starts from is compacted
+// (a gateway that was away), etcd cancels the watch and the gateway reads what it
+// missed from our own log keys. Seen failing with the compacted cancel ignored (the
+// watch went on from the compact revision without a call: waited 5 s for nothing).
+TEST_F(EtcdFailureTest, AGatewayFollowsByAWatchAndFromOurLogKeysPastACompaction) {
+  start(1);
+  auto writer = open_store();
+  auto follower = open_store();
+  ASSERT_TRUE(writer && follower);
+  std::atomic<std::uint64_t> calls{0};
+  auto count = [&] { calls.fetch_add(1); };
+  ASSERT_TRUE(follower->watch_others(count));
+  std::mt19937_64 rng(11);
+  ASSERT_EQ(writer->commit({add(rng, 12, 1)})[0].status, ChangeOutcome::Status::kCommitted);
+  auto seen = wait_for_call(calls, 0);
+  ASSERT_GT(seen, 0U) << "the watch did not tell of the other writer's commit";
+  ASSERT_TRUE(follower->refresh().ok());
+  EXPECT_EQ(follower->revision(), 1U);
+  // Its own commit is not news.
+  ASSERT_EQ(follower->commit({add(rng, 13, 1)})[0].status, ChangeOutcome::Status::kCommitted);
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(calls.load(), seen);
+  // Away while the others commit and etcd compacts.
+  ASSERT_FALSE(follower->watch_others({}));
+  for (std::uint64_t round = 0; round < 5; ++round) {
+    std::vector<ChangeRequest> batch;
+    for (std::uint64_t i = 1; i <= 10; ++i) batch.push_back(add(rng, 12, 100 + round * 10 + i));
+    for (const auto& o : writer->commit(batch)) {
+      ASSERT_EQ(o.status, ChangeOutcome::Status::kCommitted);
+    }
+  }
+  // Compacted past the last head put (another key written after it, as a probe does):
+  // a watch from the compact revision alone would never see the missed commits.
+  auto& client = writer->client();
+  const auto other = client.txn({}, {etcd::Op{etcd::Op::Kind::kPut, "/other", "x", {}}});
+  ASSERT_EQ(other.status, etcd::CallStatus::kOk);
+  ASSERT_TRUE(client.compact(other.header_revision).ok());
+  seen = calls.load();
+  ASSERT_TRUE(follower->watch_others(count));
+  EXPECT_GT(wait_for_call(calls, seen), seen) << "a compacted watch was not reported";
+  EXPECT_EQ(follower->watch_compactions(), 1U);
+  auto moved = follower->refresh();
+  ASSERT_TRUE(moved.ok()) << moved.error().message;
+  EXPECT_EQ(follower->revision(), 52U);
+  EXPECT_EQ(follower->newest_after(2).size(), 50U);
+  // And it goes on watching from the compact revision.
+  seen = calls.load();
+  ASSERT_EQ(writer->commit({add(rng, 12, 999)})[0].status, ChangeOutcome::Status::kCommitted);
+  EXPECT_GT(wait_for_call(calls, seen), seen);
+  ASSERT_TRUE(follower->refresh().ok());
+  EXPECT_EQ(follower->revision(), 53U);
+  EXPECT_EQ(follower->check(), std::vector<std::string>{});
+}
+
+}  // namespace
+}  // namespace cdemo::store

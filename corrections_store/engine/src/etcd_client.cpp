@@ -2,10 +2,12 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <condition_variable>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "etcd/etcdserver/etcdserverpb/rpc.grpc.pb.h"
 
@@ -115,6 +117,7 @@ struct Client::Impl {
     std::unique_ptr<pb::KV::Stub> kv;
     std::unique_ptr<pb::Maintenance::Stub> maintenance;
     std::unique_ptr<pb::Auth::Stub> auth;
+    std::unique_ptr<pb::Watch::Stub> watch;
     std::string token;
   };
   std::vector<Endpoint> endpoints;
@@ -193,6 +196,7 @@ Result<std::unique_ptr<Client>> Client::connect(const ClientOptions& options) {
     e.kv = pb::KV::NewStub(e.channel);
     e.maintenance = pb::Maintenance::NewStub(e.channel);
     e.auth = pb::Auth::NewStub(e.channel);
+    e.watch = pb::Watch::NewStub(e.channel);
     client->impl_->endpoints.push_back(std::move(e));
   }
   return client;
@@ -309,6 +313,121 @@ TxnResult Client::txn(const std::vector<Compare>& compares, const std::vector<Op
     out.gets.push_back(std::move(kvs));
   }
   return out;
+}
+
+// ------------------------------------------------------------ watch
+
+struct Watch::State {
+  const ClientOptions* options = nullptr;
+  Client::Impl* impl = nullptr;
+  std::string key;
+  std::int64_t next_revision = 0;
+  std::function<void(const WatchEvent&)> on_event;
+  std::mutex mutex;
+  std::condition_variable stopped;
+  bool stopping = false;
+  grpc::ClientContext* context = nullptr;  // the stream's, to cancel it from ~Watch
+  std::thread thread;
+
+  void run();
+  // One stream on `endpoint` until it ends; the reason it ended (empty: stopping).
+  std::string stream_once(Client::Impl::Endpoint& endpoint, const std::string& token);
+};
+
+Watch::Watch(std::unique_ptr<State> state) : state_(std::move(state)) {
+  state_->thread = std::thread([s = state_.get()] { s->run(); });
+}
+
+Watch::~Watch() {
+  {
+    std::lock_guard lock(state_->mutex);
+    state_->stopping = true;
+    if (state_->context != nullptr) state_->context->TryCancel();
+  }
+  state_->stopped.notify_all();
+  if (state_->thread.joinable()) state_->thread.join();
+}
+
+std::string Watch::State::stream_once(Client::Impl::Endpoint& endpoint, const std::string& token) {
+  grpc::ClientContext context;
+  // A member without a leader ends the stream instead of staying silent.
+  context.AddMetadata("hasleader", "true");
+  if (!token.empty()) context.AddMetadata("token", token);
+  {
+    std::lock_guard lock(mutex);
+    if (stopping) return {};
+    this->context = &context;
+  }
+  auto stream = endpoint.watch->Watch(&context);
+  pb::WatchRequest request;
+  auto* create = request.mutable_create_request();
+  create->set_key(key);
+  create->set_start_revision(next_revision);
+  std::string why = "the stream ended";
+  pb::WatchResponse response;
+  if (stream->Write(request)) {
+    while (stream->Read(&response)) {
+      if (response.compact_revision() != 0) {
+        // Cancelled: what we asked for is compacted. Go on from what is left.
+        next_revision = response.compact_revision();
+        on_event(WatchEvent{WatchEvent::Kind::kCompacted, response.compact_revision(), {}, {}});
+        why.clear();
+        break;
+      }
+      if (response.canceled()) {
+        why = "cancelled: " + response.cancel_reason();
+        break;
+      }
+      for (const auto& event : response.events()) {
+        next_revision = event.kv().mod_revision() + 1;
+        on_event(
+            WatchEvent{WatchEvent::Kind::kPut, event.kv().mod_revision(), event.kv().value(), {}});
+      }
+    }
+  }
+  context.TryCancel();
+  const auto status = stream->Finish();
+  std::lock_guard lock(mutex);
+  this->context = nullptr;
+  if (stopping) return {};
+  if (!status.ok() && status.error_code() != grpc::StatusCode::CANCELLED) {
+    why = describe(status, endpoint.address);
+  }
+  return why;
+}
+
+void Watch::State::run() {
+  std::size_t current = impl->pick();
+  while (true) {
+    auto& endpoint = impl->endpoints[current];
+    std::string token;
+    std::string why;
+    if (auto a = authenticate(*options, *endpoint.auth, token); !a.ok()) {
+      why = describe(a, endpoint.address);
+    } else {
+      why = stream_once(endpoint, token);
+    }
+    std::unique_lock lock(mutex);
+    if (stopping) return;
+    if (why.empty()) continue;  // compacted: at once, from the compact revision
+    lock.unlock();
+    on_event(WatchEvent{WatchEvent::Kind::kBroken, 0, {}, why});
+    current = (current + 1) % impl->endpoints.size();
+    lock.lock();
+    // A short pause before the next endpoint, so a cluster that is down is not spun on.
+    if (stopped.wait_for(lock, std::chrono::milliseconds(200), [&] { return stopping; })) return;
+  }
+}
+
+std::unique_ptr<Watch> Client::watch(const std::string& key, std::int64_t from_revision,
+                                     std::function<void(const WatchEvent&)> on_event) {
+  auto state = std::make_unique<Watch::State>();
+  state->options = &options_;
+  state->impl = impl_.get();
+  state->key = key;
+  state->next_revision = from_revision;
+  state->on_event = std::move(on_event);
+  return std::make_unique<Watch>(std::move(state));
 }
 
 std::vector<MemberStatus> Client::status() {

@@ -42,7 +42,8 @@ std::string on_path(const std::string& name) {
     const std::string candidate = folder + "/" + name;
     if (access(candidate.c_str(), X_OK) == 0) return candidate;
   }
-  throw std::runtime_error(name + " not found on PATH (deploy/install-deps.sh installs etcd-server)");
+  throw std::runtime_error(name +
+                           " not found on PATH (deploy/install-deps.sh installs etcd-server)");
 }
 
 }  // namespace
@@ -82,23 +83,34 @@ void LocalCluster::start(std::size_t i, bool fresh) {
   auto& m = members_[i];
   std::string cluster;
   for (const auto& o : members_) {
-    cluster += (cluster.empty() ? "" : ",") + o.name + "=http://127.0.0.1:" +
-               std::to_string(o.peer_port);
+    cluster +=
+        (cluster.empty() ? "" : ",") + o.name + "=http://127.0.0.1:" + std::to_string(o.peer_port);
   }
   const std::string client = "http://127.0.0.1:" + std::to_string(m.client_port);
   const std::string peer = "http://127.0.0.1:" + std::to_string(m.peer_port);
   const std::string base = folder_ + "/etcd-" + m.name;
-  std::vector<std::string> args = {"--name", m.name,
-                                   "--data-dir", base,
-                                   "--listen-client-urls", client,
-                                   "--advertise-client-urls", client,
-                                   "--listen-peer-urls", peer,
-                                   "--initial-advertise-peer-urls", peer,
-                                   "--initial-cluster", cluster,
-                                   "--initial-cluster-state", fresh ? "new" : "existing",
-                                   "--initial-cluster-token", "cdemo-local",
-                                   "--logger", "zap",
-                                   "--log-level", "warn"};
+  std::vector<std::string> args = {"--name",
+                                   m.name,
+                                   "--data-dir",
+                                   base,
+                                   "--listen-client-urls",
+                                   client,
+                                   "--advertise-client-urls",
+                                   client,
+                                   "--listen-peer-urls",
+                                   peer,
+                                   "--initial-advertise-peer-urls",
+                                   peer,
+                                   "--initial-cluster",
+                                   cluster,
+                                   "--initial-cluster-state",
+                                   fresh ? "new" : "existing",
+                                   "--initial-cluster-token",
+                                   "cdemo-local",
+                                   "--logger",
+                                   "zap",
+                                   "--log-level",
+                                   "warn"};
   if (options_.quota_backend_bytes > 0) {
     args.push_back("--quota-backend-bytes");
     args.push_back(std::to_string(options_.quota_backend_bytes));

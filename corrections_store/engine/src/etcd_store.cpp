@@ -90,7 +90,10 @@ std::tuple<std::uint64_t, std::uint32_t, std::uint64_t> key_of(const ChangeReque
 }  // namespace
 
 EtcdStore::EtcdStore(EtcdStoreOptions options)
-    : options_(std::move(options)), index_(options_.decision), nonce_seed_(random_u64()) {}
+    : options_(std::move(options)),
+      index_(options_.decision),
+      first_nonce_(random_u64() >> 1U),
+      nonce_seed_(first_nonce_) {}
 
 EtcdStore::~EtcdStore() = default;
 
@@ -290,6 +293,37 @@ Result<bool> EtcdStore::refresh() {
   head_.counters.requests = h.value().counters.requests;
   head_mod_ = kv.mod_revision;
   return head_.revision != before;
+}
+
+bool EtcdStore::watch_others(std::function<void()> changed) {
+  watch_.reset();
+  if (!changed) return false;  // stop watching
+  watch_ = client_->watch(head_key(), head_mod_.load() + 1,
+                          [this, changed = std::move(changed)](const etcd::WatchEvent& event) {
+                            if (is_news(event)) changed();
+                          });
+  return true;
+}
+
+// On the watch's thread: whether the event may be another writer's commit.
+bool EtcdStore::is_news(const etcd::WatchEvent& event) {
+  switch (event.kind) {
+    case etcd::WatchEvent::Kind::kPut: {
+      // Our own commit or claim (its Txn may answer after the event comes), or one we
+      // followed already: nothing to do.
+      if (event.revision <= head_mod_.load()) return false;
+      const auto h = codec::decode_head(event.value);
+      return !(h && (ours(h.value().writer_nonce) || ours(h.value().claim)));
+    }
+    case etcd::WatchEvent::Kind::kCompacted:
+      // What we missed is in our own log keys: refresh() reads them.
+      watch_compactions_.fetch_add(1);
+      return true;
+    case etcd::WatchEvent::Kind::kBroken:
+      // Reconnecting: something may have been committed meanwhile.
+      return true;
+  }
+  return true;
 }
 
 const core::Correction* EtcdStore::newest(const Batch& batch, std::uint64_t id) const {

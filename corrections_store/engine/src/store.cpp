@@ -105,8 +105,7 @@ class Stmt {
         sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT), i);
   }
   Stmt& bind_blob(int i, const void* data, std::size_t size) {
-    return checked(
-        sqlite3_bind_blob(stmt_, i, data, static_cast<int>(size), SQLITE_TRANSIENT), i);
+    return checked(sqlite3_bind_blob(stmt_, i, data, static_cast<int>(size), SQLITE_TRANSIENT), i);
   }
   // True with a row, false when done; throws on error.
   bool step() {
@@ -1297,8 +1296,8 @@ Result<void> CorrectionStore::make_room(std::size_t requests) {
   const auto wal = fs::file_size(options_.db_path + "-wal", ec);
   if (ec || wal == 0) return space;
   if (auto folded = checkpoint(std::chrono::milliseconds(200)); !folded) {
-    return Error{space.error().message + "; the checkpoint to make room failed: " +
-                 folded.error().message};
+    return Error{space.error().message +
+                 "; the checkpoint to make room failed: " + folded.error().message};
   }
   return check_disk_space(requests);
 }
@@ -1568,11 +1567,12 @@ Result<void> CorrectionStore::checkpoint(std::chrono::milliseconds busy_wait) {
     std::error_code ec;
     const auto wal = fs::file_size(options_.db_path + "-wal", ec);
     const std::string where =
-        ec || wal == 0 ? "; " + options_.db_path +
-                             "-wal holds nothing, so nothing committed is lost (the data is all in " +
-                             options_.db_path + ")"
-                       : "; the committed data is still in " + options_.db_path + "-wal (" +
-                             std::to_string(wal) + " bytes), and is read from there";
+        ec || wal == 0
+            ? "; " + options_.db_path +
+                  "-wal holds nothing, so nothing committed is lost (the data is all in " +
+                  options_.db_path + ")"
+            : "; the committed data is still in " + options_.db_path + "-wal (" +
+                  std::to_string(wal) + " bytes), and is read from there";
     return Error{options_.db_path + ": WAL checkpoint failed: " + impl_->db.message() + " (" +
                  sqlite3_errstr(rc) + ")" + where};
   }

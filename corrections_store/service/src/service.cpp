@@ -100,8 +100,8 @@ Result<store::ChangeRequest> from_msg(const msg::CorrectionSubmit& s,
 std::optional<Error> refusal(msg::ChangeOp op, SubmitChannel channel) {
   if (channel == SubmitChannel::kTeacherCommands) return std::nullopt;
   if (op == msg::OP_ADD) return std::nullopt;
-  const char* name = op == msg::OP_RETRACT   ? "retract"
-                     : op == msg::OP_REVERT  ? "revert"
+  const char* name = op == msg::OP_RETRACT     ? "retract"
+                     : op == msg::OP_REVERT    ? "revert"
                      : op == msg::OP_SUPERSEDE ? "supersede"
                                                : "this operation";
   return Error{std::string(name) + " is a teacher command: send it on " +
@@ -127,6 +127,9 @@ msg::CorrectionReply to_reply(std::uint32_t client_id, std::uint64_t request_id,
 void ServiceOptions::validate() const {
   if (max_batch == 0) throw std::invalid_argument("max_batch must be positive");
   if (status_period.count() <= 0) throw std::invalid_argument("status_period must be positive");
+  if (follow_poll_period.count() <= 0) {
+    throw std::invalid_argument("follow_poll_period must be positive");
+  }
   if (catch_up_page == 0 || catch_up_page > 4096) {
     // 4096: the command writer's history depth (deploy/qos/cdemo_qos.xml).
     throw std::invalid_argument("catch_up_page must be in [1, 4096]");
@@ -438,8 +441,9 @@ void StoreService::report_status(const ServiceCounters& /*delta*/, StatusClock& 
   // still does (a disk filled by another program, a file made read-only), every
   // kHealthyProbePeriods status periods.
   constexpr int kHealthyProbePeriods = 10;
-  const bool probe_due =
-      unhealthy_ ? period_over : now - clock.probed >= kHealthyProbePeriods * options_.status_period;
+  const bool probe_due = unhealthy_
+                             ? period_over
+                             : now - clock.probed >= kHealthyProbePeriods * options_.status_period;
   if (probe_due) {
     clock.probed = now;
     if (auto probe = store_.probe_writable(); probe) {
@@ -493,19 +497,39 @@ void StoreService::follow_others() {
   spdlog::debug("followed revisions {}..{} of other gateways", before + 1, store_.revision());
 }
 
+// Whether the engine tells of other writers' commits: then they are followed as they
+// come, and polled only as a safety net.
+bool StoreService::start_watching() {
+  if (!options_.follow_by_watch) return false;
+  const bool watching = store_.watch_others([this] {
+    {
+      std::lock_guard lock(mutex_);
+      others_committed_ = true;
+    }
+    wake_.notify_one();
+  });
+  if (watching) spdlog::info("following other gateways by a watch of the store's head");
+  return watching;
+}
+
 void StoreService::run() {
   {
     std::lock_guard lock(mutex_);
     add_locked(ServiceCounters{});
   }
   announce_start();
-  StatusClock clock{std::chrono::steady_clock::now(), store_.revision(), std::chrono::steady_clock::now()};
+  StatusClock clock{std::chrono::steady_clock::now(), store_.revision(),
+                    std::chrono::steady_clock::now()};
   auto last_refusal_log = std::chrono::steady_clock::now() - 1s;
   auto last_follow = std::chrono::steady_clock::now();
+  const auto follow_period =
+      start_watching() ? options_.follow_poll_period : options_.status_period / 5;
   std::unique_lock lock(mutex_);
   while (true) {
-    wake_.wait_for(lock, options_.status_period / 5, [&] { return stopping_ || !queue_.empty(); });
+    wake_.wait_for(lock, options_.status_period / 5,
+                   [&] { return stopping_ || !queue_.empty() || others_committed_; });
     if (stopping_) break;
+    const bool others_committed = std::exchange(others_committed_, false);
     // Round robin over the writers: a flooding writer delays the others by at most
     // one item each per round (admission.hpp).
     std::vector<Item> items = queue_.pop_batch(options_.max_batch);
@@ -521,7 +545,7 @@ void StoreService::run() {
                    writers);
     }
     const auto delta = serve(items);
-    if (now - last_follow >= options_.status_period / 5) {
+    if (others_committed || now - last_follow >= follow_period) {
       follow_others();
       last_follow = now;
     }
@@ -530,6 +554,7 @@ void StoreService::run() {
     add_locked(delta);
   }
   lock.unlock();
+  store_.watch_others({});  // the watch calls into this service: stopped first
   publish_status(msg::STORE_STOPPING);
 }
 

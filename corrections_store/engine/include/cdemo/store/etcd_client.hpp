@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -85,6 +86,35 @@ struct MemberStatus {
   std::vector<std::string> alarms;  // "NOSPACE", "CORRUPT"
 };
 
+// What a watch saw: a put of the watched key (its mod_revision), a cancel because
+// the revision it asked for is compacted (the compact revision; the watch goes on from
+// there, and the caller reads what it missed from keys of its own), or a broken
+// stream (the message; the watch reconnects to the next endpoint).
+struct WatchEvent {
+  enum class Kind { kPut, kCompacted, kBroken };
+  Kind kind = Kind::kPut;
+  std::int64_t revision = 0;
+  std::string value;    // kPut: the key's new value
+  std::string message;  // kBroken
+};
+
+// A watch on one key, on a thread of its own, from a start revision on; it reconnects
+// (another endpoint, from the revision after the last event) until it is destroyed.
+// Only on members that have a leader ("hasleader"): a member cut off from the quorum
+// ends the stream, and the watch moves to another. `on_event` runs on the watch's
+// thread. The client must outlive the watch.
+class Watch {
+ public:
+  struct State;
+  explicit Watch(std::unique_ptr<State> state);
+  ~Watch();
+  Watch(const Watch&) = delete;
+  Watch& operator=(const Watch&) = delete;
+
+ private:
+  std::unique_ptr<State> state_;
+};
+
 class Client {
  public:
   [[nodiscard]] static Result<std::unique_ptr<Client>> connect(const ClientOptions& options);
@@ -97,6 +127,8 @@ class Client {
                                   std::int64_t limit = 0, bool keys_only = false);
   [[nodiscard]] TxnResult txn(const std::vector<Compare>& compares, const std::vector<Op>& success,
                               const std::vector<Op>& failure = {});
+  [[nodiscard]] std::unique_ptr<Watch> watch(const std::string& key, std::int64_t from_revision,
+                                             std::function<void(const WatchEvent&)> on_event);
   // Maintenance, for operators and tests.
   [[nodiscard]] std::vector<MemberStatus> status();
   [[nodiscard]] Result<void> compact(std::int64_t revision);

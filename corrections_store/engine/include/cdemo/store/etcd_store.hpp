@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -86,6 +87,13 @@ class EtcdStore final : public StorageEngine {
   [[nodiscard]] Result<void> checkpoint(std::chrono::milliseconds busy_wait) override;
   [[nodiscard]] Result<void> probe_writable() override;
   Result<bool> refresh() override;
+  // A watch on the head key from the revision after the head we last read: every put
+  // of it that is not ours calls `changed`. When that revision is compacted, etcd
+  // cancels the watch: `changed` is called too (refresh() reads our own log keys,
+  // which compaction never removes) and the watch goes on from the compact revision.
+  bool watch_others(std::function<void()> changed) override;
+  // How many times the watch found its revision compacted (for tests and the log).
+  [[nodiscard]] std::uint64_t watch_compactions() const { return watch_compactions_.load(); }
   void each_version(std::uint64_t after_revision,
                     const std::function<void(const StoredVersion&)>& visit) const override;
   void each_request(const std::function<void(const StoredRequest&)>& visit) const override;
@@ -108,6 +116,7 @@ class EtcdStore final : public StorageEngine {
   // The head's revision, for follow() to load the log up to.
   [[nodiscard]] Result<std::uint64_t> create_or_read_head();
   [[nodiscard]] Result<void> follow(std::uint64_t to_revision);
+  [[nodiscard]] bool is_news(const etcd::WatchEvent& event);
   void apply_committed(const core::Correction& c);
   [[nodiscard]] Result<std::vector<StoredVersion>> read_log(std::uint64_t from,
                                                             std::uint64_t to) const;
@@ -151,14 +160,24 @@ class EtcdStore final : public StorageEngine {
     std::uint64_t store_uuid = 0;
     std::int64_t created_ns = 0;
   } head_;
-  std::int64_t head_mod_ = 0;             // etcd mod_revision of the head key as last read
+  // etcd mod_revision of the head key as last read; atomic: the watch's thread reads
+  // it to tell our own commits from the others'.
+  std::atomic<std::int64_t> head_mod_{0};
   std::vector<core::Correction> newest_;  // by id - 1; revision 0: no such correction
   ConflictIndex index_;
   std::set<std::pair<std::uint64_t, std::uint64_t>> pairs_;  // conflicting live pairs
-  std::uint64_t nonce_seed_ = 0;
+  // Our writer nonces are first_nonce_ + 1 .. nonce_seed_ (63 random bits to start, so
+  // they never wrap): the watch tells our own head puts by them.
+  std::uint64_t first_nonce_ = 0;
+  std::atomic<std::uint64_t> nonce_seed_{0};
+  [[nodiscard]] bool ours(std::uint64_t nonce) const {
+    return nonce > first_nonce_ && nonce <= nonce_seed_.load();
+  }
   // Request records this process wrote or was told of by a failed compare, so that
   // a repeat is answered without a round trip (bounded; cleared past 100k).
   std::unordered_map<std::string, StoredRequest> known_;
+  std::atomic<std::uint64_t> watch_compactions_{0};
+  std::unique_ptr<etcd::Watch> watch_;  // last member: stopped before the rest goes
 };
 
 }  // namespace cdemo::store

@@ -203,6 +203,11 @@ class StorageEngine {
   // Picks up what other writers committed (another gateway in front of the same
   // cluster); true when the revision moved. SQLite: the only writer, nothing to do.
   virtual Result<bool> refresh() { return false; }
+  // Calls `changed` (on a thread of the engine's) whenever another writer may have
+  // committed, so that the caller refresh()es at once instead of on a timer; true when
+  // the engine watches. An empty `changed` stops the watch. SQLite: the only writer,
+  // false.
+  virtual bool watch_others(std::function<void()> /*changed*/) { return false; }
 
   // Every version in revision order from `after_revision` + 1 and every request
   // record, for `migrate`. Throws std::runtime_error on a storage error.

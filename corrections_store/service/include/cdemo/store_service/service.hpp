@@ -59,6 +59,12 @@ struct ServiceOptions {
   // page always fits the command writer's history (4096), so none is overwritten
   // before the client has it, and one request cannot make the store send millions.
   std::size_t catch_up_page = 1000;
+  // Other gateways' commits (etcd): followed as the engine's watch reports them, and
+  // polled as a safety net every `follow_poll_period`. Without the watch (or with an
+  // engine that cannot watch) the poll is every status_period / 5, as before issue 23's
+  // watch: store_follow_bench compares the two.
+  bool follow_by_watch = true;
+  std::chrono::milliseconds follow_poll_period{2000};
   AdmissionOptions admission;
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -112,8 +118,8 @@ class StoreService {
   using Item = std::variant<Submission, CatchUp>;
 
   struct StatusClock {
-    std::chrono::steady_clock::time_point last;  // last status published
-    std::uint64_t revision = 0;                  // the revision it told
+    std::chrono::steady_clock::time_point last;    // last status published
+    std::uint64_t revision = 0;                    // the revision it told
     std::chrono::steady_clock::time_point probed;  // last storage probe
   };
 
@@ -142,6 +148,7 @@ class StoreService {
                     ServiceCounters& delta);
   void answer_catch_up(const CatchUp& c, ServiceCounters& delta);
   void follow_others();
+  bool start_watching();
   void report_status(const ServiceCounters& delta, StatusClock& clock);
   void add_locked(const ServiceCounters& delta);
   void publish_status(cdemo::msg::StoreHealth health);
@@ -160,6 +167,7 @@ class StoreService {
   FairQueue<Item> queue_;
   std::uint64_t refused_since_report_ = 0;
   bool stopping_ = false;
+  bool others_committed_ = false;                 // the engine's watch saw another gateway's commit
   std::atomic<std::uint64_t> known_revision_{0};  // the store's, for DDS-thread replies
   ServiceCounters counters_;
   // Commit thread only.
