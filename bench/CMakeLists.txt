@@ -45,3 +45,11 @@ if(CDEMO_HAVE_ETCD AND CDEMO_BUILD_TESTS)
     cdemo_warnings)
   target_compile_definitions(store_etcd_bench PRIVATE CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
 endif()
+# Two gateways on one etcd cluster: how soon B publishes what A committed, by the
+# watch and by the old poll, beside a raw etcd watch (issue 23).
+if(CDEMO_HAVE_ETCD)
+  add_executable(store_follow_bench store_follow_bench.cpp)
+  target_link_libraries(store_follow_bench PRIVATE cdemo_store_etcd cdemo_store_service
+    cdemo_store_client CLI11::CLI11 cdemo_warnings)
+  target_compile_definitions(store_follow_bench PRIVATE CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
+endif()

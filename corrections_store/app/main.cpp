@@ -272,7 +272,8 @@ int export_file(const Options& o) {
                                 {}};
   // Never onto the database or its side files (issue 26: `export c.db` replaced the
   // file the store was serving, and the next start found no database).
-  if (auto written = formats::write_corrections_file(o.file, file, cdemo::util::database_paths(o.db));
+  if (auto written =
+          formats::write_corrections_file(o.file, file, cdemo::util::database_paths(o.db));
       !written) {
     return fail(written.error().message);
   }
@@ -420,7 +421,8 @@ int write_etcd(const Options& o, std::vector<store::ChangeRequest> requests) {
     requests[i].incarnation = incarnation;
     requests[i].request_id = i + 1;
   }
-  const auto outcomes = opened.value()->commit(requests);
+  // One change however many (an import is one revision range, visible at once).
+  const auto outcomes = opened.value()->commit_as_one(requests);
   spdlog::info("wrote to etcd {}", opened.value()->location());
   return report_outcomes(requests, outcomes);
 }
@@ -475,7 +477,7 @@ int write(const Options& o, std::vector<store::ChangeRequest> requests) {
       requests[i].incarnation = incarnation;
       requests[i].request_id = i + 1;
     }
-    outcomes = opened.value()->commit(requests);
+    outcomes = opened.value()->commit_as_one(requests);
     if (auto checkpointed = opened.value()->checkpoint(); !checkpointed) {
       spdlog::error("{}", checkpointed.error().message);
       return 1;

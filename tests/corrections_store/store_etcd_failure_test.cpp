@@ -381,3 +381,66 @@ TEST_F(EtcdFailureTest, AGatewayFollowsByAWatchAndFromOurLogKeysPastACompaction)
 
 }  // namespace
 }  // namespace cdemo::store
+
+namespace cdemo::store {
+namespace {
+
+// An import of any size is one change: its 1000 corrections get 1000 contiguous
+// revisions, staged in chunks, and a reader following the head all along sees the
+// store before the import or after it, never in between. Its request records are
+// copied after the head Txn (so a repeat of the import is answered duplicate), and
+// nothing staged is left. Seen failing with commit_as_one() as commit() (groups of
+// 40 each visible on its own: the reader saw revisions 41, 81, ...).
+TEST_F(EtcdFailureTest, AnImportOfAnySizeBecomesVisibleAsOneChange) {
+  start(1);
+  auto writer = open_store();
+  auto reader = open_store();
+  ASSERT_TRUE(writer && reader);
+  std::mt19937_64 rng(21);
+  ASSERT_EQ(writer->commit({add(rng, 22, 1)})[0].status, ChangeOutcome::Status::kCommitted);
+  constexpr std::uint64_t kImport = 1000;
+  std::vector<ChangeRequest> import;
+  for (std::uint64_t i = 1; i <= kImport; ++i) import.push_back(add(rng, 23, i));
+  std::set<std::uint64_t> seen;
+  std::atomic<bool> done{false};
+  std::string failure;
+  std::thread follower([&] {
+    while (!done.load()) {
+      auto moved = reader->refresh();
+      if (!moved) failure = moved.error().message;
+      seen.insert(reader->revision());
+    }
+  });
+  const auto outcomes = writer->commit_as_one(import);
+  test::wait_until([&] { return seen.count(kImport + 1) != 0; }, 10s);
+  done = true;
+  follower.join();
+  EXPECT_EQ(failure, "");
+  ASSERT_EQ(outcomes.size(), kImport);
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    ASSERT_EQ(outcomes[i].status, ChangeOutcome::Status::kCommitted) << outcomes[i].reason;
+    ASSERT_EQ(outcomes[i].revision, i + 2);
+  }
+  std::set<std::uint64_t> between;
+  for (auto r : seen) {
+    if (r != 1 && r != kImport + 1) between.insert(r);
+  }
+  EXPECT_TRUE(between.empty()) << "the reader saw " << between.size()
+                               << " revisions inside the import, the first "
+                               << (between.empty() ? 0 : *between.begin());
+  EXPECT_EQ(seen.count(kImport + 1), 1U);
+  // The request records are in place: the same import again is all duplicates.
+  const auto again = writer->commit_as_one(import);
+  for (const auto& o : again) ASSERT_EQ(o.status, ChangeOutcome::Status::kDuplicate) << o.reason;
+  auto fresh = open_store();
+  ASSERT_TRUE(fresh);
+  EXPECT_EQ(fresh->revision(), kImport + 1);
+  EXPECT_EQ(fresh->stats().requests, kImport + 1);
+  const auto staged = writer->client().range("/team/s/", etcd::prefix_end("/team/s/"), 0, true);
+  ASSERT_EQ(staged.status, etcd::CallStatus::kOk);
+  EXPECT_TRUE(staged.kvs.empty()) << staged.kvs.size() << " staged keys left";
+  EXPECT_EQ(fresh->check(), std::vector<std::string>{});
+}
+
+}  // namespace
+}  // namespace cdemo::store

@@ -75,6 +75,7 @@ std::string encode_head(const Head& h) {
   w.put(h.created_ns);
   w.put(h.claim);
   w.put(h.writer_nonce);
+  w.put(h.pending_nonce);
   return w.take();
 }
 
@@ -87,7 +88,8 @@ Result<Head> decode_head(const std::string& bytes) {
                   r.get(h.counters.live_action) && r.get(h.counters.live_dribble) &&
                   r.get(h.counters.requests) && r.get(h.counters.conflict_pairs) &&
                   r.get(h.store_id) && r.get(h.store_uuid) && r.get(h.created_ns) &&
-                  r.get(h.claim) && r.get(h.writer_nonce) && r.done();
+                  r.get(h.claim) && r.get(h.writer_nonce) &&
+                  (r.done() || (r.get(h.pending_nonce) && r.done()));
   if (!ok) return Error{"head: truncated or overlong record"};
   return h;
 }

@@ -28,6 +28,11 @@ struct Head {
   // The nonce of the commit that wrote this head, so a writer whose Txn had an
   // unknown outcome can tell its own head from another writer's.
   std::uint64_t writer_nonce = 0;
+  // A commit too large for one Txn made visible with its request records staged under
+  // <prefix>s/<pending_nonce>/ and not yet copied to their q/ keys: every writer copies
+  // them (roll forward) and clears this before it commits anything. 0: none. Absent
+  // from heads written before it (read as 0).
+  std::uint64_t pending_nonce = 0;
 };
 
 [[nodiscard]] std::string encode_head(const Head& head);

@@ -128,6 +128,9 @@ Result<std::unique_ptr<EtcdStore>> EtcdStore::open(const EtcdStoreOptions& optio
   auto head = store->create_or_read_head();
   if (!head) return head.error();
   if (auto loaded = store->follow(head.value()); !loaded) return loaded.error();
+  // A writer that made a large commit visible and stopped before copying its request
+  // records: copied now (else by the first commit).
+  if (!options.read_only) (void)store->finish_pending();
   return store;
 }
 
@@ -143,6 +146,7 @@ codec::Head to_codec(const auto& state, std::uint64_t claim, std::uint64_t nonce
   h.created_ns = state.created_ns;
   h.claim = claim;
   h.writer_nonce = nonce;
+  h.pending_nonce = state.pending_nonce;
   return h;
 }
 
@@ -161,6 +165,7 @@ Result<std::uint64_t> EtcdStore::create_or_read_head() {
       head_.store_id = h.value().store_id;
       head_.store_uuid = h.value().store_uuid;
       head_.created_ns = h.value().created_ns;
+      head_.pending_nonce = h.value().pending_nonce;
       // next_id and the rest come from the log (follow), which starts from zero.
       head_mod_ = read.value().mod_revision;
       head_.revision = 0;
@@ -291,6 +296,7 @@ Result<bool> EtcdStore::refresh() {
   }
   if (auto followed = follow(h.value().revision); !followed) return followed.error();
   head_.counters.requests = h.value().counters.requests;
+  head_.pending_nonce = h.value().pending_nonce;
   head_mod_ = kv.mod_revision;
   return head_.revision != before;
 }
@@ -665,6 +671,10 @@ EtcdStore::Attempt EtcdStore::after_foreign_head(std::string& why) {
 
 EtcdStore::Attempt EtcdStore::try_group(const std::vector<ChangeRequest>& requests,
                                         std::vector<ChangeOutcome>& outcomes, std::string& why) {
+  if (auto finished = finish_pending(); !finished) {
+    why = finished.error().message;
+    return Attempt::kGiveUp;
+  }
   Batch batch;
   batch.head = head_;
   batch.nonce = ++nonce_seed_;
@@ -693,13 +703,7 @@ EtcdStore::Attempt EtcdStore::try_group(const std::vector<ChangeRequest>& reques
       undo(batch);
       return Attempt::kTooLarge;
     }
-    const auto a = write_chunked(batch, why);
-    if (a == Attempt::kDone) {
-      make_visible(batch);
-    } else {
-      undo(batch);
-    }
-    return a;
+    return commit_chunked(batch, why);
   }
   const auto result = client_->txn(txn.compares, txn.success, txn.failure);
   if (result.status == CallStatus::kOk && result.succeeded) {
@@ -744,6 +748,172 @@ EtcdStore::Attempt EtcdStore::try_group(const std::vector<ChangeRequest>& reques
   return after_foreign_head(why);
 }
 
+// The whole batch as one change: planned at once, staged in chunks, visible in one
+// final head Txn (an import of any size; docs/store.md, "One change of any size").
+std::vector<ChangeOutcome> EtcdStore::commit_as_one(const std::vector<ChangeRequest>& requests) {
+  if (options_.read_only || requests.size() <= options_.max_requests_per_txn) {
+    return commit(requests);
+  }
+  std::string why;
+  for (int attempt = 0; attempt < kMaxAttempts; ++attempt) {
+    std::vector<ChangeOutcome> outcomes(requests.size());
+    Attempt a = Attempt::kGiveUp;
+    try {
+      a = try_as_one(requests, outcomes, why);
+    } catch (const std::exception& e) {
+      why = std::string("storage error: ") + e.what();
+    }
+    if (a == Attempt::kDone) return outcomes;
+    if (a != Attempt::kRetry) break;
+  }
+  std::vector<ChangeOutcome> outcomes(requests.size());
+  retry_later(outcomes, why.empty() ? "the etcd head kept moving" : why);
+  return outcomes;
+}
+
+EtcdStore::Attempt EtcdStore::try_as_one(const std::vector<ChangeRequest>& requests,
+                                         std::vector<ChangeOutcome>& outcomes, std::string& why) {
+  if (auto finished = finish_pending(); !finished) {
+    why = finished.error().message;
+    return Attempt::kGiveUp;
+  }
+  Batch batch;
+  batch.head = head_;
+  batch.nonce = ++nonce_seed_;
+  try {
+    plan(batch, requests, outcomes);
+  } catch (...) {
+    undo(batch);
+    throw;
+  }
+  if (!batch.wrote) return Attempt::kDone;
+  return commit_chunked(batch, why);
+}
+
+EtcdStore::Attempt EtcdStore::commit_chunked(Batch& batch, std::string& why) {
+  const auto a = write_chunked(batch, why);
+  if (a != Attempt::kDone) {
+    undo(batch);
+    return a;
+  }
+  make_visible(batch);
+  // Committed whatever happens next: a failed copy is finished by the next commit.
+  (void)finish_pending();
+  return Attempt::kDone;
+}
+
+std::string EtcdStore::staging_prefix(std::uint64_t nonce) const {
+  return options_.prefix + "s/" + codec::padded(nonce) + "/";
+}
+
+// The request records of a chunked commit, staged under s/<nonce>/ in chunks that
+// compare on the claimed head and on each record's q/ key not existing (a repeat found
+// here is learnt, and the batch is planned again).
+EtcdStore::Attempt EtcdStore::stage_records(const Batch& batch, std::int64_t claim_mod,
+                                            std::string& why) {
+  const auto per_txn = options_.max_requests_per_txn;
+  for (std::size_t first = 0; first < batch.records.size(); first += per_txn) {
+    const auto last = std::min(batch.records.size(), first + per_txn);
+    std::vector<Compare> compares{Compare{head_key(), Compare::Target::kModRevision, claim_mod}};
+    std::vector<Op> puts;
+    std::vector<Op> gets{Op{Op::Kind::kGet, head_key(), {}, {}}};
+    for (std::size_t i = first; i < last; ++i) {
+      const auto& r = batch.records[i];
+      compares.push_back(Compare{request_key(r), Compare::Target::kVersion, 0});
+      puts.push_back(Op{Op::Kind::kPut,
+                        staging_prefix(batch.nonce) + codec::padded(i, 10),
+                        codec::encode_request(r),
+                        {}});
+      gets.push_back(Op{Op::Kind::kGet, request_key(r), {}, {}});
+    }
+    bool sent = false;
+    for (int attempt = 0; attempt < kMaxAttempts && !sent; ++attempt) {
+      const auto r = client_->txn(compares, puts, gets);
+      if (r.status == CallStatus::kOk && r.succeeded) {
+        sent = true;
+      } else if (r.status == CallStatus::kOk) {
+        const auto told = read_failure(r);
+        for (const auto& known : told.records) known_[request_key(known)] = known;
+        if (told.head && told.head->mod_revision != claim_mod) {
+          why = "another writer took the head over during a chunked commit";
+          return Attempt::kGiveUp;
+        }
+        return Attempt::kRetry;  // a repeat: planned again, answered as a duplicate
+      } else if (r.status != CallStatus::kUnknown) {
+        why = r.status == CallStatus::kNoSpace ? no_space_reason(r.message) : r.message;
+        return Attempt::kGiveUp;
+      } else if (auto head = read_head_until_known();
+                 !head || head.value().mod_revision != claim_mod) {
+        why = "a chunk's outcome is unknown and the head moved";
+        return Attempt::kGiveUp;
+      }
+    }
+    if (!sent) {
+      why = "a chunk kept failing";
+      return Attempt::kGiveUp;
+    }
+  }
+  return Attempt::kDone;
+}
+
+// Copies the staged request records of a visible commit to their q/ keys and clears
+// the head's pending mark. Any writer may do it, several at once: the copies are the
+// same records, and no commit goes on a head that still has records pending.
+Result<void> EtcdStore::finish_pending() {
+  const auto nonce = head_.pending_nonce;
+  if (nonce == 0) return ok_result();
+  const auto where = "etcd " + location() + ": copying the request records of a large commit: ";
+  const auto prefix = staging_prefix(nonce);
+  std::string next = prefix;
+  std::vector<Op> chunk;
+  auto send = [&]() -> Result<void> {
+    for (int attempt = 0; attempt < kMaxAttempts; ++attempt) {
+      const auto r = client_->txn({}, chunk);
+      if (r.status == CallStatus::kOk) {
+        chunk.clear();
+        return ok_result();
+      }
+      if (r.status != CallStatus::kUnknown) {
+        return Error{where +
+                     (r.status == CallStatus::kNoSpace ? no_space_reason(r.message) : r.message)};
+      }
+    }
+    return Error{where + "no answer"};
+  };
+  while (true) {
+    auto page = client_->range(next, etcd::prefix_end(prefix), kPage);
+    if (page.status != CallStatus::kOk) return Error{where + page.message};
+    for (const auto& kv : page.kvs) {
+      auto r = codec::decode_request(kv.value);
+      if (!r) return Error{where + kv.key + ": " + r.error().message};
+      chunk.push_back(Op{Op::Kind::kPut, request_key(r.value()), kv.value, {}});
+      if (chunk.size() >= options_.max_txn_ops) {
+        if (auto sent = send(); !sent) return sent;
+      }
+    }
+    if (!page.more || page.kvs.empty()) break;
+    next = page.kvs.back().key + '\0';
+  }
+  if (!chunk.empty()) {
+    if (auto sent = send(); !sent) return sent;
+  }
+  HeadState cleared = head_;
+  cleared.pending_nonce = 0;
+  const auto r = client_->txn(
+      {Compare{head_key(), Compare::Target::kModRevision, head_mod_}},
+      {Op{Op::Kind::kPut, head_key(), codec::encode_head(to_codec(cleared, 0, ++nonce_seed_)), {}},
+       Op{Op::Kind::kDeleteRange, prefix, {}, etcd::prefix_end(prefix)}});
+  if (r.status == CallStatus::kOk && r.succeeded) {
+    head_ = cleared;
+    head_mod_ = r.header_revision;
+    return ok_result();
+  }
+  // Another writer cleared it (or moved on), or the outcome is unknown: read the head.
+  if (auto moved = refresh(); !moved) return Error{where + moved.error().message};
+  if (head_.pending_nonce == nonce) return Error{where + "the head still has them pending"};
+  return ok_result();
+}
+
 // A change too large for one Txn: claim the head (visible state unchanged), write the
 // versions in chunks that each compare on the claimed head, then the final head Txn
 // with the request record. Another writer overwriting the head fences every later
@@ -752,23 +922,25 @@ EtcdStore::Attempt EtcdStore::write_chunked(Batch& batch, std::string& why) {
   std::int64_t claim_mod = 0;
   if (const auto a = claim_head(batch, claim_mod, why); a != Attempt::kDone) return a;
   if (!write_chunks(batch, claim_mod, why)) return Attempt::kGiveUp;
+  if (const auto a = stage_records(batch, claim_mod, why); a != Attempt::kDone) return a;
   return write_final_head(batch, claim_mod, why);
 }
 
 EtcdStore::Attempt EtcdStore::claim_head(const Batch& batch, std::int64_t& claim_mod,
                                          std::string& why) {
-  const auto& record = batch.records.front();
   const std::uint64_t claim = batch.nonce;
   const auto claimed_head = codec::encode_head(to_codec(head_, claim, 0));
-  auto claimed = client_->txn(
-      {Compare{head_key(), Compare::Target::kModRevision, head_mod_},
-       Compare{request_key(record), Compare::Target::kVersion, 0}},
-      {Op{Op::Kind::kPut, head_key(), claimed_head, {}},
-       Op{Op::Kind::kDeleteRange,
-          version_key(head_.revision + 1),
-          {},
-          etcd::prefix_end(options_.prefix + "v/")}},
-      {Op{Op::Kind::kGet, head_key(), {}, {}}, Op{Op::Kind::kGet, request_key(record), {}, {}}});
+  // What abandoned claims staged goes: versions above the head, and every staged
+  // request record (none is pending: a head with pending records is finished first).
+  const auto staging = options_.prefix + "s/";
+  auto claimed = client_->txn({Compare{head_key(), Compare::Target::kModRevision, head_mod_}},
+                              {Op{Op::Kind::kPut, head_key(), claimed_head, {}},
+                               Op{Op::Kind::kDeleteRange,
+                                  version_key(head_.revision + 1),
+                                  {},
+                                  etcd::prefix_end(options_.prefix + "v/")},
+                               Op{Op::Kind::kDeleteRange, staging, {}, etcd::prefix_end(staging)}},
+                              {Op{Op::Kind::kGet, head_key(), {}, {}}});
   if (claimed.status == CallStatus::kOk && claimed.succeeded) {
     claim_mod = claimed.header_revision;
   } else if (claimed.status == CallStatus::kOk) {
@@ -837,16 +1009,15 @@ bool EtcdStore::write_chunks(const Batch& batch, std::int64_t claim_mod, std::st
 
 EtcdStore::Attempt EtcdStore::write_final_head(Batch& batch, std::int64_t claim_mod,
                                                std::string& why) {
-  const auto& record = batch.records.front();
-  // The final head Txn: the change becomes visible at once.
+  // The final head Txn: the change becomes visible at once, its request records staged
+  // (pending) until finish_pending() copies them.
+  batch.head.pending_nonce = batch.nonce;
   for (int attempt = 0; attempt < kMaxAttempts; ++attempt) {
-    auto r =
-        client_->txn({Compare{head_key(), Compare::Target::kModRevision, claim_mod}},
-                     {Op{Op::Kind::kPut, request_key(record), codec::encode_request(record), {}},
-                      Op{Op::Kind::kPut,
-                         head_key(),
-                         codec::encode_head(to_codec(batch.head, 0, batch.nonce)),
-                         {}}});
+    auto r = client_->txn({Compare{head_key(), Compare::Target::kModRevision, claim_mod}},
+                          {Op{Op::Kind::kPut,
+                              head_key(),
+                              codec::encode_head(to_codec(batch.head, 0, batch.nonce)),
+                              {}}});
     if (r.status == CallStatus::kOk) {
       if (!r.succeeded) {
         why = "another writer took the head over before the final Txn";
@@ -1138,6 +1309,14 @@ std::vector<std::string> EtcdStore::check() const {
                            std::to_string(q.revision));
       }
     });
+    if (head_.pending_nonce != 0) {
+      // A large commit whose request records are still staged (their writer stopped
+      // before copying them; the next commit copies them): counted where they are.
+      const auto staged = staging_prefix(head_.pending_nonce);
+      auto keys = client_->range(staged, etcd::prefix_end(staged), 0, true);
+      if (keys.status != CallStatus::kOk) throw std::runtime_error(keys.message);
+      requests += keys.kvs.size();
+    }
     StoreCounters rows;
     rows.corrections = newest.size();
     rows.requests = requests;

@@ -57,6 +57,10 @@ class EtcdStore final : public StorageEngine {
   [[nodiscard]] std::string location() const override;
   [[nodiscard]] std::vector<ChangeOutcome> commit(
       const std::vector<ChangeRequest>& requests) override;
+  // All of `requests` as one change, visible in one head Txn however many there are
+  // (claimed head, staged chunks, request records copied after; see commit_chunked).
+  [[nodiscard]] std::vector<ChangeOutcome> commit_as_one(
+      const std::vector<ChangeRequest>& requests) override;
   [[nodiscard]] std::uint64_t revision() const override { return head_.revision; }
   [[nodiscard]] std::size_t live_count() const override {
     return head_.counters.live_action + head_.counters.live_dribble;
@@ -125,7 +129,14 @@ class EtcdStore final : public StorageEngine {
   enum class Attempt { kDone, kRetry, kGiveUp, kTooLarge };
   Attempt try_group(const std::vector<ChangeRequest>& requests, std::vector<ChangeOutcome>& out,
                     std::string& why);
+  Attempt try_as_one(const std::vector<ChangeRequest>& requests, std::vector<ChangeOutcome>& out,
+                     std::string& why);
+  // write_chunked, then the in-memory view and the copy of the request records.
+  Attempt commit_chunked(Batch& batch, std::string& why);
   Attempt write_chunked(Batch& batch, std::string& why);
+  Attempt stage_records(const Batch& batch, std::int64_t claim_mod, std::string& why);
+  [[nodiscard]] Result<void> finish_pending();
+  [[nodiscard]] std::string staging_prefix(std::uint64_t nonce) const;
   // write_chunked's steps: claim the head (its mod_revision out), the chunks, the
   // final head Txn.
   Attempt claim_head(const Batch& batch, std::int64_t& claim_mod, std::string& why);
@@ -159,6 +170,7 @@ class EtcdStore final : public StorageEngine {
     std::uint32_t store_id = 0;
     std::uint64_t store_uuid = 0;
     std::int64_t created_ns = 0;
+    std::uint64_t pending_nonce = 0;  // request records staged, not yet copied
   } head_;
   // etcd mod_revision of the head key as last read; atomic: the watch's thread reads
   // it to tell our own commits from the others'.

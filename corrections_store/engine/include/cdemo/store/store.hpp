@@ -165,6 +165,13 @@ class StorageEngine {
   // changed and every would-be change gets kRetryLater with the reason.
   [[nodiscard]] virtual std::vector<ChangeOutcome> commit(
       const std::vector<ChangeRequest>& requests) = 0;
+  // The same, and every change of `requests` becomes visible at once, as one (an
+  // import). SQLite: commit() is one transaction already. etcd: commit() may make a
+  // large group visible in several Txns; this makes it one.
+  [[nodiscard]] virtual std::vector<ChangeOutcome> commit_as_one(
+      const std::vector<ChangeRequest>& requests) {
+    return commit(requests);
+  }
 
   [[nodiscard]] virtual std::uint64_t revision() const = 0;
   [[nodiscard]] virtual std::size_t live_count() const = 0;
