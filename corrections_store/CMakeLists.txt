@@ -1,6 +1,7 @@
 # The corrections store: a versioned SQLite database (engine), its DDS face
 # (service) and the corrections_store program with its people's subcommands (app).
-add_library(cdemo_store_engine STATIC engine/src/store.cpp engine/src/conflict_index.cpp)
+add_library(cdemo_store_engine STATIC engine/src/store.cpp engine/src/change_logic.cpp
+  engine/src/conflict_index.cpp)
 target_include_directories(cdemo_store_engine PUBLIC engine/include)
 target_link_libraries(cdemo_store_engine PUBLIC cdemo_core PRIVATE SQLite::SQLite3 cdemo_warnings)
 

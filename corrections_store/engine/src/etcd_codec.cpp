@@ -75,7 +75,9 @@ std::string encode_head(const Head& h) {
   w.put(h.created_ns);
   w.put(h.claim);
   w.put(h.writer_nonce);
-  w.put(h.pending_nonce);
+  // Only while records are pending, so that a head is as before the field otherwise
+  // (a gateway of the previous build still reads it).
+  if (h.pending_nonce != 0) w.put(h.pending_nonce);
   return w.take();
 }
 

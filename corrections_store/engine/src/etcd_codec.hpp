@@ -30,8 +30,8 @@ struct Head {
   std::uint64_t writer_nonce = 0;
   // A commit too large for one Txn made visible with its request records staged under
   // <prefix>s/<pending_nonce>/ and not yet copied to their q/ keys: every writer copies
-  // them (roll forward) and clears this before it commits anything. 0: none. Absent
-  // from heads written before it (read as 0).
+  // them (roll forward) and clears this before it commits anything. 0: none, and then
+  // not written (a head is then byte for byte as before the field).
   std::uint64_t pending_nonce = 0;
 };
 

@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "cdemo/core/free_space.hpp"
+#include "cdemo/store/change_logic.hpp"
 #include "etcd_codec.hpp"
 
 namespace cdemo::store {
@@ -69,7 +70,7 @@ void EtcdStoreOptions::validate() const {
 // the conflict index and pairs looked like before (undone when the Txn fails).
 struct EtcdStore::Batch {
   std::unordered_map<std::uint64_t, core::Correction> overlay;
-  std::map<std::tuple<std::uint64_t, std::uint32_t, std::uint64_t>, std::size_t> requests;
+  logic::BatchRequests requests;
   HeadState head;
   std::vector<std::pair<core::Correction, ChangeOp>> versions;
   std::vector<StoredRequest> records;
@@ -80,14 +81,6 @@ struct EtcdStore::Batch {
   bool wrote = false;
   ChangeOp op = ChangeOp::kAdd;  // of the request being written
 };
-
-namespace {
-
-std::tuple<std::uint64_t, std::uint32_t, std::uint64_t> key_of(const ChangeRequest& r) {
-  return {r.incarnation, r.incarnation != 0 ? 0U : r.client_id, r.request_id};
-}
-
-}  // namespace
 
 EtcdStore::EtcdStore(EtcdStoreOptions options)
     : options_(std::move(options)),
@@ -339,107 +332,41 @@ const core::Correction* EtcdStore::newest(const Batch& batch, std::uint64_t id) 
 }
 
 // ------------------------------------------------------------ the change logic
-// The same decisions as CorrectionStore (store.cpp) over the in-memory view.
+// Decided by change_logic.cpp, as for SQLite, over this view of the in-memory state.
 
-namespace {
-
-core::Correction next_version(const core::Correction& c, const ChangeRequest& r,
-                              std::int64_t created) {
-  core::Correction next = c;
-  next.version += 1;
-  next.created_ns = created;
-  next.teacher = r.teacher.empty() ? next.teacher : r.teacher;
-  return next;
-}
-
-}  // namespace
-
-std::vector<core::Correction> EtcdStore::reverted(const Batch& batch, const ChangeRequest& r,
-                                                  std::int64_t created, std::string& reason) const {
-  if (r.target_revision > batch.head.revision) {
-    reason = "target_revision: " + std::to_string(r.target_revision) +
-             " is after the current revision " + std::to_string(batch.head.revision);
-    return {};
+struct EtcdStore::View final : logic::BatchView {
+  View(const EtcdStore& s, Batch& b) : store(s), batch(b) {}
+  [[nodiscard]] const core::DecisionConfig& config() const override {
+    return store.options_.decision;
   }
-  auto log = read_log(1, r.target_revision);
-  if (!log) throw std::runtime_error("reading the log: " + log.error().message);
-  std::unordered_map<std::uint64_t, core::Correction> then;
-  for (auto& v : log.value()) then[v.correction.id] = std::move(v.correction);
-  std::vector<core::Correction> versions;
-  for (std::uint64_t id = 1; id < batch.head.next_id; ++id) {
-    const core::Correction* now = newest(batch, id);
-    if (now == nullptr) continue;
-    const auto past = then.find(id);
-    if (past != then.end() && past->second.live) {
-      if (now->live && now->choice == past->second.choice) continue;
-      core::Correction c = next_version(*now, r, created);
-      c.live = true;
-      c.choice = past->second.choice;
-      versions.push_back(std::move(c));
-    } else if (now->live) {
-      core::Correction c = next_version(*now, r, created);
-      c.live = false;
-      versions.push_back(std::move(c));
+  [[nodiscard]] std::uint64_t revision() const override { return batch.head.revision; }
+  [[nodiscard]] std::uint64_t next_id() const override { return batch.head.next_id; }
+  std::uint64_t take_id() override { return batch.head.next_id++; }
+  [[nodiscard]] std::optional<core::Correction> newest(std::uint64_t id) const override {
+    const core::Correction* c = store.newest(batch, id);
+    return c != nullptr ? std::optional<core::Correction>(*c) : std::nullopt;
+  }
+  [[nodiscard]] std::optional<std::pair<bool, core::Choice>> live_choice(
+      std::uint64_t id) const override {
+    const core::Correction* c = store.newest(batch, id);
+    if (c == nullptr) return std::nullopt;
+    return std::pair{c->live, c->choice};
+  }
+  // From our log keys, which etcd's compaction never removes.
+  [[nodiscard]] std::unordered_map<std::uint64_t, core::Correction> live_set_at(
+      std::uint64_t revision) const override {
+    auto log = store.read_log(1, revision);
+    if (!log) throw std::runtime_error("reading the log: " + log.error().message);
+    std::unordered_map<std::uint64_t, core::Correction> then;
+    for (auto& v : log.value()) then[v.correction.id] = std::move(v.correction);
+    for (auto it = then.begin(); it != then.end();) {
+      it = it->second.live ? std::next(it) : then.erase(it);
     }
+    return then;
   }
-  return versions;
-}
-
-std::vector<core::Correction> EtcdStore::versions_for(Batch& batch, const ChangeRequest& r,
-                                                      std::string& reason) const {
-  const auto created = now_ns();
-  if (r.op == ChangeOp::kAdd) {
-    core::Correction c;
-    c.id = batch.head.next_id++;
-    c.point = r.point;
-    c.state = r.state;
-    c.choice = r.choice;
-    if (c.point == core::DecisionPoint::kAction) {
-      c.choice.slot = -1;
-    } else {
-      c.choice.action = core::Action::kDribble;
-    }
-    c.author_robot = r.author_robot;
-    c.teacher = r.teacher;
-    c.created_ns = created;
-    c.version = 1;
-    c.live = true;
-    return {std::move(c)};
-  }
-  if (r.op == ChangeOp::kRevert) return reverted(batch, r, created, reason);
-  const core::Correction* current = newest(batch, r.target_id);
-  if (current == nullptr) {
-    reason = "target_id: no correction " + std::to_string(r.target_id);
-  } else if (!current->live) {
-    reason = "target_id: correction " + std::to_string(r.target_id) + " is retracted";
-  } else if (r.target_revision != 0 && r.target_revision != current->revision) {
-    reason = "target_revision: correction " + std::to_string(r.target_id) + " is at revision " +
-             std::to_string(current->revision) + ", not " + std::to_string(r.target_revision);
-  }
-  if (!reason.empty()) return {};
-  core::Correction c = next_version(*current, r, created);
-  if (r.op == ChangeOp::kRetract) {
-    c.live = false;
-    return {std::move(c)};
-  }
-  core::Choice choice = r.choice;
-  if (c.point == core::DecisionPoint::kAction) {
-    choice.slot = -1;
-  } else if (choice.slot < 0) {
-    reason = "choice.slot: a dribble_direction correction needs a slot in [0, " +
-             std::to_string(options_.decision.slot_count - 1) + "]";
-    return {};
-  } else {
-    choice.action = core::Action::kDribble;
-  }
-  if (choice == c.choice) {
-    reason = "choice: correction " + std::to_string(c.id) + " already says " +
-             core::describe(c.point, choice);
-    return {};
-  }
-  c.choice = choice;
-  return {std::move(c)};
-}
+  const EtcdStore& store;
+  Batch& batch;
+};
 
 // Stages version `v` (its revision set): counters, the conflict index and the pairs
 // follow the batch so that its later changes are checked against its earlier ones.
@@ -451,10 +378,8 @@ std::vector<std::uint64_t> EtcdStore::write_version(Batch& batch, core::Correcti
                                               ? std::optional<core::Correction>(*before)
                                               : std::nullopt);
   }
-  if (before == nullptr) {
-    ++n.corrections;
-  } else if (before->live) {
-    (before->point == core::DecisionPoint::kAction ? n.live_action : n.live_dribble) -= 1;
+  logic::count_version(n, before, v);
+  if (before != nullptr && before->live) {
     index_.erase(v.id);
     for (auto it = pairs_.begin(); it != pairs_.end();) {
       if (it->first == v.id || it->second == v.id) {
@@ -467,7 +392,6 @@ std::vector<std::uint64_t> EtcdStore::write_version(Batch& batch, core::Correcti
   }
   std::vector<std::uint64_t> conflicts;
   if (v.live) {
-    (v.point == core::DecisionPoint::kAction ? n.live_action : n.live_dribble) += 1;
     conflicts = index_.conflicts(v.point, v.state, v.choice, v.id);
     for (auto other : conflicts) pairs_.insert({std::min(v.id, other), std::max(v.id, other)});
     index_.upsert(v);
@@ -503,15 +427,8 @@ void EtcdStore::plan(Batch& batch, const std::vector<ChangeRequest>& requests,
   for (std::size_t i = 0; i < requests.size(); ++i) {
     const ChangeRequest& r = requests[i];
     ChangeOutcome& out = outcomes[i];
-    const auto k = key_of(r);
-    if (auto b = batch.requests.find(k); b != batch.requests.end()) {
-      out = outcomes[b->second];
-      out.versions.clear();
-      if (out.status == ChangeOutcome::Status::kCommitted) {
-        out.status = ChangeOutcome::Status::kDuplicate;
-      }
-      continue;
-    }
+    if (batch.requests.answer_repeat(r, i, outcomes)) continue;
+    const auto k = logic::request_key(r);
     StoredRequest record{std::get<0>(k), std::get<1>(k), std::get<2>(k), 0, 0, {}};
     if (auto known = known_.find(request_key(record)); known != known_.end()) {
       out.status = ChangeOutcome::Status::kDuplicate;
@@ -520,13 +437,8 @@ void EtcdStore::plan(Batch& batch, const std::vector<ChangeRequest>& requests,
       out.conflicts = known->second.conflicts;
       continue;
     }
-    batch.requests[k] = i;
-    if (auto valid = validate_request(r, options_.decision); !valid) {
-      out.status = ChangeOutcome::Status::kRejected;
-      out.reason = valid.error().message;
-      continue;
-    }
-    auto versions = versions_for(batch, r, out.reason);
+    View view(*this, batch);
+    auto versions = logic::versions_for(r, view, now_ns(), out.reason);
     if (!out.reason.empty()) {
       out.status = ChangeOutcome::Status::kRejected;
       continue;
@@ -537,16 +449,12 @@ void EtcdStore::plan(Batch& batch, const std::vector<ChangeRequest>& requests,
       v.revision = ++batch.head.revision;
       conflicts = write_version(batch, v);
     }
-    out.status = ChangeOutcome::Status::kCommitted;
-    out.revision = batch.head.revision;
-    if (!versions.empty()) out.correction_id = versions.back().id;
-    if (r.op == ChangeOp::kAdd || r.op == ChangeOp::kSupersede) out.conflicts = conflicts;
+    logic::committed(out, r, batch.head.revision, std::move(versions), std::move(conflicts));
     record.revision = out.revision;
     record.correction_id = out.correction_id;
     record.conflicts = out.conflicts;
     batch.records.push_back(record);
     ++batch.head.counters.requests;
-    out.versions = std::move(versions);
     batch.wrote = true;
   }
 }

@@ -21,6 +21,7 @@
 
 #include "cdemo/core/free_space.hpp"
 #include "cdemo/core/similarity.hpp"
+#include "cdemo/store/change_logic.hpp"
 
 namespace cdemo::store {
 
@@ -893,8 +894,7 @@ struct CorrectionStore::Batch {
   explicit Batch(const CorrectionStore& store)
       : revision(store.revision_), next_id(store.next_id_), counters(store.counters_) {}
   std::unordered_map<std::uint64_t, core::Correction> overlay;
-  std::map<std::tuple<std::uint64_t, std::uint32_t, std::uint64_t>, std::size_t>
-      requests;  // request_key -> index
+  logic::BatchRequests requests;
   std::uint64_t revision;
   std::uint64_t next_id;
   StoreCounters counters;
@@ -966,26 +966,12 @@ std::pair<std::uint64_t, std::uint32_t> requester_of(const ChangeRequest& r) {
   return {r.incarnation, r.incarnation != 0 ? 0U : r.client_id};
 }
 
-std::tuple<std::uint64_t, std::uint32_t, std::uint64_t> request_key(const ChangeRequest& r) {
-  const auto [incarnation, client] = requester_of(r);
-  return {incarnation, client, r.request_id};
-}
-
 }  // namespace
 
 bool CorrectionStore::answer_duplicate(Batch& batch, const ChangeRequest& r, std::size_t i,
                                        std::vector<ChangeOutcome>& outcomes) const {
   ChangeOutcome& out = outcomes[i];
-  const auto key = request_key(r);
-  if (auto b = batch.requests.find(key); b != batch.requests.end()) {
-    const auto& original = outcomes[b->second];
-    out = original;
-    out.versions.clear();
-    if (original.status == ChangeOutcome::Status::kCommitted) {
-      out.status = ChangeOutcome::Status::kDuplicate;
-    }
-    return true;
-  }
+  if (batch.requests.answer_repeat(r, i, outcomes)) return true;
   // The requests table is the record (a B-tree probe); nothing of it is kept in memory.
   auto& find = impl_->find_request->reset()
                    .bind(1, static_cast<std::int64_t>(requester_of(r).second))
@@ -999,90 +985,7 @@ bool CorrectionStore::answer_duplicate(Batch& batch, const ChangeRequest& r, std
     find.reset();
     return true;
   }
-  batch.requests[key] = i;
   return false;
-}
-
-std::vector<core::Correction> CorrectionStore::added(Batch& batch, const ChangeRequest& r,
-                                                     std::int64_t created) {
-  core::Correction c;
-  c.id = batch.next_id++;
-  c.point = r.point;
-  c.state = r.state;
-  c.choice = r.choice;
-  if (c.point == core::DecisionPoint::kAction) {
-    c.choice.slot = -1;
-  } else {
-    c.choice.action = core::Action::kDribble;
-  }
-  c.author_robot = r.author_robot;
-  c.teacher = r.teacher;
-  c.created_ns = created;
-  c.version = 1;
-  c.live = true;
-  return {std::move(c)};
-}
-
-std::optional<core::Correction> CorrectionStore::live_target(const Batch& batch,
-                                                             const ChangeRequest& r,
-                                                             std::string& reason) const {
-  auto current = newest_in(batch, r.target_id);
-  if (!current) {
-    reason = "target_id: no correction " + std::to_string(r.target_id);
-  } else if (!current->live) {
-    reason = "target_id: correction " + std::to_string(r.target_id) + " is retracted";
-  } else if (r.target_revision != 0 && r.target_revision != current->revision) {
-    reason = "target_revision: correction " + std::to_string(r.target_id) + " is at revision " +
-             std::to_string(current->revision) + ", not " + std::to_string(r.target_revision);
-  }
-  if (!reason.empty()) return std::nullopt;
-  return current;
-}
-
-// The next version of `c`, made now by the request's teacher (or c's when none).
-core::Correction CorrectionStore::next_version(const core::Correction& c, const ChangeRequest& r,
-                                               std::int64_t created) {
-  core::Correction next = c;
-  next.version += 1;
-  next.created_ns = created;
-  next.teacher = r.teacher.empty() ? next.teacher : r.teacher;
-  return next;
-}
-
-std::vector<core::Correction> CorrectionStore::superseded(const Batch& batch,
-                                                          const ChangeRequest& r,
-                                                          std::int64_t created,
-                                                          std::string& reason) const {
-  const auto current = live_target(batch, r, reason);
-  if (!current) return {};
-  core::Correction c = next_version(*current, r, created);
-  core::Choice choice = r.choice;
-  if (c.point == core::DecisionPoint::kAction) {
-    choice.slot = -1;
-  } else if (choice.slot < 0) {
-    reason = "choice.slot: a dribble_direction correction needs a slot in [0, " +
-             std::to_string(options_.decision.slot_count - 1) + "]";
-    return {};
-  } else {
-    choice.action = core::Action::kDribble;
-  }
-  if (choice == c.choice) {
-    reason = "choice: correction " + std::to_string(c.id) + " already says " +
-             core::describe(c.point, choice);
-    return {};
-  }
-  c.choice = choice;
-  return {std::move(c)};
-}
-
-std::vector<core::Correction> CorrectionStore::retracted(const Batch& batch, const ChangeRequest& r,
-                                                         std::int64_t created,
-                                                         std::string& reason) const {
-  const auto current = live_target(batch, r, reason);
-  if (!current) return {};
-  core::Correction c = next_version(*current, r, created);
-  c.live = false;
-  return {std::move(c)};
 }
 
 std::unordered_map<std::uint64_t, core::Correction> CorrectionStore::live_set_at(
@@ -1098,72 +1001,48 @@ std::unordered_map<std::uint64_t, core::Correction> CorrectionStore::live_set_at
   return then;
 }
 
-std::vector<core::Correction> CorrectionStore::reverted(const Batch& batch, const ChangeRequest& r,
-                                                        std::int64_t created,
-                                                        std::string& reason) const {
-  if (r.target_revision > batch.revision) {
-    reason = "target_revision: " + std::to_string(r.target_revision) +
-             " is after the current revision " + std::to_string(batch.revision);
-    return {};
+// The change logic's view of this store as the batch has changed it (change_logic.hpp):
+// the in-memory heads, the batch's overlay, and the rows read when needed.
+struct CorrectionStore::View final : logic::BatchView {
+  View(const CorrectionStore& s, Batch& b) : store(s), batch(b) {}
+  [[nodiscard]] const core::DecisionConfig& config() const override {
+    return store.options_.decision;
   }
-  // The live set at the target revision, from the history.
-  const auto then = live_set_at(r.target_revision);
-  std::vector<core::Correction> versions;
-  for (std::uint64_t id = 1; id < batch.next_id; ++id) {
-    const auto overlaid = batch.overlay.find(id);
-    const Head* h = head(id);
-    if (overlaid == batch.overlay.end() && h == nullptr) continue;
-    const bool live_now =
-        overlaid != batch.overlay.end() ? overlaid->second.live : head_live(h->live_action);
-    const core::Choice choice_now = overlaid != batch.overlay.end()
-                                        ? overlaid->second.choice
-                                        : head_choice(h->live_action, h->slot);
-    const auto past = then.find(id);
-    if (past != then.end()) {
-      if (live_now && choice_now == past->second.choice) continue;
-      core::Correction c = next_version(*newest_in(batch, id), r, created);
-      c.live = true;
-      c.choice = past->second.choice;
-      versions.push_back(std::move(c));
-    } else if (live_now) {
-      core::Correction c = next_version(*newest_in(batch, id), r, created);
-      c.live = false;
-      versions.push_back(std::move(c));
+  [[nodiscard]] std::uint64_t revision() const override { return batch.revision; }
+  [[nodiscard]] std::uint64_t next_id() const override { return batch.next_id; }
+  std::uint64_t take_id() override { return batch.next_id++; }
+  [[nodiscard]] std::optional<core::Correction> newest(std::uint64_t id) const override {
+    return store.newest_in(batch, id);
+  }
+  [[nodiscard]] std::optional<std::pair<bool, core::Choice>> live_choice(
+      std::uint64_t id) const override {
+    if (auto it = batch.overlay.find(id); it != batch.overlay.end()) {
+      return std::pair{it->second.live, it->second.choice};
     }
+    if (const Head* h = store.head(id)) {
+      return std::pair{head_live(h->live_action), head_choice(h->live_action, h->slot)};
+    }
+    return std::nullopt;
   }
-  return versions;
-}
-
-std::vector<core::Correction> CorrectionStore::versions_for(Batch& batch, const ChangeRequest& r,
-                                                            std::string& reason) {
-  const auto created = now_ns();
-  switch (r.op) {
-    case ChangeOp::kAdd:
-      return added(batch, r, created);
-    case ChangeOp::kSupersede:
-      return superseded(batch, r, created, reason);
-    case ChangeOp::kRetract:
-      return retracted(batch, r, created, reason);
-    case ChangeOp::kRevert:
-      return reverted(batch, r, created, reason);
+  [[nodiscard]] std::unordered_map<std::uint64_t, core::Correction> live_set_at(
+      std::uint64_t revision) const override {
+    return store.live_set_at(revision);
   }
-  return {};
-}
+  const CorrectionStore& store;
+  Batch& batch;
+};
 
 // Keeps the conflicts table and the counters true for version `v`, written in this
 // batch: the pairs of its previous live version go, those of a live `v` come.
 std::vector<std::uint64_t> CorrectionStore::record_conflicts(
     Batch& batch, const core::Correction& v, const std::optional<core::Correction>& before) {
   auto& n = batch.counters;
-  if (!before) {
-    ++n.corrections;
-  } else if (before->live) {
-    (before->point == core::DecisionPoint::kAction ? n.live_action : n.live_dribble) -= 1;
+  logic::count_version(n, before ? &*before : nullptr, v);
+  if (before && before->live) {
     impl_->delete_conflicts->reset().bind_u(1, v.id).step();
     n.conflict_pairs -= static_cast<std::uint64_t>(sqlite3_changes(impl_->db.raw()));
   }
   if (!v.live) return {};
-  (v.point == core::DecisionPoint::kAction ? n.live_action : n.live_dribble) += 1;
   auto conflicts = live_conflicts(v);
   for (auto other : conflicts) {
     impl_->insert_conflict->reset()
@@ -1187,11 +1066,7 @@ void CorrectionStore::write(Batch& batch, const ChangeRequest& r,
     stage_in_index(batch, v, before);
     batch.overlay[v.id] = v;
   }
-  out.status = ChangeOutcome::Status::kCommitted;
-  out.revision = batch.revision;
-  if (!versions.empty()) out.correction_id = versions.back().id;
-  // The conflicts of the (one) version an add or supersede writes.
-  if (r.op == ChangeOp::kAdd || r.op == ChangeOp::kSupersede) out.conflicts = std::move(conflicts);
+  logic::committed(out, r, batch.revision, std::move(versions), std::move(conflicts));
   impl_->insert_request->reset()
       .bind(1, static_cast<std::int64_t>(requester_of(r).second))
       .bind_u(2, r.request_id)
@@ -1201,7 +1076,6 @@ void CorrectionStore::write(Batch& batch, const ChangeRequest& r,
       .bind_u(6, r.incarnation);
   impl_->insert_request->step();
   ++batch.counters.requests;
-  out.versions = std::move(versions);
   batch.wrote = true;
 }
 
@@ -1221,12 +1095,8 @@ void CorrectionStore::apply(Batch& batch, const std::vector<ChangeRequest>& requ
   const ChangeRequest& r = requests[i];
   ChangeOutcome& out = outcomes[i];
   if (answer_duplicate(batch, r, i, outcomes)) return;
-  if (auto valid = validate_request(r, options_.decision); !valid) {
-    out.status = ChangeOutcome::Status::kRejected;
-    out.reason = valid.error().message;
-    return;
-  }
-  auto versions = versions_for(batch, r, out.reason);
+  View view(*this, batch);
+  auto versions = logic::versions_for(r, view, now_ns(), out.reason);
   if (!out.reason.empty()) {
     out.status = ChangeOutcome::Status::kRejected;
     return;

@@ -114,6 +114,7 @@ class EtcdStore final : public StorageEngine {
 
   struct Head;  // the decoded head key
   struct Batch;
+  struct View;  // the change logic's view of a batch (change_logic.hpp)
 
  private:
   explicit EtcdStore(EtcdStoreOptions options);
@@ -145,10 +146,6 @@ class EtcdStore final : public StorageEngine {
   Attempt after_foreign_head(std::string& why);
   void plan(Batch& batch, const std::vector<ChangeRequest>& requests,
             std::vector<ChangeOutcome>& outcomes);
-  std::vector<core::Correction> versions_for(Batch& batch, const ChangeRequest& r,
-                                             std::string& reason) const;
-  std::vector<core::Correction> reverted(const Batch& batch, const ChangeRequest& r,
-                                         std::int64_t created, std::string& reason) const;
   std::vector<std::uint64_t> write_version(Batch& batch, core::Correction v);
   void undo(Batch& batch);
   void make_visible(Batch& batch);

@@ -310,6 +310,7 @@ class CorrectionStore final : public StorageEngine {
  private:
   struct Impl;
   struct Batch;  // the state of one commit() call
+  struct View;   // the change logic's view of a batch (change_logic.hpp)
   explicit CorrectionStore(StoreOptions options);
   [[nodiscard]] Result<void> prepare_statements();
   [[nodiscard]] Result<void> load();
@@ -319,27 +320,12 @@ class CorrectionStore final : public StorageEngine {
   [[nodiscard]] Result<void> finish_migration();
   void check_counters(std::vector<std::string>& problems) const;
 
-  // commit(), by step: duplicates, the versions each operation writes, the write,
-  // and (once durable) the in-memory view.
+  // commit(), by step: duplicates, the versions each operation writes (the change
+  // logic, change_logic.hpp), the write, and (once durable) the in-memory view.
   void apply(Batch& batch, const std::vector<ChangeRequest>& requests, std::size_t i,
              std::vector<ChangeOutcome>& outcomes);
   bool answer_duplicate(Batch& batch, const ChangeRequest& r, std::size_t i,
                         std::vector<ChangeOutcome>& outcomes) const;
-  // The versions a validated request writes; `reason` set when it is refused.
-  std::vector<core::Correction> versions_for(Batch& batch, const ChangeRequest& r,
-                                             std::string& reason);
-  static std::vector<core::Correction> added(Batch& batch, const ChangeRequest& r,
-                                             std::int64_t created);
-  std::vector<core::Correction> superseded(const Batch& batch, const ChangeRequest& r,
-                                           std::int64_t created, std::string& reason) const;
-  std::vector<core::Correction> retracted(const Batch& batch, const ChangeRequest& r,
-                                          std::int64_t created, std::string& reason) const;
-  std::vector<core::Correction> reverted(const Batch& batch, const ChangeRequest& r,
-                                         std::int64_t created, std::string& reason) const;
-  std::optional<core::Correction> live_target(const Batch& batch, const ChangeRequest& r,
-                                              std::string& reason) const;
-  static core::Correction next_version(const core::Correction& c, const ChangeRequest& r,
-                                       std::int64_t created);
   std::unordered_map<std::uint64_t, core::Correction> live_set_at(std::uint64_t revision) const;
   // The newest version of `id` (this batch's, else the file's); nullopt if unknown.
   std::optional<core::Correction> newest_in(const Batch& batch, std::uint64_t id) const;
