@@ -19,6 +19,14 @@ int print_status(const dds::DdsOptions& options, std::chrono::milliseconds timeo
   std::printf("store %u: %s, revision %llu, %u live corrections\n", monitor.store_id(),
               health.c_str(), static_cast<unsigned long long>(monitor.revision()),
               monitor.live_count());
+  // Which gateway answered, and where it stores (an older store says nothing of it).
+  if (const std::string engine = monitor.engine(); !engine.empty()) {
+    std::printf("served by gateway %s: engine %s at %s%s\n", monitor.gateway().c_str(),
+                engine.c_str(), monitor.location().c_str(),
+                engine == "etcd" ? (monitor.quorum() ? ", its etcd quorum answering"
+                                                     : ", its etcd quorum NOT answering")
+                                 : "");
+  }
   // Why, here and not only in the store's log (issue 26).
   if (const std::string reason = monitor.reason(); health != "healthy" && !reason.empty()) {
     std::printf("reason: %s\n", reason.c_str());

@@ -71,3 +71,11 @@ if(CDEMO_HAVE_ETCD)
   target_compile_definitions(store_gateways_test PRIVATE CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
   add_dependencies(store_gateways_test corrections_store store_test_client)
 endif()
+# Client TLS to etcd: throwaway certificates made with openssl, one member with
+# --client-cert-auth (issue 23).
+if(CDEMO_HAVE_ETCD)
+  cdemo_add_test(NAME store_etcd_tls_test SOURCES store_etcd_tls_test.cpp
+    LIBS cdemo_store_etcd cdemo_store_client LABELS store etcd multiprocess TIMEOUT 120)
+  target_compile_definitions(store_etcd_tls_test PRIVATE CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
+  add_dependencies(store_etcd_tls_test corrections_store)
+endif()

@@ -86,6 +86,16 @@ TEST_F(GatewaysTest, SubmittersCarryOnThroughTheOtherGatewayWhenOneIsKilled) {
                                  std::chrono::steady_clock::now() - killed_at)
                                  .count();
   for (auto& client : clients) EXPECT_EQ(client->wait(120s), 0) << client->stderr_text();
+  // The store's status names the engine, its endpoints, the quorum and the gateway that
+  // serves now (seen failing with the StoreStatus fields not filled in: no such line).
+  const auto status = run_store_command(dir_, {"status", "--timeout", "5"}, "status");
+  EXPECT_NE(status.out.find("served by gateway "), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("/" + std::to_string(b->process().pid()) + ": engine etcd at " +
+                            cluster_->endpoints_text() +
+                            " prefix /team/, its etcd quorum "
+                            "answering"),
+            std::string::npos)
+      << status.out;
   EXPECT_EQ(b->process().stop(SIGTERM, 10s), 0) << b->process().stderr_text();
   std::cout << "gateway killed after " << acked_before << " acknowledgements; the next 10 came "
             << carried_on_ms << " ms later through the other\n";

@@ -36,6 +36,42 @@ RequestView direction_request(std::uint32_t robot, std::uint64_t id, std::vector
   return r;
 }
 
+// The store health line names the engine, where it stores and the gateway serving,
+// as much as the width allows; a lost etcd quorum shows at any width. Seen failing
+// with the title as before (no engine in it).
+TEST(StationModel, TheStoreLineNamesTheEngineItsEndpointsTheQuorumAndTheGateway) {
+  StationModel model("alice", 15);
+  StoreView store;
+  store.seen = true;
+  store.reachable = true;
+  store.revision = 12;
+  store.live_count = 40;
+  store.health = "healthy";
+  store.engine = "etcd";
+  store.location = "10.0.0.1:2379,10.0.0.2:2379 prefix /team/";
+  store.gateway = "field-2/4242";
+  model.update_store(store);
+  const std::string wide = render(model, 160, 24, kNow).row_text(0);
+  EXPECT_NE(wide.find("store rev 12, 40 live, healthy, etcd 10.0.0.1:2379,10.0.0.2:2379 prefix "
+                      "/team/ via field-2/4242"),
+            std::string::npos)
+      << wide;
+  const std::string medium = render(model, 110, 24, kNow).row_text(0);
+  EXPECT_NE(medium.find("healthy, etcd via field-2/4242"), std::string::npos) << medium;
+  store.quorum = false;
+  model.update_store(store);
+  const std::string narrow = render(model, 80, 24, kNow).row_text(0);
+  EXPECT_NE(narrow.find("etcd NO QUORUM"), std::string::npos) << narrow;
+  EXPECT_LE(narrow.size(), 80U);
+  store.engine = "sqlite";
+  store.location = "data/corrections.db";
+  store.quorum = true;
+  model.update_store(store);
+  const std::string sqlite = render(model, 160, 24, kNow).row_text(0);
+  EXPECT_NE(sqlite.find("healthy, sqlite data/corrections.db via field-2/4242"), std::string::npos)
+      << sqlite;
+}
+
 TEST(StationModel, QueueIsOldestFirstAndIgnoresRepeats) {
   StationModel model("alice", 15);
   EXPECT_TRUE(model.add_request(action_request(1, 10, kNow + kSecond), kNow));

@@ -467,6 +467,26 @@ std::uint64_t StoreStatusMonitor::store_uuid() const {
   return last_ ? last_->store_uuid() : 0;
 }
 
+std::string StoreStatusMonitor::engine() const {
+  std::lock_guard lock(mutex_);
+  return last_ ? last_->engine().to_string() : std::string();
+}
+
+std::string StoreStatusMonitor::location() const {
+  std::lock_guard lock(mutex_);
+  return last_ ? last_->location().to_string() : std::string();
+}
+
+bool StoreStatusMonitor::quorum() const {
+  std::lock_guard lock(mutex_);
+  return !last_ || last_->engine().size() == 0 || last_->quorum();
+}
+
+std::string StoreStatusMonitor::gateway() const {
+  std::lock_guard lock(mutex_);
+  return last_ ? last_->gateway().to_string() : std::string();
+}
+
 std::string StoreStatusMonitor::health() const {
   std::lock_guard lock(mutex_);
   if (!last_) return "unknown";

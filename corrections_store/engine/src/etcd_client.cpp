@@ -2,6 +2,8 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <atomic>
+#include <cctype>
 #include <condition_variable>
 #include <fstream>
 #include <mutex>
@@ -122,7 +124,8 @@ struct Client::Impl {
   };
   std::vector<Endpoint> endpoints;
   std::mutex mutex;
-  std::size_t current = 0;  // the endpoint calls go to, until it fails
+  std::size_t current = 0;           // the endpoint calls go to, until it fails
+  std::atomic<bool> answered{true};  // the last range or Txn (last_call_answered)
 
   std::size_t pick() {
     std::lock_guard lock(mutex);
@@ -249,6 +252,41 @@ std::string describe(const grpc::Status& status, const std::string& endpoint) {
 
 }  // namespace
 
+namespace {
+
+bool mentions_tls(std::string text) {
+  for (auto& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* word : {"ssl", "tls", "handshake", "certificate"}) {
+    if (text.find(word) != std::string::npos) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+// A call that waits for a connection (wait_for_ready) ends with its deadline alone
+// when the TLS handshake fails; one that does not wait is told the channel's error.
+// Asked only with TLS configured and after a call that got no answer.
+std::string Client::tls_failure(std::size_t endpoint, bool unanswered) {
+  if (options_.ca_file.empty() || !unanswered) return {};
+  auto& e = impl_->endpoints[endpoint];
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(1000));
+  pb::RangeRequest request;
+  request.set_key("tls-probe");
+  pb::RangeResponse response;
+  const auto status = e.kv->Range(&context, request, &response);
+  const std::string reason = status.error_message();
+  if (status.ok() || status.error_code() != grpc::StatusCode::UNAVAILABLE) return {};
+  // With TLS 1.3 a refused client certificate ends the connection after the client's
+  // side of the handshake, so the reason need not name TLS.
+  const std::string what = mentions_tls(reason) ? "failed" : "has no connection";
+  return "; TLS to " + e.address + " " + what + ": " + reason +
+         " (is the member up; does --etcd-ca name the CA that signed the members' "
+         "certificates, and do --etcd-cert/--etcd-key give a client certificate the cluster "
+         "trusts?)";
+}
+
 RangeResult Client::range(const std::string& key, const std::string& range_end, std::int64_t limit,
                           bool keys_only) {
   pb::RangeRequest request;
@@ -262,9 +300,11 @@ RangeResult Client::range(const std::string& key, const std::string& range_end, 
       options_, *impl_, [](Impl::Endpoint& e) { return e.kv.get(); }, &pb::KV::Stub::Range, request,
       response, used);
   RangeResult out;
+  impl_->answered = status.ok() || classify(status) != CallStatus::kUnknown;
   if (!status.ok()) {
     out.status = classify(status);
-    out.message = describe(status, impl_->endpoints[used].address);
+    out.message = describe(status, impl_->endpoints[used].address) +
+                  tls_failure(used, classify(status) == CallStatus::kUnknown);
     return out;
   }
   out.status = CallStatus::kOk;
@@ -298,9 +338,11 @@ TxnResult Client::txn(const std::vector<Compare>& compares, const std::vector<Op
       options_, *impl_, [](Impl::Endpoint& e) { return e.kv.get(); }, &pb::KV::Stub::Txn, request,
       response, used);
   TxnResult out;
+  impl_->answered = status.ok() || classify(status) != CallStatus::kUnknown;
   if (!status.ok()) {
     out.status = classify(status);
-    out.message = describe(status, impl_->endpoints[used].address);
+    out.message = describe(status, impl_->endpoints[used].address) +
+                  tls_failure(used, classify(status) == CallStatus::kUnknown);
     return out;
   }
   out.status = CallStatus::kOk;
@@ -429,6 +471,8 @@ std::unique_ptr<Watch> Client::watch(const std::string& key, std::int64_t from_r
   state->on_event = std::move(on_event);
   return std::make_unique<Watch>(std::move(state));
 }
+
+bool Client::last_call_answered() const { return impl_->answered.load(); }
 
 std::vector<MemberStatus> Client::status() {
   std::vector<MemberStatus> out;

@@ -1,6 +1,7 @@
 #include "cdemo/store_service/service.hpp"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -167,11 +168,23 @@ void StoreService::enqueue(const WriterId& writer, RequestKind kind, const Addre
   }
 }
 
+namespace {
+
+// This gateway in StoreStatus.gateway: "<host>/<pid>", cut to the IDL's 64.
+std::string this_gateway() {
+  std::array<char, 256> host{};
+  if (gethostname(host.data(), host.size() - 1) != 0) host[0] = '\0';
+  return (std::string(host.data()) + "/" + std::to_string(getpid())).substr(0, 64);
+}
+
+}  // namespace
+
 StoreService::StoreService(dds::Participant& participant, store::StorageEngine& store,
                            ServiceOptions options)
     : store_(store),
       options_(options),
       started_(std::chrono::steady_clock::now()),
+      gateway_name_(this_gateway()),
       queue_((options.validate(), options.admission)),
       corrections_(participant, dds::kCorrectionsTopic, dds::kCorrectionsWriterProfile),
       replies_(participant, dds::kCorrectionReplyTopic, dds::kCommandWriterProfile),
@@ -264,6 +277,10 @@ void StoreService::publish_status(msg::StoreHealth health) {
   status.revision(store_.revision());
   status.live_count(static_cast<std::uint32_t>(store_.live_count()));
   status.health(health);
+  status.engine(store_.engine_name().substr(0, 8));
+  status.location(store_.location().substr(0, 128));
+  status.quorum(store_.quorum_answers());
+  status.gateway(gateway_name_);
   status.uptime_ms(static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::milliseconds>(
                                                   std::chrono::steady_clock::now() - started_)
                                                   .count()));

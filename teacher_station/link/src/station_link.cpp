@@ -346,6 +346,10 @@ station::StoreView StationLink::store() const {
   out.revision = store_status_->revision();
   out.live_count = store_status_->live_count();
   out.health = store_status_->health();
+  out.engine = store_status_->engine();
+  out.location = store_status_->location();
+  out.quorum = store_status_->quorum();
+  out.gateway = store_status_->gateway();
   return out;
 }
 

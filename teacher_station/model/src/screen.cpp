@@ -84,34 +84,54 @@ std::vector<std::string> wrap(const std::string& text, int width) {
   return out;
 }
 
+// Where the store keeps the corrections, at a level of detail: 3 the engine, its file
+// or endpoints and the gateway; 2 without the location; 1 the engine alone; 0 nothing
+// (but a lost etcd quorum, which always shows).
+std::string store_where(const StoreView& store, int detail) {
+  if (store.engine.empty()) return {};  // an older store
+  const std::string quorum = store.quorum ? "" : " NO QUORUM";
+  if (detail == 0) return quorum.empty() ? "" : ", " + store.engine + quorum;
+  std::string out = ", " + store.engine + quorum;
+  if (detail >= 3 && !store.location.empty()) out += " " + store.location;
+  if (detail >= 2 && !store.gateway.empty()) out += " via " + store.gateway;
+  return out;
+}
+
+std::string store_summary(const StoreView& store, int detail) {
+  if (!store.seen) return "store: not seen";
+  return "store rev " + std::to_string(store.revision) + ", " + std::to_string(store.live_count) +
+         " live, " + (store.reachable ? store.health : std::string("UNREACHABLE")) +
+         store_where(store, detail);
+}
+
 void draw_title(Canvas& canvas, const StationModel& model) {
   canvas.fill_row(0, ' ', Style::kTitle);
   const StoreView& store = model.store();
-  std::string store_text;
-  if (!store.seen) {
-    store_text = "store: not seen";
-  } else {
-    store_text = "store rev " + std::to_string(store.revision) + ", " +
-                 std::to_string(store.live_count) + " live, " +
-                 (store.reachable ? store.health : std::string("UNREACHABLE"));
-  }
   std::size_t alive = 0;
   for (const auto& [id, robot] : model.robots()) {
     alive += robot.alive && !StationModel::finished(robot) ? 1 : 0;
   }
   const std::string robots = std::to_string(alive) + "/" + std::to_string(model.robots().size());
   const std::string pending = std::to_string(model.queue().size()) + " pending";
-  std::string text = " cdemo teacher | " + model.teacher_id() + " | " + store_text + " | " +
-                     robots + " robots | " + pending;
-  if (static_cast<int>(text.size()) >= canvas.width()) {  // large counts at 80 columns
-    if (store.seen) store_text.erase(0, std::string("store ").size());
-    text = " cdemo | " + model.teacher_id() + " | " + store_text + " | " + robots + " robots | " +
-           pending;
+  // The most detail that fits: the store's location and gateway go first, then the
+  // long labels (large counts at 80 columns).
+  std::string text;
+  for (int detail = 3; detail >= -1; --detail) {
+    std::string store_text = store_summary(store, std::max(detail, 0));
+    if (detail >= 0) {
+      text = " cdemo teacher | " + model.teacher_id() + " | " + store_text + " | " + robots +
+             " robots | " + pending;
+    } else {
+      if (store.seen) store_text.erase(0, std::string("store ").size());
+      text = " cdemo | " + model.teacher_id() + " | " + store_text + " | " + robots + " robots | " +
+             pending;
+    }
+    if (static_cast<int>(text.size()) < canvas.width()) break;
   }
   canvas.text(0, 0, text, Style::kTitle);
-  if (store.seen && !store.reachable) {
-    const auto at = text.find("UNREACHABLE");
-    canvas.text(0, static_cast<int>(at), "UNREACHABLE", Style::kWarning);
+  for (const char* warning : {"UNREACHABLE", "NO QUORUM"}) {
+    const auto at = text.find(warning);
+    if (at != std::string::npos) canvas.text(0, static_cast<int>(at), warning, Style::kWarning);
   }
 }
 

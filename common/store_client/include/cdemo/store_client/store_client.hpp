@@ -107,8 +107,8 @@ class StoreClient {
                                         std::chrono::milliseconds timeout,
                                         std::uint64_t target_revision = 0);
   // Supersede, retract and revert go on cdemo/teacher_command, additions on
-  // cdemo/correction_submit (a robot submits additions only). Throw std::runtime_error when the teacher-command writer
-  // cannot be created (under DDS Security: not a teacher identity).
+  // cdemo/correction_submit (a robot submits additions only). Throw std::runtime_error when the
+  // teacher-command writer cannot be created (under DDS Security: not a teacher identity).
   [[nodiscard]] SubmitOutcome retract(std::uint64_t id, const std::string& teacher,
                                       std::chrono::milliseconds timeout);
   // Makes the live set what it was at `to_revision`, as new revisions.
@@ -225,6 +225,12 @@ class StoreStatusMonitor {
   [[nodiscard]] std::string health() const;
   // Why the store is unhealthy (StoreStatus.reason); empty otherwise.
   [[nodiscard]] std::string reason() const;
+  // Where it stores (StoreStatus.engine, .location, .quorum, .gateway): "" and true
+  // before a status or from an older store.
+  [[nodiscard]] std::string engine() const;
+  [[nodiscard]] std::string location() const;
+  [[nodiscard]] bool quorum() const;
+  [[nodiscard]] std::string gateway() const;
   // Grows by one whenever a store becomes reachable (a start, a restart, or heard
   // again after a silence).
   [[nodiscard]] std::uint64_t incarnations() const { return incarnations_.load(); }

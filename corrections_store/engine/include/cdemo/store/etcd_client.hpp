@@ -135,11 +135,18 @@ class Client {
   [[nodiscard]] Result<void> defragment_all();
   [[nodiscard]] Result<void> disarm_alarms();
   [[nodiscard]] const ClientOptions& options() const { return options_; }
+  // Whether the last range or Txn was answered by the cluster (ok, or refused by it):
+  // a linearizable call answers only through a leader with a quorum. False after an
+  // unknown outcome (a deadline, no leader, no connection) until one is answered.
+  [[nodiscard]] bool last_call_answered() const;
 
   struct Impl;  // public only so that the call helpers in the source can name it
 
  private:
   explicit Client(ClientOptions options);
+  // Why TLS to `endpoint` fails, after a call that got no answer (`unanswered`) with
+  // TLS configured; empty otherwise.
+  std::string tls_failure(std::size_t endpoint, bool unanswered);
   ClientOptions options_;
   std::unique_ptr<Impl> impl_;
 };

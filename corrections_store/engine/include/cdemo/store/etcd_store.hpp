@@ -55,6 +55,7 @@ class EtcdStore final : public StorageEngine {
 
   [[nodiscard]] std::string engine_name() const override { return "etcd"; }
   [[nodiscard]] std::string location() const override;
+  [[nodiscard]] bool quorum_answers() const override { return client_->last_call_answered(); }
   [[nodiscard]] std::vector<ChangeOutcome> commit(
       const std::vector<ChangeRequest>& requests) override;
   // All of `requests` as one change, visible in one head Txn however many there are

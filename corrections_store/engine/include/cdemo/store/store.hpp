@@ -159,6 +159,9 @@ class StorageEngine {
   // "sqlite" or "etcd", and where (the file, or the endpoints and key prefix).
   [[nodiscard]] virtual std::string engine_name() const = 0;
   [[nodiscard]] virtual std::string location() const = 0;
+  // Whether the storage answered the last call (etcd: a quorum of the cluster did;
+  // SQLite: a local file, always true).
+  [[nodiscard]] virtual bool quorum_answers() const { return true; }
 
   // Validates and commits every request as one group commit, durable when this
   // returns. One outcome per request, in order; when the commit fails nothing is

@@ -161,6 +161,7 @@ class StoreService {
   store::StorageEngine& store_;
   ServiceOptions options_;
   std::chrono::steady_clock::time_point started_;
+  std::string gateway_name_;  // StoreStatus.gateway
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

@@ -69,6 +69,12 @@ struct StoreView {
   std::uint64_t revision = 0;
   std::uint32_t live_count = 0;
   std::string health = "unknown";
+  // Where it stores (StoreStatus): "sqlite" or "etcd" ("" from an older store), the
+  // file or the endpoints, whether the etcd quorum answers, the serving gateway.
+  std::string engine;
+  std::string location;
+  bool quorum = true;
+  std::string gateway;
 };
 
 // Ground truth of a simulated world at one decision (WorldTruth).
