@@ -142,8 +142,9 @@ TEST_F(EtcdTlsTest, TheStoreWorksOverClientTlsWithItsCertificate) {
   EXPECT_NE(status.out.find("quorum answers"), std::string::npos) << status.out;
 }
 
-// Seen failing with the TLS errors left as gRPC gave them (the call only waited for
-// its deadline: "Deadline Exceeded", nothing about certificates).
+// Seen failing with the hint added only to errors that name TLS: a refused client
+// certificate (TLS 1.3 ends the connection after the client's half of the handshake)
+// came as a bare "Deadline Exceeded", nothing about certificates.
 TEST_F(EtcdTlsTest, AWrongCaOrNoClientCertificateIsRefusedWithAClearError) {
   const auto wrong = open(tls("other-ca"));
   ASSERT_FALSE(wrong.ok());

@@ -9,6 +9,8 @@
 #   3. the cable is back: member 3 catches up (a `check` through its endpoint alone sees
 #      the majority's revision), and nothing it was asked while cut off was stored.
 # Every wait is bounded; namespaces and processes go on every exit (trap).
+# Seen failing with the client's ranges made serializable (a member answering from its
+# own copy): the cut-off member's `status` said the quorum answers.
 # Usage: etcd_partition_test.sh BUILD_DIR SOURCE_DIR DOMAIN ETCD. Exit 77 (skipped)
 # where namespaces or veth pairs cannot be made, or ip, unshare or etcd are missing.
 set -euo pipefail
