@@ -58,3 +58,11 @@ if(CDEMO_HAVE_ETCD)
     CDEMO_STORE_BENCH_ROBOT="$<TARGET_FILE:store_bench_robot>")
   add_dependencies(store_etcd_gateway_bench corrections_store store_bench_robot)
 endif()
+# Two gateways on one etcd cluster: how soon B publishes what A committed, by the
+# watch and by the old poll, beside a raw etcd watch (issue 23).
+if(CDEMO_HAVE_ETCD)
+  add_executable(store_follow_bench store_follow_bench.cpp)
+  target_link_libraries(store_follow_bench PRIVATE cdemo_store_etcd cdemo_store_service
+    cdemo_store_client CLI11::CLI11 cdemo_warnings)
+  target_compile_definitions(store_follow_bench PRIVATE CDEMO_ETCD_SERVER="${CDEMO_ETCD_SERVER}")
+endif()

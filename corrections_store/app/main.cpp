@@ -442,7 +442,8 @@ int write_etcd(const Options& o, std::vector<store::ChangeRequest> requests) {
     requests[i].incarnation = incarnation;
     requests[i].request_id = i + 1;
   }
-  const auto outcomes = opened.value()->commit(requests);
+  // One change however many (an import is one revision range, visible at once).
+  const auto outcomes = opened.value()->commit_as_one(requests);
   spdlog::info("wrote to etcd {}", opened.value()->location());
   return report_outcomes(requests, outcomes);
 }
@@ -497,7 +498,7 @@ int write(const Options& o, std::vector<store::ChangeRequest> requests) {
       requests[i].incarnation = incarnation;
       requests[i].request_id = i + 1;
     }
-    outcomes = opened.value()->commit(requests);
+    outcomes = opened.value()->commit_as_one(requests);
     if (auto checkpointed = opened.value()->checkpoint(); !checkpointed) {
       spdlog::error("{}", checkpointed.error().message);
       return 1;

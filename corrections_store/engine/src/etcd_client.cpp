@@ -2,10 +2,14 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <atomic>
+#include <cctype>
+#include <condition_variable>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "etcd/etcdserver/etcdserverpb/rpc.grpc.pb.h"
 
@@ -115,11 +119,13 @@ struct Client::Impl {
     std::unique_ptr<pb::KV::Stub> kv;
     std::unique_ptr<pb::Maintenance::Stub> maintenance;
     std::unique_ptr<pb::Auth::Stub> auth;
+    std::unique_ptr<pb::Watch::Stub> watch;
     std::string token;
   };
   std::vector<Endpoint> endpoints;
   std::mutex mutex;
-  std::size_t current = 0;  // the endpoint calls go to, until it fails
+  std::size_t current = 0;           // the endpoint calls go to, until it fails
+  std::atomic<bool> answered{true};  // the last range or Txn (last_call_answered)
 
   std::size_t pick() {
     std::lock_guard lock(mutex);
@@ -193,6 +199,7 @@ Result<std::unique_ptr<Client>> Client::connect(const ClientOptions& options) {
     e.kv = pb::KV::NewStub(e.channel);
     e.maintenance = pb::Maintenance::NewStub(e.channel);
     e.auth = pb::Auth::NewStub(e.channel);
+    e.watch = pb::Watch::NewStub(e.channel);
     client->impl_->endpoints.push_back(std::move(e));
   }
   return client;
@@ -245,6 +252,41 @@ std::string describe(const grpc::Status& status, const std::string& endpoint) {
 
 }  // namespace
 
+namespace {
+
+bool mentions_tls(std::string text) {
+  for (auto& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* word : {"ssl", "tls", "handshake", "certificate"}) {
+    if (text.find(word) != std::string::npos) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+// A call that waits for a connection (wait_for_ready) ends with its deadline alone
+// when the TLS handshake fails; one that does not wait is told the channel's error.
+// Asked only with TLS configured and after a call that got no answer.
+std::string Client::tls_failure(std::size_t endpoint, bool unanswered) {
+  if (options_.ca_file.empty() || !unanswered) return {};
+  auto& e = impl_->endpoints[endpoint];
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(1000));
+  pb::RangeRequest request;
+  request.set_key("tls-probe");
+  pb::RangeResponse response;
+  const auto status = e.kv->Range(&context, request, &response);
+  const std::string reason = status.error_message();
+  if (status.ok() || status.error_code() != grpc::StatusCode::UNAVAILABLE) return {};
+  // With TLS 1.3 a refused client certificate ends the connection after the client's
+  // side of the handshake, so the reason need not name TLS.
+  const std::string what = mentions_tls(reason) ? "failed" : "has no connection";
+  return "; TLS to " + e.address + " " + what + ": " + reason +
+         " (is the member up; does --etcd-ca name the CA that signed the members' "
+         "certificates, and do --etcd-cert/--etcd-key give a client certificate the cluster "
+         "trusts?)";
+}
+
 RangeResult Client::range(const std::string& key, const std::string& range_end, std::int64_t limit,
                           bool keys_only) {
   pb::RangeRequest request;
@@ -258,9 +300,11 @@ RangeResult Client::range(const std::string& key, const std::string& range_end, 
       options_, *impl_, [](Impl::Endpoint& e) { return e.kv.get(); }, &pb::KV::Stub::Range, request,
       response, used);
   RangeResult out;
+  impl_->answered = status.ok() || classify(status) != CallStatus::kUnknown;
   if (!status.ok()) {
     out.status = classify(status);
-    out.message = describe(status, impl_->endpoints[used].address);
+    out.message = describe(status, impl_->endpoints[used].address) +
+                  tls_failure(used, classify(status) == CallStatus::kUnknown);
     return out;
   }
   out.status = CallStatus::kOk;
@@ -294,9 +338,11 @@ TxnResult Client::txn(const std::vector<Compare>& compares, const std::vector<Op
       options_, *impl_, [](Impl::Endpoint& e) { return e.kv.get(); }, &pb::KV::Stub::Txn, request,
       response, used);
   TxnResult out;
+  impl_->answered = status.ok() || classify(status) != CallStatus::kUnknown;
   if (!status.ok()) {
     out.status = classify(status);
-    out.message = describe(status, impl_->endpoints[used].address);
+    out.message = describe(status, impl_->endpoints[used].address) +
+                  tls_failure(used, classify(status) == CallStatus::kUnknown);
     return out;
   }
   out.status = CallStatus::kOk;
@@ -310,6 +356,123 @@ TxnResult Client::txn(const std::vector<Compare>& compares, const std::vector<Op
   }
   return out;
 }
+
+// ------------------------------------------------------------ watch
+
+struct Watch::State {
+  const ClientOptions* options = nullptr;
+  Client::Impl* impl = nullptr;
+  std::string key;
+  std::int64_t next_revision = 0;
+  std::function<void(const WatchEvent&)> on_event;
+  std::mutex mutex;
+  std::condition_variable stopped;
+  bool stopping = false;
+  grpc::ClientContext* context = nullptr;  // the stream's, to cancel it from ~Watch
+  std::thread thread;
+
+  void run();
+  // One stream on `endpoint` until it ends; the reason it ended (empty: stopping).
+  std::string stream_once(Client::Impl::Endpoint& endpoint, const std::string& token);
+};
+
+Watch::Watch(std::unique_ptr<State> state) : state_(std::move(state)) {
+  state_->thread = std::thread([s = state_.get()] { s->run(); });
+}
+
+Watch::~Watch() {
+  {
+    std::lock_guard lock(state_->mutex);
+    state_->stopping = true;
+    if (state_->context != nullptr) state_->context->TryCancel();
+  }
+  state_->stopped.notify_all();
+  if (state_->thread.joinable()) state_->thread.join();
+}
+
+std::string Watch::State::stream_once(Client::Impl::Endpoint& endpoint, const std::string& token) {
+  grpc::ClientContext context;
+  // A member without a leader ends the stream instead of staying silent.
+  context.AddMetadata("hasleader", "true");
+  if (!token.empty()) context.AddMetadata("token", token);
+  {
+    std::lock_guard lock(mutex);
+    if (stopping) return {};
+    this->context = &context;
+  }
+  auto stream = endpoint.watch->Watch(&context);
+  pb::WatchRequest request;
+  auto* create = request.mutable_create_request();
+  create->set_key(key);
+  create->set_start_revision(next_revision);
+  std::string why = "the stream ended";
+  pb::WatchResponse response;
+  if (stream->Write(request)) {
+    while (stream->Read(&response)) {
+      if (response.compact_revision() != 0) {
+        // Cancelled: what we asked for is compacted. Go on from what is left.
+        next_revision = response.compact_revision();
+        on_event(WatchEvent{WatchEvent::Kind::kCompacted, response.compact_revision(), {}, {}});
+        why.clear();
+        break;
+      }
+      if (response.canceled()) {
+        why = "cancelled: " + response.cancel_reason();
+        break;
+      }
+      for (const auto& event : response.events()) {
+        next_revision = event.kv().mod_revision() + 1;
+        on_event(
+            WatchEvent{WatchEvent::Kind::kPut, event.kv().mod_revision(), event.kv().value(), {}});
+      }
+    }
+  }
+  context.TryCancel();
+  const auto status = stream->Finish();
+  std::lock_guard lock(mutex);
+  this->context = nullptr;
+  if (stopping) return {};
+  if (!status.ok() && status.error_code() != grpc::StatusCode::CANCELLED) {
+    why = describe(status, endpoint.address);
+  }
+  return why;
+}
+
+void Watch::State::run() {
+  std::size_t current = impl->pick();
+  while (true) {
+    auto& endpoint = impl->endpoints[current];
+    std::string token;
+    std::string why;
+    if (auto a = authenticate(*options, *endpoint.auth, token); !a.ok()) {
+      why = describe(a, endpoint.address);
+    } else {
+      why = stream_once(endpoint, token);
+    }
+    std::unique_lock lock(mutex);
+    if (stopping) return;
+    if (why.empty()) continue;  // compacted: at once, from the compact revision
+    lock.unlock();
+    on_event(WatchEvent{WatchEvent::Kind::kBroken, 0, {}, why});
+    current = (current + 1) % impl->endpoints.size();
+    lock.lock();
+    // A short pause before the next endpoint, so a cluster that is down is not spun on.
+    if (stopped.wait_for(lock, std::chrono::milliseconds(200), [&] { return stopping; })) return;
+  }
+}
+
+std::unique_ptr<Watch> Client::watch(const std::string& key, std::int64_t from_revision,
+                                     std::function<void(const WatchEvent&)> on_event) {
+  auto state = std::make_unique<Watch::State>();
+  state->options = &options_;
+  state->impl = impl_.get();
+  state->key = key;
+  state->next_revision = from_revision;
+  state->on_event = std::move(on_event);
+  return std::make_unique<Watch>(std::move(state));
+}
+
+bool Client::last_call_answered() const { return impl_->answered.load(); }
 
 std::vector<MemberStatus> Client::status() {
   std::vector<MemberStatus> out;

@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "cdemo/core/free_space.hpp"
+#include "cdemo/store/change_logic.hpp"
 #include "etcd_codec.hpp"
 
 namespace cdemo::store {
@@ -69,7 +70,7 @@ void EtcdStoreOptions::validate() const {
 // the conflict index and pairs looked like before (undone when the Txn fails).
 struct EtcdStore::Batch {
   std::unordered_map<std::uint64_t, core::Correction> overlay;
-  std::map<std::tuple<std::uint64_t, std::uint32_t, std::uint64_t>, std::size_t> requests;
+  logic::BatchRequests requests;
   HeadState head;
   std::vector<std::pair<core::Correction, ChangeOp>> versions;
   std::vector<StoredRequest> records;
@@ -81,16 +82,11 @@ struct EtcdStore::Batch {
   ChangeOp op = ChangeOp::kAdd;  // of the request being written
 };
 
-namespace {
-
-std::tuple<std::uint64_t, std::uint32_t, std::uint64_t> key_of(const ChangeRequest& r) {
-  return {r.incarnation, r.incarnation != 0 ? 0U : r.client_id, r.request_id};
-}
-
-}  // namespace
-
 EtcdStore::EtcdStore(EtcdStoreOptions options)
-    : options_(std::move(options)), index_(options_.decision), nonce_seed_(random_u64()) {}
+    : options_(std::move(options)),
+      index_(options_.decision),
+      first_nonce_(random_u64() >> 1U),
+      nonce_seed_(first_nonce_) {}
 
 EtcdStore::~EtcdStore() = default;
 
@@ -125,6 +121,9 @@ Result<std::unique_ptr<EtcdStore>> EtcdStore::open(const EtcdStoreOptions& optio
   auto head = store->create_or_read_head();
   if (!head) return head.error();
   if (auto loaded = store->follow(head.value()); !loaded) return loaded.error();
+  // A writer that made a large commit visible and stopped before copying its request
+  // records: copied now (else by the first commit).
+  if (!options.read_only) (void)store->finish_pending();
   return store;
 }
 
@@ -140,6 +139,7 @@ codec::Head to_codec(const auto& state, std::uint64_t claim, std::uint64_t nonce
   h.created_ns = state.created_ns;
   h.claim = claim;
   h.writer_nonce = nonce;
+  h.pending_nonce = state.pending_nonce;
   return h;
 }
 
@@ -158,6 +158,7 @@ Result<std::uint64_t> EtcdStore::create_or_read_head() {
       head_.store_id = h.value().store_id;
       head_.store_uuid = h.value().store_uuid;
       head_.created_ns = h.value().created_ns;
+      head_.pending_nonce = h.value().pending_nonce;
       // next_id and the rest come from the log (follow), which starts from zero.
       head_mod_ = read.value().mod_revision;
       head_.revision = 0;
@@ -297,8 +298,40 @@ Result<bool> EtcdStore::refresh() {
   }
   if (auto followed = follow(h.value().revision); !followed) return followed.error();
   head_.counters.requests = h.value().counters.requests;
+  head_.pending_nonce = h.value().pending_nonce;
   head_mod_ = kv.mod_revision;
   return head_.revision != before;
+}
+
+bool EtcdStore::watch_others(std::function<void()> changed) {
+  watch_.reset();
+  if (!changed) return false;  // stop watching
+  watch_ = client_->watch(head_key(), head_mod_.load() + 1,
+                          [this, changed = std::move(changed)](const etcd::WatchEvent& event) {
+                            if (is_news(event)) changed();
+                          });
+  return true;
+}
+
+// On the watch's thread: whether the event may be another writer's commit.
+bool EtcdStore::is_news(const etcd::WatchEvent& event) {
+  switch (event.kind) {
+    case etcd::WatchEvent::Kind::kPut: {
+      // Our own commit or claim (its Txn may answer after the event comes), or one we
+      // followed already: nothing to do.
+      if (event.revision <= head_mod_.load()) return false;
+      const auto h = codec::decode_head(event.value);
+      return !(h && (ours(h.value().writer_nonce) || ours(h.value().claim)));
+    }
+    case etcd::WatchEvent::Kind::kCompacted:
+      // What we missed is in our own log keys: refresh() reads them.
+      watch_compactions_.fetch_add(1);
+      return true;
+    case etcd::WatchEvent::Kind::kBroken:
+      // Reconnecting: something may have been committed meanwhile.
+      return true;
+  }
+  return true;
 }
 
 const core::Correction* EtcdStore::newest(const Batch& batch, std::uint64_t id) const {
@@ -308,107 +341,41 @@ const core::Correction* EtcdStore::newest(const Batch& batch, std::uint64_t id) 
 }
 
 // ------------------------------------------------------------ the change logic
-// The same decisions as CorrectionStore (store.cpp) over the in-memory view.
+// Decided by change_logic.cpp, as for SQLite, over this view of the in-memory state.
 
-namespace {
-
-core::Correction next_version(const core::Correction& c, const ChangeRequest& r,
-                              std::int64_t created) {
-  core::Correction next = c;
-  next.version += 1;
-  next.created_ns = created;
-  next.teacher = r.teacher.empty() ? next.teacher : r.teacher;
-  return next;
-}
-
-}  // namespace
-
-std::vector<core::Correction> EtcdStore::reverted(const Batch& batch, const ChangeRequest& r,
-                                                  std::int64_t created, std::string& reason) const {
-  if (r.target_revision > batch.head.revision) {
-    reason = "target_revision: " + std::to_string(r.target_revision) +
-             " is after the current revision " + std::to_string(batch.head.revision);
-    return {};
+struct EtcdStore::View final : logic::BatchView {
+  View(const EtcdStore& s, Batch& b) : store(s), batch(b) {}
+  [[nodiscard]] const core::DecisionConfig& config() const override {
+    return store.options_.decision;
   }
-  auto log = read_log(1, r.target_revision);
-  if (!log) throw std::runtime_error("reading the log: " + log.error().message);
-  std::unordered_map<std::uint64_t, core::Correction> then;
-  for (auto& v : log.value()) then[v.correction.id] = std::move(v.correction);
-  std::vector<core::Correction> versions;
-  for (std::uint64_t id = 1; id < batch.head.next_id; ++id) {
-    const core::Correction* now = newest(batch, id);
-    if (now == nullptr) continue;
-    const auto past = then.find(id);
-    if (past != then.end() && past->second.live) {
-      if (now->live && now->choice == past->second.choice) continue;
-      core::Correction c = next_version(*now, r, created);
-      c.live = true;
-      c.choice = past->second.choice;
-      versions.push_back(std::move(c));
-    } else if (now->live) {
-      core::Correction c = next_version(*now, r, created);
-      c.live = false;
-      versions.push_back(std::move(c));
+  [[nodiscard]] std::uint64_t revision() const override { return batch.head.revision; }
+  [[nodiscard]] std::uint64_t next_id() const override { return batch.head.next_id; }
+  std::uint64_t take_id() override { return batch.head.next_id++; }
+  [[nodiscard]] std::optional<core::Correction> newest(std::uint64_t id) const override {
+    const core::Correction* c = store.newest(batch, id);
+    return c != nullptr ? std::optional<core::Correction>(*c) : std::nullopt;
+  }
+  [[nodiscard]] std::optional<std::pair<bool, core::Choice>> live_choice(
+      std::uint64_t id) const override {
+    const core::Correction* c = store.newest(batch, id);
+    if (c == nullptr) return std::nullopt;
+    return std::pair{c->live, c->choice};
+  }
+  // From our log keys, which etcd's compaction never removes.
+  [[nodiscard]] std::unordered_map<std::uint64_t, core::Correction> live_set_at(
+      std::uint64_t revision) const override {
+    auto log = store.read_log(1, revision);
+    if (!log) throw std::runtime_error("reading the log: " + log.error().message);
+    std::unordered_map<std::uint64_t, core::Correction> then;
+    for (auto& v : log.value()) then[v.correction.id] = std::move(v.correction);
+    for (auto it = then.begin(); it != then.end();) {
+      it = it->second.live ? std::next(it) : then.erase(it);
     }
+    return then;
   }
-  return versions;
-}
-
-std::vector<core::Correction> EtcdStore::versions_for(Batch& batch, const ChangeRequest& r,
-                                                      std::string& reason) const {
-  const auto created = now_ns();
-  if (r.op == ChangeOp::kAdd) {
-    core::Correction c;
-    c.id = batch.head.next_id++;
-    c.point = r.point;
-    c.state = r.state;
-    c.choice = r.choice;
-    if (c.point == core::DecisionPoint::kAction) {
-      c.choice.slot = -1;
-    } else {
-      c.choice.action = core::Action::kDribble;
-    }
-    c.author_robot = r.author_robot;
-    c.teacher = r.teacher;
-    c.created_ns = created;
-    c.version = 1;
-    c.live = true;
-    return {std::move(c)};
-  }
-  if (r.op == ChangeOp::kRevert) return reverted(batch, r, created, reason);
-  const core::Correction* current = newest(batch, r.target_id);
-  if (current == nullptr) {
-    reason = "target_id: no correction " + std::to_string(r.target_id);
-  } else if (!current->live) {
-    reason = "target_id: correction " + std::to_string(r.target_id) + " is retracted";
-  } else if (r.target_revision != 0 && r.target_revision != current->revision) {
-    reason = "target_revision: correction " + std::to_string(r.target_id) + " is at revision " +
-             std::to_string(current->revision) + ", not " + std::to_string(r.target_revision);
-  }
-  if (!reason.empty()) return {};
-  core::Correction c = next_version(*current, r, created);
-  if (r.op == ChangeOp::kRetract) {
-    c.live = false;
-    return {std::move(c)};
-  }
-  core::Choice choice = r.choice;
-  if (c.point == core::DecisionPoint::kAction) {
-    choice.slot = -1;
-  } else if (choice.slot < 0) {
-    reason = "choice.slot: a dribble_direction correction needs a slot in [0, " +
-             std::to_string(options_.decision.slot_count - 1) + "]";
-    return {};
-  } else {
-    choice.action = core::Action::kDribble;
-  }
-  if (choice == c.choice) {
-    reason = "choice: correction " + std::to_string(c.id) + " already says " +
-             core::describe(c.point, choice);
-    return {};
-  }
-  c.choice = choice;
-  return {std::move(c)};
-}
+  const EtcdStore& store;
+  Batch& batch;
+};
 
 // Stages version `v` (its revision set): counters, the conflict index and the pairs
 // follow the batch so that its later changes are checked against its earlier ones.
@@ -420,10 +387,8 @@ std::vector<std::uint64_t> EtcdStore::write_version(Batch& batch, core::Correcti
                                               ? std::optional<core::Correction>(*before)
                                               : std::nullopt);
   }
-  if (before == nullptr) {
-    ++n.corrections;
-  } else if (before->live) {
-    (before->point == core::DecisionPoint::kAction ? n.live_action : n.live_dribble) -= 1;
+  logic::count_version(n, before, v);
+  if (before != nullptr && before->live) {
     index_.erase(v.id);
     for (auto it = pairs_.begin(); it != pairs_.end();) {
       if (it->first == v.id || it->second == v.id) {
@@ -436,7 +401,6 @@ std::vector<std::uint64_t> EtcdStore::write_version(Batch& batch, core::Correcti
   }
   std::vector<std::uint64_t> conflicts;
   if (v.live) {
-    (v.point == core::DecisionPoint::kAction ? n.live_action : n.live_dribble) += 1;
     conflicts = index_.conflicts(v.point, v.state, v.choice, v.id);
     for (auto other : conflicts) pairs_.insert({std::min(v.id, other), std::max(v.id, other)});
     index_.upsert(v);
@@ -472,15 +436,8 @@ void EtcdStore::plan(Batch& batch, const std::vector<ChangeRequest>& requests,
   for (std::size_t i = 0; i < requests.size(); ++i) {
     const ChangeRequest& r = requests[i];
     ChangeOutcome& out = outcomes[i];
-    const auto k = key_of(r);
-    if (auto b = batch.requests.find(k); b != batch.requests.end()) {
-      out = outcomes[b->second];
-      out.versions.clear();
-      if (out.status == ChangeOutcome::Status::kCommitted) {
-        out.status = ChangeOutcome::Status::kDuplicate;
-      }
-      continue;
-    }
+    if (batch.requests.answer_repeat(r, i, outcomes)) continue;
+    const auto k = logic::request_key(r);
     StoredRequest record{std::get<0>(k), std::get<1>(k), std::get<2>(k), 0, 0, {}};
     if (auto known = known_.find(request_key(record)); known != known_.end()) {
       out.status = ChangeOutcome::Status::kDuplicate;
@@ -489,13 +446,8 @@ void EtcdStore::plan(Batch& batch, const std::vector<ChangeRequest>& requests,
       out.conflicts = known->second.conflicts;
       continue;
     }
-    batch.requests[k] = i;
-    if (auto valid = validate_request(r, options_.decision); !valid) {
-      out.status = ChangeOutcome::Status::kRejected;
-      out.reason = valid.error().message;
-      continue;
-    }
-    auto versions = versions_for(batch, r, out.reason);
+    View view(*this, batch);
+    auto versions = logic::versions_for(r, view, now_ns(), out.reason);
     if (!out.reason.empty()) {
       out.status = ChangeOutcome::Status::kRejected;
       continue;
@@ -506,16 +458,12 @@ void EtcdStore::plan(Batch& batch, const std::vector<ChangeRequest>& requests,
       v.revision = ++batch.head.revision;
       conflicts = write_version(batch, v);
     }
-    out.status = ChangeOutcome::Status::kCommitted;
-    out.revision = batch.head.revision;
-    if (!versions.empty()) out.correction_id = versions.back().id;
-    if (r.op == ChangeOp::kAdd || r.op == ChangeOp::kSupersede) out.conflicts = conflicts;
+    logic::committed(out, r, batch.head.revision, std::move(versions), std::move(conflicts));
     record.revision = out.revision;
     record.correction_id = out.correction_id;
     record.conflicts = out.conflicts;
     batch.records.push_back(record);
     ++batch.head.counters.requests;
-    out.versions = std::move(versions);
     batch.wrote = true;
   }
 }
@@ -640,6 +588,10 @@ EtcdStore::Attempt EtcdStore::after_foreign_head(std::string& why) {
 
 EtcdStore::Attempt EtcdStore::try_group(const std::vector<ChangeRequest>& requests,
                                         std::vector<ChangeOutcome>& outcomes, std::string& why) {
+  if (auto finished = finish_pending(); !finished) {
+    why = finished.error().message;
+    return Attempt::kGiveUp;
+  }
   Batch batch;
   batch.head = head_;
   batch.nonce = ++nonce_seed_;
@@ -668,13 +620,7 @@ EtcdStore::Attempt EtcdStore::try_group(const std::vector<ChangeRequest>& reques
       undo(batch);
       return Attempt::kTooLarge;
     }
-    const auto a = write_chunked(batch, why);
-    if (a == Attempt::kDone) {
-      make_visible(batch);
-    } else {
-      undo(batch);
-    }
-    return a;
+    return commit_chunked(batch, why);
   }
   const auto result = client_->txn(txn.compares, txn.success, txn.failure);
   if (result.status == CallStatus::kOk && result.succeeded) {
@@ -719,6 +665,172 @@ EtcdStore::Attempt EtcdStore::try_group(const std::vector<ChangeRequest>& reques
   return after_foreign_head(why);
 }
 
+// The whole batch as one change: planned at once, staged in chunks, visible in one
+// final head Txn (an import of any size; docs/store.md, "One change of any size").
+std::vector<ChangeOutcome> EtcdStore::commit_as_one(const std::vector<ChangeRequest>& requests) {
+  if (options_.read_only || requests.size() <= options_.max_requests_per_txn) {
+    return commit(requests);
+  }
+  std::string why;
+  for (int attempt = 0; attempt < kMaxAttempts; ++attempt) {
+    std::vector<ChangeOutcome> outcomes(requests.size());
+    Attempt a = Attempt::kGiveUp;
+    try {
+      a = try_as_one(requests, outcomes, why);
+    } catch (const std::exception& e) {
+      why = std::string("storage error: ") + e.what();
+    }
+    if (a == Attempt::kDone) return outcomes;
+    if (a != Attempt::kRetry) break;
+  }
+  std::vector<ChangeOutcome> outcomes(requests.size());
+  retry_later(outcomes, why.empty() ? "the etcd head kept moving" : why);
+  return outcomes;
+}
+
+EtcdStore::Attempt EtcdStore::try_as_one(const std::vector<ChangeRequest>& requests,
+                                         std::vector<ChangeOutcome>& outcomes, std::string& why) {
+  if (auto finished = finish_pending(); !finished) {
+    why = finished.error().message;
+    return Attempt::kGiveUp;
+  }
+  Batch batch;
+  batch.head = head_;
+  batch.nonce = ++nonce_seed_;
+  try {
+    plan(batch, requests, outcomes);
+  } catch (...) {
+    undo(batch);
+    throw;
+  }
+  if (!batch.wrote) return Attempt::kDone;
+  return commit_chunked(batch, why);
+}
+
+EtcdStore::Attempt EtcdStore::commit_chunked(Batch& batch, std::string& why) {
+  const auto a = write_chunked(batch, why);
+  if (a != Attempt::kDone) {
+    undo(batch);
+    return a;
+  }
+  make_visible(batch);
+  // Committed whatever happens next: a failed copy is finished by the next commit.
+  (void)finish_pending();
+  return Attempt::kDone;
+}
+
+std::string EtcdStore::staging_prefix(std::uint64_t nonce) const {
+  return options_.prefix + "s/" + codec::padded(nonce) + "/";
+}
+
+// The request records of a chunked commit, staged under s/<nonce>/ in chunks that
+// compare on the claimed head and on each record's q/ key not existing (a repeat found
+// here is learnt, and the batch is planned again).
+EtcdStore::Attempt EtcdStore::stage_records(const Batch& batch, std::int64_t claim_mod,
+                                            std::string& why) {
+  const auto per_txn = options_.max_requests_per_txn;
+  for (std::size_t first = 0; first < batch.records.size(); first += per_txn) {
+    const auto last = std::min(batch.records.size(), first + per_txn);
+    std::vector<Compare> compares{Compare{head_key(), Compare::Target::kModRevision, claim_mod}};
+    std::vector<Op> puts;
+    std::vector<Op> gets{Op{Op::Kind::kGet, head_key(), {}, {}}};
+    for (std::size_t i = first; i < last; ++i) {
+      const auto& r = batch.records[i];
+      compares.push_back(Compare{request_key(r), Compare::Target::kVersion, 0});
+      puts.push_back(Op{Op::Kind::kPut,
+                        staging_prefix(batch.nonce) + codec::padded(i, 10),
+                        codec::encode_request(r),
+                        {}});
+      gets.push_back(Op{Op::Kind::kGet, request_key(r), {}, {}});
+    }
+    bool sent = false;
+    for (int attempt = 0; attempt < kMaxAttempts && !sent; ++attempt) {
+      const auto r = client_->txn(compares, puts, gets);
+      if (r.status == CallStatus::kOk && r.succeeded) {
+        sent = true;
+      } else if (r.status == CallStatus::kOk) {
+        const auto told = read_failure(r);
+        for (const auto& known : told.records) known_[request_key(known)] = known;
+        if (told.head && told.head->mod_revision != claim_mod) {
+          why = "another writer took the head over during a chunked commit";
+          return Attempt::kGiveUp;
+        }
+        return Attempt::kRetry;  // a repeat: planned again, answered as a duplicate
+      } else if (r.status != CallStatus::kUnknown) {
+        why = r.status == CallStatus::kNoSpace ? no_space_reason(r.message) : r.message;
+        return Attempt::kGiveUp;
+      } else if (auto head = read_head_until_known();
+                 !head || head.value().mod_revision != claim_mod) {
+        why = "a chunk's outcome is unknown and the head moved";
+        return Attempt::kGiveUp;
+      }
+    }
+    if (!sent) {
+      why = "a chunk kept failing";
+      return Attempt::kGiveUp;
+    }
+  }
+  return Attempt::kDone;
+}
+
+// Copies the staged request records of a visible commit to their q/ keys and clears
+// the head's pending mark. Any writer may do it, several at once: the copies are the
+// same records, and no commit goes on a head that still has records pending.
+Result<void> EtcdStore::finish_pending() {
+  const auto nonce = head_.pending_nonce;
+  if (nonce == 0) return ok_result();
+  const auto where = "etcd " + location() + ": copying the request records of a large commit: ";
+  const auto prefix = staging_prefix(nonce);
+  std::string next = prefix;
+  std::vector<Op> chunk;
+  auto send = [&]() -> Result<void> {
+    for (int attempt = 0; attempt < kMaxAttempts; ++attempt) {
+      const auto r = client_->txn({}, chunk);
+      if (r.status == CallStatus::kOk) {
+        chunk.clear();
+        return ok_result();
+      }
+      if (r.status != CallStatus::kUnknown) {
+        return Error{where +
+                     (r.status == CallStatus::kNoSpace ? no_space_reason(r.message) : r.message)};
+      }
+    }
+    return Error{where + "no answer"};
+  };
+  while (true) {
+    auto page = client_->range(next, etcd::prefix_end(prefix), kPage);
+    if (page.status != CallStatus::kOk) return Error{where + page.message};
+    for (const auto& kv : page.kvs) {
+      auto r = codec::decode_request(kv.value);
+      if (!r) return Error{where + kv.key + ": " + r.error().message};
+      chunk.push_back(Op{Op::Kind::kPut, request_key(r.value()), kv.value, {}});
+      if (chunk.size() >= options_.max_txn_ops) {
+        if (auto sent = send(); !sent) return sent;
+      }
+    }
+    if (!page.more || page.kvs.empty()) break;
+    next = page.kvs.back().key + '\0';
+  }
+  if (!chunk.empty()) {
+    if (auto sent = send(); !sent) return sent;
+  }
+  HeadState cleared = head_;
+  cleared.pending_nonce = 0;
+  const auto r = client_->txn(
+      {Compare{head_key(), Compare::Target::kModRevision, head_mod_}},
+      {Op{Op::Kind::kPut, head_key(), codec::encode_head(to_codec(cleared, 0, ++nonce_seed_)), {}},
+       Op{Op::Kind::kDeleteRange, prefix, {}, etcd::prefix_end(prefix)}});
+  if (r.status == CallStatus::kOk && r.succeeded) {
+    head_ = cleared;
+    head_mod_ = r.header_revision;
+    return ok_result();
+  }
+  // Another writer cleared it (or moved on), or the outcome is unknown: read the head.
+  if (auto moved = refresh(); !moved) return Error{where + moved.error().message};
+  if (head_.pending_nonce == nonce) return Error{where + "the head still has them pending"};
+  return ok_result();
+}
+
 // A change too large for one Txn: claim the head (visible state unchanged), write the
 // versions in chunks that each compare on the claimed head, then the final head Txn
 // with the request record. Another writer overwriting the head fences every later
@@ -727,23 +839,25 @@ EtcdStore::Attempt EtcdStore::write_chunked(Batch& batch, std::string& why) {
   std::int64_t claim_mod = 0;
   if (const auto a = claim_head(batch, claim_mod, why); a != Attempt::kDone) return a;
   if (!write_chunks(batch, claim_mod, why)) return Attempt::kGiveUp;
+  if (const auto a = stage_records(batch, claim_mod, why); a != Attempt::kDone) return a;
   return write_final_head(batch, claim_mod, why);
 }
 
 EtcdStore::Attempt EtcdStore::claim_head(const Batch& batch, std::int64_t& claim_mod,
                                          std::string& why) {
-  const auto& record = batch.records.front();
   const std::uint64_t claim = batch.nonce;
   const auto claimed_head = codec::encode_head(to_codec(head_, claim, 0));
-  auto claimed = client_->txn(
-      {Compare{head_key(), Compare::Target::kModRevision, head_mod_},
-       Compare{request_key(record), Compare::Target::kVersion, 0}},
-      {Op{Op::Kind::kPut, head_key(), claimed_head, {}},
-       Op{Op::Kind::kDeleteRange,
-          version_key(head_.revision + 1),
-          {},
-          etcd::prefix_end(options_.prefix + "v/")}},
-      {Op{Op::Kind::kGet, head_key(), {}, {}}, Op{Op::Kind::kGet, request_key(record), {}, {}}});
+  // What abandoned claims staged goes: versions above the head, and every staged
+  // request record (none is pending: a head with pending records is finished first).
+  const auto staging = options_.prefix + "s/";
+  auto claimed = client_->txn({Compare{head_key(), Compare::Target::kModRevision, head_mod_}},
+                              {Op{Op::Kind::kPut, head_key(), claimed_head, {}},
+                               Op{Op::Kind::kDeleteRange,
+                                  version_key(head_.revision + 1),
+                                  {},
+                                  etcd::prefix_end(options_.prefix + "v/")},
+                               Op{Op::Kind::kDeleteRange, staging, {}, etcd::prefix_end(staging)}},
+                              {Op{Op::Kind::kGet, head_key(), {}, {}}});
   if (claimed.status == CallStatus::kOk && claimed.succeeded) {
     claim_mod = claimed.header_revision;
   } else if (claimed.status == CallStatus::kOk) {
@@ -812,16 +926,15 @@ bool EtcdStore::write_chunks(const Batch& batch, std::int64_t claim_mod, std::st
 
 EtcdStore::Attempt EtcdStore::write_final_head(Batch& batch, std::int64_t claim_mod,
                                                std::string& why) {
-  const auto& record = batch.records.front();
-  // The final head Txn: the change becomes visible at once.
+  // The final head Txn: the change becomes visible at once, its request records staged
+  // (pending) until finish_pending() copies them.
+  batch.head.pending_nonce = batch.nonce;
   for (int attempt = 0; attempt < kMaxAttempts; ++attempt) {
-    auto r =
-        client_->txn({Compare{head_key(), Compare::Target::kModRevision, claim_mod}},
-                     {Op{Op::Kind::kPut, request_key(record), codec::encode_request(record), {}},
-                      Op{Op::Kind::kPut,
-                         head_key(),
-                         codec::encode_head(to_codec(batch.head, 0, batch.nonce)),
-                         {}}});
+    auto r = client_->txn({Compare{head_key(), Compare::Target::kModRevision, claim_mod}},
+                          {Op{Op::Kind::kPut,
+                              head_key(),
+                              codec::encode_head(to_codec(batch.head, 0, batch.nonce)),
+                              {}}});
     if (r.status == CallStatus::kOk) {
       if (!r.succeeded) {
         why = "another writer took the head over before the final Txn";
@@ -1113,6 +1226,14 @@ std::vector<std::string> EtcdStore::check() const {
                            std::to_string(q.revision));
       }
     });
+    if (head_.pending_nonce != 0) {
+      // A large commit whose request records are still staged (their writer stopped
+      // before copying them; the next commit copies them): counted where they are.
+      const auto staged = staging_prefix(head_.pending_nonce);
+      auto keys = client_->range(staged, etcd::prefix_end(staged), 0, true);
+      if (keys.status != CallStatus::kOk) throw std::runtime_error(keys.message);
+      requests += keys.kvs.size();
+    }
     StoreCounters rows;
     rows.corrections = newest.size();
     rows.requests = requests;

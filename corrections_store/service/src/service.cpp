@@ -1,6 +1,7 @@
 #include "cdemo/store_service/service.hpp"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -130,6 +131,9 @@ msg::CorrectionReply to_reply(std::uint32_t client_id, std::uint64_t request_id,
 void ServiceOptions::validate() const {
   if (max_batch == 0) throw std::invalid_argument("max_batch must be positive");
   if (status_period.count() <= 0) throw std::invalid_argument("status_period must be positive");
+  if (follow_poll_period.count() <= 0) {
+    throw std::invalid_argument("follow_poll_period must be positive");
+  }
   if (catch_up_page == 0 || catch_up_page > 4096) {
     // 4096: the command writer's history depth (deploy/qos/cdemo_qos.xml).
     throw std::invalid_argument("catch_up_page must be in [1, 4096]");
@@ -167,11 +171,23 @@ void StoreService::enqueue(const WriterId& writer, RequestKind kind, const Addre
   }
 }
 
+namespace {
+
+// This gateway in StoreStatus.gateway: "<host>/<pid>", cut to the IDL's 64.
+std::string this_gateway() {
+  std::array<char, 256> host{};
+  if (gethostname(host.data(), host.size() - 1) != 0) host[0] = '\0';
+  return (std::string(host.data()) + "/" + std::to_string(getpid())).substr(0, 64);
+}
+
+}  // namespace
+
 StoreService::StoreService(dds::Participant& participant, store::StorageEngine& store,
                            ServiceOptions options)
     : store_(store),
       options_(options),
       started_(std::chrono::steady_clock::now()),
+      gateway_name_(this_gateway()),
       queue_((options.validate(), options.admission)),
       corrections_(participant, dds::kCorrectionsTopic, dds::kCorrectionsWriterProfile),
       replies_(participant, dds::kCorrectionReplyTopic, dds::kCommandWriterProfile),
@@ -271,6 +287,10 @@ void StoreService::publish_status(msg::StoreHealth health) {
   status.revision(store_.revision());
   status.live_count(static_cast<std::uint32_t>(store_.live_count()));
   status.health(health);
+  status.engine(store_.engine_name().substr(0, 8));
+  status.location(store_.location().substr(0, 128));
+  status.quorum(store_.quorum_answers());
+  status.gateway(gateway_name_);
   status.uptime_ms(static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::milliseconds>(
                                                   std::chrono::steady_clock::now() - started_)
                                                   .count()));
@@ -504,6 +524,21 @@ void StoreService::follow_others() {
   spdlog::debug("followed revisions {}..{} of other gateways", before + 1, store_.revision());
 }
 
+// Whether the engine tells of other writers' commits: then they are followed as they
+// come, and polled only as a safety net.
+bool StoreService::start_watching() {
+  if (!options_.follow_by_watch) return false;
+  const bool watching = store_.watch_others([this] {
+    {
+      std::lock_guard lock(mutex_);
+      others_committed_ = true;
+    }
+    wake_.notify_one();
+  });
+  if (watching) spdlog::info("following other gateways by a watch of the store's head");
+  return watching;
+}
+
 void StoreService::run() {
   {
     std::lock_guard lock(mutex_);
@@ -514,10 +549,14 @@ void StoreService::run() {
                     std::chrono::steady_clock::now()};
   auto last_refusal_log = std::chrono::steady_clock::now() - 1s;
   auto last_follow = std::chrono::steady_clock::now();
+  const auto follow_period =
+      start_watching() ? options_.follow_poll_period : options_.status_period / 5;
   std::unique_lock lock(mutex_);
   while (true) {
-    wake_.wait_for(lock, options_.status_period / 5, [&] { return stopping_ || !queue_.empty(); });
+    wake_.wait_for(lock, options_.status_period / 5,
+                   [&] { return stopping_ || !queue_.empty() || others_committed_; });
     if (stopping_) break;
+    const bool others_committed = std::exchange(others_committed_, false);
     // Round robin over the writers: a flooding writer delays the others by at most
     // one item each per round (admission.hpp).
     std::vector<Item> items = queue_.pop_batch(options_.max_batch);
@@ -533,7 +572,7 @@ void StoreService::run() {
                    writers);
     }
     const auto delta = serve(items);
-    if (now - last_follow >= options_.status_period / 5) {
+    if (others_committed || now - last_follow >= follow_period) {
       follow_others();
       last_follow = now;
     }
@@ -542,6 +581,7 @@ void StoreService::run() {
     add_locked(delta);
   }
   lock.unlock();
+  store_.watch_others({});  // the watch calls into this service: stopped first
   publish_status(msg::STORE_STOPPING);
 }
 

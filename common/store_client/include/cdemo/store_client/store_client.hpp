@@ -229,6 +229,12 @@ class StoreStatusMonitor {
   [[nodiscard]] std::string health() const;
   // Why the store is unhealthy (StoreStatus.reason); empty otherwise.
   [[nodiscard]] std::string reason() const;
+  // Where it stores (StoreStatus.engine, .location, .quorum, .gateway): "" and true
+  // before a status or from an older store.
+  [[nodiscard]] std::string engine() const;
+  [[nodiscard]] std::string location() const;
+  [[nodiscard]] bool quorum() const;
+  [[nodiscard]] std::string gateway() const;
   // Grows by one whenever a store becomes reachable (a start, a restart, or heard
   // again after a silence).
   [[nodiscard]] std::uint64_t incarnations() const { return incarnations_.load(); }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -54,7 +55,12 @@ class EtcdStore final : public StorageEngine {
 
   [[nodiscard]] std::string engine_name() const override { return "etcd"; }
   [[nodiscard]] std::string location() const override;
+  [[nodiscard]] bool quorum_answers() const override { return client_->last_call_answered(); }
   [[nodiscard]] std::vector<ChangeOutcome> commit(
+      const std::vector<ChangeRequest>& requests) override;
+  // All of `requests` as one change, visible in one head Txn however many there are
+  // (claimed head, staged chunks, request records copied after; see commit_chunked).
+  [[nodiscard]] std::vector<ChangeOutcome> commit_as_one(
       const std::vector<ChangeRequest>& requests) override;
   [[nodiscard]] std::uint64_t revision() const override { return head_.revision; }
   [[nodiscard]] std::size_t live_count() const override {
@@ -86,6 +92,13 @@ class EtcdStore final : public StorageEngine {
   [[nodiscard]] Result<void> checkpoint(std::chrono::milliseconds busy_wait) override;
   [[nodiscard]] Result<void> probe_writable() override;
   Result<bool> refresh() override;
+  // A watch on the head key from the revision after the head we last read: every put
+  // of it that is not ours calls `changed`. When that revision is compacted, etcd
+  // cancels the watch: `changed` is called too (refresh() reads our own log keys,
+  // which compaction never removes) and the watch goes on from the compact revision.
+  bool watch_others(std::function<void()> changed) override;
+  // How many times the watch found its revision compacted (for tests and the log).
+  [[nodiscard]] std::uint64_t watch_compactions() const { return watch_compactions_.load(); }
   void each_version(std::uint64_t after_revision,
                     const std::function<void(const StoredVersion&)>& visit) const override;
   void each_request(const std::function<void(const StoredRequest&)>& visit) const override;
@@ -102,12 +115,14 @@ class EtcdStore final : public StorageEngine {
 
   struct Head;  // the decoded head key
   struct Batch;
+  struct View;  // the change logic's view of a batch (change_logic.hpp)
 
  private:
   explicit EtcdStore(EtcdStoreOptions options);
   // The head's revision, for follow() to load the log up to.
   [[nodiscard]] Result<std::uint64_t> create_or_read_head();
   [[nodiscard]] Result<void> follow(std::uint64_t to_revision);
+  [[nodiscard]] bool is_news(const etcd::WatchEvent& event);
   void apply_committed(const core::Correction& c);
   [[nodiscard]] Result<std::vector<StoredVersion>> read_log(std::uint64_t from,
                                                             std::uint64_t to) const;
@@ -116,7 +131,14 @@ class EtcdStore final : public StorageEngine {
   enum class Attempt { kDone, kRetry, kGiveUp, kTooLarge };
   Attempt try_group(const std::vector<ChangeRequest>& requests, std::vector<ChangeOutcome>& out,
                     std::string& why);
+  Attempt try_as_one(const std::vector<ChangeRequest>& requests, std::vector<ChangeOutcome>& out,
+                     std::string& why);
+  // write_chunked, then the in-memory view and the copy of the request records.
+  Attempt commit_chunked(Batch& batch, std::string& why);
   Attempt write_chunked(Batch& batch, std::string& why);
+  Attempt stage_records(const Batch& batch, std::int64_t claim_mod, std::string& why);
+  [[nodiscard]] Result<void> finish_pending();
+  [[nodiscard]] std::string staging_prefix(std::uint64_t nonce) const;
   // write_chunked's steps: claim the head (its mod_revision out), the chunks, the
   // final head Txn.
   Attempt claim_head(const Batch& batch, std::int64_t& claim_mod, std::string& why);
@@ -125,10 +147,6 @@ class EtcdStore final : public StorageEngine {
   Attempt after_foreign_head(std::string& why);
   void plan(Batch& batch, const std::vector<ChangeRequest>& requests,
             std::vector<ChangeOutcome>& outcomes);
-  std::vector<core::Correction> versions_for(Batch& batch, const ChangeRequest& r,
-                                             std::string& reason) const;
-  std::vector<core::Correction> reverted(const Batch& batch, const ChangeRequest& r,
-                                         std::int64_t created, std::string& reason) const;
   std::vector<std::uint64_t> write_version(Batch& batch, core::Correction v);
   void undo(Batch& batch);
   void make_visible(Batch& batch);
@@ -150,15 +168,26 @@ class EtcdStore final : public StorageEngine {
     std::uint32_t store_id = 0;
     std::uint64_t store_uuid = 0;
     std::int64_t created_ns = 0;
+    std::uint64_t pending_nonce = 0;  // request records staged, not yet copied
   } head_;
-  std::int64_t head_mod_ = 0;             // etcd mod_revision of the head key as last read
+  // etcd mod_revision of the head key as last read; atomic: the watch's thread reads
+  // it to tell our own commits from the others'.
+  std::atomic<std::int64_t> head_mod_{0};
   std::vector<core::Correction> newest_;  // by id - 1; revision 0: no such correction
   ConflictIndex index_;
   std::set<std::pair<std::uint64_t, std::uint64_t>> pairs_;  // conflicting live pairs
-  std::uint64_t nonce_seed_ = 0;
+  // Our writer nonces are first_nonce_ + 1 .. nonce_seed_ (63 random bits to start, so
+  // they never wrap): the watch tells our own head puts by them.
+  std::uint64_t first_nonce_ = 0;
+  std::atomic<std::uint64_t> nonce_seed_{0};
+  [[nodiscard]] bool ours(std::uint64_t nonce) const {
+    return nonce > first_nonce_ && nonce <= nonce_seed_.load();
+  }
   // Request records this process wrote or was told of by a failed compare, so that
   // a repeat is answered without a round trip (bounded; cleared past 100k).
   std::unordered_map<std::string, StoredRequest> known_;
+  std::atomic<std::uint64_t> watch_compactions_{0};
+  std::unique_ptr<etcd::Watch> watch_;  // last member: stopped before the rest goes
 };
 
 }  // namespace cdemo::store

@@ -168,12 +168,22 @@ class StorageEngine {
   // "sqlite" or "etcd", and where (the file, or the endpoints and key prefix).
   [[nodiscard]] virtual std::string engine_name() const = 0;
   [[nodiscard]] virtual std::string location() const = 0;
+  // Whether the storage answered the last call (etcd: a quorum of the cluster did;
+  // SQLite: a local file, always true).
+  [[nodiscard]] virtual bool quorum_answers() const { return true; }
 
   // Validates and commits every request as one group commit, durable when this
   // returns. One outcome per request, in order; when the commit fails nothing is
   // changed and every would-be change gets kRetryLater with the reason.
   [[nodiscard]] virtual std::vector<ChangeOutcome> commit(
       const std::vector<ChangeRequest>& requests) = 0;
+  // The same, and every change of `requests` becomes visible at once, as one (an
+  // import). SQLite: commit() is one transaction already. etcd: commit() may make a
+  // large group visible in several Txns; this makes it one.
+  [[nodiscard]] virtual std::vector<ChangeOutcome> commit_as_one(
+      const std::vector<ChangeRequest>& requests) {
+    return commit(requests);
+  }
 
   [[nodiscard]] virtual std::uint64_t revision() const = 0;
   // Live corrections; approvals are not counted.
@@ -216,6 +226,11 @@ class StorageEngine {
   // Picks up what other writers committed (another gateway in front of the same
   // cluster); true when the revision moved. SQLite: the only writer, nothing to do.
   virtual Result<bool> refresh() { return false; }
+  // Calls `changed` (on a thread of the engine's) whenever another writer may have
+  // committed, so that the caller refresh()es at once instead of on a timer; true when
+  // the engine watches. An empty `changed` stops the watch. SQLite: the only writer,
+  // false.
+  virtual bool watch_others(std::function<void()> /*changed*/) { return false; }
 
   // Every version in revision order from `after_revision` + 1 and every request
   // record, for `migrate`. Throws std::runtime_error on a storage error.
@@ -317,6 +332,7 @@ class CorrectionStore final : public StorageEngine {
  private:
   struct Impl;
   struct Batch;  // the state of one commit() call
+  struct View;   // the change logic's view of a batch (change_logic.hpp)
   explicit CorrectionStore(StoreOptions options);
   [[nodiscard]] Result<void> prepare_statements();
   [[nodiscard]] Result<void> load();
@@ -326,27 +342,12 @@ class CorrectionStore final : public StorageEngine {
   [[nodiscard]] Result<void> finish_migration();
   void check_counters(std::vector<std::string>& problems) const;
 
-  // commit(), by step: duplicates, the versions each operation writes, the write,
-  // and (once durable) the in-memory view.
+  // commit(), by step: duplicates, the versions each operation writes (the change
+  // logic, change_logic.hpp), the write, and (once durable) the in-memory view.
   void apply(Batch& batch, const std::vector<ChangeRequest>& requests, std::size_t i,
              std::vector<ChangeOutcome>& outcomes);
   bool answer_duplicate(Batch& batch, const ChangeRequest& r, std::size_t i,
                         std::vector<ChangeOutcome>& outcomes) const;
-  // The versions a validated request writes; `reason` set when it is refused.
-  std::vector<core::Correction> versions_for(Batch& batch, const ChangeRequest& r,
-                                             std::string& reason);
-  static std::vector<core::Correction> added(Batch& batch, const ChangeRequest& r,
-                                             std::int64_t created);
-  std::vector<core::Correction> superseded(const Batch& batch, const ChangeRequest& r,
-                                           std::int64_t created, std::string& reason) const;
-  std::vector<core::Correction> retracted(const Batch& batch, const ChangeRequest& r,
-                                          std::int64_t created, std::string& reason) const;
-  std::vector<core::Correction> reverted(const Batch& batch, const ChangeRequest& r,
-                                         std::int64_t created, std::string& reason) const;
-  std::optional<core::Correction> live_target(const Batch& batch, const ChangeRequest& r,
-                                              std::string& reason) const;
-  static core::Correction next_version(const core::Correction& c, const ChangeRequest& r,
-                                       std::int64_t created);
   std::unordered_map<std::uint64_t, core::Correction> live_set_at(std::uint64_t revision) const;
   // The newest version of `id` (this batch's, else the file's); nullopt if unknown.
   std::optional<core::Correction> newest_in(const Batch& batch, std::uint64_t id) const;
