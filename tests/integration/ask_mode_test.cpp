@@ -140,8 +140,15 @@ TEST(AskMode, ReportsItsQuestionsIsReproducedAndItsSessionRebuildsItsStore) {
   EXPECT_EQ(taught["answers"].get<int>(), questions) << "a question fell back at its deadline";
   const auto store = exported(dir, "quiet", true);
   ASSERT_GT(store.size(), 0U) << "the oracle revised nothing: nothing to compare";
-  EXPECT_EQ(taught["corrections"].get<std::size_t>(), store.size());
-  EXPECT_EQ(taught["approvals"].get<int>(), questions - static_cast<int>(store.size()));
+  // The store keeps the approvals too, as their own kind (docs/store.md, "Approvals").
+  int stored_corrections = 0;
+  int stored_approvals = 0;
+  for (const auto& c : store) {
+    (c.value("kind", "correction") == "approval" ? stored_approvals : stored_corrections) += 1;
+  }
+  EXPECT_EQ(taught["corrections"].get<int>(), stored_corrections);
+  EXPECT_EQ(taught["approvals"].get<int>(), questions - stored_corrections);
+  EXPECT_EQ(taught["approvals"].get<int>(), stored_approvals);
   for (const char* c : {"case1", "case3"}) {
     EXPECT_TRUE(taught["verdicts"].contains(c)) << taught.dump(1);
   }

@@ -37,6 +37,15 @@ SessionTaught load_session_corrections(const ExperimentOptions& o,
   // of the session's store and HA+CD+AV finds the approvals in the store.
   formats::CorrectionsFile file;
   file.corrections = session::answers_as_stored(session.value());
+  if (o.store_backend == "etcd") {
+    // The etcd engine does not keep approvals (docs/store.md, "Approvals"): it would
+    // refuse the whole import. The corrections keep the session's order.
+    std::erase_if(file.corrections, [](const core::Correction& c) {
+      return c.kind == core::CorrectionKind::kApproval;
+    });
+    spdlog::warn("{}: the etcd engine keeps no approvals; importing the corrections only",
+                 o.from_session);
+  }
   const auto approvals = static_cast<std::size_t>(std::count_if(
       file.corrections.begin(), file.corrections.end(),
       [](const core::Correction& c) { return c.kind == core::CorrectionKind::kApproval; }));
