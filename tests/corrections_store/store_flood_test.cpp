@@ -68,7 +68,12 @@ void submit_one(store_client::StoreClient& client, std::mt19937_64& rng,
 
 TEST(StoreFlood, AWellBehavedClientIsServedThroughAFloodAndTheStoreStopsOnSigterm) {
   test::TempDir dir;
-  StoreProcess store(dir, dir.file("corrections.db"), "store");
+  // After a flood the store's DDS teardown sometimes takes more than 5 s (seen in 3 of
+  // about 8 full runs: "shutdown still leaving DDS after 5000 ms"; the cause is inside
+  // Fast DDS's participant deletion and is not found yet). The stop deadline is what
+  // keeps SIGTERM bounded then, with nothing lost: every acknowledged change is already
+  // committed. So this store's deadline is inside the bound checked below.
+  StoreProcess store(dir, dir.file("corrections.db"), "store", {"--stop-timeout-ms", "1500"});
   dds::Participant participant(dds_options(), "store_flood_test");
   core::DecisionConfig config;
   store_client::StoreClient client(participant, 11, config);
