@@ -586,13 +586,14 @@ EtcdStore::Attempt EtcdStore::after_foreign_head(std::string& why) {
   return Attempt::kRetry;
 }
 
-EtcdStore::Attempt EtcdStore::try_group(const std::vector<ChangeRequest>& requests,
-                                        std::vector<ChangeOutcome>& outcomes, std::string& why) {
+std::optional<EtcdStore::Attempt> EtcdStore::plan_batch(Batch& batch,
+                                                        const std::vector<ChangeRequest>& requests,
+                                                        std::vector<ChangeOutcome>& outcomes,
+                                                        std::string& why) {
   if (auto finished = finish_pending(); !finished) {
     why = finished.error().message;
     return Attempt::kGiveUp;
   }
-  Batch batch;
   batch.head = head_;
   batch.nonce = ++nonce_seed_;
   try {
@@ -602,6 +603,13 @@ EtcdStore::Attempt EtcdStore::try_group(const std::vector<ChangeRequest>& reques
     throw;
   }
   if (!batch.wrote) return Attempt::kDone;
+  return std::nullopt;
+}
+
+EtcdStore::Attempt EtcdStore::try_group(const std::vector<ChangeRequest>& requests,
+                                        std::vector<ChangeOutcome>& outcomes, std::string& why) {
+  Batch batch;
+  if (auto ended = plan_batch(batch, requests, outcomes, why)) return *ended;
   TxnPlan txn;
   txn.compares.push_back(Compare{head_key(), Compare::Target::kModRevision, head_mod_});
   txn.failure.push_back(Op{Op::Kind::kGet, head_key(), {}, {}});
@@ -690,20 +698,8 @@ std::vector<ChangeOutcome> EtcdStore::commit_as_one(const std::vector<ChangeRequ
 
 EtcdStore::Attempt EtcdStore::try_as_one(const std::vector<ChangeRequest>& requests,
                                          std::vector<ChangeOutcome>& outcomes, std::string& why) {
-  if (auto finished = finish_pending(); !finished) {
-    why = finished.error().message;
-    return Attempt::kGiveUp;
-  }
   Batch batch;
-  batch.head = head_;
-  batch.nonce = ++nonce_seed_;
-  try {
-    plan(batch, requests, outcomes);
-  } catch (...) {
-    undo(batch);
-    throw;
-  }
-  if (!batch.wrote) return Attempt::kDone;
+  if (auto ended = plan_batch(batch, requests, outcomes, why)) return *ended;
   return commit_chunked(batch, why);
 }
 

@@ -11,15 +11,12 @@
 #include "cdemo/util/logging.hpp"
 #include "cdemo/util/program.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+// Every option of the launcher, on `o` (ExperimentOptions has the defaults and meaning).
+void add_options(CLI::App& app, cdemo::experiment::ExperimentOptions& o) {
   using cdemo::util::in_range;
   using cdemo::util::kMaxDomainId;
-  cdemo::experiment::ExperimentOptions o;
-  CLI::App app{
-      "cdemo_experiment: starts a corrections store, runs a demonstration session on the paper's "
-      "cases with a teacher (the oracle, or you in the ncurses station), then evaluates HA and "
-      "HA+CD from the collected corrections, each robot its own process over DDS, and prints "
-      "Table I with 95% confidence intervals."};
   app.set_config("--settings", "", "read these options from a TOML/INI file");
   app.add_option("--cases", o.cases, "scenario files")->capture_default_str();
   app.add_option("--protocol", o.protocol,
@@ -127,6 +124,18 @@ int main(int argc, char** argv) {
   app.add_option("--bin-dir", o.bin_dir, "build tree with the programs (default: this one's)");
   app.add_flag("!--no-progress", o.progress, "no progress display");
   app.add_option("--log-level", o.log_level, cdemo::util::kLogLevelHelp)->capture_default_str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cdemo::experiment::ExperimentOptions o;
+  CLI::App app{
+      "cdemo_experiment: starts a corrections store, runs a demonstration session on the paper's "
+      "cases with a teacher (the oracle, or you in the ncurses station), then evaluates HA and "
+      "HA+CD from the collected corrections, each robot its own process over DDS, and prints "
+      "Table I with 95% confidence intervals."};
+  add_options(app, o);
   if (const int bad = cdemo::util::refuse_bad_settings(app, argc, argv); bad != 0) return bad;
   CLI11_PARSE(app, argc, argv);
   o.command_line.assign(argv, argv + argc);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <unordered_map>
@@ -133,6 +134,10 @@ class EtcdStore final : public StorageEngine {
                     std::string& why);
   Attempt try_as_one(const std::vector<ChangeRequest>& requests, std::vector<ChangeOutcome>& out,
                      std::string& why);
+  // The start of both: finish what a writer left pending, then plan the requests on our
+  // head into `batch`. An attempt's answer when it ends there, nullopt when it writes.
+  std::optional<Attempt> plan_batch(Batch& batch, const std::vector<ChangeRequest>& requests,
+                                    std::vector<ChangeOutcome>& out, std::string& why);
   // write_chunked, then the in-memory view and the copy of the request records.
   Attempt commit_chunked(Batch& batch, std::string& why);
   Attempt write_chunked(Batch& batch, std::string& why);
